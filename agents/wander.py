@@ -1,0 +1,41 @@
+"""Braitenberg wander (thesis A.4, eq. A.1-A.2), vectorised over robots.
+
+The thesis computes each wheel's speed in e-puck units as
+``Offset + sum(PS_side) * MaxSpeed`` with Offset = 500, MaxSpeed = 1000 and
+proximity values normalised to [0, 1] (1 = obstacle). Read literally, with
+ps0-ps3 on the robot's right (Table 3.2), eq. A.1-A.2 feed the left sensors
+to the right wheel, which turns a robot *towards* what it senses. We keep
+the equations' form and constants but wire each side's sum to the wheel on
+the same side, minus the other side's sum, so that a robot turns away from
+the nearer obstacle; with equal readings (an obstacle dead ahead) the
+per-sensor gain spread and noise decide the side, which is the left/right
+randomness the thesis reports (Table A.4). Speeds saturate at the motor
+limit (1000 units).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from swarm_env.robot import epuck
+
+OFFSET = 500.0
+MAX_SPEED = 1000.0
+
+
+def braitenberg(ir: np.ndarray, offset: float = OFFSET, max_speed: float = MAX_SPEED) -> np.ndarray:
+    """Wheel commands in [-1, 1], (N, 2), from normalised IR readings (N, 8)."""
+    right = ir[:, epuck.IR_RIGHT_SIDE].sum(axis=1)
+    left = ir[:, epuck.IR_LEFT_SIDE].sum(axis=1)
+    units = np.stack((offset + (left - right) * max_speed, offset + (right - left) * max_speed), axis=1)
+    return np.clip(units / epuck.SPEED_UNITS, -1.0, 1.0)
+
+
+class BraitenbergWander:
+    """The wander behaviour as a policy over flat observations (N, D)."""
+
+    def __init__(self, ir_slice: slice = slice(0, epuck.N_IR)) -> None:
+        self.ir_slice = ir_slice
+
+    def __call__(self, observations: np.ndarray) -> np.ndarray:
+        return braitenberg(np.asarray(observations)[:, self.ir_slice])

@@ -1,0 +1,301 @@
+"""Typed, validated scenario configuration.
+
+A scenario is a tree of frozen dataclasses. Every value is checked when the
+dataclass is built; a bad value raises :class:`~swarm_env.errors.ConfigError`
+naming the field, the value and what is allowed. Nothing is clamped.
+
+Units are SI throughout: metres, seconds, kilograms, newtons, watts, radians
+(the layout tables of the thesis use degrees; the presets convert them).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from swarm_env.errors import ConfigError
+from swarm_env.robot import epuck
+
+SENSOR_NAMES: tuple[str, ...] = ("proximity", "ground", "gps", "compass", "camera", "battery", "radio")
+TASK_NAMES: tuple[str, ...] = ("wander", "foraging", "transport")
+OBSERVATION_FORMATS: tuple[str, ...] = ("box", "dict")
+
+
+def _check_positive(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ConfigError(name, value, "a finite number > 0")
+
+
+def _check_non_negative(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        raise ConfigError(name, value, "a finite number >= 0")
+
+
+def _check_probability(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and 0.0 <= value < 1.0):
+        raise ConfigError(name, value, "a probability in [0, 1)")
+
+
+def _check_int(name: str, value: int, low: int, high: int | None = None) -> None:
+    ok = isinstance(value, int) and not isinstance(value, bool) and value >= low
+    if ok and high is not None:
+        ok = value <= high
+    if not ok:
+        bound = f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]"
+        raise ConfigError(name, value, bound)
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """Physical e-puck parameters (thesis 3.2.1, Tables 3.1-3.2)."""
+
+    radius: float = epuck.BODY_RADIUS
+    mass: float = epuck.MASS
+    max_speed: float = epuck.MAX_SPEED
+    axle: float = epuck.AXLE
+    motor_force: float = epuck.MOTOR_FORCE
+
+    def __post_init__(self) -> None:
+        for name in ("radius", "mass", "max_speed", "axle", "motor_force"):
+            _check_positive(f"robot.{name}", getattr(self, name))
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """Which sensors a robot has and how noisy they are.
+
+    ``enabled`` lists the sensors whose readings enter the observation; a
+    disabled sensor reads zeros there (its slot stays so that spaces keep
+    their shape).
+    """
+
+    enabled: tuple[str, ...] = SENSOR_NAMES
+    ir_noise: float = epuck.IR_RELATIVE_NOISE
+    ir_gain_spread: float = epuck.IR_GAIN_SPREAD
+    ground_noise: float = 0.01
+    gps_sigma: float = 0.005
+    compass_sigma: float = 0.005
+    camera_range: float = 1.0
+    camera_half_fov: float = math.radians(30.0)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.enabled, tuple):
+            object.__setattr__(self, "enabled", tuple(self.enabled))
+        for name in self.enabled:
+            if name not in SENSOR_NAMES:
+                raise ConfigError("sensors.enabled", name, f"one of {SENSOR_NAMES}")
+        for name in ("ir_noise", "ir_gain_spread", "ground_noise", "gps_sigma", "compass_sigma"):
+            _check_non_negative(f"sensors.{name}", getattr(self, name))
+        _check_positive("sensors.camera_range", self.camera_range)
+        if not (isinstance(self.camera_half_fov, (int, float)) and 0 < self.camera_half_fov < math.pi / 2):
+            raise ConfigError("sensors.camera_half_fov", self.camera_half_fov, "an angle in (0, pi/2) radians")
+
+    def has(self, sensor: str) -> bool:
+        """Whether ``sensor`` is enabled."""
+        return sensor in self.enabled
+
+
+@dataclass(frozen=True)
+class RadioConfig:
+    """Short-range broadcast radio (thesis 5.2, 6.1).
+
+    Received strength is ``reference_strength / r**2`` times a log-normal
+    factor ``exp(strength_noise * n)``, ``n ~ N(0, 1)``: a relative noise of
+    about ``strength_noise`` that can never make the strength negative.
+    """
+
+    range: float = 0.4
+    strength_noise: float = 0.02
+    reference_strength: float = 1.0
+    loss: float = 0.0
+    inbox_capacity: int = 16
+    hop_limit: int = 3
+    relays: tuple[int, ...] = ()
+    summary_k: int = 4
+    payload_size: int = 8
+
+    def __post_init__(self) -> None:
+        _check_positive("radio.range", self.range)
+        _check_non_negative("radio.strength_noise", self.strength_noise)
+        _check_positive("radio.reference_strength", self.reference_strength)
+        _check_probability("radio.loss", self.loss)
+        _check_int("radio.inbox_capacity", self.inbox_capacity, 1)
+        _check_int("radio.hop_limit", self.hop_limit, 0)
+        _check_int("radio.summary_k", self.summary_k, 0)
+        _check_int("radio.payload_size", self.payload_size, 0)
+        if not isinstance(self.relays, tuple):
+            object.__setattr__(self, "relays", tuple(self.relays))
+
+
+@dataclass(frozen=True)
+class EnergyConfig:
+    """Battery and power draw (thesis 8.1.2, Table 8.1).
+
+    The defaults are set from the thesis's battery lives: a robot with motors
+    off and radio on lasts 3.67 h on 5 Wh (1.36 W: CPU + sensors + radio), a
+    wandering robot (both wheels at half speed) 3.16 h (1.58 W).
+    ``load_w`` brings a robot pushing at its motor force limit at full speed
+    to about the 3.5 W "heavy load" figure.
+    """
+
+    capacity_wh: float = 5.0
+    cpu_w: float = 1.16
+    radio_w: float = 0.2
+    motor_w_per_wheel: float = 0.22
+    load_w: float = 1.7
+
+    def __post_init__(self) -> None:
+        _check_positive("energy.capacity_wh", self.capacity_wh)
+        for name in ("cpu_w", "radio_w", "motor_w_per_wheel", "load_w"):
+            _check_non_negative(f"energy.{name}", getattr(self, name))
+
+
+@dataclass(frozen=True)
+class ZoneConfig:
+    """A static floor zone: a rectangle (``size`` = width, height) or a circle (``radius``)."""
+
+    name: str
+    shape: Literal["rect", "circle"]
+    center: tuple[float, float]
+    size: tuple[float, float] = (0.0, 0.0)
+    radius: float = 0.0
+    reflectance: float = 0.5
+    colour: tuple[int, int, int] = (150, 200, 150)
+
+    def __post_init__(self) -> None:
+        if self.shape not in ("rect", "circle"):
+            raise ConfigError(f"zones[{self.name}].shape", self.shape, "'rect' or 'circle'")
+        if self.shape == "rect":
+            for i, side in enumerate(self.size):
+                _check_positive(f"zones[{self.name}].size[{i}]", side)
+        else:
+            _check_positive(f"zones[{self.name}].radius", self.radius)
+        if not 0.0 <= self.reflectance <= 1.0:
+            raise ConfigError(f"zones[{self.name}].reflectance", self.reflectance, "a number in [0, 1]")
+
+
+@dataclass(frozen=True)
+class ObjectConfig:
+    """Movable cylinders: foraging objects or transport containers.
+
+    ``floor_friction`` is the Coulomb coefficient against the floor; with
+    ``mass`` it sets the force needed to slide the cylinder (mu * m * g).
+    ``collar`` draws a black ring of ``collar_width`` around the base that the
+    ground sensors see (thesis 6.1).
+    """
+
+    positions: tuple[tuple[float, float], ...]
+    radius: float = 0.05
+    mass: float = 0.05
+    floor_friction: float = 0.3
+    contact_friction: float = 0.5
+    colour: Literal["red", "blue", "green"] = "red"
+    collar: bool = False
+    collar_width: float = 0.03
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "positions", tuple(tuple(map(float, p)) for p in self.positions))
+        for name in ("radius", "mass", "collar_width"):
+            _check_positive(f"objects.{name}", getattr(self, name))
+        for name in ("floor_friction", "contact_friction"):
+            _check_non_negative(f"objects.{name}", getattr(self, name))
+        if self.colour not in ("red", "blue", "green"):
+            raise ConfigError("objects.colour", self.colour, "'red', 'blue' or 'green'")
+
+
+@dataclass(frozen=True)
+class ScenarioConfig:
+    """Everything that defines one scenario.
+
+    ``starts`` is a layout of ``(x, y, heading)`` rows, of which the first
+    ``n_robots`` are used; ``None`` places robots at random (from the env's
+    seeded generator) without overlap.
+    """
+
+    name: str = "wander"
+    task: str = "wander"
+    arena_size: float = 1.5
+    n_robots: int = 10
+    starts: tuple[tuple[float, float, float], ...] | None = None
+    zones: tuple[ZoneConfig, ...] = ()
+    objects: ObjectConfig | None = None
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    sensors: SensorConfig = field(default_factory=SensorConfig)
+    radio: RadioConfig = field(default_factory=RadioConfig)
+    energy: EnergyConfig = field(default_factory=EnergyConfig)
+    dt: float = 0.064
+    substeps: int = 2
+    max_time: float = 600.0
+    observation: str = "box"
+
+    def __post_init__(self) -> None:
+        if self.task not in TASK_NAMES:
+            raise ConfigError("task", self.task, f"one of {TASK_NAMES}")
+        _check_positive("arena_size", self.arena_size)
+        _check_int("n_robots", self.n_robots, 1)
+        _check_positive("dt", self.dt)
+        _check_int("substeps", self.substeps, 1)
+        _check_positive("max_time", self.max_time)
+        if self.observation not in OBSERVATION_FORMATS:
+            raise ConfigError("observation", self.observation, f"one of {OBSERVATION_FORMATS}")
+        self._check_fits()
+        self._check_starts()
+        self._check_objects()
+        for relay in self.radio.relays:
+            _check_int("radio.relays[]", relay, 0, self.n_robots - 1)
+
+    def _check_fits(self) -> None:
+        """Refuse swarms that cannot be placed: at most 40 % of the floor may be robot."""
+        footprint = self.n_robots * math.pi * self.robot.radius**2
+        if footprint > 0.4 * self.arena_size**2:
+            most = int(0.4 * self.arena_size**2 / (math.pi * self.robot.radius**2))
+            raise ConfigError("n_robots", self.n_robots, f"at most {most} robots fit a {self.arena_size} m arena")
+
+    def _check_inside(self, name: str, x: float, y: float, margin: float) -> None:
+        if not (margin <= x <= self.arena_size - margin and margin <= y <= self.arena_size - margin):
+            raise ConfigError(
+                name, (x, y), f"a point at least {margin} m inside the [0, {self.arena_size}] m arena"
+            )
+
+    def _check_starts(self) -> None:
+        if self.starts is None:
+            return
+        starts = tuple(tuple(map(float, row)) for row in self.starts)
+        object.__setattr__(self, "starts", starts)
+        if len(starts) < self.n_robots:
+            raise ConfigError(
+                "n_robots",
+                self.n_robots,
+                f"at most {len(starts)} robots for this start layout (pass starts=None to place more at random)",
+            )
+        for i, (x, y, _) in enumerate(starts[: self.n_robots]):
+            self._check_inside(f"starts[{i}]", x, y, self.robot.radius)
+
+    def _check_objects(self) -> None:
+        if self.objects is None:
+            return
+        for i, (x, y) in enumerate(self.objects.positions):
+            self._check_inside(f"objects.positions[{i}]", x, y, self.objects.radius)
+
+    def with_overrides(self, **overrides: Any) -> ScenarioConfig:
+        """Return a copy with top-level fields replaced.
+
+        A nested section (``robot``, ``sensors``, ``radio``, ``energy``,
+        ``objects``) may be given as a dataclass or as a dict of its fields.
+        """
+        names = {f.name for f in dataclasses.fields(self)}
+        changes: dict[str, Any] = {}
+        for key, value in overrides.items():
+            if key not in names:
+                raise ConfigError("config key", key, f"one of {sorted(names)}")
+            current = getattr(self, key)
+            if isinstance(value, dict) and dataclasses.is_dataclass(current):
+                section_names = {f.name for f in dataclasses.fields(current)}
+                for sub in value:
+                    if sub not in section_names:
+                        raise ConfigError(f"{key} key", sub, f"one of {sorted(section_names)}")
+                value = dataclasses.replace(current, **value)
+            changes[key] = value
+        return dataclasses.replace(self, **changes)

@@ -1,0 +1,156 @@
+"""PettingZoo adapters over the array API.
+
+:class:`SwarmParallelEnv` is a ``pettingzoo.ParallelEnv`` whose agents are
+``epuck_0 ... epuck_{N-1}``. It is a thin layer: each step turns the action
+dict into an (N, 2) array, calls :meth:`Simulator.step`, and splits the
+results back into dicts. :meth:`SwarmParallelEnv.step_array` skips the dicts.
+
+Robots that stop (shut down, or battery flat) are terminated and leave
+``agents`` on the next step, as PettingZoo expects; the task's completion
+terminates everyone and ``max_time`` truncates everyone.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec
+
+from swarm_env.config import ScenarioConfig
+from swarm_env.errors import ConfigError
+from swarm_env.simulator import Simulator
+
+RENDER_MODES = ("human", "rgb_array")
+
+
+class SwarmParallelEnv(ParallelEnv):
+    """A swarm of e-pucks as a PettingZoo ParallelEnv."""
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "name": "swarm_env_v0",
+        "render_modes": list(RENDER_MODES),
+        "render_fps": 15,
+        "is_parallelizable": True,
+    }
+
+    def __init__(self, config: ScenarioConfig, render_mode: str | None = None) -> None:
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ConfigError("render_mode", render_mode, f"None or one of {RENDER_MODES}")
+        self.config = config
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "name": f"swarm_env_{config.name}_v0"}
+        self.sim = Simulator(config)
+        self.possible_agents = [f"epuck_{i}" for i in range(config.n_robots)]
+        self.agents: list[str] = []
+        self._index = {agent: i for i, agent in enumerate(self.possible_agents)}
+        layout = self.sim.layout
+        self._observation_space = layout.dict_space() if config.observation == "dict" else layout.box()
+        self._action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self._renderer: Any = None
+        self._seed: int | None = None
+        self._episodes = 0
+
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self._observation_space
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self._action_space
+
+    # -- array API ----------------------------------------------------------
+
+    def reset_array(self, seed: int | None = None) -> np.ndarray:
+        """Reset and return observations as an (N, D) array."""
+        if seed is None and self._seed is not None:
+            seed = self._seed + self._episodes
+        elif seed is not None:
+            self._seed, self._episodes = seed, 0
+        self._episodes += 1
+        obs = self.sim.reset(seed)
+        self.agents = list(self.possible_agents)
+        return obs
+
+    def step_array(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Step with an (N, 2) array; returns (obs, rewards, terminated, truncated) arrays over all robots."""
+        return self.sim.step(actions)
+
+    # -- PettingZoo API ---------------------------------------------------
+
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+        obs = self.reset_array(seed)
+        if self.render_mode == "human":
+            self.render()
+        return self._split_obs(obs), self._infos()
+
+    def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+        commands = np.zeros((self.config.n_robots, 2))
+        for agent in self.agents:
+            if agent not in actions:
+                raise ConfigError("actions", sorted(actions), f"an action for every live agent; missing {agent!r}")
+            commands[self._index[agent]] = actions[agent]
+        obs, rewards, terminated, truncated = self.sim.step(commands)
+        live = self.agents
+        rows = [self._index[a] for a in live]
+        obs_out = self._split_obs(obs, live)
+        rewards_out = dict(zip(live, rewards[rows].tolist(), strict=True))
+        term_out = dict(zip(live, terminated[rows].tolist(), strict=True))
+        trunc_out = dict(zip(live, truncated[rows].tolist(), strict=True))
+        infos = self._infos(live)
+        self.agents = [a for a in live if not (term_out[a] or trunc_out[a])]
+        if self.render_mode == "human":
+            self.render()
+        return obs_out, rewards_out, term_out, trunc_out, infos
+
+    def _split_obs(self, obs: np.ndarray, agents: list[str] | None = None) -> dict[str, Any]:
+        agents = self.agents if agents is None else agents
+        if self.config.observation == "dict":
+            layout = self.sim.layout
+            return {a: layout.as_dict(obs[self._index[a]]) for a in agents}
+        return {a: obs[self._index[a]] for a in agents}
+
+    def _infos(self, agents: list[str] | None = None) -> dict[str, dict[str, Any]]:
+        agents = self.agents if agents is None else agents
+        truth = self.sim.ground_truth()
+        task = self.sim.task.info()
+        out = {}
+        for agent in agents:
+            i = self._index[agent]
+            out[agent] = {
+                "true_pose": truth["pose"][i],
+                "true_distance": float(truth["distance"][i]),
+                "energy_used": float(truth["energy_used"][i]),
+                "powered": bool(truth["powered"][i]),
+                "inbox_dropped": int(truth["inbox_dropped"][i]),
+                "task": task,
+            }
+        return out
+
+    def remove(self, agents: list[str]) -> None:
+        """Shut robots down mid-episode; they terminate on the next step."""
+        unknown = [a for a in agents if a not in self._index]
+        if unknown:
+            raise ConfigError("agents", unknown, f"names among {self.possible_agents[:3]}...")
+        self.sim.shutdown([self._index[a] for a in agents])
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            from swarm_env.render import Renderer
+
+            self._renderer = Renderer(self.config, human=self.render_mode == "human")
+        return self._renderer.draw(self.sim)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def aec_env(config: ScenarioConfig, render_mode: str | None = None) -> Any:
+    """The same swarm as a PettingZoo AEC env (``parallel_to_aec``)."""
+    return parallel_to_aec(SwarmParallelEnv(config, render_mode=render_mode))

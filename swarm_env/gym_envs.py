@@ -1,0 +1,119 @@
+"""Single-agent Gymnasium views of a swarm.
+
+* :class:`SingleRobotEnv`: one learning robot among scripted teammates.
+  Observation and action are that robot's; the teammates act through a
+  policy over the swarm's observations (Braitenberg wander by default).
+* :class:`SwarmBatchEnv`: the whole swarm as one agent with a batched
+  (N, 2) action and (N, D) observation; the reward is the swarm's mean.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from swarm_env.config import ScenarioConfig
+from swarm_env.errors import ConfigError
+from swarm_env.simulator import Simulator
+
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+def _teammate_policy(name: str | Policy) -> Policy:
+    if callable(name):
+        return name
+    if name == "braitenberg":
+        from agents.wander import BraitenbergWander
+
+        return BraitenbergWander()
+    if name == "idle":
+        return lambda obs: np.zeros((len(obs), 2))
+    raise ConfigError("teammates", name, "'braitenberg', 'idle' or a callable obs (N, D) -> actions (N, 2)")
+
+
+class _SwarmGymEnv(gym.Env):
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 15}
+
+    def __init__(self, config: ScenarioConfig, render_mode: str | None = None) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ConfigError("render_mode", render_mode, f"None or one of {self.metadata['render_modes']}")
+        self.config = config
+        self.render_mode = render_mode
+        self.sim = Simulator(config)
+        self._renderer: Any = None
+
+    def _info(self) -> dict[str, Any]:
+        truth = self.sim.ground_truth()
+        return {"true_pose": truth["pose"], "true_distance": truth["distance"], "task": self.sim.task.info()}
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            from swarm_env.render import Renderer
+
+            self._renderer = Renderer(self.config, human=self.render_mode == "human")
+        return self._renderer.draw(self.sim)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+class SingleRobotEnv(_SwarmGymEnv):
+    """Robot ``learner`` learns; the others follow ``teammates``."""
+
+    def __init__(
+        self,
+        config: ScenarioConfig,
+        learner: int = 0,
+        teammates: str | Policy = "braitenberg",
+        render_mode: str | None = None,
+    ) -> None:
+        super().__init__(config, render_mode)
+        if not (isinstance(learner, int) and 0 <= learner < config.n_robots):
+            raise ConfigError("learner", learner, f"a robot index in [0, {config.n_robots - 1}]")
+        self.learner = learner
+        self.teammates = _teammate_policy(teammates)
+        self.observation_space = self.sim.layout.box()
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self._obs = np.zeros((config.n_robots, self.sim.layout.size), dtype=np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        self._obs = self.sim.reset(int(self.np_random.integers(2**63)) if seed is None else seed)
+        return self._obs[self.learner], self._info()
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        actions = np.asarray(self.teammates(self._obs), dtype=float)
+        actions[self.learner] = action
+        self._obs, rewards, terminated, truncated = self.sim.step(actions)
+        i = self.learner
+        return self._obs[i], float(rewards[i]), bool(terminated[i]), bool(truncated[i]), self._info()
+
+
+class SwarmBatchEnv(_SwarmGymEnv):
+    """Every robot at once: action (N, 2), observation (N, D), mean reward."""
+
+    def __init__(self, config: ScenarioConfig, render_mode: str | None = None) -> None:
+        super().__init__(config, render_mode)
+        layout = self.sim.layout
+        n = config.n_robots
+        self.observation_space = spaces.Box(
+            np.tile(layout.low, (n, 1)), np.tile(layout.high, (n, 1)), dtype=np.float32
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(n, 2), dtype=np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        obs = self.sim.reset(int(self.np_random.integers(2**63)) if seed is None else seed)
+        return obs, self._info()
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        obs, rewards, _, truncated = self.sim.step(action)
+        return obs, float(rewards.mean()), bool(self.sim.task.completed), bool(truncated.all()), self._info()

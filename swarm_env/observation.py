@@ -1,0 +1,122 @@
+"""The per-robot observation: a documented flat vector, or the same fields as a Dict.
+
+Fields, in order (see docs/spaces.md for units and sources):
+
+==================  =====  ==================================================
+field               size   meaning
+==================  =====  ==================================================
+``ir``              8      proximity ps0-ps7, normalised, 1 = touching
+``ground``          3      ground reflectance gs0-gs2 in [0, 1]
+``gps``             2      sensed position (x, y), metres
+``compass``         2      cos and sin of the sensed heading
+``camera``          3      red blob: seen (0/1), bearing / half-FOV in [-1, 1]
+                           (positive right), apparent width / (2 half-FOV),
+                           at most 1
+``battery``         1      state of charge in [0, 1]
+``radio``           3k     the k nearest direct packets by signal distance:
+                           (valid, d_signal m, d_navigation m) each
+==================  =====  ==================================================
+
+A disabled sensor's field reads zeros. GPS and radio distances are
+unbounded (noise and faults can push them anywhere), so their bounds are
+infinite; every other field is bounded as listed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from gymnasium import spaces
+
+from swarm_env.config import ScenarioConfig
+from swarm_env.robot import epuck
+
+RADIO_FIELDS = ("valid", "d_signal", "d_navigation")
+
+
+@dataclass(frozen=True)
+class Field:
+    """One named slice of the flat observation."""
+
+    name: str
+    start: int
+    size: int
+    low: np.ndarray
+    high: np.ndarray
+
+    @property
+    def slice(self) -> slice:
+        return slice(self.start, self.start + self.size)
+
+
+class ObservationLayout:
+    """Where each field sits in the flat vector, and the matching spaces."""
+
+    def __init__(self, config: ScenarioConfig) -> None:
+        k = config.radio.summary_k
+        inf = np.inf
+        radio_low = np.tile([0.0, 0.0, 0.0], k)
+        radio_high = np.tile([1.0, inf, inf], k)
+        specs = [
+            ("ir", np.zeros(epuck.N_IR), np.ones(epuck.N_IR)),
+            ("ground", np.zeros(epuck.N_GROUND), np.ones(epuck.N_GROUND)),
+            ("gps", np.full(2, -inf), np.full(2, inf)),
+            ("compass", np.full(2, -1.0), np.ones(2)),
+            ("camera", np.array([0.0, -1.0, 0.0]), np.ones(3)),
+            ("battery", np.zeros(1), np.ones(1)),
+            ("radio", radio_low, radio_high),
+        ]
+        fields = []
+        start = 0
+        for name, low, high in specs:
+            fields.append(Field(name, start, len(low), low, high))
+            start += len(low)
+        self.fields = {f.name: f for f in fields}
+        self.size = start
+        self.low = np.concatenate([f.low for f in fields]).astype(np.float32)
+        self.high = np.concatenate([f.high for f in fields]).astype(np.float32)
+        self.summary_k = k
+
+    def box(self) -> spaces.Box:
+        """The flat observation space of one robot."""
+        return spaces.Box(self.low, self.high, dtype=np.float32)
+
+    def dict_space(self) -> spaces.Dict:
+        """The same fields as a Dict space."""
+        return spaces.Dict(
+            {
+                name: spaces.Box(f.low.astype(np.float32), f.high.astype(np.float32), dtype=np.float32)
+                for name, f in self.fields.items()
+            }
+        )
+
+    def as_dict(self, row: np.ndarray) -> dict[str, np.ndarray]:
+        """Split one robot's flat vector into its fields."""
+        return {name: row[f.slice] for name, f in self.fields.items()}
+
+
+def radio_summary(
+    k: int,
+    gps: np.ndarray,
+    valid: np.ndarray,
+    hops: np.ndarray,
+    d_signal: np.ndarray,
+    sender_gps: np.ndarray,
+) -> np.ndarray:
+    """(N, 3k) summary of the k nearest direct packets (hops == 0) by d_signal."""
+    n = len(gps)
+    out = np.zeros((n, k, len(RADIO_FIELDS)))
+    if k == 0:
+        return out.reshape(n, 0)
+    direct = valid & (hops == 0)
+    key = np.where(direct, d_signal, np.inf)
+    order = np.argsort(key, axis=1, kind="stable")[:, :k]
+    rows = np.arange(n)[:, None]
+    chosen = direct[rows, order]
+    d_nav = np.linalg.norm(sender_gps[rows, order] - gps[:, None, :], axis=-1)
+    width = order.shape[1]
+    out[:, :width, 0] = chosen
+    out[:, :width, 1] = np.where(chosen, d_signal[rows, order], 0.0)
+    out[:, :width, 2] = np.where(chosen, d_nav, 0.0)
+    return out.reshape(n, -1)

@@ -1,0 +1,1 @@
+"""The pymunk world: arena walls, floor zones, cylinders and e-puck bodies."""

@@ -1,0 +1,158 @@
+"""The pymunk world: a walled square arena, movable cylinders and e-puck bodies.
+
+Robots are driven as in pymunk's "tank" example: each e-puck body is tied
+to a kinematic control body by a pivot joint (linear) and a gear joint
+(angular), both velocity constraints (``max_bias = 0``) whose ``max_force``
+is the motor's traction limit. Setting the control body's velocity is then a
+wheel command that the body follows only as far as its motors can push, so a
+robot against a wall or a heavy container stalls instead of sinking into it
+(DESIGN.md: overwriting body velocities lets bodies overlap by 1-3 cm).
+
+Cylinders are slowed by the floor the same way: a pivot and a gear joint to
+the static body with ``max_force = mu * m * g`` act as Coulomb friction.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pymunk
+
+from swarm_env.config import ObjectConfig, RobotConfig
+from swarm_env.physics.batch_io import BodyTable
+
+GRAVITY = 9.81
+WALL_RADIUS = 0.01
+COLLISION_SLOP = 1e-3
+"""Metres. pymunk's default 0.1 lets robots pass through walls (DESIGN.md)."""
+
+
+class World:
+    """One arena's bodies, read and written as arrays over robots and objects."""
+
+    def __init__(
+        self,
+        arena_size: float,
+        robot: RobotConfig,
+        robot_poses: np.ndarray,
+        objects: ObjectConfig | None,
+        object_positions: np.ndarray,
+    ) -> None:
+        self.arena_size = float(arena_size)
+        self.robot = robot
+        self.n_robots = len(robot_poses)
+        self.n_objects = len(object_positions)
+        self.object_radius = objects.radius if objects is not None else 0.0
+        self.space = pymunk.Space()
+        self.space.collision_slop = COLLISION_SLOP
+        self.space.iterations = 10
+        self._add_walls()
+        robot_bodies, control_bodies = self._add_robots(robot_poses)
+        object_bodies = self._add_objects(objects, object_positions)
+        self.table = BodyTable(self.space, robot_bodies + control_bodies + object_bodies)
+        self.robot_rows = self.table.rows[: self.n_robots]
+        self.control_rows = self.table.rows[self.n_robots : 2 * self.n_robots]
+        self.object_rows = self.table.rows[2 * self.n_robots :]
+        self._robot_of_row = np.full(self.table.n_space_bodies, -1)
+        self._robot_of_row[self.robot_rows] = np.arange(self.n_robots)
+        self.table.read()
+
+    def _add_walls(self) -> None:
+        size, r = self.arena_size, WALL_RADIUS
+        lo, hi = -r, size + r
+        corners = [(lo, lo), (hi, lo), (hi, hi), (lo, hi)]
+        for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
+            wall = pymunk.Segment(self.space.static_body, a, b, r)
+            wall.friction = 0.5
+            self.space.add(wall)
+
+    def _add_robots(self, poses: np.ndarray) -> tuple[list[pymunk.Body], list[pymunk.Body]]:
+        spec = self.robot
+        moment = pymunk.moment_for_circle(spec.mass, 0.0, spec.radius)
+        torque = spec.motor_force * spec.axle / 2.0
+        bodies, controls = [], []
+        for x, y, heading in poses:
+            body = pymunk.Body(spec.mass, moment)
+            body.position = (float(x), float(y))
+            body.angle = float(heading)
+            shape = pymunk.Circle(body, spec.radius)
+            shape.friction = 0.5
+            control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            control.position = body.position
+            control.angle = body.angle
+            pivot = pymunk.PivotJoint(control, body, (0, 0), (0, 0))
+            pivot.max_bias = 0.0
+            pivot.max_force = spec.motor_force
+            gear = pymunk.GearJoint(control, body, 0.0, 1.0)
+            gear.max_bias = 0.0
+            gear.max_force = torque
+            self.space.add(body, shape, control, pivot, gear)
+            bodies.append(body)
+            controls.append(control)
+        return bodies, controls
+
+    def _add_objects(self, objects: ObjectConfig | None, positions: np.ndarray) -> list[pymunk.Body]:
+        if objects is None:
+            return []
+        moment = pymunk.moment_for_circle(objects.mass, 0.0, objects.radius)
+        floor_force = objects.floor_friction * objects.mass * GRAVITY
+        bodies = []
+        for x, y in positions:
+            body = pymunk.Body(objects.mass, moment)
+            body.position = (float(x), float(y))
+            shape = pymunk.Circle(body, objects.radius)
+            shape.friction = objects.contact_friction
+            slide = pymunk.PivotJoint(self.space.static_body, body, (0, 0), (0, 0))
+            slide.max_bias = 0.0
+            slide.max_force = floor_force
+            spin = pymunk.GearJoint(self.space.static_body, body, 0.0, 1.0)
+            spin.max_bias = 0.0
+            spin.max_force = floor_force * objects.radius * 2.0 / 3.0
+            self.space.add(body, shape, slide, spin)
+            bodies.append(body)
+        return bodies
+
+    @property
+    def robot_pos(self) -> np.ndarray:
+        return self.table.positions(self.robot_rows)
+
+    @property
+    def robot_angle(self) -> np.ndarray:
+        return self.table.angles(self.robot_rows)
+
+    @property
+    def robot_vel(self) -> np.ndarray:
+        return self.table.velocities(self.robot_rows)
+
+    @property
+    def object_pos(self) -> np.ndarray:
+        return self.table.positions(self.object_rows)
+
+    def drive(self, speed: np.ndarray, turn_rate: np.ndarray) -> None:
+        """Command every robot's forward speed (m/s) and turn rate (rad/s, positive to the right)."""
+        heading = self.robot_angle
+        velocity = np.empty((self.n_robots, 2))
+        velocity[:, 0] = speed * np.cos(heading)
+        velocity[:, 1] = speed * np.sin(heading)
+        self.table.write_motion(self.control_rows, velocity, turn_rate)
+
+    def step(self, dt: float, substeps: int) -> None:
+        """Advance the physics by ``dt`` seconds in ``substeps`` pymunk steps, then read the bodies."""
+        sub_dt = dt / substeps
+        for _ in range(substeps):
+            self.space.step(sub_dt)
+        self.table.read()
+
+    def contact_force(self, dt: float) -> np.ndarray:
+        """Total contact force on each robot over the last pymunk step, newtons."""
+        rows_a, rows_b, impulse, _ = self.table.contacts()
+        force = np.zeros(self.n_robots)
+        for rows in (rows_a, rows_b):
+            robot = self._robot_of_row[rows]
+            hit = (rows >= 0) & (robot >= 0)
+            np.add.at(force, robot[hit], impulse[hit])
+        return force / dt
+
+    def max_penetration(self) -> float:
+        """Deepest overlap between any two shapes (or a shape and a wall), metres."""
+        _, _, _, depth = self.table.contacts()
+        return float(depth.max()) if len(depth) else 0.0

@@ -1,0 +1,45 @@
+"""Static floor zones (destination strip, loading and collection circles).
+
+Zones have no bodies: robots and objects drive over them. Sensors and tasks
+ask which points lie in which zone, for many points at once.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from swarm_env.config import ZoneConfig
+
+
+class ZoneMap:
+    """The zones of one arena, queried with arrays of points."""
+
+    def __init__(self, zones: Sequence[ZoneConfig]) -> None:
+        self.zones = tuple(zones)
+        self.names = tuple(zone.name for zone in zones)
+        self.reflectance = np.array([zone.reflectance for zone in zones])
+        self._is_circle = np.array([zone.shape == "circle" for zone in zones], dtype=bool)
+        self._center = np.array([zone.center for zone in zones], dtype=float).reshape(-1, 2)
+        half = [np.asarray(zone.size, dtype=float) / 2.0 for zone in zones]
+        self._half = np.array(half).reshape(-1, 2)
+        self._radius = np.array([zone.radius for zone in zones])
+
+    def index(self, name: str) -> int:
+        """Position of the zone called ``name``."""
+        return self.names.index(name)
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        """Boolean (n_points, n_zones): whether each point lies in each zone."""
+        delta = points[:, None, :] - self._center[None, :, :]
+        in_circle = np.einsum("pzk,pzk->pz", delta, delta) <= self._radius**2
+        in_rect = np.all(np.abs(delta) <= self._half[None, :, :], axis=2)
+        return np.where(self._is_circle[None, :], in_circle, in_rect)
+
+    def first_zone(self, points: np.ndarray) -> np.ndarray:
+        """Index of the first zone containing each point, or -1 for plain floor."""
+        inside = self.contains(points)
+        if inside.shape[1] == 0:
+            return np.full(len(points), -1)
+        return np.where(inside.any(axis=1), inside.argmax(axis=1), -1)

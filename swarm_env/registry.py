@@ -1,0 +1,72 @@
+"""Scenario ids for ``swarm_env.make`` and Gymnasium ids for the single-agent views.
+
+PettingZoo ids (``swarm_env.make``): ``Wander-v0``, ``Foraging-v0``,
+``Transport-v0``. Gymnasium ids (``gymnasium.make``, registered on
+``import swarm_env``): ``swarm_env/<Scenario>-SingleRobot-v0`` and
+``swarm_env/<Scenario>-Swarm-v0``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium
+
+from swarm_env.config import ScenarioConfig
+from swarm_env.errors import ConfigError
+from swarm_env.tasks import foraging, transport, wander
+
+PRESETS: dict[str, Callable[..., ScenarioConfig]] = {
+    "Wander-v0": wander.config,
+    "Foraging-v0": foraging.config,
+    "Transport-v0": transport.config,
+}
+APIS = ("parallel", "aec")
+GYM_VIEWS = {"SingleRobot": "swarm_env.gym_envs:SingleRobotEnv", "Swarm": "swarm_env.gym_envs:SwarmBatchEnv"}
+
+
+def scenario_config(env_id: str, **overrides: Any) -> ScenarioConfig:
+    """The validated config of a registered scenario with ``overrides`` applied."""
+    if env_id not in PRESETS:
+        raise ConfigError("id", env_id, f"one of {sorted(PRESETS)}")
+    return PRESETS[env_id](**overrides)
+
+
+def make(env_id: str, render_mode: str | None = None, api: str = "parallel", **overrides: Any) -> Any:
+    """A PettingZoo env for a registered scenario: ``parallel`` (default) or ``aec``."""
+    from swarm_env.env import SwarmParallelEnv, aec_env
+
+    if api not in APIS:
+        raise ConfigError("api", api, f"one of {APIS}")
+    config = scenario_config(env_id, **overrides)
+    if api == "aec":
+        return aec_env(config, render_mode=render_mode)
+    return SwarmParallelEnv(config, render_mode=render_mode)
+
+
+def _gym_entry(view: str, env_id: str) -> Callable[..., gymnasium.Env]:
+    import importlib
+
+    module, name = GYM_VIEWS[view].split(":")
+
+    def entry(render_mode: str | None = None, **kwargs: Any) -> gymnasium.Env:
+        view_args = {k: kwargs.pop(k) for k in ("learner", "teammates") if k in kwargs}
+        cls = getattr(importlib.import_module(module), name)
+        return cls(scenario_config(env_id, **kwargs), render_mode=render_mode, **view_args)
+
+    return entry
+
+
+def gym_ids() -> list[str]:
+    """Every Gymnasium id this package registers."""
+    return [f"swarm_env/{env_id.removesuffix('-v0')}-{view}-v0" for env_id in PRESETS for view in GYM_VIEWS]
+
+
+def register_gym_envs() -> None:
+    """Register the single-agent views with Gymnasium (idempotent)."""
+    for env_id in PRESETS:
+        for view in GYM_VIEWS:
+            gym_id = f"swarm_env/{env_id.removesuffix('-v0')}-{view}-v0"
+            if gym_id not in gymnasium.registry:
+                gymnasium.register(id=gym_id, entry_point=_gym_entry(view, env_id))

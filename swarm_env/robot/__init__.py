@@ -1,0 +1,1 @@
+"""The e-puck model: geometry, sensors, actuators and battery (thesis 3.2)."""

@@ -1,0 +1,245 @@
+"""The array API: one swarm, stepped with an (N, 2) array of wheel commands.
+
+This is the simulator beneath the PettingZoo and Gymnasium adapters, and
+what training and experiments should call directly (building dicts alone
+costs about 1 us per agent per step, DESIGN.md). State is a struct of
+arrays over robots; one step runs, in order (DESIGN.md, "One step"):
+
+actions -> actuators -> physics -> sensors -> radio -> task -> observations
+
+Every random draw comes from the generator seeded by :meth:`reset`, in a
+fixed order, so a seed fixes the whole trajectory bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from swarm_env import observation
+from swarm_env.config import ScenarioConfig
+from swarm_env.neighbours import Neighbours
+from swarm_env.physics.world import World
+from swarm_env.physics.zones import ZoneMap
+from swarm_env.radio import GPS, HEADING, IR, PAYLOAD_START, WHEELS, Radio
+from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity
+from swarm_env.tasks import make_task
+
+_PLACEMENT_TRIES = 10_000
+
+
+class Simulator:
+    """A swarm of e-pucks in one arena, with its radio and its task."""
+
+    def __init__(self, config: ScenarioConfig) -> None:
+        self.config = config
+        self.n_robots = config.n_robots
+        self.layout = observation.ObservationLayout(config)
+        self.zones = ZoneMap(config.zones)
+        self.task = make_task(config)
+        objects = config.objects
+        self._object_positions = np.array(objects.positions if objects else [], dtype=float).reshape(-1, 2)
+        n_objects = len(self._object_positions)
+        self._radius = np.concatenate(
+            (np.full(self.n_robots, config.robot.radius), np.full(n_objects, objects.radius if objects else 0.0))
+        )
+        self._is_red = np.zeros(self.n_robots + n_objects, dtype=bool)
+        self._is_red[self.n_robots :] = objects is not None and objects.colour == "red"
+        self._has_collar = objects is not None and objects.collar
+        max_radius = float(self._radius.max())
+        self._ir_reach = proximity.REACH + max_radius
+        self._query_radius = max(config.radio.range, config.sensors.camera_range, self._ir_reach)
+        self.rng = np.random.default_rng()
+        self.world: World | None = None
+
+    # -- episode ----------------------------------------------------------
+
+    def reset(self, seed: int | None = None) -> np.ndarray:
+        """Start an episode; returns the first observations (N, D)."""
+        self.rng = np.random.default_rng(seed)
+        cfg = self.config
+        n = self.n_robots
+        starts = self._start_poses()
+        self.world = World(cfg.arena_size, cfg.robot, starts, cfg.objects, self._object_positions)
+        self.time = 0.0
+        self.steps = 0
+        self.commands = np.zeros((n, 2))
+        self.shut_down = np.zeros(n, dtype=bool)
+        self.energy_capacity = cfg.energy.capacity_wh * battery.JOULES_PER_WH
+        self.battery = np.full(n, self.energy_capacity)
+        self.energy_used = np.zeros(n)
+        self.power = np.zeros(n)
+        self.distance = np.zeros(n)
+        self.leds = np.zeros((n, epuck.N_LEDS), dtype=bool)
+        self.payload = np.zeros((n, cfg.radio.payload_size))
+        self.ir_gain = 1.0 + cfg.sensors.ir_gain_spread * self.rng.standard_normal((n, epuck.N_IR))
+        self.radio = Radio(cfg.radio, n)
+        self._sense()
+        self.task.reset(self)
+        return self.observe()
+
+    def _start_poses(self) -> np.ndarray:
+        cfg = self.config
+        if cfg.starts is not None:
+            return np.array(cfg.starts[: self.n_robots], dtype=float)
+        return self._random_poses()
+
+    def _random_poses(self) -> np.ndarray:
+        """Non-overlapping random poses (set-up only, so a Python loop is fine)."""
+        cfg = self.config
+        r = cfg.robot.radius
+        gap = 0.01
+        taken = [(x, y, self._radius[-1]) for x, y in self._object_positions]
+        poses = []
+        for _ in range(_PLACEMENT_TRIES):
+            x, y = self.rng.uniform(r + gap, cfg.arena_size - r - gap, size=2)
+            if all(math.hypot(x - ox, y - oy) >= r + orad + gap for ox, oy, orad in taken):
+                heading = self.rng.uniform(-math.pi, math.pi)
+                poses.append((x, y, heading))
+                taken.append((x, y, r))
+                if len(poses) == self.n_robots:
+                    return np.array(poses)
+        raise RuntimeError(
+            f"could not place {self.n_robots} robots without overlap in {_PLACEMENT_TRIES} tries; "
+            "use fewer robots or a larger arena"
+        )
+
+    # -- stepping ---------------------------------------------------------
+
+    @property
+    def powered(self) -> np.ndarray:
+        """Robots that are running: battery left and not shut down."""
+        return (self.battery > 0.0) & ~self.shut_down
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Advance one control step.
+
+        Returns ``(observations (N, D), rewards (N,), terminated (N,),
+        truncated (N,))``. A robot is terminated when it is no longer
+        powered, or when the task completes; all are truncated at
+        ``max_time``.
+        """
+        cfg = self.config
+        assert self.world is not None, "call reset() before step()"
+        powered = self.powered
+        self.commands = actuators.check_commands(actions, self.n_robots) * powered[:, None]
+        speed, turn_rate = actuators.body_motion(self.commands, cfg.robot.max_speed, cfg.robot.axle)
+        before = self.world.robot_pos.copy()
+        self.world.drive(speed, turn_rate)
+        self.world.step(cfg.dt, cfg.substeps)
+        self.time = (self.steps + 1) * cfg.dt
+        self.steps += 1
+        moved = self.world.robot_pos - before
+        self.distance += np.hypot(moved[:, 0], moved[:, 1])
+        self._drain_battery(powered)
+        self._sense()
+        rewards = self.task.step(self)
+        terminated = ~self.powered | self.task.completed
+        truncated = np.full(self.n_robots, self.time >= cfg.max_time - 1e-9)
+        return self.observe(), rewards, terminated, truncated
+
+    def _drain_battery(self, powered: np.ndarray) -> None:
+        cfg = self.config
+        load = self.world.contact_force(cfg.dt / cfg.substeps) / cfg.robot.motor_force
+        radio_on = powered & self.config.sensors.has("radio")
+        self.power = battery.power(cfg.energy, powered, radio_on, self.commands, load)
+        spent = np.minimum(self.power * cfg.dt, self.battery)
+        self.battery -= spent
+        self.energy_used += spent
+
+    def shutdown(self, robots: np.ndarray | list[int]) -> None:
+        """Switch robots off for the rest of the episode: no motion, no radio."""
+        self.shut_down[np.asarray(robots, dtype=int)] = True
+
+    # -- sensing ----------------------------------------------------------
+
+    def _sense(self) -> None:
+        cfg = self.config
+        sensors = cfg.sensors
+        world = self.world
+        n = self.n_robots
+        pos, heading = world.robot_pos, world.robot_angle
+        centres = np.concatenate((pos, world.object_pos))
+        near = Neighbours(centres, self._query_radius)
+        self.near = near
+        powered = self.powered
+        if sensors.has("proximity"):
+            close = (near.src < n) & (near.dist <= self._ir_reach)
+            viewer, target = near.src[close], near.dst[close]
+            free = proximity.free_distance(
+                pos, heading, cfg.arena_size, viewer, centres[target], self._radius[target]
+            )
+            self.ir = proximity.read(free, self.ir_gain, sensors.ir_noise, self.rng)
+        else:
+            self.ir = np.zeros((n, epuck.N_IR))
+        if sensors.has("ground"):
+            collars = world.object_pos if self._has_collar else np.zeros((0, 2))
+            collar_radius = cfg.objects.radius + cfg.objects.collar_width if self._has_collar else 0.0
+            points = ground.sensor_points(pos, heading)
+            true_ground = ground.reflectance(points, self.zones, collars, collar_radius)
+            self.ground = ground.read(true_ground, sensors.ground_noise, self.rng)
+        else:
+            self.ground = np.zeros((n, epuck.N_GROUND))
+        self.gps = navigation.read_gps(pos, sensors.gps_sigma, self.rng)
+        self.compass = navigation.read_compass(heading, sensors.compass_sigma, self.rng)
+        if sensors.has("camera"):
+            seen, bearing, width = camera.detect(
+                n, heading, near, self._radius, self._is_red, sensors.camera_range, sensors.camera_half_fov
+            )
+            self.camera = np.stack(
+                (seen, bearing / sensors.camera_half_fov, np.minimum(width / (2 * sensors.camera_half_fov), 1.0)),
+                axis=1,
+            )
+        else:
+            self.camera = np.zeros((n, 3))
+        radio_on = powered & sensors.has("radio")
+        self.radio.step(self.steps, self._packet_content(), radio_on, near, self.rng)
+        self.ir *= powered[:, None]
+        self.ground *= powered[:, None]
+        self.camera *= powered[:, None]
+
+    def _packet_content(self) -> np.ndarray:
+        content = np.empty((self.n_robots, self.radio.width))
+        content[:, GPS] = self.gps
+        content[:, HEADING] = self.compass
+        content[:, WHEELS] = self.commands
+        content[:, IR] = self.ir
+        content[:, PAYLOAD_START:] = self.payload
+        return content
+
+    def observe(self) -> np.ndarray:
+        """The current flat observations, (N, D) float32; zeros for unpowered robots."""
+        layout = self.layout
+        sensors = self.config.sensors
+        f = layout.fields
+        obs = np.zeros((self.n_robots, layout.size), dtype=np.float32)
+        obs[:, f["ir"].slice] = self.ir
+        obs[:, f["ground"].slice] = self.ground
+        if sensors.has("gps"):
+            obs[:, f["gps"].slice] = self.gps
+        if sensors.has("compass"):
+            obs[:, f["compass"].slice] = np.stack((np.cos(self.compass), np.sin(self.compass)), axis=1)
+        obs[:, f["camera"].slice] = self.camera
+        if sensors.has("battery"):
+            obs[:, f["battery"].slice] = (self.battery / self.energy_capacity)[:, None]
+        if sensors.has("radio") and layout.summary_k:
+            inbox = self.radio.inbox
+            obs[:, f["radio"].slice] = observation.radio_summary(
+                layout.summary_k, self.gps, inbox.valid, inbox.hops, inbox.d_signal, inbox.content[:, :, GPS]
+            )
+        obs *= self.powered[:, None]
+        return obs
+
+    def ground_truth(self) -> dict[str, Any]:
+        """True state, kept apart from what robots sense: arrays over robots."""
+        world = self.world
+        return {
+            "pose": np.column_stack((world.robot_pos, world.robot_angle)),
+            "distance": self.distance.copy(),
+            "energy_used": self.energy_used.copy(),
+            "battery": self.battery.copy(),
+            "powered": self.powered,
+            "inbox_dropped": self.radio.dropped.copy(),
+        }

@@ -1,0 +1,91 @@
+"""Pairwise container transport in the 5 m arena (thesis 6.1-6.2).
+
+Eight red containers with black collars start at the centre (Table A.3);
+each is to pass through the loading circle (top right) and then reach the
+collection circle (bottom right). A container counts as collected once its
+centre is in the collection circle after having been in the loading circle;
+the task completes when all eight are. Robots start in the bottom-left
+corner facing north (Table A.2). Every robot gets +0.5 for each container
+loaded and +1 for each collected in the step.
+
+The circles' size and exact place were in a lost figure: 0.5 m radius,
+0.75 m from the two walls, is our choice.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from swarm_env.config import ObjectConfig, ScenarioConfig, ZoneConfig
+from swarm_env.tasks.layouts import object_positions, robot_starts
+
+if TYPE_CHECKING:
+    from swarm_env.simulator import Simulator
+
+ARENA_SIZE = 5.0
+LOADING = ZoneConfig(
+    name="loading", shape="circle", center=(4.25, 0.75), radius=0.5, reflectance=0.5, colour=(150, 190, 230)
+)
+COLLECTION = ZoneConfig(
+    name="collection", shape="circle", center=(4.25, 4.25), radius=0.5, reflectance=0.3, colour=(150, 220, 150)
+)
+
+
+def config(**overrides: Any) -> ScenarioConfig:
+    """The thesis's transport scenario (12 robots unless overridden)."""
+    base = ScenarioConfig(
+        name="transport",
+        task="transport",
+        arena_size=ARENA_SIZE,
+        n_robots=12,
+        starts=robot_starts("transport_5m"),
+        zones=(LOADING, COLLECTION),
+        objects=ObjectConfig(
+            positions=object_positions("transport_5m", "container"),
+            radius=0.05,
+            mass=0.1,
+            colour="red",
+            collar=True,
+        ),
+        max_time=3600.0,
+    )
+    return base.with_overrides(**overrides)
+
+
+class TransportTask:
+    """Take every container through the loading circle to the collection circle."""
+
+    def __init__(self) -> None:
+        self.completed = False
+        self.loaded = np.zeros(0, dtype=bool)
+        self.collected = np.zeros(0, dtype=bool)
+        self.delivery_time = np.zeros(0)
+
+    def reset(self, sim: Simulator) -> None:
+        n = sim.world.n_objects
+        self.completed = False
+        self.loaded = np.zeros(n, dtype=bool)
+        self.collected = np.zeros(n, dtype=bool)
+        self.delivery_time = np.full(n, np.nan)
+        self._loading = sim.zones.index("loading")
+        self._collection = sim.zones.index("collection")
+
+    def step(self, sim: Simulator) -> np.ndarray:
+        inside = sim.zones.contains(sim.world.object_pos)
+        new_loaded = inside[:, self._loading] & ~self.loaded
+        self.loaded |= new_loaded
+        new_collected = inside[:, self._collection] & self.loaded & ~self.collected
+        self.collected |= new_collected
+        self.delivery_time[new_collected] = sim.time
+        self.completed = bool(self.collected.all())
+        reward = 0.5 * new_loaded.sum() + float(new_collected.sum())
+        return np.full(sim.n_robots, reward)
+
+    def info(self) -> dict[str, Any]:
+        return {
+            "loaded": int(self.loaded.sum()),
+            "collected": int(self.collected.sum()),
+            "delivery_time": self.delivery_time.copy(),
+        }

@@ -1,0 +1,52 @@
+"""Wander: robots roam an empty arena (thesis A.4), a task with no end.
+
+The reward is the classic obstacle-avoidance fitness of Floreano and Mondada
+(1994), so that learned wander policies have something to climb:
+``V * (1 - sqrt(dV)) * (1 - i)`` with V the mean wheel command, dV the
+absolute wheel difference over 2, and i the strongest IR reading.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from swarm_env.config import ScenarioConfig
+
+if TYPE_CHECKING:
+    from swarm_env.simulator import Simulator
+
+
+class WanderTask:
+    """Roam without hitting anything; never completes."""
+
+    completed = False
+
+    def reset(self, sim: Simulator) -> None:
+        self.completed = False
+
+    def step(self, sim: Simulator) -> np.ndarray:
+        commands = sim.commands
+        speed = 0.5 * (commands[:, 0] + commands[:, 1])
+        turning = 0.5 * np.abs(commands[:, 0] - commands[:, 1])
+        proximity = sim.ir.max(axis=1)
+        return speed * (1.0 - np.sqrt(turning)) * (1.0 - proximity) * sim.powered
+
+    def info(self) -> dict[str, Any]:
+        return {}
+
+
+def config(**overrides: Any) -> ScenarioConfig:
+    """Wander in the empty 1.5 m arena from the foraging start layout (Table A.1)."""
+    from swarm_env.tasks.layouts import robot_starts
+
+    base = ScenarioConfig(
+        name="wander",
+        task="wander",
+        arena_size=1.5,
+        n_robots=10,
+        starts=robot_starts("foraging_1.5m"),
+        max_time=600.0,
+    )
+    return base.with_overrides(**overrides)

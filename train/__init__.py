@@ -1,0 +1,1 @@
+"""Training, experiments and reports (SB3 policies, sweeps, thesis tables)."""
