@@ -17,9 +17,11 @@ field               size   meaning
                            (valid, d_signal m, d_navigation m) each
 ==================  =====  ==================================================
 
-A disabled sensor's field reads zeros. GPS and radio distances are
-unbounded (noise and faults can push them anywhere), so their bounds are
-infinite; every other field is bounded as listed.
+A disabled sensor's field reads zeros. The GPS reports positions within one
+arena size around the arena (:func:`gps_bounds`; a reading beyond saturates,
+as a device's numeric range does), so every distance between two readings
+is at most ``max_distance``; signal distances saturate there too. Every
+field is therefore bounded and every observation lies in its space.
 """
 
 from __future__ import annotations
@@ -33,6 +35,17 @@ from swarm_env.config import ScenarioConfig
 from swarm_env.robot import epuck
 
 RADIO_FIELDS = ("valid", "d_signal", "d_navigation")
+
+
+def gps_bounds(arena_size: float) -> tuple[float, float]:
+    """The GPS's reporting range on each axis: one arena size beyond each wall."""
+    return -arena_size, 2.0 * arena_size
+
+
+def max_distance(arena_size: float) -> float:
+    """The largest distance between two GPS readings; signal distances saturate here too."""
+    low, high = gps_bounds(arena_size)
+    return float(np.sqrt(2.0) * (high - low))
 
 
 @dataclass(frozen=True)
@@ -55,13 +68,14 @@ class ObservationLayout:
 
     def __init__(self, config: ScenarioConfig) -> None:
         k = config.radio.summary_k
-        inf = np.inf
+        gps_low, gps_high = gps_bounds(config.arena_size)
+        far = max_distance(config.arena_size)
         radio_low = np.tile([0.0, 0.0, 0.0], k)
-        radio_high = np.tile([1.0, inf, inf], k)
+        radio_high = np.tile([1.0, far, far], k)
         specs = [
             ("ir", np.zeros(epuck.N_IR), np.ones(epuck.N_IR)),
             ("ground", np.zeros(epuck.N_GROUND), np.ones(epuck.N_GROUND)),
-            ("gps", np.full(2, -inf), np.full(2, inf)),
+            ("gps", np.full(2, gps_low), np.full(2, gps_high)),
             ("compass", np.full(2, -1.0), np.ones(2)),
             ("camera", np.array([0.0, -1.0, 0.0]), np.ones(3)),
             ("battery", np.zeros(1), np.ones(1)),
@@ -98,6 +112,7 @@ class ObservationLayout:
 
 def radio_summary(
     k: int,
+    far: float,
     gps: np.ndarray,
     valid: np.ndarray,
     hops: np.ndarray,
@@ -117,6 +132,6 @@ def radio_summary(
     d_nav = np.linalg.norm(sender_gps[rows, order] - gps[:, None, :], axis=-1)
     width = order.shape[1]
     out[:, :width, 0] = chosen
-    out[:, :width, 1] = np.where(chosen, d_signal[rows, order], 0.0)
+    out[:, :width, 1] = np.where(chosen, np.minimum(d_signal[rows, order], far), 0.0)
     out[:, :width, 2] = np.where(chosen, d_nav, 0.0)
     return out.reshape(n, -1)

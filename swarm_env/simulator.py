@@ -51,6 +51,8 @@ class Simulator:
         max_radius = float(self._radius.max())
         self._ir_reach = proximity.REACH + max_radius
         self._query_radius = max(config.radio.range, config.sensors.camera_range, self._ir_reach)
+        self._gps_bounds = observation.gps_bounds(config.arena_size)
+        self._far = observation.max_distance(config.arena_size)
         self.rng = np.random.default_rng()
         self.world: World | None = None
 
@@ -182,7 +184,7 @@ class Simulator:
             self.ground = ground.read(true_ground, sensors.ground_noise, self.rng)
         else:
             self.ground = np.zeros((n, epuck.N_GROUND))
-        self.gps = navigation.read_gps(pos, sensors.gps_sigma, self.rng)
+        self.gps = navigation.read_gps(pos, sensors.gps_sigma, self.rng, self._gps_bounds)
         self.compass = navigation.read_compass(heading, sensors.compass_sigma, self.rng)
         if sensors.has("camera"):
             seen, bearing, width = camera.detect(
@@ -227,7 +229,7 @@ class Simulator:
         if sensors.has("radio") and layout.summary_k:
             inbox = self.radio.inbox
             obs[:, f["radio"].slice] = observation.radio_summary(
-                layout.summary_k, self.gps, inbox.valid, inbox.hops, inbox.d_signal, inbox.content[:, :, GPS]
+                layout.summary_k, self._far, self.gps, inbox.valid, inbox.hops, inbox.d_signal, inbox.content[:, :, GPS]
             )
         obs *= self.powered[:, None]
         return obs

@@ -47,7 +47,7 @@ IR_FORWARD = np.array([-row[2] / 1000.0 for row in _TABLE_3_2])
 """Sensor origin along the robot's forward axis, metres."""
 IR_RIGHT = np.array([row[1] / 1000.0 for row in _TABLE_3_2])
 """Sensor origin along the robot's right axis, metres."""
-IR_BEARING = np.array([math.radians(90.0 - row[3]) for row in _TABLE_3_2])
+IR_BEARING = np.array([math.remainder(math.radians(90.0 - row[3]), 2 * math.pi) for row in _TABLE_3_2])
 """Sensor direction relative to the heading, radians, positive to the right."""
 IR_RIGHT_SIDE = np.array([0, 1, 2, 3])
 """ps0-ps3 look to the robot's right, ps4-ps7 to its left."""

@@ -15,11 +15,12 @@ def wrap_angle(angle: np.ndarray) -> np.ndarray:
     return np.pi - np.mod(np.pi - angle, 2.0 * np.pi)
 
 
-def read_gps(pos: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:
-    """GPS positions (N, 2), metres."""
-    if sigma > 0.0:
-        return pos + sigma * rng.standard_normal(pos.shape)
-    return pos.copy()
+def read_gps(
+    pos: np.ndarray, sigma: float, rng: np.random.Generator, bounds: tuple[float, float]
+) -> np.ndarray:
+    """GPS positions (N, 2), metres, saturated to the device's range ``bounds``."""
+    reading = pos + sigma * rng.standard_normal(pos.shape) if sigma > 0.0 else pos
+    return np.clip(reading, bounds[0], bounds[1])
 
 
 def read_compass(heading: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:

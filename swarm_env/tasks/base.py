@@ -28,3 +28,9 @@ class Task(Protocol):
 
     def info(self) -> dict[str, Any]:
         """Task state for ``infos`` (counts, completion)."""
+
+
+def delivered_at(delivery_time: np.ndarray) -> dict[int, float]:
+    """Object index -> delivery time (s), for the objects delivered so far."""
+    done = np.flatnonzero(~np.isnan(delivery_time))
+    return {int(i): float(delivery_time[i]) for i in done}

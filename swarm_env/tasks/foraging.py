@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from swarm_env.config import ObjectConfig, ScenarioConfig, ZoneConfig
+from swarm_env.tasks.base import delivered_at as _delivered_at
 from swarm_env.tasks.layouts import robot_starts
 
 if TYPE_CHECKING:
@@ -71,4 +72,4 @@ class ForagingTask:
         return np.full(sim.n_robots, float(new.sum()))
 
     def info(self) -> dict[str, Any]:
-        return {"delivered": int(self.delivered.sum()), "delivery_time": self.delivery_time.copy()}
+        return {"delivered": int(self.delivered.sum()), "delivery_times": _delivered_at(self.delivery_time)}

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from swarm_env.config import ObjectConfig, ScenarioConfig, ZoneConfig
+from swarm_env.tasks.base import delivered_at as _delivered_at
 from swarm_env.tasks.layouts import object_positions, robot_starts
 
 if TYPE_CHECKING:
@@ -87,5 +88,5 @@ class TransportTask:
         return {
             "loaded": int(self.loaded.sum()),
             "collected": int(self.collected.sum()),
-            "delivery_time": self.delivery_time.copy(),
+            "delivery_times": _delivered_at(self.delivery_time),
         }

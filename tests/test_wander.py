@@ -1,0 +1,46 @@
+"""Ten Braitenberg wanderers for ten simulated minutes break no invariant and never stick to a wall."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import swarm_env
+from agents.wander import BraitenbergWander
+from swarm_env.env import SwarmParallelEnv
+
+
+def test_ten_minute_wander_keeps_invariants():
+    env = swarm_env.make("Wander-v0", n_robots=10)
+    obs = env.reset_array(seed=5)
+    sim = env.sim
+    policy = BraitenbergWander()
+    size = env.config.arena_size
+    radius = env.config.robot.radius
+    steps = round(600.0 / env.config.dt)
+    wall_contact = np.zeros(10)
+    longest_contact = np.zeros(10)
+    deepest = 0.0
+    for _ in range(steps):
+        obs, _, _, _ = env.step_array(policy(obs))
+        pos = sim.world.robot_pos
+        assert np.isfinite(obs).all() and np.isfinite(pos).all()
+        assert ((pos >= 0.0) & (pos <= size)).all(), "a robot left the arena"
+        gap = np.minimum(pos, size - pos).min(axis=1) - radius
+        wall_contact = np.where(gap < 0.005, wall_contact + env.config.dt, 0.0)
+        longest_contact = np.maximum(longest_contact, wall_contact)
+        deepest = max(deepest, sim.world.max_penetration())
+    assert deepest < 0.005, f"bodies overlapped by {deepest * 1000:.1f} mm"
+    assert longest_contact.max() < 10.0, f"a robot stayed against a wall for {longest_contact.max():.1f} s"
+    assert (sim.distance > 20.0).all(), "a robot barely moved in ten minutes"
+    assert sim.time >= 600.0 - 1e-9
+
+
+def test_full_speed_collisions_overlap_under_5mm(quiet):
+    starts = [(0.4, 0.75, 0.0), (1.1, 0.75, np.pi), (0.75, 0.4, np.pi / 2), (0.75, 1.1, -np.pi / 2)]
+    env = SwarmParallelEnv(quiet(starts))
+    env.reset_array(seed=0)
+    deepest = 0.0
+    for _ in range(200):
+        env.step_array(np.ones((4, 2)))
+        deepest = max(deepest, env.sim.world.max_penetration())
+    assert deepest < 0.005
