@@ -129,7 +129,8 @@ def radio_summary(
     order = np.argsort(key, axis=1, kind="stable")[:, :k]
     rows = np.arange(n)[:, None]
     chosen = direct[rows, order]
-    d_nav = np.linalg.norm(sender_gps[rows, order] - gps[:, None, :], axis=-1)
+    offset = sender_gps[rows, order] - gps[:, None, :]
+    d_nav = np.hypot(offset[..., 0], offset[..., 1])
     width = order.shape[1]
     out[:, :width, 0] = chosen
     out[:, :width, 1] = np.where(chosen, np.minimum(d_signal[rows, order], far), 0.0)

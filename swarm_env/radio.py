@@ -22,13 +22,15 @@ a packet only if it is newer than every packet it has accepted from the same
 origin, so a relayed copy of something already heard is ignored, and no
 copy circulates for ever.
 
-Everything is vectorised over packets; the candidate pairs come from the
-step's single KD-tree query (:class:`~swarm_env.neighbours.Neighbours`).
+Packets are rows of two arrays: integers (transmitter, receiver, origin,
+sequence number, hops) and floats (strength, then the content). Everything
+is vectorised over packet copies; the candidate pairs come from the step's
+single KD-tree query (:class:`~swarm_env.neighbours.Neighbours`). Without
+relays no duplicate can arise and the copies are generated already grouped
+by receiver, so that common case skips the sorting and the filtering.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -36,6 +38,10 @@ from swarm_env.config import RadioConfig
 from swarm_env.neighbours import Neighbours
 from swarm_env.robot import epuck
 
+# Columns of a packet's integer row.
+TX, RX, ORIGIN, SEQ, HOPS = range(5)
+# Columns of a packet's float row: strength, then the content.
+STRENGTH = 0
 GPS = slice(0, 2)
 HEADING = 2
 WHEELS = slice(3, 5)
@@ -48,62 +54,48 @@ def content_width(payload_size: int) -> int:
     return PAYLOAD_START + payload_size
 
 
-@dataclass
-class Packets:
-    """A batch of packet copies, one per (transmitter, receiver)."""
-
-    tx: np.ndarray
-    rx: np.ndarray
-    origin: np.ndarray
-    seq: np.ndarray
-    hops: np.ndarray
-    strength: np.ndarray
-    content: np.ndarray
-
-    @classmethod
-    def empty(cls, width: int) -> Packets:
-        ints = np.zeros(0, dtype=np.int64)
-        return cls(ints, ints, ints, ints, ints, np.zeros(0), np.zeros((0, width)))
-
-    def take(self, index: np.ndarray) -> Packets:
-        return Packets(
-            self.tx[index],
-            self.rx[index],
-            self.origin[index],
-            self.seq[index],
-            self.hops[index],
-            self.strength[index],
-            self.content[index],
-        )
-
-    def __len__(self) -> int:
-        return len(self.tx)
-
-
 class Inbox:
-    """What each robot received this step: (N, capacity) arrays, ``valid`` marks used slots."""
+    """What each robot received this step, as (N, capacity) arrays; ``valid`` marks used slots."""
 
     def __init__(self, n_robots: int, capacity: int, width: int) -> None:
         self.valid = np.zeros((n_robots, capacity), dtype=bool)
-        self.sender = np.zeros((n_robots, capacity), dtype=np.int64)
-        self.origin = np.zeros((n_robots, capacity), dtype=np.int64)
-        self.seq = np.zeros((n_robots, capacity), dtype=np.int64)
-        self.hops = np.zeros((n_robots, capacity), dtype=np.int64)
-        self.strength = np.zeros((n_robots, capacity))
+        self.header = np.zeros((n_robots, capacity, 5), dtype=np.int64)
+        self.body = np.zeros((n_robots, capacity, 1 + width))
         self.d_signal = np.zeros((n_robots, capacity))
-        self.content = np.zeros((n_robots, capacity, width))
 
-    def fill(self, packets: Packets, slot: np.ndarray, reference_strength: float) -> None:
+    @property
+    def sender(self) -> np.ndarray:
+        """The transmitter of each packet (the relay, for relayed ones)."""
+        return self.header[..., TX]
+
+    @property
+    def origin(self) -> np.ndarray:
+        return self.header[..., ORIGIN]
+
+    @property
+    def seq(self) -> np.ndarray:
+        """The step at which the origin sent the packet."""
+        return self.header[..., SEQ]
+
+    @property
+    def hops(self) -> np.ndarray:
+        return self.header[..., HOPS]
+
+    @property
+    def strength(self) -> np.ndarray:
+        return self.body[..., STRENGTH]
+
+    @property
+    def content(self) -> np.ndarray:
+        return self.body[..., 1:]
+
+    def fill(self, header: np.ndarray, body: np.ndarray, slot: np.ndarray, reference_strength: float) -> None:
+        rx = header[:, RX]
         self.valid[:] = False
-        rx = packets.rx
         self.valid[rx, slot] = True
-        self.sender[rx, slot] = packets.tx
-        self.origin[rx, slot] = packets.origin
-        self.seq[rx, slot] = packets.seq
-        self.hops[rx, slot] = packets.hops
-        self.strength[rx, slot] = packets.strength
-        self.d_signal[rx, slot] = np.sqrt(reference_strength / packets.strength)
-        self.content[rx, slot] = packets.content
+        self.header[rx, slot] = header
+        self.body[rx, slot] = body
+        self.d_signal[rx, slot] = np.sqrt(reference_strength / body[:, STRENGTH])
 
 
 class Radio:
@@ -120,7 +112,9 @@ class Radio:
         self.relay = np.zeros(n_robots, dtype=bool)
         self.relay[list(config.relays)] = True
         self.last_seen = np.full((n_robots, n_robots), -1, dtype=np.int64)
-        self.in_flight = Packets.empty(self.width)
+        self._relayed_in_flight = False
+        self._header = np.zeros((0, 5), dtype=np.int64)
+        self._body = np.zeros((0, 1 + self.width))
 
     def set_relays(self, robots: np.ndarray, enabled: bool = True) -> None:
         """Turn relaying on or off for the given robots."""
@@ -139,68 +133,122 @@ class Radio:
         ``content`` is (N, width): each robot's packet content at step ``t``;
         ``radio_on`` says who can send and receive.
         """
-        kept = self._deliver(radio_on)
-        relayed = self._relay(kept, radio_on)
-        own = np.flatnonzero(radio_on)
-        tx = np.concatenate((own, relayed.tx))
-        outgoing = Packets(
-            tx=tx,
-            rx=np.zeros_like(tx),
-            origin=np.concatenate((own, relayed.origin)),
-            seq=np.concatenate((np.full(len(own), t, dtype=np.int64), relayed.seq)),
-            hops=np.concatenate((np.zeros(len(own), dtype=np.int64), relayed.hops)),
-            strength=np.zeros(len(tx)),
-            content=np.concatenate((content[own], relayed.content)),
-        )
-        self.sent += np.bincount(outgoing.tx, minlength=self.n_robots)
-        self.in_flight = self._transmit(outgoing, near, rng)
+        relaying = bool((self.relay & radio_on).any()) and self.config.hop_limit > 0
+        header, body = self._deliver(radio_on)
+        own_header, own_body = self._broadcast(t, content, radio_on, near, rng)
+        self._relayed_in_flight = False
+        if relaying:
+            relay_header, relay_body = self._relay(header, body, radio_on, near, rng)
+            self._relayed_in_flight = len(relay_header) > 0
+            own_header = np.concatenate((own_header, relay_header))
+            own_body = np.concatenate((own_body, relay_body))
+        self._header, self._body = own_header, own_body
 
-    def _deliver(self, radio_on: np.ndarray) -> Packets:
-        packets = self.in_flight
-        fresh = radio_on[packets.rx] & (packets.origin != packets.rx)
-        fresh &= packets.seq > self.last_seen[packets.rx, packets.origin]
-        packets = packets.take(np.flatnonzero(fresh))
-        order = np.lexsort((packets.tx, packets.hops, -packets.seq, packets.origin, packets.rx))
-        packets = packets.take(order)
-        same = np.zeros(len(packets), dtype=bool)
-        same[1:] = (
-            (packets.rx[1:] == packets.rx[:-1])
-            & (packets.origin[1:] == packets.origin[:-1])
-            & (packets.seq[1:] == packets.seq[:-1])
-        )
-        packets = packets.take(np.flatnonzero(~same))
-        order = np.lexsort((packets.origin, packets.hops, -packets.seq, packets.rx))
-        packets = packets.take(order)
-        group_start = np.searchsorted(packets.rx, packets.rx, side="left")
-        slot = np.arange(len(packets)) - group_start
-        keep = slot < self.config.inbox_capacity
-        self.dropped += np.bincount(packets.rx[~keep], minlength=self.n_robots)
-        kept = packets.take(np.flatnonzero(keep))
-        slot = slot[keep]
-        self.delivered += np.bincount(kept.rx, minlength=self.n_robots)
-        np.maximum.at(self.last_seen, (kept.rx, kept.origin), kept.seq)
-        self.inbox.fill(kept, slot, self.config.reference_strength)
-        return kept
+    def _deliver(self, radio_on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        header, body = self._header, self._body
+        rx = header[:, RX]
+        relayed = self._relayed_in_flight
+        if relayed:
+            origin = header[:, ORIGIN]
+            fresh = radio_on[rx] & (origin != rx) & (header[:, SEQ] > self.last_seen[rx, origin])
+        else:
+            fresh = radio_on[rx]
+        if not fresh.all():
+            header, body = header[fresh], body[fresh]
+        if relayed:
+            header, body = self._newest_unique(header, body)
+        rx = header[:, RX]
+        counts = np.bincount(rx, minlength=self.n_robots)
+        slot = np.arange(len(rx)) - (np.cumsum(counts) - counts)[rx]
+        capacity = self.config.inbox_capacity
+        if counts.max(initial=0) > capacity:
+            keep = slot < capacity
+            self.dropped += np.bincount(rx[~keep], minlength=self.n_robots)
+            header, body, slot = header[keep], body[keep], slot[keep]
+            counts = np.minimum(counts, capacity)
+        self.delivered += counts
+        if relayed:
+            np.maximum.at(self.last_seen, (header[:, RX], header[:, ORIGIN]), header[:, SEQ])
+        else:
+            self.last_seen[header[:, RX], header[:, ORIGIN]] = header[:, SEQ]
+        self.inbox.fill(header, body, slot, self.config.reference_strength)
+        return header, body
 
-    def _relay(self, kept: Packets, radio_on: np.ndarray) -> Packets:
-        again = self.relay[kept.rx] & radio_on[kept.rx] & (kept.hops < self.config.hop_limit)
-        relayed = kept.take(np.flatnonzero(again))
-        relayed.tx = relayed.rx
-        relayed.hops = relayed.hops + 1
-        return relayed
+    @staticmethod
+    def _newest_unique(header: np.ndarray, body: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """One copy (fewest hops) per (receiver, origin, seq), grouped by receiver, newest first."""
+        rx, origin, seq, hops = header[:, RX], header[:, ORIGIN], header[:, SEQ], header[:, HOPS]
+        order = np.lexsort((hops, -seq, origin, rx))
+        header, body = header[order], body[order]
+        repeat = np.zeros(len(header), dtype=bool)
+        repeat[1:] = np.all(header[1:, [RX, ORIGIN, SEQ]] == header[:-1, [RX, ORIGIN, SEQ]], axis=1)
+        header, body = header[~repeat], body[~repeat]
+        order = np.lexsort((header[:, ORIGIN], header[:, HOPS], -header[:, SEQ], header[:, RX]))
+        return header[order], body[order]
 
-    def _transmit(self, outgoing: Packets, near: Neighbours, rng: np.random.Generator) -> Packets:
-        owner, pair = near.expand(outgoing.tx)
-        rx = near.dst[pair]
-        dist = near.dist[pair]
-        reach = (rx < self.n_robots) & (dist <= self.config.range)
-        if self.config.loss > 0.0:
-            reach &= rng.random(len(reach)) >= self.config.loss
-        owner, rx, dist = owner[reach], rx[reach], dist[reach]
-        strength = self.config.reference_strength / dist**2
-        if self.config.strength_noise > 0.0:
-            strength = strength * np.exp(self.config.strength_noise * rng.standard_normal(len(strength)))
-        copies = outgoing.take(owner)
-        copies.rx = rx
-        copies.strength = strength
-        return copies
+    def _links(self, near: Neighbours, radio_on: np.ndarray) -> np.ndarray:
+        """Pairs that can carry a packet this step, as indices into ``near``'s pairs."""
+        n = self.n_robots
+        links = np.flatnonzero((near.src < n) & (near.dst < n) & (near.dist <= self.config.range))
+        return links[radio_on[near.src[links]] & radio_on[near.dst[links]]]
+
+    def _broadcast(
+        self, t: int, content: np.ndarray, radio_on: np.ndarray, near: Neighbours, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Every powered robot's own packet, one copy per robot in range, grouped by receiver."""
+        links = self._links(near, radio_on)
+        tx, rx = near.dst[links], near.src[links]
+        self.sent += radio_on
+        header = np.empty((len(links), 5), dtype=np.int64)
+        header[:, TX] = tx
+        header[:, RX] = rx
+        header[:, ORIGIN] = tx
+        header[:, SEQ] = t
+        header[:, HOPS] = 0
+        body = np.empty((len(links), 1 + self.width))
+        body[:, 1:] = content[tx]
+        body[:, STRENGTH] = near.dist[links]
+        return self._through_the_air(header, body, rng)
+
+    def _relay(
+        self,
+        header: np.ndarray,
+        body: np.ndarray,
+        radio_on: np.ndarray,
+        near: Neighbours,
+        rng: np.random.Generator,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Relays rebroadcast what they just accepted, one hop more."""
+        rx = header[:, RX]
+        again = self.relay[rx] & (header[:, HOPS] < self.config.hop_limit)
+        header, body = header[again], body[again]
+        self.sent += np.bincount(header[:, RX], minlength=self.n_robots)
+        links = self._links(near, radio_on)
+        link_src = near.src[links]
+        counts = np.bincount(link_src, minlength=self.n_robots)
+        starts = np.cumsum(counts) - counts
+        sizes = counts[header[:, RX]]
+        owner = np.repeat(np.arange(len(header)), sizes)
+        offset = np.arange(len(owner)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+        link = links[starts[header[owner, RX]] + offset]
+        out_header = header[owner]
+        out_header[:, TX] = near.src[link]
+        out_header[:, RX] = near.dst[link]
+        out_header[:, HOPS] += 1
+        out_body = body[owner]
+        out_body[:, STRENGTH] = near.dist[link]
+        return self._through_the_air(out_header, out_body, rng)
+
+    def _through_the_air(
+        self, header: np.ndarray, body: np.ndarray, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Apply loss, and turn the distance in the strength column into a noisy strength."""
+        cfg = self.config
+        if cfg.loss > 0.0:
+            kept = rng.random(len(header)) >= cfg.loss
+            header, body = header[kept], body[kept]
+        strength = cfg.reference_strength / body[:, STRENGTH] ** 2
+        if cfg.strength_noise > 0.0:
+            strength *= np.exp(cfg.strength_noise * rng.standard_normal(len(strength)))
+        body[:, STRENGTH] = strength
+        return header, body

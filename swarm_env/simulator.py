@@ -45,12 +45,12 @@ class Simulator:
         self._radius = np.concatenate(
             (np.full(self.n_robots, config.robot.radius), np.full(n_objects, objects.radius if objects else 0.0))
         )
-        self._is_red = np.zeros(self.n_robots + n_objects, dtype=bool)
-        self._is_red[self.n_robots :] = objects is not None and objects.colour == "red"
+        red = objects is not None and objects.colour == "red"
+        self._red = self.n_robots + np.arange(n_objects) if red else np.zeros(0, dtype=np.intp)
         self._has_collar = objects is not None and objects.collar
         max_radius = float(self._radius.max())
         self._ir_reach = proximity.REACH + max_radius
-        self._query_radius = max(config.radio.range, config.sensors.camera_range, self._ir_reach)
+        self._query_radius = max(config.radio.range, self._ir_reach)
         self._gps_bounds = observation.gps_bounds(config.arena_size)
         self._far = observation.max_distance(config.arena_size)
         self.rng = np.random.default_rng()
@@ -78,6 +78,7 @@ class Simulator:
         self.payload = np.zeros((n, cfg.radio.payload_size))
         self.ir_gain = 1.0 + cfg.sensors.ir_gain_spread * self.rng.standard_normal((n, epuck.N_IR))
         self.radio = Radio(cfg.radio, n)
+        self._update_powered()
         self._sense()
         self.task.reset(self)
         return self.observe()
@@ -110,10 +111,8 @@ class Simulator:
 
     # -- stepping ---------------------------------------------------------
 
-    @property
-    def powered(self) -> np.ndarray:
-        """Robots that are running: battery left and not shut down."""
-        return (self.battery > 0.0) & ~self.shut_down
+    def _update_powered(self) -> None:
+        self.powered = (self.battery > 0.0) & ~self.shut_down
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Advance one control step.
@@ -136,6 +135,7 @@ class Simulator:
         moved = self.world.robot_pos - before
         self.distance += np.hypot(moved[:, 0], moved[:, 1])
         self._drain_battery(powered)
+        self._update_powered()
         self._sense()
         rewards = self.task.step(self)
         terminated = ~self.powered | self.task.completed
@@ -154,6 +154,7 @@ class Simulator:
     def shutdown(self, robots: np.ndarray | list[int]) -> None:
         """Switch robots off for the rest of the episode: no motion, no radio."""
         self.shut_down[np.asarray(robots, dtype=int)] = True
+        self._update_powered()
 
     # -- sensing ----------------------------------------------------------
 
@@ -163,15 +164,14 @@ class Simulator:
         world = self.world
         n = self.n_robots
         pos, heading = world.robot_pos, world.robot_angle
-        centres = np.concatenate((pos, world.object_pos))
-        near = Neighbours(centres, self._query_radius)
-        self.near = near
-        powered = self.powered
+        facing = np.exp(1j * heading)
+        near = Neighbours(np.concatenate((pos, world.object_pos)), self._query_radius)
+        position = near.points[:n]
         if sensors.has("proximity"):
-            close = (near.src < n) & (near.dist <= self._ir_reach)
-            viewer, target = near.src[close], near.dst[close]
+            close = np.flatnonzero((near.src < n) & (near.dist <= self._ir_reach))
+            target = near.dst[close]
             free = proximity.free_distance(
-                pos, heading, cfg.arena_size, viewer, centres[target], self._radius[target]
+                position, facing, cfg.arena_size, near.src[close], near.points[target], self._radius[target]
             )
             self.ir = proximity.read(free, self.ir_gain, sensors.ir_noise, self.rng)
         else:
@@ -179,7 +179,7 @@ class Simulator:
         if sensors.has("ground"):
             collars = world.object_pos if self._has_collar else np.zeros((0, 2))
             collar_radius = cfg.objects.radius + cfg.objects.collar_width if self._has_collar else 0.0
-            points = ground.sensor_points(pos, heading)
+            points = ground.sensor_points(position, facing)
             true_ground = ground.reflectance(points, self.zones, collars, collar_radius)
             self.ground = ground.read(true_ground, sensors.ground_noise, self.rng)
         else:
@@ -188,19 +188,16 @@ class Simulator:
         self.compass = navigation.read_compass(heading, sensors.compass_sigma, self.rng)
         if sensors.has("camera"):
             seen, bearing, width = camera.detect(
-                n, heading, near, self._radius, self._is_red, sensors.camera_range, sensors.camera_half_fov
+                n, heading, near, self._radius, self._red, sensors.camera_range, sensors.camera_half_fov
             )
-            self.camera = np.stack(
-                (seen, bearing / sensors.camera_half_fov, np.minimum(width / (2 * sensors.camera_half_fov), 1.0)),
-                axis=1,
-            )
+            self.camera = np.empty((n, 3))
+            self.camera[:, 0] = seen
+            self.camera[:, 1] = bearing / sensors.camera_half_fov
+            self.camera[:, 2] = np.minimum(width / (2 * sensors.camera_half_fov), 1.0)
         else:
             self.camera = np.zeros((n, 3))
-        radio_on = powered & sensors.has("radio")
+        radio_on = self.powered & sensors.has("radio")
         self.radio.step(self.steps, self._packet_content(), radio_on, near, self.rng)
-        self.ir *= powered[:, None]
-        self.ground *= powered[:, None]
-        self.camera *= powered[:, None]
 
     def _packet_content(self) -> np.ndarray:
         content = np.empty((self.n_robots, self.radio.width))
@@ -222,7 +219,10 @@ class Simulator:
         if sensors.has("gps"):
             obs[:, f["gps"].slice] = self.gps
         if sensors.has("compass"):
-            obs[:, f["compass"].slice] = np.stack((np.cos(self.compass), np.sin(self.compass)), axis=1)
+            pointing = np.exp(1j * self.compass)
+            start = f["compass"].start
+            obs[:, start] = pointing.real
+            obs[:, start + 1] = pointing.imag
         obs[:, f["camera"].slice] = self.camera
         if sensors.has("battery"):
             obs[:, f["battery"].slice] = (self.battery / self.energy_capacity)[:, None]
@@ -242,6 +242,6 @@ class Simulator:
             "distance": self.distance.copy(),
             "energy_used": self.energy_used.copy(),
             "battery": self.battery.copy(),
-            "powered": self.powered,
+            "powered": self.powered.copy(),
             "inbox_dropped": self.radio.dropped.copy(),
         }

@@ -11,8 +11,9 @@ from swarm_env.simulator import Simulator
 
 
 def _ray(heading: float, pos: tuple[float, float], sensor: int) -> tuple[np.ndarray, np.ndarray]:
-    origin, direction = proximity.sensor_rays(np.array([pos]), np.array([heading]))
-    return origin[0, sensor], direction[0, sensor]
+    origin, direction = proximity.sensor_rays(np.array([complex(*pos)]), np.exp(1j * np.array([heading])))
+    o, d = origin[0, sensor], direction[0, sensor]
+    return np.array([o.real, o.imag]), np.array([d.real, d.imag])
 
 
 def _expected(distance: float) -> float:

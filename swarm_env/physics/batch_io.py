@@ -14,18 +14,19 @@ import pymunk.batch as pb
 
 _STATE = pb.BodyFields.ANGLE | pb.BodyFields.POSITION | pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
 _MOTION = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
-_CONTACTS = (
-    pb.ArbiterFields.BODY_A_ID
-    | pb.ArbiterFields.BODY_B_ID
-    | pb.ArbiterFields.TOTAL_IMPULSE
-    | pb.ArbiterFields.CONTACT_COUNT
-    | pb.ArbiterFields.DISTANCE_1
-    | pb.ArbiterFields.DISTANCE_2
-)
+_IMPULSES = pb.ArbiterFields.BODY_A_ID | pb.ArbiterFields.BODY_B_ID | pb.ArbiterFields.TOTAL_IMPULSE
+_DEPTHS = pb.ArbiterFields.CONTACT_COUNT | pb.ArbiterFields.DISTANCE_1 | pb.ArbiterFields.DISTANCE_2
 
 
 def _columns(layout: pb.Layout) -> dict[pb.BodyFields | pb.ArbiterFields, slice]:
     return {name: slice(start, start + width) for name, (start, width) in layout.fields.items()}
+
+
+def rows_index(rows: np.ndarray) -> np.ndarray | slice:
+    """``rows`` as a slice when they are consecutive (much faster to index with), else as they are."""
+    if len(rows) and np.array_equal(rows, np.arange(rows[0], rows[0] + len(rows))):
+        return slice(int(rows[0]), int(rows[0]) + len(rows))
+    return rows
 
 
 class BodyTable:
@@ -43,8 +44,10 @@ class BodyTable:
         row_of_id = {int(body_id): row for row, body_id in enumerate(space_ids)}
         self.rows = np.array([row_of_id[body.id] for body in bodies], dtype=np.intp)
         self.n_space_bodies = len(space_ids)
-        self._sorted_ids = np.sort(space_ids)
-        self._row_of_sorted = np.argsort(space_ids, kind="stable")
+        tracked_ids = np.array([body.id for body in bodies], dtype=np.int64)
+        self._tracked_of_sorted = np.argsort(tracked_ids, kind="stable")
+        self._tracked_ids = tracked_ids[self._tracked_of_sorted]
+        self._check_layouts()
         state_layout = pb.get_body_layout(_STATE)
         self._state_stride = state_layout.float_stride
         cols = _columns(state_layout)
@@ -56,21 +59,22 @@ class BodyTable:
         motion_cols = _columns(motion_layout)
         self._motion_vel = motion_cols[pb.BodyFields.VELOCITY]
         self._motion_angvel = motion_cols[pb.BodyFields.ANGULAR_VELOCITY].start
+        if self._angvel != self._vel.stop or self._motion_angvel != self._motion_vel.stop:
+            raise RuntimeError("unexpected pymunk.batch body layout; this pymunk version is not supported")
         self._motion = np.zeros((self.n_space_bodies, motion_layout.float_stride))
-        contact_layout = pb.get_arbiter_layout(_CONTACTS)
-        contact_cols = _columns(contact_layout)
-        self._contact_float_stride = contact_layout.float_stride
-        self._contact_int_stride = contact_layout.int_stride
-        self._id_a = contact_cols[pb.ArbiterFields.BODY_A_ID].start
-        self._id_b = contact_cols[pb.ArbiterFields.BODY_B_ID].start
-        self._count = contact_cols[pb.ArbiterFields.CONTACT_COUNT].start
-        self._impulse = contact_cols[pb.ArbiterFields.TOTAL_IMPULSE]
-        self._dist1 = contact_cols[pb.ArbiterFields.DISTANCE_1].start
-        self._dist2 = contact_cols[pb.ArbiterFields.DISTANCE_2].start
+        self._contact_buffer = pb.Buffer()
         self._read_buffer = pb.Buffer()
         self._write_buffer = pb.Buffer()
         self._write_buffer.set_float_buf(self._motion.reshape(-1))
         self.state = np.zeros((self.n_space_bodies, self._state_stride))
+
+    @staticmethod
+    def _check_layouts() -> None:
+        """The contact readers assume pymunk's packing: ids, then impulse / depths, two per record."""
+        impulses = pb.get_arbiter_layout(_IMPULSES)
+        depths = pb.get_arbiter_layout(_DEPTHS)
+        if (impulses.int_stride, impulses.float_stride, depths.int_stride, depths.float_stride) != (2, 2, 1, 2):
+            raise RuntimeError("unexpected pymunk.batch arbiter layout; this pymunk version is not supported")
 
     def read(self) -> None:
         """Refresh :attr:`state` (one row per space body) from the space."""
@@ -79,51 +83,54 @@ class BodyTable:
         raw = np.frombuffer(self._read_buffer.float_buf())
         self.state = raw.reshape(self.n_space_bodies, self._state_stride).copy()
 
-    def positions(self, rows: np.ndarray) -> np.ndarray:
+    def positions(self, rows: np.ndarray | slice) -> np.ndarray:
         return self.state[rows, self._pos]
 
-    def angles(self, rows: np.ndarray) -> np.ndarray:
+    def angles(self, rows: np.ndarray | slice) -> np.ndarray:
         return self.state[rows, self._angle]
 
-    def velocities(self, rows: np.ndarray) -> np.ndarray:
+    def velocities(self, rows: np.ndarray | slice) -> np.ndarray:
         return self.state[rows, self._vel]
 
-    def angular_velocities(self, rows: np.ndarray) -> np.ndarray:
-        return self.state[rows, self._angvel]
-
-    def write_motion(self, rows: np.ndarray, velocity: np.ndarray, angular_velocity: np.ndarray) -> None:
+    def write_motion(
+        self,
+        rows: np.ndarray | slice,
+        velocity_x: np.ndarray,
+        velocity_y: np.ndarray,
+        angular_velocity: np.ndarray,
+    ) -> None:
         """Set the velocity of the bodies at ``rows``; every other body keeps its own.
 
         The whole space is written in one call, so the other rows are filled
         from the last :meth:`read`, which must be current.
         """
         motion = self._motion
-        motion[:, self._motion_vel] = self.state[:, self._vel]
-        motion[:, self._motion_angvel] = self.state[:, self._angvel]
-        motion[rows, self._motion_vel] = velocity
+        motion[:, self._motion_vel.start : self._motion_angvel + 1] = self.state[:, self._vel.start : self._angvel + 1]
+        motion[rows, self._motion_vel.start] = velocity_x
+        motion[rows, self._motion_vel.start + 1] = velocity_y
         motion[rows, self._motion_angvel] = angular_velocity
         pb.set_space_bodies(self._space, _MOTION, self._write_buffer)
 
-    def contacts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Current contacts as (row_a, row_b, impulse magnitude, deepest penetration).
+    def contact_impulses(self) -> np.ndarray:
+        """Summed contact impulse magnitude on each tracked body over the last pymunk step, (n_tracked,)."""
+        self._contact_buffer.clear()
+        pb.get_space_arbiters(self._space, _IMPULSES, self._contact_buffer)
+        ints = np.frombuffer(self._contact_buffer.int_buf(), dtype=np.int64)
+        floats = np.frombuffer(self._contact_buffer.float_buf()).reshape(-1, 2)
+        impulse = np.hypot(floats[:, 0], floats[:, 1])
+        ids = ints.reshape(-1, 2)
+        where = np.minimum(np.searchsorted(self._tracked_ids, ids), len(self._tracked_ids) - 1)
+        contact, side = np.nonzero(self._tracked_ids[where] == ids)
+        body = self._tracked_of_sorted[where[contact, side]]
+        return np.bincount(body, weights=impulse[contact], minlength=len(self.rows))
 
-        Rows of -1 stand for a static body (walls). Penetration is positive
-        when shapes overlap, in metres.
-        """
+    def max_penetration(self) -> float:
+        """Deepest overlap of any two shapes (or a shape and a wall) in the space, metres."""
         buffer = pb.Buffer()
-        pb.get_space_arbiters(self._space, _CONTACTS, buffer)
-        ints = np.frombuffer(buffer.int_buf(), dtype=np.int64).reshape(-1, self._contact_int_stride)
-        floats = np.frombuffer(buffer.float_buf()).reshape(-1, self._contact_float_stride)
-        rows_a = self._rows_of_ids(ints[:, self._id_a])
-        rows_b = self._rows_of_ids(ints[:, self._id_b])
-        impulse = np.hypot(floats[:, self._impulse.start], floats[:, self._impulse.start + 1])
-        count = ints[:, self._count]
-        depth1 = np.where(count >= 1, -floats[:, self._dist1], 0.0)
-        depth2 = np.where(count >= 2, -floats[:, self._dist2], 0.0)
-        return rows_a, rows_b, impulse, np.maximum(depth1, depth2)
-
-    def _rows_of_ids(self, ids: np.ndarray) -> np.ndarray:
-        where = np.searchsorted(self._sorted_ids, ids)
-        where = np.minimum(where, len(self._sorted_ids) - 1)
-        found = self._sorted_ids[where] == ids
-        return np.where(found, self._row_of_sorted[where], -1)
+        pb.get_space_arbiters(self._space, _DEPTHS, buffer)
+        ints = np.frombuffer(buffer.int_buf(), dtype=np.int64)
+        floats = np.frombuffer(buffer.float_buf()).reshape(-1, 2)
+        if len(ints) == 0:
+            return 0.0
+        depth = np.where(np.arange(2)[None, :] < ints[:, None], -floats, 0.0)
+        return float(depth.max())

@@ -18,7 +18,7 @@ import numpy as np
 import pymunk
 
 from swarm_env.config import ObjectConfig, RobotConfig
-from swarm_env.physics.batch_io import BodyTable
+from swarm_env.physics.batch_io import BodyTable, rows_index
 
 GRAVITY = 9.81
 WALL_RADIUS = 0.01
@@ -49,11 +49,9 @@ class World:
         robot_bodies, control_bodies = self._add_robots(robot_poses)
         object_bodies = self._add_objects(objects, object_positions)
         self.table = BodyTable(self.space, robot_bodies + control_bodies + object_bodies)
-        self.robot_rows = self.table.rows[: self.n_robots]
-        self.control_rows = self.table.rows[self.n_robots : 2 * self.n_robots]
-        self.object_rows = self.table.rows[2 * self.n_robots :]
-        self._robot_of_row = np.full(self.table.n_space_bodies, -1)
-        self._robot_of_row[self.robot_rows] = np.arange(self.n_robots)
+        self.robot_rows = rows_index(self.table.rows[: self.n_robots])
+        self.control_rows = rows_index(self.table.rows[self.n_robots : 2 * self.n_robots])
+        self.object_rows = rows_index(self.table.rows[2 * self.n_robots :])
         self.table.read()
 
     def _add_walls(self) -> None:
@@ -79,15 +77,17 @@ class World:
             control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
             control.position = body.position
             control.angle = body.angle
+            self.space.add(body, shape)
+            bodies.append(body)
+            controls.append(control)
+        for body, control in zip(bodies, controls, strict=True):
             pivot = pymunk.PivotJoint(control, body, (0, 0), (0, 0))
             pivot.max_bias = 0.0
             pivot.max_force = spec.motor_force
             gear = pymunk.GearJoint(control, body, 0.0, 1.0)
             gear.max_bias = 0.0
             gear.max_force = torque
-            self.space.add(body, shape, control, pivot, gear)
-            bodies.append(body)
-            controls.append(control)
+            self.space.add(control, pivot, gear)
         return bodies, controls
 
     def _add_objects(self, objects: ObjectConfig | None, positions: np.ndarray) -> list[pymunk.Body]:
@@ -129,11 +129,8 @@ class World:
 
     def drive(self, speed: np.ndarray, turn_rate: np.ndarray) -> None:
         """Command every robot's forward speed (m/s) and turn rate (rad/s, positive to the right)."""
-        heading = self.robot_angle
-        velocity = np.empty((self.n_robots, 2))
-        velocity[:, 0] = speed * np.cos(heading)
-        velocity[:, 1] = speed * np.sin(heading)
-        self.table.write_motion(self.control_rows, velocity, turn_rate)
+        velocity = speed * np.exp(1j * self.robot_angle)
+        self.table.write_motion(self.control_rows, velocity.real, velocity.imag, turn_rate)
 
     def step(self, dt: float, substeps: int) -> None:
         """Advance the physics by ``dt`` seconds in ``substeps`` pymunk steps, then read the bodies."""
@@ -143,16 +140,9 @@ class World:
         self.table.read()
 
     def contact_force(self, dt: float) -> np.ndarray:
-        """Total contact force on each robot over the last pymunk step, newtons."""
-        rows_a, rows_b, impulse, _ = self.table.contacts()
-        force = np.zeros(self.n_robots)
-        for rows in (rows_a, rows_b):
-            robot = self._robot_of_row[rows]
-            hit = (rows >= 0) & (robot >= 0)
-            np.add.at(force, robot[hit], impulse[hit])
-        return force / dt
+        """Total contact force on each robot over the last pymunk step of length ``dt``, newtons."""
+        return self.table.contact_impulses()[: self.n_robots] / dt
 
     def max_penetration(self) -> float:
         """Deepest overlap between any two shapes (or a shape and a wall), metres."""
-        _, _, _, depth = self.table.contacts()
-        return float(depth.max()) if len(depth) else 0.0
+        return self.table.max_penetration()

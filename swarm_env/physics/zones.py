@@ -39,7 +39,7 @@ class ZoneMap:
 
     def first_zone(self, points: np.ndarray) -> np.ndarray:
         """Index of the first zone containing each point, or -1 for plain floor."""
-        inside = self.contains(points)
-        if inside.shape[1] == 0:
+        if not self.zones:
             return np.full(len(points), -1)
+        inside = self.contains(points)
         return np.where(inside.any(axis=1), inside.argmax(axis=1), -1)

@@ -2,9 +2,13 @@
 
 A robot sees a red cylinder when the cylinder's centre lies within the
 camera's cone (+-30 degrees by default) and range, and no other body (robot
-or cylinder) nearer to the robot covers the line of sight to that centre.
-Of the visible blobs, the one that looks largest is reported: its bearing
+or cylinder) between them covers the line of sight to that centre. Of the
+visible blobs, the one that looks largest is reported: its bearing
 (positive to the right) and its apparent width, the angle it subtends.
+
+Any body that can block the view of a cylinder lies within ``range +
+radius`` of it, so one ball query around each red cylinder yields both its
+possible viewers and its possible occluders.
 """
 
 from __future__ import annotations
@@ -15,12 +19,21 @@ from swarm_env.neighbours import Neighbours
 from swarm_env.robot.navigation import wrap_angle
 
 
+def _ragged(counts: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each entry of ``groups``, the indices of that group's members (groups stored contiguously)."""
+    starts = np.cumsum(counts) - counts
+    sizes = counts[groups]
+    owner = np.repeat(np.arange(len(groups)), sizes)
+    offset = np.arange(len(owner)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    return owner, starts[groups][owner] + offset
+
+
 def detect(
     n_robots: int,
     heading: np.ndarray,
     near: Neighbours,
     radius: np.ndarray,
-    is_red: np.ndarray,
+    red: np.ndarray,
     view_range: float,
     half_fov: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -28,26 +41,37 @@ def detect(
     seen = np.zeros(n_robots, dtype=bool)
     bearing = np.zeros(n_robots)
     width = np.zeros(n_robots)
-    looks = (near.src < n_robots) & is_red[near.dst] & (near.dist <= view_range)
-    candidates = np.flatnonzero(looks)
-    if len(candidates) == 0:
+    if len(red) == 0:
         return seen, bearing, width
-    viewer = near.src[candidates]
-    sight = near.delta[candidates]
+    centres = near.centres
+    ball, member = near.around(red, view_range + float(radius.max()))
+    counts = np.bincount(ball, minlength=len(red))
+    is_viewer = member < n_robots
+    viewer, ball_of = member[is_viewer], ball[is_viewer]
+    target = red[ball_of]
+    sight = centres[target] - centres[viewer]
+    dist = np.hypot(sight[:, 0], sight[:, 1])
     angle = wrap_angle(np.arctan2(sight[:, 1], sight[:, 0]) - heading[viewer])
-    in_cone = np.abs(angle) <= half_fov
-    candidates, viewer, sight, angle = candidates[in_cone], viewer[in_cone], sight[in_cone], angle[in_cone]
-    target_dist = near.dist[candidates]
-    blocked = _occluded(near, candidates, viewer, sight, target_dist, radius)
-    visible = ~blocked
-    candidates, viewer, angle, target_dist = (
-        candidates[visible],
-        viewer[visible],
-        angle[visible],
-        target_dist[visible],
+    ok = (dist <= view_range) & (np.abs(angle) <= half_fov)
+    viewer, ball_of, target, sight, dist, angle = (
+        viewer[ok], ball_of[ok], target[ok], sight[ok], dist[ok], angle[ok]
     )
-    target_radius = radius[near.dst[candidates]]
-    apparent = 2.0 * np.arcsin(np.minimum(target_radius / target_dist, 1.0))
+    owner, slot = _ragged(counts, ball_of)
+    other = member[slot]
+    unit = sight[owner] / dist[owner, None]
+    to_other = centres[other] - centres[viewer[owner]]
+    along = to_other[:, 0] * unit[:, 0] + to_other[:, 1] * unit[:, 1]
+    across = np.abs(to_other[:, 0] * unit[:, 1] - to_other[:, 1] * unit[:, 0])
+    covers = (
+        (other != viewer[owner])
+        & (other != target[owner])
+        & (along > 0.0)
+        & (along < dist[owner])
+        & (across < radius[other])
+    )
+    visible = np.bincount(owner[covers], minlength=len(viewer)) == 0
+    viewer, angle, dist, target = viewer[visible], angle[visible], dist[visible], target[visible]
+    apparent = 2.0 * np.arcsin(np.minimum(radius[target] / dist, 1.0))
     order = np.lexsort((-apparent, viewer))
     first = np.ones(len(order), dtype=bool)
     first[1:] = viewer[order][1:] != viewer[order][:-1]
@@ -56,27 +80,3 @@ def detect(
     bearing[viewer[best]] = angle[best]
     width[viewer[best]] = apparent[best]
     return seen, bearing, width
-
-
-def _occluded(
-    near: Neighbours,
-    candidates: np.ndarray,
-    viewer: np.ndarray,
-    sight: np.ndarray,
-    target_dist: np.ndarray,
-    radius: np.ndarray,
-) -> np.ndarray:
-    """Whether some other body nearer the viewer crosses each line of sight."""
-    blocked = np.zeros(len(candidates), dtype=bool)
-    if len(candidates) == 0:
-        return blocked
-    owner, pair = near.expand(viewer)
-    other = near.dst[pair]
-    nearer = (other != near.dst[candidates][owner]) & (near.dist[pair] < target_dist[owner])
-    owner, pair, other = owner[nearer], pair[nearer], other[nearer]
-    unit = sight[owner] / target_dist[owner, None]
-    along = np.einsum("pk,pk->p", near.delta[pair], unit)
-    across = np.abs(near.delta[pair, 0] * unit[:, 1] - near.delta[pair, 1] * unit[:, 0])
-    covers = (along > 0.0) & (across < radius[other])
-    np.logical_or.at(blocked, owner[covers], True)
-    return blocked

@@ -14,14 +14,17 @@ import numpy as np
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.robot import epuck
 
+SENSOR_OFFSET = epuck.GROUND_FORWARD + 1j * epuck.GROUND_RIGHT
+"""Ground-sensor points in the robot frame (forward + i * right)."""
 
-def sensor_points(pos: np.ndarray, heading: np.ndarray) -> np.ndarray:
-    """Floor points under each robot's ground sensors, (N, 3, 2)."""
-    cos, sin = np.cos(heading)[:, None], np.sin(heading)[:, None]
-    points = np.empty((len(pos), epuck.N_GROUND, 2))
-    points[..., 0] = pos[:, None, 0] + cos * epuck.GROUND_FORWARD - sin * epuck.GROUND_RIGHT
-    points[..., 1] = pos[:, None, 1] + sin * epuck.GROUND_FORWARD + cos * epuck.GROUND_RIGHT
-    return points
+
+def sensor_points(position: np.ndarray, facing: np.ndarray) -> np.ndarray:
+    """Floor points under each robot's ground sensors, (N, 3, 2).
+
+    ``position`` and ``facing`` are complex (N,): centre and ``exp(i heading)``.
+    """
+    points = position[:, None] + facing[:, None] * SENSOR_OFFSET
+    return np.stack((points.real, points.imag), axis=-1)
 
 
 def reflectance(

@@ -9,7 +9,8 @@ then the value saturates at the ADC's 4095 and is divided by it, so the
 observation lies in [0, 1] (1 = touching).
 
 Rays are cast in numpy against circles and the four walls: pymunk's own ray
-queries are 10-28x slower (DESIGN.md).
+queries are 10-28x slower (DESIGN.md). Points and directions are complex
+numbers ``x + iy``, so a rotation by the heading is one multiplication.
 """
 
 from __future__ import annotations
@@ -18,68 +19,70 @@ import numpy as np
 
 from swarm_env.robot import epuck
 
-REACH = float(np.hypot(epuck.IR_FORWARD, epuck.IR_RIGHT).max()) + epuck.IR_RANGE
+SENSOR_OFFSET = epuck.IR_FORWARD + 1j * epuck.IR_RIGHT
+"""Sensor origins in the robot frame (forward + i * right)."""
+SENSOR_DIRECTION = np.exp(1j * epuck.IR_BEARING)
+"""Sensor directions in the robot frame."""
+REACH = float(np.abs(SENSOR_OFFSET).max()) + epuck.IR_RANGE
 """How far from a robot's centre its rays can see, before adding a target's radius."""
 
 
-def sensor_rays(pos: np.ndarray, heading: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Origins and unit directions of every robot's rays, each (N, 8, 2)."""
-    cos, sin = np.cos(heading)[:, None], np.sin(heading)[:, None]
-    origin = np.empty((len(pos), epuck.N_IR, 2))
-    origin[..., 0] = pos[:, None, 0] + cos * epuck.IR_FORWARD - sin * epuck.IR_RIGHT
-    origin[..., 1] = pos[:, None, 1] + sin * epuck.IR_FORWARD + cos * epuck.IR_RIGHT
-    angle = heading[:, None] + epuck.IR_BEARING[None, :]
-    direction = np.stack((np.cos(angle), np.sin(angle)), axis=-1)
-    return origin, direction
+def sensor_rays(position: np.ndarray, facing: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Origins and unit directions of every robot's rays, complex (N, 8).
+
+    ``position`` and ``facing`` are complex (N,): centre and ``exp(i heading)``.
+    """
+    return position[:, None] + facing[:, None] * SENSOR_OFFSET, facing[:, None] * SENSOR_DIRECTION
 
 
 def wall_distance(origin: np.ndarray, direction: np.ndarray, arena_size: float) -> np.ndarray:
     """Free length of each ray inside the square [0, arena_size]^2."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        target = np.where(direction > 0, arena_size, 0.0)
-        t = np.where(direction != 0, (target - origin) / direction, np.inf)
-    return np.maximum(t.min(axis=-1), 0.0)
+    along_x = np.divide(
+        np.where(direction.real > 0, arena_size, 0.0) - origin.real,
+        direction.real,
+        out=np.full(origin.shape, np.inf),
+        where=direction.real != 0,
+    )
+    along_y = np.divide(
+        np.where(direction.imag > 0, arena_size, 0.0) - origin.imag,
+        direction.imag,
+        out=np.full(origin.shape, np.inf),
+        where=direction.imag != 0,
+    )
+    return np.maximum(np.minimum(along_x, along_y), 0.0)
 
 
 def circle_distance(
-    origin: np.ndarray,
-    direction: np.ndarray,
-    viewer: np.ndarray,
-    centre: np.ndarray,
-    radius: np.ndarray,
+    origin: np.ndarray, direction: np.ndarray, centre: np.ndarray, radius: np.ndarray
 ) -> np.ndarray:
-    """Free length of each ray of robot ``viewer[p]`` to the circle ``(centre[p], radius[p])``.
+    """Free length of each ray row ``origin[p], direction[p]`` (P, 8) to the circle ``centre[p], radius[p]``.
 
-    Returns (P, 8), ``inf`` where the ray misses.
+    Returns (P, 8), ``inf`` where the ray misses, 0 where the origin is inside the circle.
     """
-    o = origin[viewer]
-    d = direction[viewer]
-    w = centre[:, None, :] - o
-    b = np.einsum("pkj,pkj->pk", w, d)
-    c = np.einsum("pkj,pkj->pk", w, w) - radius[:, None] ** 2
+    w = centre[:, None] - origin
+    b = (w * direction.conj()).real
+    c = w.real**2 + w.imag**2 - radius[:, None] ** 2
     disc = b * b - c
-    hit = disc >= 0.0
-    t = b - np.sqrt(np.where(hit, disc, 0.0))
-    t = np.where(c <= 0.0, 0.0, t)
-    return np.where(hit & (t >= 0.0), t, np.inf)
+    t = b - np.sqrt(np.maximum(disc, 0.0))
+    return np.where(c <= 0.0, 0.0, np.where((disc >= 0.0) & (t >= 0.0), t, np.inf))
 
 
 def free_distance(
-    pos: np.ndarray,
-    heading: np.ndarray,
+    position: np.ndarray,
+    facing: np.ndarray,
     arena_size: float,
     viewer: np.ndarray,
     centre: np.ndarray,
     radius: np.ndarray,
 ) -> np.ndarray:
-    """Distance along each of the N x 8 rays to the nearest wall or candidate circle."""
-    origin, direction = sensor_rays(pos, heading)
+    """Distance along each of the N x 8 rays to the nearest wall or candidate circle.
+
+    ``viewer[p]`` sees the circle ``(centre[p], radius[p])`` (complex centres).
+    """
+    origin, direction = sensor_rays(position, facing)
     dist = wall_distance(origin, direction, arena_size)
     if len(viewer):
-        to_circle = circle_distance(origin, direction, viewer, centre, radius)
-        flat = dist.reshape(-1)
-        index = (viewer[:, None] * epuck.N_IR + np.arange(epuck.N_IR)[None, :]).reshape(-1)
-        np.minimum.at(flat, index, to_circle.reshape(-1))
+        np.minimum.at(dist, viewer, circle_distance(origin[viewer], direction[viewer], centre, radius))
     return dist
 
 
@@ -92,5 +95,5 @@ def read(distance: np.ndarray, gain: np.ndarray, relative_noise: float, rng: np.
     """Normalised readings in [0, 1] from free ray lengths, with gain and noise."""
     value = raw_value(distance) * gain
     if relative_noise > 0.0:
-        value = value * (1.0 + relative_noise * rng.standard_normal(value.shape))
+        value *= 1.0 + relative_noise * rng.standard_normal(value.shape)
     return np.clip(value, 0.0, epuck.IR_MAX_VALUE) / epuck.IR_MAX_VALUE

@@ -1,0 +1,99 @@
+"""Step-cost benchmark: raw pymunk against our array API and PettingZoo dicts, side by side.
+
+For 12, 100 and 1,000 robots in a wander arena at the foraging density
+(0.225 m^2 per robot), each repeat times, on the same bodies:
+
+* ``pymunk``: ``space.step`` alone (the physics substeps of one control step);
+* ``array``: ``Simulator.step`` through the array API (sensors, radio, task);
+* ``dicts``: ``SwarmParallelEnv.step`` with PettingZoo dicts.
+
+Figures are medians over repeats, printed as robot-steps/s and as a ratio
+to raw pymunk, plus the real-time factor at 12 robots. Machines here are
+shared and noisy: compare the ratios, not the absolute numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from swarm_env.config import ScenarioConfig
+from swarm_env.env import SwarmParallelEnv
+
+AREA_PER_ROBOT = 1.5**2 / 10
+
+
+def scenario(n_robots: int) -> ScenarioConfig:
+    return ScenarioConfig(
+        name=f"bench{n_robots}",
+        task="wander",
+        arena_size=math.sqrt(n_robots * AREA_PER_ROBOT),
+        n_robots=n_robots,
+        starts=None,
+    )
+
+
+def per_step(fn: Callable[[], None], steps: int, repeats: int) -> float:
+    """Median seconds per call of ``fn`` over ``repeats`` runs of ``steps`` calls."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(steps):
+            fn()
+        times.append((time.perf_counter() - start) / steps)
+    return statistics.median(times)
+
+
+def measure(n_robots: int, repeats: int) -> dict[str, float]:
+    env = SwarmParallelEnv(scenario(n_robots))
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(0.2, 1.0, size=(n_robots, 2))
+    action_dict = {agent: actions[i] for i, agent in enumerate(env.possible_agents)}
+    steps = max(20, 4000 // n_robots)
+    cfg = env.config
+    space = env.sim.world.space
+    sub_dt = cfg.dt / cfg.substeps
+
+    def raw() -> None:
+        for _ in range(cfg.substeps):
+            space.step(sub_dt)
+
+    for _ in range(steps):
+        env.step_array(actions)
+    t_raw = per_step(raw, steps, repeats)
+    t_array = per_step(lambda: env.step_array(actions), steps, repeats)
+    t_dict = per_step(lambda: env.step(action_dict), steps, repeats)
+    return {"pymunk": t_raw, "array": t_array, "dicts": t_dict, "dt": cfg.dt}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--robots", type=int, nargs="+", default=[12, 100, 1000])
+    args = parser.parse_args()
+    print(f"median of {args.repeats} repeats; robot-steps/s (ratio of step time to raw pymunk)")
+    print(f"{'robots':>7} {'pymunk us':>10} {'array us':>10} {'array rs/s':>11} {'x pymunk':>9} "
+          f"{'dicts us':>10} {'dicts rs/s':>11} {'x pymunk':>9}")
+    results = {}
+    for n in args.robots:
+        r = measure(n, args.repeats)
+        results[n] = r
+        print(f"{n:>7} {r['pymunk'] * 1e6:>10.1f} {r['array'] * 1e6:>10.1f} {n / r['array']:>11.0f} "
+              f"{r['array'] / r['pymunk']:>9.1f} {r['dicts'] * 1e6:>10.1f} {n / r['dicts']:>11.0f} "
+              f"{r['dicts'] / r['pymunk']:>9.1f}")
+    if 12 in results:
+        r = results[12]
+        print(f"real-time factor at 12 robots: array {r['dt'] / r['array']:.0f}x, dicts {r['dt'] / r['dicts']:.0f}x")
+    if 100 in results and 1000 in results:
+        ratio = (results[1000]["array"] / 1000) / (results[100]["array"] / 100)
+        print(f"per-robot cost at 1000 robots / at 100 robots: {ratio:.2f}")
+
+
+if __name__ == "__main__":
+    main()
