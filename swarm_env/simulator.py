@@ -20,6 +20,7 @@ import numpy as np
 
 from swarm_env import observation
 from swarm_env.config import ScenarioConfig
+from swarm_env.errors import ConfigError
 from swarm_env.neighbours import Neighbours
 from swarm_env.physics.world import World
 from swarm_env.physics.zones import ZoneMap
@@ -28,6 +29,16 @@ from swarm_env.robot import actuators, battery, camera, epuck, ground, navigatio
 from swarm_env.tasks import make_task
 
 _PLACEMENT_TRIES = 10_000
+
+
+def _check_payload(payload: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    values = np.asarray(payload, dtype=float)
+    if values.shape != shape:
+        raise ConfigError("payload.shape", values.shape, f"{shape}: radio.payload_size floats per robot")
+    if not np.isfinite(values).all():
+        robot, slot = np.argwhere(~np.isfinite(values))[0]
+        raise ConfigError(f"payload[{robot}, {slot}]", float(values[robot, slot]), "a finite number")
+    return values
 
 
 class Simulator:
@@ -74,6 +85,7 @@ class Simulator:
         self.energy_used = np.zeros(n)
         self.power = np.zeros(n)
         self.distance = np.zeros(n)
+        self.gps_distance = np.zeros(n)
         self.leds = np.zeros((n, epuck.N_LEDS), dtype=bool)
         self.payload = np.zeros((n, cfg.radio.payload_size))
         self.ir_gain = 1.0 + cfg.sensors.ir_gain_spread * self.rng.standard_normal((n, epuck.N_IR))
@@ -114,8 +126,14 @@ class Simulator:
     def _update_powered(self) -> None:
         self.powered = (self.battery > 0.0) & ~self.shut_down
 
-    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def step(
+        self, actions: np.ndarray, payload: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Advance one control step.
+
+        ``payload`` (N, radio.payload_size), if given, replaces what each
+        robot puts in the payload slot of the packet it broadcasts this step
+        (a controller's messages); otherwise the last payload is sent again.
 
         Returns ``(observations (N, D), rewards (N,), terminated (N,),
         truncated (N,))``. A robot is terminated when it is no longer
@@ -124,6 +142,8 @@ class Simulator:
         """
         cfg = self.config
         assert self.world is not None, "call reset() before step()"
+        if payload is not None:
+            self.payload = _check_payload(payload, self.payload.shape)
         powered = self.powered
         self.commands = actuators.check_commands(actions, self.n_robots) * powered[:, None]
         speed, turn_rate = actuators.body_motion(self.commands, cfg.robot.max_speed, cfg.robot.axle)
@@ -134,9 +154,12 @@ class Simulator:
         self.steps += 1
         moved = self.world.robot_pos - before
         self.distance += np.hypot(moved[:, 0], moved[:, 1])
+        gps_before = self.gps
         self._drain_battery(powered)
         self._update_powered()
         self._sense()
+        gps_moved = self.gps - gps_before
+        self.gps_distance += np.hypot(gps_moved[:, 0], gps_moved[:, 1]) * self.powered
         rewards = self.task.step(self)
         terminated = ~self.powered | self.task.completed
         truncated = np.full(self.n_robots, self.time >= cfg.max_time - 1e-9)
@@ -240,6 +263,7 @@ class Simulator:
         return {
             "pose": np.column_stack((world.robot_pos, world.robot_angle)),
             "distance": self.distance.copy(),
+            "gps_distance": self.gps_distance.copy(),
             "energy_used": self.energy_used.copy(),
             "battery": self.battery.copy(),
             "powered": self.powered.copy(),

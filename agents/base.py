@@ -1,0 +1,75 @@
+"""What controllers see, know and return.
+
+A controller is a function of what each robot perceives (its observation
+row and its radio inbox) to what each robot does (wheel commands and the
+payload of its next broadcast), for all robots at once. It never reads the
+simulator's ground truth.
+
+:class:`Knowledge` is what a robot's designer builds in: the arena size, the
+zones, the size of the objects, its own sensors' geometry. It is derived
+from the scenario config, not from the simulation state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from swarm_env.config import ScenarioConfig, ZoneConfig
+from swarm_env.observation import ObservationLayout
+from swarm_env.radio import Inbox
+
+
+@dataclass(frozen=True)
+class Knowledge:
+    """A priori facts a controller may use."""
+
+    n_robots: int
+    arena_size: float
+    zones: dict[str, ZoneConfig]
+    object_radius: float
+    robot_radius: float
+    camera_half_fov: float
+    payload_size: int
+    dt: float
+    layout: ObservationLayout
+
+    @classmethod
+    def from_config(cls, config: ScenarioConfig) -> Knowledge:
+        return cls(
+            n_robots=config.n_robots,
+            arena_size=config.arena_size,
+            zones={zone.name: zone for zone in config.zones},
+            object_radius=config.objects.radius if config.objects else 0.0,
+            robot_radius=config.robot.radius,
+            camera_half_fov=config.sensors.camera_half_fov,
+            payload_size=config.radio.payload_size,
+            dt=config.dt,
+            layout=ObservationLayout(config),
+        )
+
+
+@dataclass
+class Command:
+    """What every robot does this step: wheel commands (N, 2) and broadcast payload (N, P)."""
+
+    wheels: np.ndarray
+    payload: np.ndarray
+
+
+class Controller(Protocol):
+    """A swarm controller: reset once per episode, then one call per step."""
+
+    def reset(self, knowledge: Knowledge, rng: np.random.Generator) -> None:
+        """Prepare for a new episode."""
+
+    def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        """Commands for all robots from their observations (N, D) and inboxes."""
+
+
+class Policy(Protocol):
+    """A behaviour slot: observations (N, D) to wheel commands (N, 2), e.g. wander."""
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray: ...

@@ -1,0 +1,170 @@
+"""The thesis's forager (3.2.2, Fig. 3.3-3.4), as a state machine vectorised over robots.
+
+wander -> (camera sees an unclaimed red object) approach -> align -> push
+-> (object in the destination) back off -> wander.
+
+* **wander**: the wander slot, Braitenberg (eq. A.1-A.2) unless a learned
+  policy fills it.
+* **approach**: steer at the blob, broadcasting a claim on it so that others
+  leave it; a claim heard from a lower-numbered robot on the same object
+  wins, and the loser goes back to wandering.
+* **align**: circle round the object to the point behind it on the line to
+  the destination, then face along that line.
+* **push**: drive into the object, steering to keep it centred in the
+  camera; when the object has slipped off the line to the destination
+  (after a collision, say), align again.
+* **back off**: reverse away from a delivered object, then wander.
+
+The push line is straight down (+y) into the strip, turned towards the
+arena's centre just enough to leave room for the robot behind an object
+that lies against a wall.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from agents import messages
+from agents.base import Command, Knowledge, Policy
+from agents.perception import Senses, heading_error, steer_to, turn_to, wheels
+from agents.wander import BraitenbergWander
+from swarm_env.radio import Inbox
+
+WANDER, APPROACH, ALIGN, PUSH, BACK_OFF = range(5)
+STATE_NAMES = ("wander", "approach", "align", "push", "back_off")
+
+SAME_OBJECT = 0.12
+"""Two position estimates closer than this (m) are taken to be the same object."""
+CLEARANCE = 0.015
+"""Gap between robot and object at the pushing point, metres."""
+LOST_AFTER = 3.0
+"""Seconds without seeing the object before giving it up."""
+ALIGN_TIMEOUT = 25.0
+BACK_OFF_TIME = 1.5
+OFF_LINE = np.radians(35.0)
+TURNS = np.radians([0, 10, -10, 20, -20, 30, -30, 40, -40, 50, -50, 60, -60, 70, -70, 80, -80, 85, -85])
+"""Candidate turns of the push line away from straight down, smallest first, towards the centre first."""
+"""Push direction error beyond which the robot aligns again."""
+
+
+class Forager:
+    """Scripted foragers for the 1.5 m arena; ``wander`` is the replaceable wander slot."""
+
+    def __init__(self, wander: Policy | None = None) -> None:
+        self.wander = wander
+
+    def reset(self, knowledge: Knowledge, rng: np.random.Generator) -> None:
+        self.k = knowledge
+        n = knowledge.n_robots
+        if self.wander is None:
+            self.wander = BraitenbergWander(knowledge.layout.fields["ir"].slice)
+        strip = knowledge.zones["destination"]
+        self.strip_top = strip.center[1] - strip.size[1] / 2.0
+        self.reach = knowledge.object_radius + knowledge.robot_radius
+        self.state = np.full(n, WANDER)
+        self.target = np.zeros((n, 2))
+        self.clock = np.zeros(n)
+        self.unseen = np.zeros(n)
+        self.ids = np.arange(n)
+
+    def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        k = self.k
+        s = Senses.read(obs, k)
+        heard = messages.Heard.read(inbox)
+        seen_at = s.blob_position(k.object_radius)
+        self.clock += k.dt
+        self.unseen = np.where(s.blob_seen, 0.0, self.unseen + k.dt)
+        busy = (self.state == APPROACH) | (self.state == ALIGN) | (self.state == PUSH)
+        tracking = busy & s.blob_seen & (np.hypot(*(seen_at - self.target).T) < 2 * SAME_OBJECT)
+        self.target[tracking] = seen_at[tracking]
+
+        claimed_by_other = heard.near(messages.CLAIM, seen_at, SAME_OBJECT).any(axis=1)
+        fresh = s.blob_seen & ~claimed_by_other & (seen_at[:, 1] < self.strip_top)
+        start = fresh & (self.state == WANDER)
+        self.target[start] = seen_at[start]
+        self._enter(start, APPROACH)
+
+        outranked = (heard.near(messages.CLAIM, self.target, SAME_OBJECT) & (heard.origin < self.ids[:, None])).any(
+            axis=1
+        )
+        lost = self.unseen > LOST_AFTER
+        self._enter(busy & (outranked | lost), WANDER)
+        self._enter((self.state == ALIGN) & (self.clock > ALIGN_TIMEOUT), WANDER)
+        delivered = (self.state == PUSH) & (self.target[:, 1] > self.strip_top + k.object_radius)
+        self._enter(delivered, BACK_OFF)
+        self._enter((self.state == BACK_OFF) & (self.clock > BACK_OFF_TIME), WANDER)
+
+        line = self._push_line(self.target)
+        behind = self.target - line * (self.reach + CLEARANCE)
+        to_target = self.target - s.gps
+        distance = np.hypot(to_target[:, 0], to_target[:, 1])
+        self._enter((self.state == APPROACH) & (distance < self.reach + 0.06), ALIGN)
+        push_error = np.abs(heading_error(np.arctan2(line[:, 1], line[:, 0]), np.arctan2(to_target[:, 1], to_target[:, 0])))
+        self._enter((self.state == PUSH) & (push_error > OFF_LINE), ALIGN)
+
+        command = self.wander(obs)
+        approach = self.state == APPROACH
+        command[approach] = steer_to(s.gps[approach], s.heading[approach], self.target[approach])
+        align = self.state == ALIGN
+        if align.any():
+            command[align], ready = self._align(s, align, line, behind)
+            self._enter(ready, PUSH)
+        push = self.state == PUSH
+        if push.any():
+            turn = np.where(s.blob_seen[push], 1.5 * s.blob_bearing[push], 0.0)
+            command[push] = wheels(np.full(push.sum(), 0.8), turn)
+        back = self.state == BACK_OFF
+        command[back] = wheels(np.full(back.sum(), -0.5), np.full(back.sum(), 0.3))
+
+        payload = messages.empty_payload(k.n_robots, k.payload_size)
+        claiming = np.isin(self.state, (APPROACH, ALIGN, PUSH))
+        payload[claiming, messages.KIND] = messages.CLAIM
+        payload[claiming, messages.X] = self.target[claiming, 0]
+        payload[claiming, messages.Y] = self.target[claiming, 1]
+        return Command(wheels=command, payload=payload)
+
+    def _enter(self, mask: np.ndarray, state: int) -> None:
+        self.state[mask] = state
+        self.clock[mask] = 0.0
+
+    def _push_line(self, target: np.ndarray) -> np.ndarray:
+        """The direction to push each object: towards the strip, turned just enough to leave room behind it.
+
+        Straight down (+y) is best; an object near a wall may leave no room
+        for a robot behind it on that line, so the line is turned, by the
+        smallest of ``TURNS``, until the pushing point lies inside the arena.
+        """
+        k = self.k
+        low = k.robot_radius + 0.005
+        high = k.arena_size - low
+        towards_centre = np.where(target[:, 0] < k.arena_size / 2, 1.0, -1.0)
+        angles = np.pi / 2 - towards_centre[:, None] * TURNS[None, :]
+        lines = np.stack((np.cos(angles), np.sin(angles)), axis=-1)
+        behind = target[:, None, :] - lines * (self.reach + CLEARANCE)
+        fits = np.all((behind >= low) & (behind <= high), axis=-1)
+        choice = np.where(fits.any(axis=1), fits.argmax(axis=1), 0)
+        return lines[np.arange(len(target)), choice]
+
+    def _align(
+        self, s: Senses, mask: np.ndarray, line: np.ndarray, behind: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Circle to the pushing point behind the object, then face along the line; (commands, ready)."""
+        gps, heading = s.gps[mask], s.heading[mask]
+        target, line_m, behind_m = self.target[mask], line[mask], behind[mask]
+        rel = gps - target
+        ahead = (rel * line_m).sum(axis=1) > -0.5 * self.reach
+        side = np.sign(rel[:, 0] * line_m[:, 1] - rel[:, 1] * line_m[:, 0])
+        side = np.where(side == 0, 1.0, side)
+        perpendicular = np.stack((line_m[:, 1], -line_m[:, 0]), axis=1) * side[:, None]
+        waypoint = np.where(
+            ahead[:, None], target + perpendicular * (self.reach + 0.05) - line_m * 0.03, behind_m
+        )
+        gap = np.hypot(*(gps - behind_m).T)
+        at_point = ~ahead & (gap < 0.025)
+        facing = np.arctan2(line_m[:, 1], line_m[:, 0])
+        command = np.where(
+            at_point[:, None], turn_to(heading, facing), steer_to(gps, heading, waypoint, speed=0.7)
+        )
+        ready = np.zeros(len(mask), dtype=bool)
+        ready[mask] = at_point & (np.abs(heading_error(heading, facing)) < np.radians(8))
+        return command, ready

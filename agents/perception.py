@@ -1,0 +1,88 @@
+"""Reading observations and steering: the shared vocabulary of the scripted behaviours.
+
+Everything here is a function of arrays over robots.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from agents.base import Knowledge
+from swarm_env.robot.navigation import wrap_angle
+
+TURN_GAIN = 0.8
+"""Wheel-command difference per radian of heading error."""
+
+
+@dataclass(frozen=True)
+class Senses:
+    """One step's observation split into what the behaviours use."""
+
+    ir: np.ndarray
+    ground: np.ndarray
+    gps: np.ndarray
+    heading: np.ndarray
+    blob_seen: np.ndarray
+    blob_bearing: np.ndarray
+    blob_width: np.ndarray
+
+    @classmethod
+    def read(cls, obs: np.ndarray, knowledge: Knowledge) -> Senses:
+        f = knowledge.layout.fields
+        compass = obs[:, f["compass"].slice].astype(float)
+        camera = obs[:, f["camera"].slice].astype(float)
+        return cls(
+            ir=obs[:, f["ir"].slice].astype(float),
+            ground=obs[:, f["ground"].slice].astype(float),
+            gps=obs[:, f["gps"].slice].astype(float),
+            heading=np.arctan2(compass[:, 1], compass[:, 0]),
+            blob_seen=camera[:, 0] > 0.5,
+            blob_bearing=camera[:, 1] * knowledge.camera_half_fov,
+            blob_width=camera[:, 2] * 2.0 * knowledge.camera_half_fov,
+        )
+
+    def blob_position(self, object_radius: float) -> np.ndarray:
+        """Where each robot estimates the blob's centre (N, 2), from GPS, compass and apparent size.
+
+        The apparent width ``w`` of a cylinder of radius ``R`` at centre
+        distance ``d`` is ``2 asin(R / d)``; a blob wider than the camera's
+        field saturates, which only happens within about two radii.
+        """
+        distance = object_radius / np.sin(np.maximum(self.blob_width, 1e-3) / 2.0)
+        angle = self.heading + self.blob_bearing
+        return self.gps + distance[:, None] * np.stack((np.cos(angle), np.sin(angle)), axis=1)
+
+
+def unit(vectors: np.ndarray) -> np.ndarray:
+    """Rows scaled to length 1 (zero rows stay zero)."""
+    norm = np.hypot(vectors[:, 0], vectors[:, 1])
+    return vectors / np.where(norm > 0, norm, 1.0)[:, None]
+
+
+def wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:
+    """Wheel commands (N, 2) in [-1, 1] from a forward command and a turn command (positive right).
+
+    The motors saturate at full speed; the controller, not the simulator,
+    owns that limit.
+    """
+    return np.clip(np.stack((forward + turn, forward - turn), axis=1), -1.0, 1.0)
+
+
+def heading_error(heading: np.ndarray, desired: np.ndarray) -> np.ndarray:
+    """Signed angle (positive right) from each heading to the desired one."""
+    return wrap_angle(desired - heading)
+
+
+def steer_to(gps: np.ndarray, heading: np.ndarray, target: np.ndarray, speed: float = 1.0) -> np.ndarray:
+    """Wheel commands that drive each robot to its target point, turning on the spot when facing away."""
+    offset = target - gps
+    error = heading_error(heading, np.arctan2(offset[:, 1], offset[:, 0]))
+    forward = speed * np.clip(np.cos(error), 0.0, 1.0) ** 2
+    return wheels(forward, TURN_GAIN * error)
+
+
+def turn_to(heading: np.ndarray, desired: np.ndarray) -> np.ndarray:
+    """Wheel commands that turn each robot on the spot towards a desired heading."""
+    return wheels(np.zeros(len(heading)), np.clip(TURN_GAIN * heading_error(heading, desired), -0.6, 0.6))
