@@ -99,7 +99,8 @@ class Forager:
         to_target = self.target - s.gps
         distance = np.hypot(to_target[:, 0], to_target[:, 1])
         self._enter((self.state == APPROACH) & (distance < self.reach + 0.06), ALIGN)
-        push_error = np.abs(heading_error(np.arctan2(line[:, 1], line[:, 0]), np.arctan2(to_target[:, 1], to_target[:, 0])))
+        line_angle = np.arctan2(line[:, 1], line[:, 0])
+        push_error = np.abs(heading_error(line_angle, np.arctan2(to_target[:, 1], to_target[:, 0])))
         self._enter((self.state == PUSH) & (push_error > OFF_LINE), ALIGN)
 
         command = self.wander(obs)
