@@ -26,7 +26,7 @@ import numpy as np
 
 from agents import messages
 from agents.base import Command, Knowledge, Policy
-from agents.perception import Senses, heading_error, steer_to, turn_to, wheels
+from agents.perception import Senses, circle_to, heading_error, steer_to, wheels
 from agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
 
@@ -108,8 +108,10 @@ class Forager:
         command[approach] = steer_to(s.gps[approach], s.heading[approach], self.target[approach])
         align = self.state == ALIGN
         if align.any():
-            command[align], ready = self._align(s, align, line, behind)
-            self._enter(ready, PUSH)
+            command[align], ready = circle_to(
+                s.gps[align], s.heading[align], self.target[align], line[align], behind[align], self.reach
+            )
+            self._enter(_scatter(align, ready), PUSH)
         push = self.state == PUSH
         if push.any():
             turn = np.where(s.blob_seen[push], 1.5 * s.blob_bearing[push], 0.0)
@@ -146,26 +148,9 @@ class Forager:
         choice = np.where(fits.any(axis=1), fits.argmax(axis=1), 0)
         return lines[np.arange(len(target)), choice]
 
-    def _align(
-        self, s: Senses, mask: np.ndarray, line: np.ndarray, behind: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Circle to the pushing point behind the object, then face along the line; (commands, ready)."""
-        gps, heading = s.gps[mask], s.heading[mask]
-        target, line_m, behind_m = self.target[mask], line[mask], behind[mask]
-        rel = gps - target
-        ahead = (rel * line_m).sum(axis=1) > -0.5 * self.reach
-        side = np.sign(rel[:, 0] * line_m[:, 1] - rel[:, 1] * line_m[:, 0])
-        side = np.where(side == 0, 1.0, side)
-        perpendicular = np.stack((line_m[:, 1], -line_m[:, 0]), axis=1) * side[:, None]
-        waypoint = np.where(
-            ahead[:, None], target + perpendicular * (self.reach + 0.05) - line_m * 0.03, behind_m
-        )
-        gap = np.hypot(*(gps - behind_m).T)
-        at_point = ~ahead & (gap < 0.025)
-        facing = np.arctan2(line_m[:, 1], line_m[:, 0])
-        command = np.where(
-            at_point[:, None], turn_to(heading, facing), steer_to(gps, heading, waypoint, speed=0.7)
-        )
-        ready = np.zeros(len(mask), dtype=bool)
-        ready[mask] = at_point & (np.abs(heading_error(heading, facing)) < np.radians(8))
-        return command, ready
+
+def _scatter(mask: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """A full-length boolean array holding ``values`` at ``mask`` and False elsewhere."""
+    out = np.zeros(len(mask), dtype=bool)
+    out[mask] = values
+    return out

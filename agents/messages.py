@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swarm_env.radio import PAYLOAD_START, Inbox
+from swarm_env.radio import GPS, IR, PAYLOAD_START, Inbox
 
 NONE = 0.0
 CLAIM = 1.0
@@ -20,8 +20,11 @@ HELP = 2.0
 """``[HELP, x, y, tx, ty]``: I wait behind the container at (x, y) to push it towards (tx, ty)."""
 PARTNER = 3.0
 """``[PARTNER, x, y, tx, ty, finder]``: I am coming to help ``finder`` with that container."""
-KIND, X, Y, TX, TY, PEER, READY, LAG = range(8)
-"""Payload columns. ``READY``: 1 when in pushing position; ``LAG``: how far from its slot, metres."""
+KIND, X, Y, TX, TY, PEER, READY, LAG, SEEN = range(9)
+"""Payload columns. ``READY``: 1 when in pushing position; ``LAG``: how far from its slot, metres;
+``SEEN``: 1 when the sender's camera sees the object this step."""
+WIDTH = 9
+"""Payload floats the scripted behaviours need (``radio.payload_size`` must be at least this)."""
 
 
 def empty_payload(n_robots: int, size: int) -> np.ndarray:
@@ -31,15 +34,31 @@ def empty_payload(n_robots: int, size: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Heard:
-    """The payloads each robot received this step, (N, K, P), with who sent them."""
+    """The packets each robot received this step, (N, K, ...): payloads, who sent them, their GPS and IR."""
 
     valid: np.ndarray
     origin: np.ndarray
     payload: np.ndarray
+    gps: np.ndarray
+    ir: np.ndarray
 
     @classmethod
     def read(cls, inbox: Inbox) -> Heard:
-        return cls(valid=inbox.valid, origin=inbox.origin, payload=inbox.content[..., PAYLOAD_START:])
+        content = inbox.content
+        return cls(
+            valid=inbox.valid,
+            origin=inbox.origin,
+            payload=content[..., PAYLOAD_START:],
+            gps=content[..., GPS],
+            ir=content[..., IR],
+        )
+
+    def latest_from(self, senders: np.ndarray) -> Packet:
+        """Each robot's packet from ``senders[i]`` (-1: nobody), with whether one arrived."""
+        mine = self.valid & (self.origin == senders[:, None]) & (senders[:, None] >= 0)
+        got = mine.any(axis=1)
+        rows, slot = np.arange(len(got)), mine.argmax(axis=1)
+        return Packet(payload=self.payload[rows, slot], gps=self.gps[rows, slot], ir=self.ir[rows, slot], heard=got)
 
     def of_kind(self, kind: float) -> np.ndarray:
         """(N, K) mask of valid messages of ``kind``."""
@@ -50,3 +69,13 @@ class Heard:
         dx = self.payload[..., X] - points[:, None, 0]
         dy = self.payload[..., Y] - points[:, None, 1]
         return self.of_kind(kind) & (dx * dx + dy * dy <= radius * radius)
+
+
+@dataclass(frozen=True)
+class Packet:
+    """One packet per robot, (N, ...); ``heard`` says which robots actually received one."""
+
+    payload: np.ndarray
+    gps: np.ndarray
+    ir: np.ndarray
+    heard: np.ndarray

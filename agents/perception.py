@@ -86,3 +86,37 @@ def steer_to(gps: np.ndarray, heading: np.ndarray, target: np.ndarray, speed: fl
 def turn_to(heading: np.ndarray, desired: np.ndarray) -> np.ndarray:
     """Wheel commands that turn each robot on the spot towards a desired heading."""
     return wheels(np.zeros(len(heading)), np.clip(TURN_GAIN * heading_error(heading, desired), -0.6, 0.6))
+
+
+def circle_to(
+    gps: np.ndarray,
+    heading: np.ndarray,
+    centre: np.ndarray,
+    line: np.ndarray,
+    point: np.ndarray,
+    reach: float,
+    tolerance: float = 0.025,
+    side: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Go round an object to a pushing ``point`` behind it on ``line``, then face along the line.
+
+    A robot on the object's far side first heads for a waypoint beside it
+    and just behind it, so as not to push the object while getting round:
+    on ``side`` (+1 or -1 of the line, e.g. the side of the robot's slot),
+    or by default on whichever side the robot already is. Returns the wheel
+    commands and whether each robot is in place and facing along the line
+    (within 8 degrees).
+    """
+    rel = gps - centre
+    ahead = (rel * line).sum(axis=1) > -0.5 * reach
+    if side is None:
+        side = np.sign(rel[:, 0] * line[:, 1] - rel[:, 1] * line[:, 0])
+        side = np.where(side == 0, 1.0, side)
+    perpendicular = np.stack((line[:, 1], -line[:, 0]), axis=1)
+    beside = centre + perpendicular * side[:, None] * (reach + 0.05) - line * (0.5 * reach + 0.03)
+    waypoint = np.where(ahead[:, None], beside, point)
+    gap = np.hypot(*(gps - point).T)
+    at_point = ~ahead & (gap < tolerance)
+    facing = np.arctan2(line[:, 1], line[:, 0])
+    command = np.where(at_point[:, None], turn_to(heading, facing), steer_to(gps, heading, waypoint, speed=0.7))
+    return command, at_point & (np.abs(heading_error(heading, facing)) < np.radians(8))

@@ -114,7 +114,7 @@ class RadioConfig:
     hop_limit: int = 3
     relays: tuple[int, ...] = ()
     summary_k: int = 4
-    payload_size: int = 8
+    payload_size: int = 16
 
     def __post_init__(self) -> None:
         _check_positive("radio.range", self.range)

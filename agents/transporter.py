@@ -1,0 +1,364 @@
+"""The thesis's pair transporter for the 5 m arena (6.1-6.2, Fig. 6.1-6.3), vectorised over robots.
+
+A container is too heavy for one e-puck (its floor friction exceeds one
+robot's traction limit, see ``swarm_env/tasks/transport.py``), so robots
+move it in pairs:
+
+1. **finder**: a wandering robot that sees an unclaimed container
+   approaches it, goes round to its pushing slot behind the container on
+   the line to the loading circle, and waits there broadcasting a help
+   request with the container's position and the goal;
+2. **partner**: a wandering robot that hears a help request (within radio
+   range) announces itself, goes to the second slot beside the finder and
+   says when it is ready; the finder takes the lowest-numbered partner it
+   hears;
+3. **push**: when both are ready they push together towards the goal,
+   sharing over the radio how far each is from its slot; the pair slows
+   down when either lags and regroups when one falls too far behind;
+4. at the loading circle they sweep the container round, turning the push
+   line gradually, towards the collection circle and carry on;
+5. in the collection circle (deep enough, or as deep as earlier containers
+   let them) they back off and wander again.
+
+The thesis places the partner "at the front side" of the container; two
+robots cannot push one cylinder from opposite sides, so here the partner
+takes the slot beside the finder, both behind the container.
+
+A finder that waits ``WAIT_TIMEOUT`` seconds without a partner gives up and
+wanders, leaving that container alone for a while; otherwise a swarm whose
+robots all wait at different containers would deadlock.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from agents import messages
+from agents.base import Command, Knowledge, Policy
+from agents.perception import Senses, circle_to, heading_error, steer_to, wheels
+from agents.wander import BraitenbergWander
+from swarm_env.radio import Inbox
+
+WANDER, APPROACH, ALIGN, WAIT, JOIN, PUSH, REGROUP, BACK_OFF = range(8)
+STATE_NAMES = ("wander", "approach", "align", "wait", "join", "push", "regroup", "back_off")
+TO_LOADING, TO_COLLECTION = 0, 1
+
+SAME_OBJECT = 0.15
+LOST_AFTER = 4.0
+PUSH_BLIND = 2.0
+PEER_SILENT = 3.0
+WAIT_TIMEOUT = 240.0
+JOIN_TIMEOUT = 90.0
+REGROUP_TIMEOUT = 60.0
+BACK_OFF_TIME = 2.0
+AVOID_FOR = 60.0
+LAG_SLOW = 0.03
+LAG_REGROUP = 0.08
+PUSH_SPEED = 0.8
+ARRIVE_DEPTH = 0.12
+STALL_PROGRESS = 0.01
+STALL_TIME = 3.0
+"""A pair whose container has come no closer to the goal by STALL_PROGRESS metres in STALL_TIME seconds is
+stalled; in the collection circle (behind earlier containers, say) that counts as delivered."""
+"""How far inside a zone's circle the container must be before the pair turns or leaves, metres."""
+LATERAL_GAIN = 4.0
+LINE_TURN_RATE = 0.15
+"""Radians per second: how fast a pushing pair turns its push line."""
+FRONT = np.array([0, 1, 6, 7])
+"""ps0, ps1, ps6, ps7: the sensors that touch a container being pushed."""
+CONTACT_SLACK = 0.025
+"""A pusher touching the container sits about this much ahead of its slot (the slot keeps a 1 cm gap)."""
+CONTACT = 0.1
+"""Normalised IR reading above which a front sensor counts as touching (about 2 cm)."""
+
+
+def _front_contact(ir: np.ndarray) -> np.ndarray:
+    """Whether each robot's front IR sensors are touching something."""
+    return ir[:, FRONT].max(axis=1) > CONTACT
+
+
+class PairTransporter:
+    """Scripted pair transporters; ``wander`` is the replaceable wander slot."""
+
+    def __init__(self, wander: Policy | None = None) -> None:
+        self.wander = wander
+
+    def reset(self, knowledge: Knowledge, rng: np.random.Generator) -> None:
+        k = self.k = knowledge
+        n = k.n_robots
+        if self.wander is None:
+            self.wander = BraitenbergWander(k.layout.fields["ir"].slice)
+        loading, collection = k.zones["loading"], k.zones["collection"]
+        self.goals = np.array([loading.center, collection.center], dtype=float)
+        self.arrive = np.array([loading.radius - ARRIVE_DEPTH, collection.radius - ARRIVE_DEPTH])
+        self.collection = np.array(collection.center, dtype=float)
+        self.collection_radius = collection.radius
+        self.reach = k.object_radius + k.robot_radius
+        self.side_offset = k.robot_radius + 0.004
+        self.behind = np.sqrt((self.reach + 0.01) ** 2 - self.side_offset**2)
+        self.ids = np.arange(n)
+        self.state = np.full(n, WANDER)
+        self.clock = np.zeros(n)
+        self.unseen = np.zeros(n)
+        self.peer_silent = np.zeros(n)
+        self.target = np.zeros((n, 2))
+        self.last_gps = np.zeros((n, 2))
+        self.sees = np.zeros(n, dtype=bool)
+        self.pair_blind = np.zeros(n)
+        self.phase = np.zeros(n, dtype=int)
+        self.peer = np.full(n, -1)
+        self.side = np.zeros(n)
+        self.ready = np.zeros(n, dtype=bool)
+        self.lag = np.zeros(n)
+        self.line_angle = np.zeros(n)
+        self.best_distance = np.zeros(n)
+        self.stalled = np.zeros(n)
+        self.avoid = np.full((n, 2), -10.0)
+        self.avoid_until = np.zeros(n)
+        self.time = 0.0
+
+    # -- helpers ------------------------------------------------------------
+
+    def _enter(self, mask: np.ndarray, state: int) -> None:
+        self.state[mask] = state
+        self.clock[mask] = 0.0
+        self.ready[mask] = False
+
+    def _give_up(self, mask: np.ndarray, avoid: bool) -> None:
+        if avoid:
+            self.avoid[mask] = self.target[mask]
+            self.avoid_until[mask] = self.time + AVOID_FOR
+        self.peer[mask] = -1
+        self._enter(mask, WANDER)
+
+    def _slots(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each robot's pushing slot and push line for its container and goal.
+
+        While pushing, the line turns towards the goal at most
+        ``LINE_TURN_RATE``, so that at the loading circle a pair sweeps the
+        container round towards the collection circle instead of stopping
+        to regroup in what is usually a crowded place.
+        """
+        goal = self.goals[self.phase]
+        towards = goal - self.target
+        wanted = np.arctan2(towards[:, 1], towards[:, 0])
+        step = np.clip(heading_error(self.line_angle, wanted), -LINE_TURN_RATE * self.k.dt, LINE_TURN_RATE * self.k.dt)
+        self.line_angle = np.where(self.state == PUSH, self.line_angle + step, wanted)
+        line = np.stack((np.cos(self.line_angle), np.sin(self.line_angle)), axis=1)
+        perpendicular = np.stack((line[:, 1], -line[:, 0]), axis=1)
+        slot = self.target - line * self.behind + perpendicular * (self.side * self.side_offset)[:, None]
+        return slot, line
+
+    # -- one step -------------------------------------------------------------
+
+    def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        k = self.k
+        self.time += k.dt
+        s = Senses.read(obs, k)
+        heard = messages.Heard.read(inbox)
+        seen_at = s.blob_position(k.object_radius)
+        self.clock += k.dt
+        self.unseen = np.where(s.blob_seen, 0.0, self.unseen + k.dt)
+        near_target = s.blob_seen & (np.hypot(*(seen_at - self.target).T) < SAME_OBJECT)
+
+        peer = heard.latest_from(self.peer)
+        peer_msg, peer_heard = peer.payload, peer.heard
+        self.peer_silent = np.where(peer_heard, 0.0, self.peer_silent + k.dt)
+        touching = _front_contact(s.ir) | (peer_heard & _front_contact(peer.ir))
+
+        self._update_target(s, near_target, touching, seen_at, peer_msg, peer_heard)
+        self._wanderers(s, heard, seen_at)
+        self._finders(s, heard)
+        self._partners(peer_msg, peer_heard, heard)
+        self._pairs(peer_msg, peer_heard)
+        return self._command(obs, s, peer)
+
+    def _update_target(
+        self,
+        s: Senses,
+        near_target: np.ndarray,
+        touching: np.ndarray,
+        seen_at: np.ndarray,
+        peer_msg: np.ndarray,
+        peer_heard: np.ndarray,
+    ) -> None:
+        """Track the container with the camera, and in a pair average with the peer's estimate.
+
+        A pusher that loses sight of the container (it sits near the edge of
+        the camera's cone from a pushing slot) but still touches it with its
+        front IR sensors assumes it moved as the pusher did. The pair counts
+        the container as lost only when neither camera sees it and neither
+        robot touches it (``touching`` includes the peer's contact, which the
+        pair shares through the IR readings every packet carries).
+        """
+        camera = near_target
+        carried = (self.state == PUSH) & ~camera & _front_contact(s.ir)
+        self.target[carried] += (s.gps - self.last_gps)[carried]
+        self.last_gps = s.gps.copy()
+        tracking = np.isin(self.state, (APPROACH, ALIGN, WAIT, PUSH, REGROUP)) & camera
+        self.target[tracking] = seen_at[tracking]
+        peer_sees = peer_heard & (peer_msg[:, messages.SEEN] > 0.5)
+        paired = np.isin(self.state, (JOIN, PUSH, REGROUP)) & peer_sees
+        peer_target = peer_msg[:, [messages.X, messages.Y]]
+        both = paired & tracking
+        self.target[both] = 0.5 * (self.target[both] + peer_target[both])
+        blind = paired & ~tracking
+        self.target[blind] = peer_target[blind]
+        self.sees = tracking
+        in_touch = near_target | touching | peer_sees | (self.state != PUSH)
+        self.pair_blind = np.where(in_touch, 0.0, self.pair_blind + self.k.dt)
+
+    def _wanderers(self, s: Senses, heard: messages.Heard, seen_at: np.ndarray) -> None:
+        wandering = self.state == WANDER
+        requests = heard.of_kind(messages.HELP) & (heard.payload[..., messages.PEER] < 0)
+        avoided = np.hypot(*(heard.payload[..., [messages.X, messages.Y]] - self.avoid[:, None, :]).transpose(2, 0, 1))
+        requests &= ~((avoided < SAME_OBJECT) & (self.time < self.avoid_until)[:, None])
+        answer = wandering & requests.any(axis=1)
+        if answer.any():
+            choice = requests.argmax(axis=1)
+            rows = np.flatnonzero(answer)
+            msg = heard.payload[rows, choice[rows]]
+            self.peer[rows] = heard.origin[rows, choice[rows]]
+            self.peer_silent[rows] = 0.0
+            self.target[rows] = msg[:, [messages.X, messages.Y]]
+            self.phase[rows] = TO_LOADING
+            self.side[rows] = 1.0
+            self._enter(answer, JOIN)
+        claimed = heard.near(messages.HELP, seen_at, SAME_OBJECT) | heard.near(messages.PARTNER, seen_at, SAME_OBJECT)
+        claimed = claimed.any(axis=1)
+        collected = np.hypot(*(seen_at - self.collection).T) < self.collection_radius
+        avoided_blob = (np.hypot(*(seen_at - self.avoid).T) < SAME_OBJECT) & (self.time < self.avoid_until)
+        start = (self.state == WANDER) & s.blob_seen & ~claimed & ~collected & ~avoided_blob
+        self.target[start] = seen_at[start]
+        self.phase[start] = TO_LOADING
+        self.side[start] = -1.0
+        self.peer[start] = -1
+        self._enter(start, APPROACH)
+
+    def _finders(self, s: Senses, heard: messages.Heard) -> None:
+        finding = np.isin(self.state, (APPROACH, ALIGN, WAIT))
+        rival = (heard.near(messages.HELP, self.target, SAME_OBJECT) & (heard.origin < self.ids[:, None])).any(axis=1)
+        self._give_up(finding & rival, avoid=False)
+        self._give_up(finding & (self.unseen > LOST_AFTER) & (self.state != WAIT), avoid=False)
+        close = np.hypot(*(self.target - s.gps).T) < self.reach + 0.08
+        self._enter((self.state == APPROACH) & close, ALIGN)
+        self._give_up((self.state == WAIT) & (self.peer < 0) & (self.clock > WAIT_TIMEOUT), avoid=True)
+        offers = (
+            heard.of_kind(messages.PARTNER)
+            & (heard.payload[..., messages.PEER] == self.ids[:, None])
+        )
+        waiting = (self.state == WAIT) & (self.peer < 0) & offers.any(axis=1)
+        if waiting.any():
+            lowest = np.where(offers, heard.origin, np.iinfo(np.int64).max).min(axis=1)
+            self.peer[waiting] = lowest[waiting]
+            self.peer_silent[waiting] = 0.0
+
+    def _partners(self, peer_msg: np.ndarray, peer_heard: np.ndarray, heard: messages.Heard) -> None:
+        joining = self.state == JOIN
+        finder_says = peer_msg[:, messages.PEER]
+        taken = peer_heard & (finder_says >= 0) & (finder_says != self.ids)
+        rival = (
+            heard.of_kind(messages.PARTNER)
+            & (heard.payload[..., messages.PEER] == self.peer[:, None])
+            & (heard.origin < self.ids[:, None])
+        ).any(axis=1)
+        self._give_up(joining & (taken | rival | (self.peer_silent > PEER_SILENT)), avoid=True)
+        self._give_up((self.state == JOIN) & (self.clock > JOIN_TIMEOUT), avoid=True)
+
+    def _pairs(self, peer_msg: np.ndarray, peer_heard: np.ndarray) -> None:
+        paired = np.isin(self.state, (WAIT, JOIN, PUSH, REGROUP)) & (self.peer >= 0)
+        self._give_up(paired & (self.peer_silent > PEER_SILENT), avoid=False)
+        peer_ready = peer_heard & (peer_msg[:, messages.READY] > 0.5)
+        go = np.isin(self.state, (WAIT, JOIN, REGROUP)) & (self.peer >= 0) & self.ready & peer_ready
+        self._enter(go, PUSH)
+        self._give_up((self.state == PUSH) & (self.pair_blind > PUSH_BLIND), avoid=False)
+        pushing = self.state == PUSH
+        peer_lag = np.where(peer_heard, peer_msg[:, messages.LAG], 0.0)
+        self._enter(pushing & (np.maximum(self.lag, peer_lag) > LAG_REGROUP), REGROUP)
+        carrying = np.isin(self.state, (PUSH, REGROUP))
+        distance = np.hypot(*(self.target[:, None, :] - self.goals[None, :, :]).transpose(2, 0, 1))
+        to_goal = distance[np.arange(len(self.phase)), self.phase]
+        progressing = to_goal < self.best_distance - STALL_PROGRESS
+        self.best_distance = np.where(progressing | ~carrying, to_goal, self.best_distance)
+        self.stalled = np.where(progressing | ~carrying, 0.0, self.stalled + self.k.dt)
+        inside = distance[:, TO_COLLECTION] < self.collection_radius - 0.05
+        blocked_inside = inside & (self.stalled > STALL_TIME)
+        delivered = (
+            carrying
+            & (self.phase == TO_COLLECTION)
+            & ((distance[:, TO_COLLECTION] < self.arrive[TO_COLLECTION]) | blocked_inside)
+        )
+        loaded = carrying & (self.phase == TO_LOADING) & (distance[:, TO_LOADING] < self.arrive[TO_LOADING])
+        self.phase[loaded] = TO_COLLECTION
+        self.avoid[delivered] = self.target[delivered]
+        self.avoid_until[delivered] = self.time + AVOID_FOR
+        self.peer[delivered] = -1
+        self._enter(delivered, BACK_OFF)
+        self._enter((self.state == BACK_OFF) & (self.clock > BACK_OFF_TIME), WANDER)
+        self._give_up((self.state == REGROUP) & (self.clock > REGROUP_TIMEOUT), avoid=False)
+
+    def _command(self, obs: np.ndarray, s: Senses, peer: messages.Packet) -> Command:
+        k = self.k
+        command = self.wander(obs)
+        slot, line = self._slots()
+        gps, heading = s.gps, s.heading
+        offset = gps - slot
+        perpendicular = np.stack((line[:, 1], -line[:, 0]), axis=1)
+        lateral = (offset * perpendicular).sum(axis=1)
+        spread = ((gps - peer.gps) * perpendicular).sum(axis=1) - 2.0 * self.side * self.side_offset
+        lateral = np.where(peer.heard, 0.5 * (lateral + spread), lateral)
+        along = (offset * line).sum(axis=1)
+        off_slot = np.maximum(-along, 0.0) + np.maximum(along - CONTACT_SLACK, 0.0)
+        self.lag = np.hypot(off_slot, lateral)
+
+        approach = self.state == APPROACH
+        if approach.any():
+            command[approach] = steer_to(gps[approach], heading[approach], self.target[approach])
+        placing = np.isin(self.state, (ALIGN, WAIT, JOIN, REGROUP))
+        if placing.any():
+            placed_command, in_place = circle_to(
+                gps[placing],
+                heading[placing],
+                self.target[placing],
+                line[placing],
+                slot[placing],
+                self.reach,
+                tolerance=0.02,
+                side=self.side[placing],
+            )
+            command[placing] = placed_command
+            self.ready[placing] = in_place
+            hold = np.zeros(len(self.state), dtype=bool)
+            hold[placing] = in_place
+            command[hold] = 0.0
+        self._enter((self.state == ALIGN) & self.ready, WAIT)
+        self.ready[self.state == WAIT] = self.lag[self.state == WAIT] < 0.03
+
+        pushing = self.state == PUSH
+        if pushing.any():
+            peer_lag = np.where(peer.heard, peer.payload[:, messages.LAG], 0.0)
+            worst = np.maximum(self.lag, peer_lag)
+            speed = PUSH_SPEED * np.clip(1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW), 0.0, 1.0)
+            desired = np.arctan2(line[:, 1], line[:, 0]) + np.clip(LATERAL_GAIN * lateral, -0.4, 0.4)
+            turn = 0.8 * heading_error(heading, desired)
+            command[pushing] = wheels(speed[pushing], turn[pushing])
+        back = self.state == BACK_OFF
+        command[back] = wheels(np.full(back.sum(), -0.5), np.full(back.sum(), 0.4))
+
+        payload = messages.empty_payload(k.n_robots, k.payload_size)
+        finder = np.isin(self.state, (APPROACH, ALIGN, WAIT)) | (np.isin(self.state, (PUSH, REGROUP)) & (self.side < 0))
+        partner = (self.state == JOIN) | (np.isin(self.state, (PUSH, REGROUP)) & (self.side > 0))
+        payload[finder, messages.KIND] = messages.HELP
+        payload[partner, messages.KIND] = messages.PARTNER
+        talking = finder | partner
+        goal = self.goals[self.phase]
+        payload[talking, messages.X] = self.target[talking, 0]
+        payload[talking, messages.Y] = self.target[talking, 1]
+        payload[talking, messages.TX] = goal[talking, 0]
+        payload[talking, messages.TY] = goal[talking, 1]
+        payload[talking, messages.PEER] = self.peer[talking]
+        payload[talking, messages.READY] = self.ready[talking] | (self.state[talking] == PUSH)
+        payload[talking, messages.LAG] = np.where(self.state == PUSH, self.lag, 0.0)[talking]
+        payload[talking, messages.SEEN] = self.sees[talking]
+        return Command(wheels=command, payload=payload)
+
