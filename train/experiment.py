@@ -1,0 +1,180 @@
+"""Declarative experiments, run in parallel, written as they go, resumable.
+
+An :class:`Experiment` is a scenario preset x swarm sizes x seeds x
+conditions (named config overrides). Each (condition, size, seed) is one
+task. Tasks run in worker processes (both cores by default) or on a Ray
+cluster, and every finished task is written at once as its own pair of
+Parquet files (``runs/`` and ``robots/``) under the output folder, named
+by the task's key and renamed into place only when complete. Rerunning an
+interrupted experiment skips the keys already on disk, so every row is
+there exactly once whatever happened before.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from tqdm import tqdm
+
+from swarm_env.errors import ConfigError
+from swarm_env.registry import scenario_config
+from train.episode import run_episode
+
+BACKENDS = ("local", "ray")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run of an experiment."""
+
+    experiment: str
+    scenario: str
+    condition: str
+    overrides: dict[str, Any]
+    n_robots: int
+    seed: int
+
+    @property
+    def key(self) -> str:
+        """A stable name for this run's result files."""
+        spec = json.dumps([self.scenario, self.condition, self.overrides, self.n_robots, self.seed], sort_keys=True)
+        digest = hashlib.sha1(spec.encode()).hexdigest()[:10]
+        return f"{self.condition}-n{self.n_robots:03d}-s{self.seed:04d}-{digest}"
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """A sweep: ``scenario`` (a registered id) x ``sizes`` x ``seeds`` x ``conditions``."""
+
+    name: str
+    scenario: str
+    sizes: tuple[int, ...]
+    seeds: tuple[int, ...]
+    conditions: dict[str, dict[str, Any]] = field(default_factory=lambda: {"no_faults": {}})
+
+    def __post_init__(self) -> None:
+        if not self.sizes:
+            raise ConfigError("sizes", self.sizes, "at least one swarm size")
+        if not self.seeds:
+            raise ConfigError("seeds", self.seeds, "at least one seed")
+        for name, overrides in self.conditions.items():
+            for n in self.sizes:
+                scenario_config(self.scenario, n_robots=n, **overrides)
+            if "n_robots" in overrides:
+                raise ConfigError(f"conditions[{name}]", overrides, "overrides without n_robots (sizes set it)")
+
+    def tasks(self) -> Iterator[Task]:
+        for condition, overrides in self.conditions.items():
+            for n in self.sizes:
+                for seed in self.seeds:
+                    yield Task(self.name, self.scenario, condition, overrides, n, seed)
+
+
+def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Run one task; returns its run row and robot rows (picklable, for any backend)."""
+    config = scenario_config(task.scenario, n_robots=task.n_robots, **task.overrides)
+    labels = {"experiment": task.experiment, "condition": task.condition, "key": task.key}
+    result = run_episode(config, task.seed, labels=labels)
+    return result.run, result.robots
+
+
+class ResultStore:
+    """Parquet files of one experiment: ``runs/<key>.parquet`` and ``robots/<key>.parquet``."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = Path(folder)
+        (self.folder / "runs").mkdir(parents=True, exist_ok=True)
+        (self.folder / "robots").mkdir(parents=True, exist_ok=True)
+
+    def done(self) -> set[str]:
+        """Keys whose results are complete on disk."""
+        return {p.stem for p in (self.folder / "runs").glob("*.parquet")}
+
+    def write(self, key: str, run: dict[str, Any], robots: list[dict[str, Any]]) -> None:
+        """Write one task's rows; the run file goes last, so its presence means the task is complete."""
+        self._atomic(pd.DataFrame(robots), self.folder / "robots" / f"{key}.parquet")
+        self._atomic(pd.DataFrame([run]), self.folder / "runs" / f"{key}.parquet")
+
+    @staticmethod
+    def _atomic(frame: pd.DataFrame, path: Path) -> None:
+        partial = path.with_suffix(".partial")
+        frame.to_parquet(partial, index=False)
+        os.replace(partial, path)
+
+    def runs(self) -> pd.DataFrame:
+        return _read_folder(self.folder / "runs")
+
+    def robots(self) -> pd.DataFrame:
+        return _read_folder(self.folder / "robots")
+
+
+def _read_folder(folder: Path) -> pd.DataFrame:
+    files = sorted(folder.glob("*.parquet"))
+    if not files:
+        return pd.DataFrame()
+    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+
+
+def run_experiment(
+    experiment: Experiment,
+    out: Path,
+    backend: str = "local",
+    workers: int | None = None,
+    ray_address: str | None = None,
+    progress: bool = True,
+    runner: Callable[[Task], tuple[dict[str, Any], list[dict[str, Any]]]] = run_task,
+) -> ResultStore:
+    """Run every task not yet on disk under ``out/<experiment.name>``; returns the store."""
+    if backend not in BACKENDS:
+        raise ConfigError("backend", backend, f"one of {BACKENDS}")
+    store = ResultStore(Path(out) / experiment.name)
+    done = store.done()
+    todo = [task for task in experiment.tasks() if task.key not in done]
+    bar = tqdm(total=len(todo), desc=experiment.name, unit="run", disable=not progress)
+    if backend == "ray":
+        _run_on_ray(todo, store, bar, ray_address, runner)
+    elif (workers or os.cpu_count() or 1) == 1:
+        for task in todo:
+            store.write(task.key, *runner(task))
+            bar.update()
+    else:
+        with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+            futures = {pool.submit(runner, task): task for task in todo}
+            for future in as_completed(futures):
+                store.write(futures[future].key, *future.result())
+                bar.update()
+    bar.close()
+    return store
+
+
+def _run_on_ray(
+    todo: list[Task],
+    store: ResultStore,
+    bar: tqdm,
+    address: str | None,
+    runner: Callable[[Task], tuple[dict[str, Any], list[dict[str, Any]]]],
+) -> None:
+    """Run tasks as Ray remote functions: a local ``ray.init()``, or ``address`` / ``RAY_ADDRESS``."""
+    try:
+        import ray
+    except ImportError as error:
+        raise ConfigError("backend", "ray", "installed Ray: pip install -e '.[rllib]' (or ray)") from error
+    address = address or os.environ.get("RAY_ADDRESS")
+    if not ray.is_initialized():
+        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
+    remote = ray.remote(runner)
+    pending = {remote.remote(task): task for task in todo}
+    while pending:
+        ready, _ = ray.wait(list(pending), num_returns=1)
+        for ref in ready:
+            task = pending.pop(ref)
+            store.write(task.key, *ray.get(ref))
+            bar.update()
