@@ -1,0 +1,126 @@
+"""The experiment runner: a killed sweep resumes with every row exactly once; the CLI runs."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+import swarm_env
+from train.cli import app
+from train.experiment import Experiment, ResultStore, run_experiment
+
+SMALL = Experiment(
+    name="small",
+    scenario="Wander-v0",
+    sizes=(2, 3),
+    seeds=tuple(range(6)),
+    conditions={"short": {"max_time": 3.0}, "shorter": {"max_time": 2.0}},
+)
+
+SCRIPT = textwrap.dedent(
+    """
+    import sys, time
+    from train import experiment as ex
+    from tests_small import SMALL
+    def slow(task):
+        time.sleep(0.3)
+        return ex.run_task(task)
+    ex.run_experiment(SMALL, sys.argv[1], workers=1, progress=False, runner=slow)
+    """
+)
+
+
+def _keys(store: ResultStore) -> list[str]:
+    return store.runs()["key"].tolist()
+
+
+def test_killed_sweep_resumes_with_each_row_exactly_once(tmp_path: Path):
+    (tmp_path / "tests_small.py").write_text(
+        "from train.experiment import Experiment\n"
+        f"SMALL = Experiment(name={SMALL.name!r}, scenario={SMALL.scenario!r}, sizes={SMALL.sizes!r}, "
+        f"seeds={SMALL.seeds!r}, conditions={SMALL.conditions!r})\n"
+    )
+    out = tmp_path / "results"
+    worker = subprocess.Popen(
+        [sys.executable, "-c", SCRIPT, str(out)],
+        cwd=tmp_path,
+        env={**__import__("os").environ, "PYTHONPATH": str(tmp_path)},
+    )
+    runs = out / SMALL.name / "runs"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and len(list(runs.glob("*.parquet"))) < 4:
+        time.sleep(0.05)
+    worker.send_signal(signal.SIGKILL)
+    worker.wait()
+    interrupted = len(list(runs.glob("*.parquet")))
+    total = len(list(SMALL.tasks()))
+    assert 4 <= interrupted < total, "the kill must land mid-sweep"
+
+    store = run_experiment(SMALL, out, workers=1, progress=False)
+    keys = _keys(store)
+    assert sorted(keys) == sorted(task.key for task in SMALL.tasks())
+    assert len(keys) == len(set(keys)) == total
+    robots = store.robots()
+    assert len(robots) == sum(task.n_robots for task in SMALL.tasks())
+    assert not robots.duplicated(["key", "robot"]).any()
+
+
+def test_rerunning_a_finished_sweep_adds_nothing(tmp_path: Path):
+    calls = []
+
+    def counting(task):
+        calls.append(task.key)
+        from train.experiment import run_task
+
+        return run_task(task)
+
+    tiny = Experiment(name="tiny", scenario="Wander-v0", sizes=(2,), seeds=(0, 1), conditions={"c": {"max_time": 1}})
+    run_experiment(tiny, tmp_path, workers=1, progress=False, runner=counting)
+    run_experiment(tiny, tmp_path, workers=1, progress=False, runner=counting)
+    assert len(calls) == 2
+    assert len(ResultStore(tmp_path / "tiny").runs()) == 2
+
+
+def test_parallel_processes_give_the_same_rows_as_serial(tmp_path: Path):
+    tiny = Experiment(name="par", scenario="Wander-v0", sizes=(2, 3), seeds=(0, 1), conditions={"c": {"max_time": 1}})
+    serial = run_experiment(tiny, tmp_path / "a", workers=1, progress=False).runs()
+    parallel = run_experiment(tiny, tmp_path / "b", workers=2, progress=False).runs()
+    columns = ["key", "time_s", "distance_per_robot_m", "energy_per_robot_j"]
+    pd.testing.assert_frame_equal(
+        serial[columns].sort_values("key").reset_index(drop=True),
+        parallel[columns].sort_values("key").reset_index(drop=True),
+    )
+
+
+def test_bad_experiment_values():
+    with pytest.raises(swarm_env.ConfigError, match="sizes"):
+        Experiment(name="x", scenario="Wander-v0", sizes=(), seeds=(0,))
+    with pytest.raises(swarm_env.ConfigError, match="n_robots=0"):
+        Experiment(name="x", scenario="Wander-v0", sizes=(0,), seeds=(0,))
+    with pytest.raises(swarm_env.ConfigError, match="backend='spark'"):
+        run_experiment(SMALL, Path("unused"), backend="spark")
+
+
+def test_cli_run_prints_outcome_and_metrics(tmp_path: Path):
+    gif = tmp_path / "run.gif"
+    result = CliRunner().invoke(
+        app, ["run", "foraging", "--robots", "3", "--seed", "1", "--max-time", "4", "--gif", str(gif)]
+    )
+    assert result.exit_code == 0, result.output
+    assert "not completed (time cap)" in result.output
+    assert "swarm" in result.output
+    assert gif.stat().st_size > 1000
+
+
+def test_cli_rejects_unknown_scenario():
+    result = CliRunner().invoke(app, ["run", "dance"])
+    assert result.exit_code != 0
+    assert "dance" in result.output
