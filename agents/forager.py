@@ -44,6 +44,9 @@ BACK_OFF_TIME = 1.5
 OFF_LINE = np.radians(35.0)
 TURNS = np.radians([0, 10, -10, 20, -20, 30, -30, 40, -40, 50, -50, 60, -60, 70, -70, 80, -80, 85, -85])
 """Candidate turns of the push line away from straight down, smallest first, towards the centre first."""
+STALL_PROGRESS = 0.01
+STALL_TIME = 3.0
+DETOUR = np.radians(35.0)
 """Push direction error beyond which the robot aligns again."""
 
 
@@ -65,6 +68,9 @@ class Forager:
         self.target = np.zeros((n, 2))
         self.clock = np.zeros(n)
         self.unseen = np.zeros(n)
+        self.detour = np.zeros(n)
+        self.best_depth = np.zeros(n)
+        self.stalled = np.zeros(n)
         self.ids = np.arange(n)
 
     def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
@@ -92,9 +98,11 @@ class Forager:
         self._enter((self.state == ALIGN) & (self.clock > ALIGN_TIMEOUT), WANDER)
         delivered = (self.state == PUSH) & (self.target[:, 1] > self.strip_top + k.object_radius)
         self._enter(delivered, BACK_OFF)
+        self.detour[~np.isin(self.state, (ALIGN, PUSH))] = 0.0
+        self._watch_for_stalls()
         self._enter((self.state == BACK_OFF) & (self.clock > BACK_OFF_TIME), WANDER)
 
-        line = self._push_line(self.target)
+        line = self._push_line(self.target, self.detour)
         behind = self.target - line * (self.reach + CLEARANCE)
         to_target = self.target - s.gps
         distance = np.hypot(to_target[:, 0], to_target[:, 1])
@@ -130,18 +138,32 @@ class Forager:
         self.state[mask] = state
         self.clock[mask] = 0.0
 
-    def _push_line(self, target: np.ndarray) -> np.ndarray:
+    def _watch_for_stalls(self) -> None:
+        """A push that has not moved the object ``STALL_PROGRESS`` deeper in ``STALL_TIME`` is blocked
+        (by an object already in the strip, say): align again on a line turned by ``DETOUR``, the other
+        way each time."""
+        pushing = self.state == PUSH
+        deeper = self.target[:, 1] > self.best_depth + STALL_PROGRESS
+        reset = deeper | ~pushing
+        self.best_depth = np.where(reset, self.target[:, 1], self.best_depth)
+        self.stalled = np.where(reset, 0.0, self.stalled + self.k.dt)
+        blocked = pushing & (self.stalled > STALL_TIME)
+        self.detour[blocked] = np.where(self.detour[blocked] > 0, -DETOUR, DETOUR)
+        self._enter(blocked, ALIGN)
+
+    def _push_line(self, target: np.ndarray, detour: np.ndarray) -> np.ndarray:
         """The direction to push each object: towards the strip, turned just enough to leave room behind it.
 
-        Straight down (+y) is best; an object near a wall may leave no room
-        for a robot behind it on that line, so the line is turned, by the
-        smallest of ``TURNS``, until the pushing point lies inside the arena.
+        Straight down (+y), plus any ``detour`` round a blocked spot, is
+        best; an object near a wall may leave no room for a robot behind it
+        on that line, so the line is turned, by the smallest of ``TURNS``,
+        until the pushing point lies inside the arena.
         """
         k = self.k
         low = k.robot_radius + 0.005
         high = k.arena_size - low
         towards_centre = np.where(target[:, 0] < k.arena_size / 2, 1.0, -1.0)
-        angles = np.pi / 2 - towards_centre[:, None] * TURNS[None, :]
+        angles = np.pi / 2 + detour[:, None] - towards_centre[:, None] * TURNS[None, :]
         lines = np.stack((np.cos(angles), np.sin(angles)), axis=-1)
         behind = target[:, None, :] - lines * (self.reach + CLEARANCE)
         fits = np.all((behind >= low) & (behind <= high), axis=-1)

@@ -8,8 +8,10 @@ For 12, 100 and 1,000 robots in a wander arena at the foraging density
 * ``dicts``: ``SwarmParallelEnv.step`` with PettingZoo dicts.
 
 Figures are medians over repeats, printed as robot-steps/s and as a ratio
-to raw pymunk, plus the real-time factor at 12 robots. Machines here are
-shared and noisy: compare the ratios, not the absolute numbers.
+to raw pymunk, plus the real-time factor at 12 robots, and the real-time
+factor of a 10-robot foraging and a 12-robot transport run driven by the
+thesis controllers. Machines here are shared and noisy: compare the
+ratios, not the absolute numbers.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import numpy as np
 
 from swarm_env.config import ScenarioConfig
 from swarm_env.env import SwarmParallelEnv
+from swarm_env.simulator import Simulator
 
 AREA_PER_ROBOT = 1.5**2 / 10
 
@@ -72,6 +75,31 @@ def measure(n_robots: int, repeats: int) -> dict[str, float]:
     return {"pymunk": t_raw, "array": t_array, "dicts": t_dict, "dt": cfg.dt}
 
 
+def controller_rtf(scenario_id: str, n_robots: int, steps: int, repeats: int) -> tuple[float, float]:
+    """Median real-time factor of a scenario run with its thesis controller: (sim + controller, sim alone)."""
+    import swarm_env
+    from agents.base import Knowledge
+    from train.episode import controller_for
+
+    config = swarm_env.scenario_config(scenario_id, n_robots=n_robots)
+    sim = Simulator(config)
+    obs = sim.reset(0)
+    controller = controller_for(config.task)
+    controller.reset(Knowledge.from_config(config), sim.rng)
+    times, sim_times = [], []
+    for _ in range(repeats):
+        sim_time = 0.0
+        start = time.perf_counter()
+        for _ in range(steps):
+            command = controller.act(obs, sim.radio.inbox)
+            t0 = time.perf_counter()
+            obs, _, _, _ = sim.step(command.wheels, command.payload)
+            sim_time += time.perf_counter() - t0
+        times.append((time.perf_counter() - start) / steps)
+        sim_times.append(sim_time / steps)
+    return config.dt / statistics.median(times), config.dt / statistics.median(sim_times)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
@@ -93,6 +121,10 @@ def main() -> None:
     if 100 in results and 1000 in results:
         ratio = (results[1000]["array"] / 1000) / (results[100]["array"] / 100)
         print(f"per-robot cost at 1000 robots / at 100 robots: {ratio:.2f}")
+    print("real-time factor with the thesis controllers, one core (controller + simulator; simulator alone):")
+    for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
+        total, alone = controller_rtf(scenario_id, n, steps=500, repeats=args.repeats)
+        print(f"  {scenario_id} {n} robots: {total:.0f}x ({alone:.0f}x)")
 
 
 if __name__ == "__main__":
