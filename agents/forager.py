@@ -57,6 +57,7 @@ class Forager:
         self.wander = wander
 
     def reset(self, knowledge: Knowledge, rng: np.random.Generator) -> None:
+        messages.check_payload_size(knowledge.payload_size)
         self.k = knowledge
         n = knowledge.n_robots
         if self.wander is None:

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from swarm_env.errors import ConfigError
 from swarm_env.radio import GPS, IR, PAYLOAD_START, Inbox
 
 NONE = 0.0
@@ -25,6 +26,12 @@ KIND, X, Y, TX, TY, PEER, READY, LAG, SEEN = range(9)
 ``SEEN``: 1 when the sender's camera sees the object this step."""
 WIDTH = 9
 """Payload floats the scripted behaviours need (``radio.payload_size`` must be at least this)."""
+
+
+def check_payload_size(size: int) -> None:
+    """Refuse a radio payload too small for these messages."""
+    if size < WIDTH:
+        raise ConfigError("radio.payload_size", size, f"at least {WIDTH} for the scripted behaviours' messages")
 
 
 def empty_payload(n_robots: int, size: int) -> np.ndarray:

@@ -84,6 +84,7 @@ class PairTransporter:
         self.wander = wander
 
     def reset(self, knowledge: Knowledge, rng: np.random.Generator) -> None:
+        messages.check_payload_size(knowledge.payload_size)
         k = self.k = knowledge
         n = k.n_robots
         if self.wander is None:

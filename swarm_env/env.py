@@ -62,7 +62,11 @@ class SwarmParallelEnv(ParallelEnv):
     # -- array API ----------------------------------------------------------
 
     def reset_array(self, seed: int | None = None) -> np.ndarray:
-        """Reset and return observations as an (N, D) array."""
+        """Reset and return observations as an (N, D) array.
+
+        ``seed=None`` after a seeded reset continues with ``seed + episodes so
+        far``: later episodes differ from the first but stay reproducible.
+        """
         if seed is None and self._seed is not None:
             seed = self._seed + self._episodes
         elif seed is not None:

@@ -15,7 +15,7 @@ Every robot within ``range`` of the transmitter may receive it:
   more arrive it keeps the newest (latest origin step, then fewest hops)
   and counts the others as dropped.
 
-Relays (``relays``, or :meth:`Radio.set_relays`) rebroadcast what they
+Relays (``RadioConfig.relays``, or the ``Radio.relay`` mask) rebroadcast what they
 receive, one hop more each time, up to ``hop_limit`` hops. Duplicates are
 suppressed with sequence numbers, as in flooding protocols: a robot accepts
 a packet only if it is newer than every packet it has accepted from the same
@@ -115,10 +115,6 @@ class Radio:
         self._relayed_in_flight = False
         self._header = np.zeros((0, 5), dtype=np.int64)
         self._body = np.zeros((0, 1 + self.width))
-
-    def set_relays(self, robots: np.ndarray, enabled: bool = True) -> None:
-        """Turn relaying on or off for the given robots."""
-        self.relay[robots] = enabled
 
     def step(
         self,

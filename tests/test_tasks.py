@@ -85,3 +85,9 @@ def _push_container(n_pushers: int) -> float:
 def test_a_container_needs_two_robots():
     assert _push_container(1) < 0.002, "one robot must not be able to slide a container"
     assert _push_container(2) > 0.2, "two robots must move it"
+
+
+def test_controllers_refuse_a_too_small_payload():
+    config = swarm_env.scenario_config("Foraging-v0", n_robots=2, radio={"payload_size": 4})
+    with pytest.raises(swarm_env.ConfigError, match=r"radio\.payload_size=4"):
+        run_episode(config, 0)

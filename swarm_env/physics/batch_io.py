@@ -89,9 +89,6 @@ class BodyTable:
     def angles(self, rows: np.ndarray | slice) -> np.ndarray:
         return self.state[rows, self._angle]
 
-    def velocities(self, rows: np.ndarray | slice) -> np.ndarray:
-        return self.state[rows, self._vel]
-
     def write_motion(
         self,
         rows: np.ndarray | slice,

@@ -120,10 +120,6 @@ class World:
         return self.table.angles(self.robot_rows)
 
     @property
-    def robot_vel(self) -> np.ndarray:
-        return self.table.velocities(self.robot_rows)
-
-    @property
     def object_pos(self) -> np.ndarray:
         return self.table.positions(self.object_rows)
 
