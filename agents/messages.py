@@ -21,10 +21,10 @@ HELP = 2.0
 """``[HELP, x, y, tx, ty]``: I wait behind the container at (x, y) to push it towards (tx, ty)."""
 PARTNER = 3.0
 """``[PARTNER, x, y, tx, ty, finder]``: I am coming to help ``finder`` with that container."""
-KIND, X, Y, TX, TY, PEER, READY, LAG, SEEN = range(9)
+KIND, X, Y, TX, TY, PEER, READY, LAG, SEEN, LANE = range(10)
 """Payload columns. ``READY``: 1 when in pushing position; ``LAG``: how far from its slot, metres;
-``SEEN``: 1 when the sender's camera sees the object this step."""
-WIDTH = 9
+``SEEN``: 1 when the sender's camera sees the object this step; ``LANE``: the pair's sideways goal offset, m."""
+WIDTH = 10
 """Payload floats the scripted behaviours need (``radio.payload_size`` must be at least this)."""
 
 

@@ -56,13 +56,17 @@ LAG_SLOW = 0.03
 LAG_REGROUP = 0.08
 PUSH_SPEED = 0.8
 ARRIVE_DEPTH = 0.12
+"""How far inside the loading circle a container must be before the pair turns for the collection circle."""
+COLLECTED_WITHIN = 0.15
+"""How close to its goal point in the collection circle a pair takes a container (deep, to leave room)."""
 STALL_PROGRESS = 0.01
 STALL_TIME = 3.0
 """A pair whose container has come no closer to the goal by STALL_PROGRESS metres in STALL_TIME seconds is
 stalled; in the collection circle (behind earlier containers, say) that counts as delivered."""
-"""How far inside a zone's circle the container must be before the pair turns or leaves, metres."""
 LATERAL_GAIN = 4.0
 LINE_TURN_RATE = 0.15
+LANES = np.array([-0.2, 0.0, 0.2, -0.1, 0.1])
+"""Sideways offsets (m) of the goal points; a pair uses its finder's."""
 """Radians per second: how fast a pushing pair turns its push line."""
 FRONT = np.array([0, 1, 6, 7])
 """ps0, ps1, ps6, ps7: the sensors that touch a container being pushed."""
@@ -91,7 +95,7 @@ class PairTransporter:
             self.wander = BraitenbergWander(k.layout.fields["ir"].slice)
         loading, collection = k.zones["loading"], k.zones["collection"]
         self.goals = np.array([loading.center, collection.center], dtype=float)
-        self.arrive = np.array([loading.radius - ARRIVE_DEPTH, collection.radius - ARRIVE_DEPTH])
+        self.arrive = np.array([loading.radius - ARRIVE_DEPTH, COLLECTED_WITHIN])
         self.collection = np.array(collection.center, dtype=float)
         self.collection_radius = collection.radius
         self.reach = k.object_radius + k.robot_radius
@@ -112,6 +116,7 @@ class PairTransporter:
         self.ready = np.zeros(n, dtype=bool)
         self.lag = np.zeros(n)
         self.line_angle = np.zeros(n)
+        self.lane = np.zeros(n)
         self.best_distance = np.zeros(n)
         self.stalled = np.zeros(n)
         self.avoid = np.full((n, 2), -10.0)
@@ -132,6 +137,17 @@ class PairTransporter:
         self.peer[mask] = -1
         self._enter(mask, WANDER)
 
+    def _goal_points(self) -> np.ndarray:
+        """Each robot's goal point in each zone, (N, 2, 2): the zone's centre shifted by the pair's lane.
+
+        Pairs pick a lane (from the finder's id) so that their paths from
+        the loading to the collection circle run side by side instead of all
+        along one line, where one stalled container blocks everyone.
+        """
+        points = np.repeat(self.goals[None, :, :], len(self.lane), axis=0)
+        points[:, :, 0] += self.lane[:, None]
+        return points
+
     def _slots(self) -> tuple[np.ndarray, np.ndarray]:
         """Each robot's pushing slot and push line for its container and goal.
 
@@ -140,7 +156,7 @@ class PairTransporter:
         container round towards the collection circle instead of stopping
         to regroup in what is usually a crowded place.
         """
-        goal = self.goals[self.phase]
+        goal = self._goal_points()[np.arange(len(self.phase)), self.phase]
         towards = goal - self.target
         wanted = np.arctan2(towards[:, 1], towards[:, 0])
         step = np.clip(heading_error(self.line_angle, wanted), -LINE_TURN_RATE * self.k.dt, LINE_TURN_RATE * self.k.dt)
@@ -222,6 +238,7 @@ class PairTransporter:
             self.peer[rows] = heard.origin[rows, choice[rows]]
             self.peer_silent[rows] = 0.0
             self.target[rows] = msg[:, [messages.X, messages.Y]]
+            self.lane[rows] = msg[:, messages.LANE]
             self.phase[rows] = TO_LOADING
             self.side[rows] = 1.0
             self._enter(answer, JOIN)
@@ -232,6 +249,7 @@ class PairTransporter:
         start = (self.state == WANDER) & s.blob_seen & ~claimed & ~collected & ~avoided_blob
         self.target[start] = seen_at[start]
         self.phase[start] = TO_LOADING
+        self.lane[start] = LANES[self.ids[start] % len(LANES)]
         self.side[start] = -1.0
         self.peer[start] = -1
         self._enter(start, APPROACH)
@@ -277,7 +295,7 @@ class PairTransporter:
         peer_lag = np.where(peer_heard, peer_msg[:, messages.LAG], 0.0)
         self._enter(pushing & (np.maximum(self.lag, peer_lag) > LAG_REGROUP), REGROUP)
         carrying = np.isin(self.state, (PUSH, REGROUP))
-        distance = np.hypot(*(self.target[:, None, :] - self.goals[None, :, :]).transpose(2, 0, 1))
+        distance = np.hypot(*(self.target[:, None, :] - self._goal_points()).transpose(2, 0, 1))
         to_goal = distance[np.arange(len(self.phase)), self.phase]
         progressing = to_goal < self.best_distance - STALL_PROGRESS
         self.best_distance = np.where(progressing | ~carrying, to_goal, self.best_distance)
@@ -352,7 +370,8 @@ class PairTransporter:
         payload[finder, messages.KIND] = messages.HELP
         payload[partner, messages.KIND] = messages.PARTNER
         talking = finder | partner
-        goal = self.goals[self.phase]
+        goal = self._goal_points()[np.arange(len(self.phase)), self.phase]
+        payload[talking, messages.LANE] = self.lane[talking]
         payload[talking, messages.X] = self.target[talking, 0]
         payload[talking, messages.Y] = self.target[talking, 1]
         payload[talking, messages.TX] = goal[talking, 0]
