@@ -57,7 +57,12 @@ LAG_REGROUP = 0.08
 PUSH_SPEED = 0.8
 ARRIVE_DEPTH = 0.12
 """How far inside the loading circle a container must be before the pair turns for the collection circle."""
-COLLECTED_WITHIN = 0.15
+COLLECTED_WITHIN = 0.1
+FAR_SIDE = 0.25
+"""How far past the collection circle's centre (m, in +y, away from the loading circle) pairs aim."""
+LEFT_NEAR_COLLECTION = 0.4
+"""A container found this close outside the collection circle was left there by an earlier pair, so it has
+been loaded already: take it straight to collection."""
 """How close to its goal point in the collection circle a pair takes a container (deep, to leave room)."""
 STALL_PROGRESS = 0.01
 STALL_TIME = 3.0
@@ -142,10 +147,13 @@ class PairTransporter:
 
         Pairs pick a lane (from the finder's id) so that their paths from
         the loading to the collection circle run side by side instead of all
-        along one line, where one stalled container blocks everyone.
+        along one line, where one stalled container blocks everyone. In the
+        collection circle the goal is on the far side, so the circle fills
+        from the back and early containers do not block the way in.
         """
         points = np.repeat(self.goals[None, :, :], len(self.lane), axis=0)
         points[:, :, 0] += self.lane[:, None]
+        points[:, TO_COLLECTION, 1] += FAR_SIDE
         return points
 
     def _slots(self) -> tuple[np.ndarray, np.ndarray]:
@@ -244,11 +252,13 @@ class PairTransporter:
             self._enter(answer, JOIN)
         claimed = heard.near(messages.HELP, seen_at, SAME_OBJECT) | heard.near(messages.PARTNER, seen_at, SAME_OBJECT)
         claimed = claimed.any(axis=1)
-        collected = np.hypot(*(seen_at - self.collection).T) < self.collection_radius
+        from_collection = np.hypot(*(seen_at - self.collection).T)
+        collected = from_collection < self.collection_radius
+        near_collection = from_collection < self.collection_radius + LEFT_NEAR_COLLECTION
         avoided_blob = (np.hypot(*(seen_at - self.avoid).T) < SAME_OBJECT) & (self.time < self.avoid_until)
         start = (self.state == WANDER) & s.blob_seen & ~claimed & ~collected & ~avoided_blob
         self.target[start] = seen_at[start]
-        self.phase[start] = TO_LOADING
+        self.phase[start] = np.where(near_collection[start], TO_COLLECTION, TO_LOADING)
         self.lane[start] = LANES[self.ids[start] % len(LANES)]
         self.side[start] = -1.0
         self.peer[start] = -1
