@@ -91,3 +91,16 @@ def test_controllers_refuse_a_too_small_payload():
     config = swarm_env.scenario_config("Foraging-v0", n_robots=2, radio={"payload_size": 4})
     with pytest.raises(swarm_env.ConfigError, match=r"radio\.payload_size=4"):
         run_episode(config, 0)
+
+
+def test_twelve_transporters_complete():
+    result = run_episode(swarm_env.scenario_config("Transport-v0", n_robots=12), 4)
+    assert result.run["completed"], result.run
+    assert result.run["objects_delivered"] == 8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(10))
+def test_twelve_transporters_complete_every_seed(seed):
+    """Issue 3's criterion; seeds 7-9 still end jammed at the 3,600 s cap (see docs/tasks.md)."""
+    assert run_episode(swarm_env.scenario_config("Transport-v0", n_robots=12), seed).run["completed"]

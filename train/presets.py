@@ -18,10 +18,12 @@ PRESETS: dict[str, Experiment] = {
         scenario="Transport-v0",
         sizes=(4, 6, 8, 10, 12, 14, 16, 20),
         seeds=SEEDS,
+        conditions={"no_faults": {"max_time": 7200.0}},
     ),
 }
 """Chapter 4: foraging in the 1.5 m arena (Tables 4.1-4.2). Chapter 6: pairwise
-transport in the 5 m arena (Tables 6.1-6.2)."""
+transport in the 5 m arena (Tables 6.1-6.2), capped at 2 h because the thesis's
+4-robot runs took 4,314 s on average."""
 
 THESIS_TABLES = {"chapter4": "4.1", "chapter6": "6.1"}
 """The thesis's per-robot mean table for each preset."""
