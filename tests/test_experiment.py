@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -52,7 +53,7 @@ def test_killed_sweep_resumes_with_each_row_exactly_once(tmp_path: Path):
     worker = subprocess.Popen(
         [sys.executable, "-c", SCRIPT, str(out)],
         cwd=tmp_path,
-        env={**__import__("os").environ, "PYTHONPATH": str(tmp_path)},
+        env={**os.environ, "PYTHONPATH": str(tmp_path)},
     )
     runs = out / SMALL.name / "runs"
     deadline = time.monotonic() + 120
