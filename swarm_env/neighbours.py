@@ -25,6 +25,20 @@ from scipy.spatial import cKDTree
 DENSE_LIMIT = 64
 
 
+def ragged_members(counts: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Expand each entry of ``groups`` into every member of that group, vectorised.
+
+    Groups are stored contiguously, group ``g`` holding ``counts[g]`` items.
+    Returns ``(owner, member)``: ``member`` indexes the stored items and
+    ``owner`` says which entry of ``groups`` it belongs to.
+    """
+    starts = np.cumsum(counts) - counts
+    sizes = counts[groups]
+    owner = np.repeat(np.arange(len(groups)), sizes)
+    offset = np.arange(len(owner)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    return owner, starts[groups][owner] + offset
+
+
 class Neighbours:
     """Directed pairs ``src -> dst`` of bodies closer than ``radius``, grouped by ``src`` in ascending order."""
 

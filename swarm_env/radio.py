@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from swarm_env.config import RadioConfig
-from swarm_env.neighbours import Neighbours
+from swarm_env.neighbours import Neighbours, ragged_members
 from swarm_env.robot import epuck
 
 # Columns of a packet's integer row.
@@ -221,12 +221,8 @@ class Radio:
         self.sent += np.bincount(header[:, RX], minlength=self.n_robots)
         links = self._links(near, radio_on)
         link_src = near.src[links]
-        counts = np.bincount(link_src, minlength=self.n_robots)
-        starts = np.cumsum(counts) - counts
-        sizes = counts[header[:, RX]]
-        owner = np.repeat(np.arange(len(header)), sizes)
-        offset = np.arange(len(owner)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-        link = links[starts[header[owner, RX]] + offset]
+        owner, member = ragged_members(np.bincount(link_src, minlength=self.n_robots), header[:, RX])
+        link = links[member]
         out_header = header[owner]
         out_header[:, TX] = near.src[link]
         out_header[:, RX] = near.dst[link]

@@ -15,17 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from swarm_env.neighbours import Neighbours
+from swarm_env.neighbours import Neighbours, ragged_members
 from swarm_env.robot.navigation import wrap_angle
-
-
-def _ragged(counts: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """For each entry of ``groups``, the indices of that group's members (groups stored contiguously)."""
-    starts = np.cumsum(counts) - counts
-    sizes = counts[groups]
-    owner = np.repeat(np.arange(len(groups)), sizes)
-    offset = np.arange(len(owner)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-    return owner, starts[groups][owner] + offset
 
 
 def detect(
@@ -56,7 +47,7 @@ def detect(
     viewer, ball_of, target, sight, dist, angle = (
         viewer[ok], ball_of[ok], target[ok], sight[ok], dist[ok], angle[ok]
     )
-    owner, slot = _ragged(counts, ball_of)
+    owner, slot = ragged_members(counts, ball_of)
     other = member[slot]
     unit = sight[owner] / dist[owner, None]
     to_other = centres[other] - centres[viewer[owner]]
