@@ -16,11 +16,13 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from swarm_env.errors import ConfigError
+from swarm_env.faults import FaultSpec, check_faults
 from swarm_env.robot import epuck
 
 SENSOR_NAMES: tuple[str, ...] = ("proximity", "ground", "gps", "compass", "camera", "battery", "radio")
 TASK_NAMES: tuple[str, ...] = ("wander", "foraging", "transport")
 OBSERVATION_FORMATS: tuple[str, ...] = ("box", "dict")
+RECOVERIES: tuple[str, ...] = ("none", "shutdown", "push", "bridge")
 
 
 def _check_positive(name: str, value: float) -> None:
@@ -153,6 +155,63 @@ class EnergyConfig:
 
 
 @dataclass(frozen=True)
+class DetectorConfig:
+    """The exogenous fault detector and what the swarm does with its verdicts (thesis 5.2, 7.4, 9.2).
+
+    Distance check (eq. 5.1-5.2): a receiver's GPS distance to a sender and
+    its signal-strength distance agree when their difference is at most
+    ``max(tolerance, (1 - contrast) * larger)``; ``suspicion_streak``
+    disagreements in a row make the pair suspicious. A verdict older than
+    ``memory`` seconds is forgotten. ``confirmations`` third robots must
+    confirm before the suspect is announced.
+
+    Motion checks (9.2), on each sender's broadcast stream over ``window``
+    seconds, when the commanded displacement is at least ``min_displacement``
+    and no IR reading in the window exceeded ``obstacle_ir``: the compass
+    check compares the heading of the GPS displacement with the compass
+    (``heading_tolerance`` rad), the motor check compares the GPS
+    displacement with the one the wheel commands predict (relative error
+    ``motor_tolerance``). Failing for ``motion_streak`` seconds in a row
+    convicts the sender.
+
+    Silence: a robot last heard within ``silence_range`` metres that is
+    heard by nobody for ``silence`` seconds cannot have driven out of range,
+    so its radio is declared faulty.
+
+    ``recovery``: ``none`` (announce only), ``shutdown``, ``push`` (shut down,
+    then a healthy robot pushes it to the nearest wall) or ``bridge`` (the
+    faulty robot stops moving and relays packets while its battery lasts).
+    """
+
+    contrast: float = 0.8
+    tolerance: float = 0.05
+    suspicion_streak: int = 3
+    memory: float = 0.5
+    confirmations: int = 1
+    window: float = 2.0
+    min_displacement: float = 0.1
+    heading_tolerance: float = 0.7
+    motor_tolerance: float = 0.4
+    motion_streak: float = 1.5
+    obstacle_ir: float = 0.2
+    silence: float = 1.0
+    silence_range: float = 0.15
+    recovery: str = "shutdown"
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):
+            raise ConfigError("detector.contrast", self.contrast, "a fraction in (0, 1)")
+        for name in ("tolerance", "memory", "window", "min_displacement", "heading_tolerance",
+                     "motor_tolerance", "motion_streak", "silence", "silence_range"):
+            _check_positive(f"detector.{name}", getattr(self, name))
+        _check_non_negative("detector.obstacle_ir", self.obstacle_ir)
+        _check_int("detector.suspicion_streak", self.suspicion_streak, 1)
+        _check_int("detector.confirmations", self.confirmations, 1)
+        if self.recovery not in RECOVERIES:
+            raise ConfigError("detector.recovery", self.recovery, f"one of {RECOVERIES}")
+
+
+@dataclass(frozen=True)
 class ZoneConfig:
     """A static floor zone: a rectangle (``size`` = width, height) or a circle (``radius``)."""
 
@@ -229,6 +288,8 @@ class ScenarioConfig:
     substeps: int = 2
     max_time: float = 600.0
     observation: str = "box"
+    faults: tuple[FaultSpec, ...] = ()
+    detector: DetectorConfig | None = None
 
     def __post_init__(self) -> None:
         if self.task not in TASK_NAMES:
@@ -245,6 +306,11 @@ class ScenarioConfig:
         self._check_objects()
         for relay in self.radio.relays:
             _check_int("radio.relays[]", relay, 0, self.n_robots - 1)
+        if not isinstance(self.faults, tuple):
+            object.__setattr__(self, "faults", tuple(self.faults))
+        check_faults(self.faults, self.n_robots)
+        if self.detector is not None and not isinstance(self.detector, DetectorConfig):
+            raise ConfigError("detector", self.detector, "None or a DetectorConfig")
 
     def _check_fits(self) -> None:
         """Refuse swarms that cannot be placed: at most 40 % of the floor may be robot."""
@@ -291,7 +357,11 @@ class ScenarioConfig:
             if key not in names:
                 raise ConfigError("config key", key, f"one of {sorted(names)}")
             current = getattr(self, key)
-            if isinstance(value, dict) and dataclasses.is_dataclass(current):
+            if key == "detector" and current is None and isinstance(value, dict):
+                current = DetectorConfig()
+            if key == "faults":
+                value = tuple(FaultSpec(**spec) if isinstance(spec, dict) else spec for spec in value)
+            elif isinstance(value, dict) and dataclasses.is_dataclass(current):
                 section_names = {f.name for f in dataclasses.fields(current)}
                 for sub in value:
                     if sub not in section_names:

@@ -111,6 +111,10 @@ class Radio:
         self.sent = np.zeros(n_robots, dtype=np.int64)
         self.relay = np.zeros(n_robots, dtype=bool)
         self.relay[list(config.relays)] = True
+        self.sending = np.ones(n_robots, dtype=bool)
+        """Robots whose own packets go out (a mute or bridging robot still receives and relays)."""
+        self.extra_loss = np.zeros(n_robots)
+        """Per-transmitter loss on top of ``config.loss`` (a failing transmitter)."""
         self.last_seen = np.full((n_robots, n_robots), -1, dtype=np.int64)
         self._relayed_in_flight = False
         self._header = np.zeros((0, 5), dtype=np.int64)
@@ -193,8 +197,11 @@ class Radio:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Every powered robot's own packet, one copy per robot in range, grouped by receiver."""
         links = self._links(near, radio_on)
+        own = radio_on & self.sending
+        if not own.all():
+            links = links[own[near.dst[links]]]
         tx, rx = near.dst[links], near.src[links]
-        self.sent += radio_on
+        self.sent += own
         header = np.empty((len(links), 5), dtype=np.int64)
         header[:, TX] = tx
         header[:, RX] = rx
@@ -236,8 +243,10 @@ class Radio:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Apply loss, and turn the distance in the strength column into a noisy strength."""
         cfg = self.config
-        if cfg.loss > 0.0:
-            kept = rng.random(len(header)) >= cfg.loss
+        extra = self.extra_loss.any()
+        if cfg.loss > 0.0 or extra:
+            loss = 1.0 - (1.0 - cfg.loss) * (1.0 - self.extra_loss[header[:, TX]]) if extra else cfg.loss
+            kept = rng.random(len(header)) >= loss
             header, body = header[kept], body[kept]
         strength = cfg.reference_strength / body[:, STRENGTH] ** 2
         if cfg.strength_noise > 0.0:

@@ -5,7 +5,9 @@ what training and experiments should call directly (building dicts alone
 costs about 1 us per agent per step, DESIGN.md). State is a struct of
 arrays over robots; one step runs, in order (DESIGN.md, "One step"):
 
-actions -> actuators -> physics -> sensors -> radio -> task -> observations
+actions -> mitigation -> motor faults -> actuators -> physics -> battery
+-> fault onsets -> sensors (with their faults) -> radio -> detector
+-> recovery -> task -> observations
 
 Every random draw comes from the generator seeded by :meth:`reset`, in a
 fixed order, so a seed fixes the whole trajectory bit for bit.
@@ -20,7 +22,10 @@ import numpy as np
 
 from swarm_env import observation
 from swarm_env.config import ScenarioConfig
+from swarm_env.diagnosis import Detector, Event, ExogenousDetector
 from swarm_env.errors import ConfigError
+from swarm_env.faults import FaultInjector
+from swarm_env.mitigation import Mitigation, PushAside
 from swarm_env.neighbours import Neighbours
 from swarm_env.physics.world import World
 from swarm_env.physics.zones import ZoneMap
@@ -42,9 +47,18 @@ def _check_payload(payload: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 
 
 class Simulator:
-    """A swarm of e-pucks in one arena, with its radio and its task."""
+    """A swarm of e-pucks in one arena, with its radio, its task, its faults and its detector.
 
-    def __init__(self, config: ScenarioConfig) -> None:
+    ``detector`` and ``mitigation`` replace the exogenous detector (built
+    when ``config.detector`` is set) and the scripted push-aside.
+    """
+
+    def __init__(
+        self,
+        config: ScenarioConfig,
+        detector: Detector | None = None,
+        mitigation: Mitigation | None = None,
+    ) -> None:
         self.config = config
         self.n_robots = config.n_robots
         self.layout = observation.ObservationLayout(config)
@@ -66,6 +80,12 @@ class Simulator:
         self._far = observation.max_distance(config.arena_size)
         self.rng = np.random.default_rng()
         self.world: World | None = None
+        self.faults = FaultInjector(config.faults, self.n_robots)
+        if detector is None and config.detector is not None:
+            detector = ExogenousDetector(config.detector, config.dt, config.robot.max_speed)
+        self.detector = detector
+        self.recovery = config.detector.recovery if config.detector is not None else "shutdown"
+        self._mitigation = mitigation
 
     # -- episode ----------------------------------------------------------
 
@@ -79,7 +99,12 @@ class Simulator:
         self.time = 0.0
         self.steps = 0
         self.commands = np.zeros((n, 2))
+        self.wheels = np.zeros((n, 2))
         self.shut_down = np.zeros(n, dtype=bool)
+        self.halted = np.zeros(n, dtype=bool)
+        self.recovered = np.zeros(n, dtype=bool)
+        self.events: list[Event] = []
+        self.step_events: list[Event] = []
         self.energy_capacity = cfg.energy.capacity_wh * battery.JOULES_PER_WH
         self.battery = np.full(n, self.energy_capacity)
         self.energy_used = np.zeros(n)
@@ -90,8 +115,16 @@ class Simulator:
         self.payload = np.zeros((n, cfg.radio.payload_size))
         self.ir_gain = 1.0 + cfg.sensors.ir_gain_spread * self.rng.standard_normal((n, epuck.N_IR))
         self.radio = Radio(cfg.radio, n)
+        self._starting = np.zeros(0, dtype=np.intp)
+        if self.faults.any:
+            self.faults.reset(self.rng)
+            self._starting = self.faults.update(0.0, self.battery)
+        if self.detector is not None:
+            self.detector.reset(n)
+            self.mitigation = self._mitigation or PushAside(cfg.arena_size, cfg.robot.radius)
         self._update_powered()
         self._sense()
+        self._diagnose()
         self.task.reset(self)
         return self.observe()
 
@@ -145,8 +178,13 @@ class Simulator:
         if payload is not None:
             self.payload = _check_payload(payload, self.payload.shape)
         powered = self.powered
-        self.commands = actuators.check_commands(actions, self.n_robots) * powered[:, None]
-        speed, turn_rate = actuators.body_motion(self.commands, cfg.robot.max_speed, cfg.robot.axle)
+        moving = powered & ~self.halted
+        self.commands = actuators.check_commands(actions, self.n_robots) * moving[:, None]
+        if self.detector is not None and self.recovery == "push":
+            robots, wheels = self.mitigation.act(self)
+            self.commands[robots] = wheels
+        self.wheels = self.faults.commands(self.commands)
+        speed, turn_rate = actuators.body_motion(self.wheels, cfg.robot.max_speed, cfg.robot.axle)
         before = self.world.robot_pos.copy()
         self.world.drive(speed, turn_rate)
         self.world.step(cfg.dt, cfg.substeps)
@@ -156,12 +194,15 @@ class Simulator:
         self.distance += np.hypot(moved[:, 0], moved[:, 1])
         gps_before = self.gps
         self._drain_battery(powered)
+        if self.faults.any:
+            self._starting = self.faults.update(self.time, self.battery)
         self._update_powered()
         self._sense()
         gps_moved = self.gps - gps_before
         self.gps_distance += np.hypot(gps_moved[:, 0], gps_moved[:, 1]) * self.powered
+        self._diagnose()
         rewards = self.task.step(self)
-        terminated = ~self.powered | self.task.completed
+        terminated = ~self.powered | self.halted | self.task.completed
         truncated = np.full(self.n_robots, self.time >= cfg.max_time - 1e-9)
         return self.observe(), rewards, terminated, truncated
 
@@ -169,15 +210,69 @@ class Simulator:
         cfg = self.config
         load = self.world.contact_force(cfg.dt / cfg.substeps) / cfg.robot.motor_force
         radio_on = powered & self.config.sensors.has("radio")
-        self.power = battery.power(cfg.energy, powered, radio_on, self.commands, load)
+        self.power = battery.power(cfg.energy, powered, radio_on, self.wheels, load)
         spent = np.minimum(self.power * cfg.dt, self.battery)
         self.battery -= spent
         self.energy_used += spent
 
     def shutdown(self, robots: np.ndarray | list[int]) -> None:
         """Switch robots off for the rest of the episode: no motion, no radio."""
-        self.shut_down[np.asarray(robots, dtype=int)] = True
+        robots = np.asarray(robots, dtype=int)
+        self.shut_down[robots] = True
+        self.world.release(robots)
         self._update_powered()
+
+    # -- faults, detection and recovery ---------------------------------------
+
+    def _diagnose(self) -> None:
+        """Run the detector on this step's packets, then recover from what it announced."""
+        self.step_events = []
+        if self.detector is None:
+            return
+        pending = np.flatnonzero(self.detector.announced & ~self.recovered)
+        events = self._recover(pending)
+        events += self.detector.step(self, self._content)
+        self.step_events = events
+        self.events += events
+
+    def _recover(self, pending: np.ndarray) -> list[Event]:
+        """Act on earlier announcements: a faulty robot stops once it hears the swarm after its announcement."""
+        detector = self.detector
+        if not len(pending) or self.recovery == "none":
+            self.recovered[pending] = True
+            return []
+        inbox = self.radio.inbox
+        heard = (inbox.valid[pending] & ~detector.announced[inbox.origin[pending]]).any(axis=1)
+        told = pending[heard | ~self.powered[pending]]
+        events = []
+        for robot in told:
+            self.recovered[robot] = True
+            events.append(Event(self.time, "shutdown", int(robot), int(detector.announcer[robot]), self.recovery))
+            if self.recovery == "bridge":
+                self.halted[robot] = True
+                self.radio.relay[robot] = True
+                self.radio.sending[robot] = False
+                self.world.release(np.array([robot]))
+                continue
+            self.shutdown([robot])
+            if self.recovery == "push":
+                mitigator = self._mitigator(int(robot))
+                if mitigator >= 0:
+                    self.mitigation.assign(self, mitigator, int(robot))
+                    events.append(Event(self.time, "mitigation", int(robot), mitigator))
+        return events
+
+    def _mitigator(self, faulty: int) -> int:
+        """The announcer if it can still move and is free, else the nearest such robot in radio range (-1: none)."""
+        able = self.powered & ~self.halted & ~self.detector.announced
+        able[self.mitigation.busy()] = False
+        by = int(self.detector.announcer[faulty])
+        if by >= 0 and able[by]:
+            return by
+        offset = self.world.robot_pos - self.world.robot_pos[faulty]
+        distance = np.where(able, np.hypot(offset[:, 0], offset[:, 1]), np.inf)
+        nearest = int(np.argmin(distance))
+        return nearest if distance[nearest] <= self.config.radio.range else -1
 
     # -- sensing ----------------------------------------------------------
 
@@ -196,7 +291,7 @@ class Simulator:
             free = proximity.free_distance(
                 position, facing, cfg.arena_size, near.src[close], near.points[target], self._radius[target]
             )
-            self.ir = proximity.read(free, self.ir_gain, sensors.ir_noise, self.rng)
+            self.ir = self.faults.ir(proximity.read(free, self.ir_gain, sensors.ir_noise, self.rng), self.rng)
         else:
             self.ir = np.zeros((n, epuck.N_IR))
         if sensors.has("ground"):
@@ -209,6 +304,13 @@ class Simulator:
             self.ground = np.zeros((n, epuck.N_GROUND))
         self.gps = navigation.read_gps(pos, sensors.gps_sigma, self.rng, self._gps_bounds)
         self.compass = navigation.read_compass(heading, sensors.compass_sigma, self.rng)
+        if self.faults.any:
+            self.faults.freeze(self.gps, self.compass, self._starting)
+            low, high = self._gps_bounds
+            self.gps = np.clip(self.faults.gps(self.gps, self.time, self.rng), low, high)
+            self.compass = self.faults.compass(self.compass)
+            self.radio.sending &= self.faults.sending
+            self.radio.extra_loss = self.faults.extra_loss
         if sensors.has("camera"):
             seen, bearing, width = camera.detect(
                 n, heading, near, self._radius, self._red, sensors.camera_range, sensors.camera_half_fov
@@ -220,11 +322,13 @@ class Simulator:
         else:
             self.camera = np.zeros((n, 3))
         radio_on = self.powered & sensors.has("radio")
-        self.radio.step(self.steps, self._packet_content(), radio_on, near, self.rng)
+        self._content = self._packet_content()
+        self.radio.step(self.steps, self._content, radio_on, near, self.rng)
 
     def _packet_content(self) -> np.ndarray:
+        """What each robot broadcasts: its GPS (a forger's lie), compass, commanded wheels, IR, payload."""
         content = np.empty((self.n_robots, self.radio.width))
-        content[:, GPS] = self.gps
+        content[:, GPS] = self.faults.broadcast_gps(self.gps) if self.faults.any else self.gps
         content[:, HEADING] = self.compass
         content[:, WHEELS] = self.commands
         content[:, IR] = self.ir
@@ -267,5 +371,7 @@ class Simulator:
             "energy_used": self.energy_used.copy(),
             "battery": self.battery.copy(),
             "powered": self.powered.copy(),
+            "halted": self.halted.copy(),
             "inbox_dropped": self.radio.dropped.copy(),
+            "faults": self.faults.truth() if self.faults.any else [],
         }

@@ -24,6 +24,7 @@ from swarm_env.config import ScenarioConfig
 from swarm_env.errors import ConfigError
 from swarm_env.radio import Inbox
 from swarm_env.simulator import Simulator
+from train.detection import events_json, robot_detection, run_detection
 
 
 class WanderController:
@@ -124,13 +125,17 @@ def _result(
         "steps": int(sim.steps),
         "wall_s": wall,
     }
+    detection = robot_detection(sim.events, truth["faults"], n)
+    if config.faults or config.detector is not None:
+        run.update(run_detection(detection, sim.time))
+        run["events"] = events_json(sim.events)
     robots = [
         {
             **base,
-            "robot": i,
             "distance_m": float(truth["distance"][i]),
             "gps_distance_m": float(truth["gps_distance"][i]),
             "energy_j": float(truth["energy_used"][i]),
+            **detection[i],
         }
         for i in range(n)
     ]

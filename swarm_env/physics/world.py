@@ -21,6 +21,9 @@ from swarm_env.config import ObjectConfig, RobotConfig
 from swarm_env.physics.batch_io import BodyTable, rows_index
 
 GRAVITY = 9.81
+PASSIVE_FRACTION = 0.2
+"""An unpowered e-puck's wheels resist being pushed with this fraction of the motor force
+(the detent torque of unpowered stepper motors), so a healthy robot can push it aside."""
 WALL_RADIUS = 0.01
 COLLISION_SLOP = 1e-3
 """Metres. pymunk's default 0.1 lets robots pass through walls (DESIGN.md)."""
@@ -68,6 +71,7 @@ class World:
         moment = pymunk.moment_for_circle(spec.mass, 0.0, spec.radius)
         torque = spec.motor_force * spec.axle / 2.0
         bodies, controls = [], []
+        self._drive_joints: list[tuple[pymunk.PivotJoint, pymunk.GearJoint]] = []
         for x, y, heading in poses:
             body = pymunk.Body(spec.mass, moment)
             body.position = (float(x), float(y))
@@ -88,6 +92,7 @@ class World:
             gear.max_bias = 0.0
             gear.max_force = torque
             self.space.add(control, pivot, gear)
+            self._drive_joints.append((pivot, gear))
         return bodies, controls
 
     def _add_objects(self, objects: ObjectConfig | None, positions: np.ndarray) -> list[pymunk.Body]:
@@ -127,6 +132,16 @@ class World:
         """Command every robot's forward speed (m/s) and turn rate (rad/s, positive to the right)."""
         velocity = speed * np.exp(1j * self.robot_angle)
         self.table.write_motion(self.control_rows, velocity.real, velocity.imag, turn_rate)
+
+    def release(self, robots: np.ndarray) -> None:
+        """Unpower robots' motors: they stop, and resist pushing only with their detent torque.
+
+        Called on the rare steps when robots shut down, so a loop is fine.
+        """
+        for robot in np.atleast_1d(robots):
+            pivot, gear = self._drive_joints[int(robot)]
+            pivot.max_force = PASSIVE_FRACTION * self.robot.motor_force
+            gear.max_force = PASSIVE_FRACTION * self.robot.motor_force * self.robot.axle / 2.0
 
     def step(self, dt: float, substeps: int) -> None:
         """Advance the physics by ``dt`` seconds in ``substeps`` pymunk steps, then read the bodies."""

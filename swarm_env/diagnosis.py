@@ -1,0 +1,271 @@
+"""The exogenous fault detector: robots diagnose each other over the radio (thesis 5.2, 7.4, 9.2).
+
+The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
+
+1. **Distance check.** Every packet a robot receives directly gives two
+   distances to its sender: ``d_nav`` from the two GPS positions (eq. 5.1;
+   the sender's from the packet, the receiver's its own reading) and
+   ``d_signal`` from the received strength (eq. 5.2). They agree when they
+   match to the contrast rate (80 %, 5.2) or within ``tolerance`` metres.
+   Each robot keeps, per peer, its run of consecutive agreements and
+   disagreements and when it last checked; after ``suspicion_streak``
+   disagreements in a row it suspects the peer (and, the check being
+   symmetric, the peer soon suspects it back). It keeps the suspicion, and
+   the evidence, until as many agreements in a row clear it or no
+   disagreement has come for ``memory`` seconds.
+2. **Confirmation.** A robot A that suspects B asks the robots it hears. A
+   third robot C confirms when C suspects B too, and A and C trust each
+   other (each one's last ``suspicion_streak`` checks of the other agreed);
+   then A is cleared and B is announced faulty.
+   If C cannot tell, a fourth robot may (every robot A hears is asked at
+   once). The question goes out in A's packet and C's answer returns in
+   C's next one, so the exchange costs one step of radio delay: A uses its
+   own and C's verdicts as they stood when C sent the packet A just got.
+3. **Announcement and shutdown.** The announcement is broadcast to the
+   swarm, which from then on ignores the faulty robot's packets. The faulty
+   robot shuts down (or, for the relay bridge, stops moving and only
+   relays) the first step it hears a healthy robot after the announcement.
+4. **Device diagnosis** (9.2), in the thesis's order: navigation (the
+   distance check failed), then compass (the heading of the sender's GPS
+   displacement over ``window`` against its broadcast compass), then motors
+   (the displacement its broadcast wheel commands predict, dead-reckoned on
+   its compass, against its GPS displacement). The compass and motor checks
+   also detect faults the distance check cannot see. A robot whose distance
+   checks of its own accusers pass while theirs of it fail is lying about
+   its position: that is diagnosed as ``radio`` (a forged broadcast).
+5. **Silence.** A robot heard within ``silence_range`` that nobody hears for
+   ``silence`` seconds cannot have driven out of range: its radio is
+   announced faulty.
+
+Every neighbour that hears a sender's packets gets the same broadcast
+stream, so the motion checks are computed once per sender over that stream,
+and count only while at least ``confirmations + 1`` robots hear it (the
+suspicion and its confirmation). Per-pair verdicts are (N, N) arrays that
+are updated only where packets arrived, so a step costs O(packets).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+
+from swarm_env.config import DetectorConfig
+from swarm_env.radio import GPS, HEADING, IR, WHEELS
+
+if TYPE_CHECKING:
+    from swarm_env.simulator import Simulator
+
+DIAGNOSES: tuple[str, ...] = ("gps", "compass", "motors", "radio")
+"""What the detector can name as the failed device."""
+_NEVER = -(2**30)
+
+
+@dataclass(frozen=True)
+class Event:
+    """One detection event: ``kind`` happened at ``time`` to ``robot``, seen by ``by`` (-1: the swarm)."""
+
+    time: float
+    kind: str
+    robot: int
+    by: int = -1
+    device: str = ""
+
+    def row(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+class Detector(Protocol):
+    """What the simulator needs of a fault detector (replace the exogenous one with any of these)."""
+
+    announced: np.ndarray
+    """(N,) bool: robots the swarm knows to be faulty."""
+    announcer: np.ndarray
+    """(N,) int: who announced each robot (-1: nobody or the swarm)."""
+
+    def reset(self, n_robots: int) -> None:
+        """Forget everything for a new episode."""
+
+    def step(self, sim: Simulator, content: np.ndarray) -> list[Event]:
+        """Check this step's packets (``content``: what each robot broadcast); return new events."""
+
+
+class ExogenousDetector:
+    """The thesis's detector, vectorised over robots and packets."""
+
+    def __init__(self, config: DetectorConfig, dt: float, max_speed: float) -> None:
+        self.config = config
+        self.dt = dt
+        self.max_speed = max_speed
+        self.memory = max(1, round(config.memory / dt))
+        self.window = max(2, round(config.window / dt))
+        self.motion_streak = max(1, round(config.motion_streak / dt))
+        self.silence = max(1, round(config.silence / dt))
+
+    def reset(self, n_robots: int) -> None:
+        n = n_robots
+        self.n_robots = n
+        self.disagree = np.zeros((n, n), dtype=np.int16)
+        self.agree = np.zeros((n, n), dtype=np.int16)
+        self.checked = np.full((n, n), _NEVER, dtype=np.int32)
+        self.suspects = np.zeros((n, n), dtype=bool)
+        self.doubted = np.full((n, n), _NEVER, dtype=np.int32)
+        self.pairs = np.zeros((0, 2), dtype=np.intp)
+        self.announced = np.zeros(n, dtype=bool)
+        self.announcer = np.full(n, -1, dtype=np.intp)
+        self.diagnosis = np.full(n, "", dtype=object)
+        self.heard_step = np.full(n, _NEVER, dtype=np.int64)
+        self.heard_close = np.zeros(n, dtype=bool)
+        self.last_listener = np.full(n, -1, dtype=np.intp)
+        w = self.window + 1
+        self._gps = np.zeros((w, n), dtype=complex)
+        self._predicted = np.zeros((w, n), dtype=complex)
+        self._obstacle = np.zeros((w, n), dtype=bool)
+        self._dead_reckoning = np.zeros(n, dtype=complex)
+        self._filled = 0
+        self.compass_bad = np.zeros(n, dtype=np.int64)
+        self.motor_bad = np.zeros(n, dtype=np.int64)
+
+    # -- the step ---------------------------------------------------------
+
+    def step(self, sim: Simulator, content: np.ndarray) -> list[Event]:
+        t = sim.steps
+        inbox = sim.radio.inbox
+        direct = inbox.valid & (inbox.hops == 0) & ~self.announced[inbox.origin] & ~self.announced[:, None]
+        events = self._confirm(t, sim.time, inbox.origin, direct)
+        events += self._check_distances(t, sim.time, sim.gps, inbox, direct)
+        listeners = np.bincount(inbox.origin[direct], minlength=self.n_robots)
+        events += self._check_motion(sim.time, content, listeners, inbox.origin, direct)
+        events += self._check_silence(t, sim.time, inbox, direct)
+        return events
+
+    def _fresh(self, t: int, observer: np.ndarray, subject: np.ndarray) -> np.ndarray:
+        return self.checked[observer, subject] >= t - self.memory
+
+    def _agrees(self, t: int, observer: np.ndarray, subject: np.ndarray) -> np.ndarray:
+        """Trust: the observer's latest ``suspicion_streak`` checks of the subject all agreed, and are fresh."""
+        return self._fresh(t, observer, subject) & (self.agree[observer, subject] >= self.config.suspicion_streak)
+
+    def _doubts(self, t: int, observer: np.ndarray, subject: np.ndarray) -> np.ndarray:
+        """Standing suspicions: raised by a run of disagreements, kept while disagreements keep coming."""
+        return self.suspects[observer, subject] & (self.doubted[observer, subject] >= t - self.memory)
+
+    def _confirm(self, t: int, time: float, origin: np.ndarray, direct: np.ndarray) -> list[Event]:
+        """Step 2: resolve standing suspicions with the verdicts of third robots heard this step."""
+        if not len(self.pairs):
+            return []
+        a, b = self.pairs[:, 0], self.pairs[:, 1]
+        standing = self._doubts(t - 1, a, b) & ~self.announced[a] & ~self.announced[b]
+        a, b = a[standing], b[standing]
+        self.pairs = self.pairs[standing]
+        witness = origin[a]
+        asked = direct[a] & (witness != b[:, None])
+        aa, bb = a[:, None], b[:, None]
+        confirms = (
+            asked
+            & self._agrees(t - 1, witness, aa)
+            & self._agrees(t - 1, aa, witness)
+            & self._doubts(t - 1, witness, bb)
+        )
+        convicted = np.flatnonzero(confirms.sum(axis=1) >= self.config.confirmations)
+        events: list[Event] = []
+        for i in convicted:
+            accused, accuser = int(b[i]), int(a[i])
+            if self.announced[accused]:
+                continue
+            first_witness = int(witness[i, np.argmax(confirms[i])])
+            forged = bool(self._agrees(t - 1, np.array([accused]), np.array([accuser]))[0])
+            events.append(Event(time, "confirmation", accused, first_witness))
+            events += self._announce(time, accused, accuser, "radio" if forged else "gps")
+        return events
+
+    def _announce(self, time: float, robot: int, by: int, device: str) -> list[Event]:
+        self.announced[robot] = True
+        self.announcer[robot] = by
+        self.diagnosis[robot] = device
+        return [Event(time, "announcement", robot, by), Event(time, "diagnosis", robot, by, device)]
+
+    def _check_distances(
+        self, t: int, time: float, gps: np.ndarray, inbox: Any, direct: np.ndarray
+    ) -> list[Event]:
+        """Step 1: the distance check of every direct packet, and the suspicions it raises."""
+        cfg = self.config
+        rx, slot = np.nonzero(direct)
+        tx = inbox.origin[rx, slot]
+        sent = inbox.content[rx, slot][:, GPS]
+        d_nav = np.hypot(sent[:, 0] - gps[rx, 0], sent[:, 1] - gps[rx, 1])
+        d_signal = inbox.d_signal[rx, slot]
+        allowed = np.maximum(cfg.tolerance, (1.0 - cfg.contrast) * np.maximum(d_nav, d_signal))
+        disagree = np.abs(d_nav - d_signal) > allowed
+        streak = np.where(disagree, self.disagree[rx, tx] + 1, 0)
+        self.disagree[rx, tx] = np.minimum(streak, np.iinfo(np.int16).max).astype(np.int16)
+        agree_run = np.where(disagree, 0, self.agree[rx, tx] + 1)
+        self.agree[rx, tx] = np.minimum(agree_run, np.iinfo(np.int16).max).astype(np.int16)
+        was = self._doubts(t - 1, rx, tx)
+        self.checked[rx, tx] = t
+        self.doubted[rx[disagree], tx[disagree]] = t
+        self.suspects[rx, tx] = (streak >= cfg.suspicion_streak) | (was & (agree_run < cfg.suspicion_streak))
+        new = np.flatnonzero((streak >= cfg.suspicion_streak) & ~was)
+        if not len(new):
+            return []
+        self.pairs = np.concatenate((self.pairs, np.column_stack((rx[new], tx[new]))))
+        return [Event(time, "suspicion", int(tx[i]), int(rx[i])) for i in new]
+
+    def _check_motion(
+        self, time: float, content: np.ndarray, listeners: np.ndarray, origin: np.ndarray, direct: np.ndarray
+    ) -> list[Event]:
+        """Step 4: compass and motor checks over each sender's broadcast stream."""
+        cfg = self.config
+        w = self.window
+        heading = np.exp(1j * content[:, HEADING])
+        speed = 0.5 * (content[:, WHEELS.start] + content[:, WHEELS.start + 1]) * self.max_speed
+        self._dead_reckoning += speed * self.dt * heading
+        newest = self._filled % (w + 1)
+        oldest = (self._filled + 1) % (w + 1)
+        self._gps[newest] = content[:, GPS.start] + 1j * content[:, GPS.start + 1]
+        self._predicted[newest] = self._dead_reckoning
+        self._obstacle[newest] = content[:, IR].max(axis=1) > cfg.obstacle_ir
+        self._filled += 1
+        if self._filled <= w:
+            return []
+        moved = self._gps[newest] - self._gps[oldest]
+        predicted = self._predicted[newest] - self._predicted[oldest]
+        valid = (
+            (np.abs(predicted) >= cfg.min_displacement)
+            & ~self._obstacle.any(axis=0)
+            & (listeners >= cfg.confirmations + 1)
+            & ~self.announced
+        )
+        still = np.abs(moved) < 0.5 * cfg.min_displacement
+        angle = np.abs(np.angle(moved * np.conj(predicted)))
+        compass_bad = valid & ~still & (angle > cfg.heading_tolerance)
+        motor_bad = valid & (np.abs(moved - predicted) > cfg.motor_tolerance * np.abs(predicted))
+        self.compass_bad = np.where(valid, np.where(compass_bad, self.compass_bad + 1, 0), self.compass_bad)
+        self.motor_bad = np.where(valid, np.where(motor_bad, self.motor_bad + 1, 0), self.motor_bad)
+        failing = np.maximum(self.compass_bad, self.motor_bad) >= self.motion_streak
+        convicted = np.flatnonzero(failing & ~self.announced)
+        events: list[Event] = []
+        for robot in convicted:
+            hearers = np.flatnonzero((origin == robot).any(axis=1) & direct.any(axis=1))
+            by = int(hearers[0]) if len(hearers) else -1
+            device = "compass" if self.compass_bad[robot] >= self.motion_streak else "motors"
+            events.append(Event(time, "suspicion", int(robot), by))
+            events += self._announce(time, int(robot), by, device)
+        return events
+
+    def _check_silence(self, t: int, time: float, inbox: Any, direct: np.ndarray) -> list[Event]:
+        """Step 5: robots that fell silent while too close to have left radio range."""
+        rx, slot = np.nonzero(direct)
+        tx = inbox.origin[rx, slot]
+        self.heard_step[tx] = t
+        self.heard_close[self.heard_step == t] = False
+        close = inbox.d_signal[rx, slot] <= self.config.silence_range
+        self.heard_close[tx[close]] = True
+        self.last_listener[tx] = rx
+        silent = np.flatnonzero((t - self.heard_step == self.silence) & self.heard_close & ~self.announced)
+        events: list[Event] = []
+        for robot in silent:
+            events.append(Event(time, "silence", int(robot), int(self.last_listener[robot])))
+            events += self._announce(time, int(robot), int(self.last_listener[robot]), "radio")
+        return events

@@ -1,0 +1,279 @@
+"""Hardware faults, injected at the device boundary (thesis 5.3, 7.3, A.5).
+
+A :class:`FaultSpec` says which device fails, how, on which robots and when.
+A :class:`FaultInjector` turns the specs of a scenario into arrays over the
+faulty robots when an episode starts (drawing robots, onsets and directions
+from the env's seeded generator), and then alters each device's reading or
+command as it crosses the boundary between robot and world:
+
+========== ============================================================
+device     modes (``magnitude`` meaning, default)
+========== ============================================================
+gps        ``noise``: uniform in a disc (radius m, 1.0: the thesis's
+           fault), ``bias``: a step offset (m, 0.5), ``drift``: an
+           offset growing along a random direction (m/s, 0.05),
+           ``freeze``: the reading stops at its value at onset
+compass    ``bias`` (rad, pi/2), ``stuck``: frozen at onset
+motors     ``left_stuck``, ``right_stuck``, ``both_stuck``: wheels that
+           no longer turn; ``gain``: both wheels at a fraction of the
+           command (fraction, 0.4)
+proximity  ``stuck_low`` (reads 0), ``stuck_high`` (reads 1),
+           ``random`` (uniform in [0, 1])
+radio      ``mute``: sends nothing (still receives), ``loss``: extra
+           loss on what it sends (probability, 0.9), ``forge``: a
+           Byzantine robot that broadcasts a position offset from its
+           own GPS reading (m, 1.0)
+power      ``death``: the battery empties at once
+========== ============================================================
+
+Onsets are ``fixed`` (at ``onset_time``), ``uniform`` (in [0, onset_time])
+or ``exponential`` (mean ``onset_time``, an MTBF). A spec names its
+``robots`` or asks for ``count`` robots drawn at random from those no
+earlier spec took, so each robot has at most one fault. The ground truth
+(robot, device, mode, onset) is kept here, apart from anything robots sense.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from swarm_env.errors import ConfigError
+
+MODES: dict[str, dict[str, float]] = {
+    "gps": {"noise": 1.0, "bias": 0.5, "drift": 0.05, "freeze": 0.0},
+    "compass": {"bias": math.pi / 2, "stuck": 0.0},
+    "motors": {"left_stuck": 0.0, "right_stuck": 0.0, "both_stuck": 0.0, "gain": 0.4},
+    "proximity": {"stuck_low": 0.0, "stuck_high": 0.0, "random": 0.0},
+    "radio": {"mute": 0.0, "loss": 0.9, "forge": 1.0},
+    "power": {"death": 0.0},
+}
+"""Each device's fault modes and their default magnitudes."""
+DEVICES: tuple[str, ...] = tuple(MODES)
+ONSETS: tuple[str, ...] = ("fixed", "uniform", "exponential")
+
+
+@dataclass(frozen=True)
+class FaultSpec:
+    """One kind of fault, its onset schedule and the robots it strikes."""
+
+    device: str = "gps"
+    mode: str = "noise"
+    magnitude: float | None = None
+    onset: str = "fixed"
+    onset_time: float = 0.0
+    robots: tuple[int, ...] | None = None
+    count: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.device not in MODES:
+            raise ConfigError("faults[].device", self.device, f"one of {DEVICES}")
+        if self.mode not in MODES[self.device]:
+            raise ConfigError(f"faults[{self.device}].mode", self.mode, f"one of {tuple(MODES[self.device])}")
+        if self.magnitude is not None and not (math.isfinite(self.magnitude) and self.magnitude >= 0):
+            raise ConfigError(f"faults[{self.device}].magnitude", self.magnitude, "a finite number >= 0")
+        if self.mode in ("loss", "gain") and self.magnitude is not None and self.magnitude > 1:
+            raise ConfigError(f"faults[{self.device}].magnitude", self.magnitude, "a fraction in [0, 1]")
+        if self.onset not in ONSETS:
+            raise ConfigError(f"faults[{self.device}].onset", self.onset, f"one of {ONSETS}")
+        if not (math.isfinite(self.onset_time) and self.onset_time >= 0):
+            raise ConfigError(f"faults[{self.device}].onset_time", self.onset_time, "a finite number >= 0 (s)")
+        if self.onset == "exponential" and self.onset_time <= 0:
+            raise ConfigError(f"faults[{self.device}].onset_time", self.onset_time, "an MTBF > 0 s")
+        if (self.robots is None) == (self.count is None):
+            raise ConfigError(f"faults[{self.device}].robots/count", (self.robots, self.count), "exactly one of them")
+        if self.robots is not None:
+            object.__setattr__(self, "robots", tuple(self.robots))
+            if not self.robots or any(not isinstance(r, int) or r < 0 for r in self.robots):
+                raise ConfigError(f"faults[{self.device}].robots", self.robots, "robot indices >= 0")
+        elif not isinstance(self.count, int) or self.count < 1:
+            raise ConfigError(f"faults[{self.device}].count", self.count, "an integer >= 1")
+
+    @property
+    def size(self) -> float:
+        """The magnitude, or the mode's default."""
+        return MODES[self.device][self.mode] if self.magnitude is None else float(self.magnitude)
+
+    @property
+    def n_robots(self) -> int:
+        return len(self.robots) if self.robots is not None else int(self.count or 0)
+
+
+def check_faults(faults: tuple[FaultSpec, ...], n_robots: int) -> None:
+    """Refuse specs that name robots outside the swarm, overlap, or ask for more robots than exist."""
+    named: set[int] = set()
+    for i, spec in enumerate(faults):
+        if not isinstance(spec, FaultSpec):
+            raise ConfigError(f"faults[{i}]", spec, "a FaultSpec")
+        for robot in spec.robots or ():
+            if robot >= n_robots:
+                raise ConfigError(f"faults[{i}].robots", spec.robots, f"indices in [0, {n_robots - 1}]")
+            if robot in named:
+                raise ConfigError(f"faults[{i}].robots", spec.robots, "robots no other fault spec names")
+            named.add(robot)
+    total = sum(spec.n_robots for spec in faults)
+    if total > n_robots:
+        raise ConfigError("faults", total, f"at most {n_robots} faulty robots in a swarm of {n_robots}")
+
+
+def gps_fault(count: int, onset: str = "fixed", onset_time: float = 0.0, magnitude: float | None = None) -> FaultSpec:
+    """The thesis's navigation fault (1 m radius noise) on ``count`` random robots."""
+    return FaultSpec("gps", "noise", magnitude, onset, onset_time, count=count)
+
+
+class FaultInjector:
+    """The faults of one episode, as arrays over the faulty robots."""
+
+    def __init__(self, faults: tuple[FaultSpec, ...], n_robots: int) -> None:
+        self.faults = faults
+        self.n_robots = n_robots
+        self.any = bool(faults)
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Draw robots, onsets and directions for a new episode (in spec order)."""
+        robots: list[int] = []
+        specs: list[FaultSpec] = []
+        free = np.setdiff1d(np.arange(self.n_robots), [r for s in self.faults for r in s.robots or ()])
+        for spec in self.faults:
+            if spec.robots is not None:
+                chosen = list(spec.robots)
+            else:
+                chosen = sorted(int(r) for r in rng.choice(free, size=spec.count, replace=False))
+                free = np.setdiff1d(free, chosen)
+            robots += chosen
+            specs += [spec] * len(chosen)
+        self.robot = np.array(robots, dtype=np.intp)
+        self.device = [s.device for s in specs]
+        self.mode = [s.mode for s in specs]
+        self.magnitude = np.array([s.size for s in specs])
+        self.onset = np.array([self._onset(s, rng) for s in specs])
+        self.direction = np.exp(1j * rng.uniform(-np.pi, np.pi, size=len(specs)))
+        self.active = np.zeros(len(specs), dtype=bool)
+        self.frozen_gps = np.zeros((len(specs), 2))
+        self.frozen_compass = np.zeros(len(specs))
+        self._groups = {(d, m): np.flatnonzero([(d, m) == dm for dm in zip(self.device, self.mode, strict=True)])
+                        for d in MODES for m in MODES[d]}
+        self._groups = {key: rows for key, rows in self._groups.items() if len(rows)}
+        self.extra_loss = np.zeros(self.n_robots)
+        self.sending = np.ones(self.n_robots, dtype=bool)
+        self.faulty = np.zeros(self.n_robots, dtype=bool)
+        self.faulty[self.robot] = True
+
+    @staticmethod
+    def _onset(spec: FaultSpec, rng: np.random.Generator) -> float:
+        if spec.onset == "fixed":
+            return spec.onset_time
+        if spec.onset == "uniform":
+            return float(rng.uniform(0.0, spec.onset_time))
+        return float(rng.exponential(spec.onset_time))
+
+    def _rows(self, device: str, mode: str) -> np.ndarray:
+        """Fault rows of (device, mode) that are active now."""
+        rows = self._groups.get((device, mode))
+        if rows is None:
+            return np.zeros(0, dtype=np.intp)
+        return rows[self.active[rows]]
+
+    def update(self, time: float, battery: np.ndarray) -> np.ndarray:
+        """Switch on faults whose onset has come; returns the rows that began now."""
+        if not self.any:
+            return np.zeros(0, dtype=np.intp)
+        starting = np.flatnonzero(~self.active & (self.onset <= time + 1e-9))
+        if len(starting):
+            self.active[starting] = True
+            for row in starting:
+                robot = self.robot[row]
+                if self.device[row] == "power":
+                    battery[robot] = 0.0
+                elif self.mode[row] == "mute":
+                    self.sending[robot] = False
+                elif self.mode[row] == "loss":
+                    self.extra_loss[robot] = self.magnitude[row]
+        return starting
+
+    def freeze(self, gps: np.ndarray, compass: np.ndarray, starting: np.ndarray) -> None:
+        """Remember the readings that frozen and stuck devices keep from their onset."""
+        for row in starting:
+            self.frozen_gps[row] = gps[self.robot[row]]
+            self.frozen_compass[row] = compass[self.robot[row]]
+
+    def commands(self, commands: np.ndarray) -> np.ndarray:
+        """Wheel commands as the faulty motors carry them out."""
+        if not self.any:
+            return commands
+        commands = commands.copy()
+        for mode, wheels in (("left_stuck", [0]), ("right_stuck", [1]), ("both_stuck", [0, 1])):
+            rows = self._rows("motors", mode)
+            commands[np.ix_(self.robot[rows], wheels)] = 0.0
+        rows = self._rows("motors", "gain")
+        commands[self.robot[rows]] *= self.magnitude[rows, None]
+        return commands
+
+    def gps(self, gps: np.ndarray, time: float, rng: np.random.Generator) -> np.ndarray:
+        """GPS readings with navigation faults applied."""
+        if not self.any:
+            return gps
+        gps = gps.copy()
+        rows = self._rows("gps", "noise")
+        if len(rows):
+            radius = self.magnitude[rows] * np.sqrt(rng.random(len(rows)))
+            offset = radius * np.exp(1j * rng.uniform(-np.pi, np.pi, size=len(rows)))
+            gps[self.robot[rows]] += np.column_stack((offset.real, offset.imag))
+        for mode in ("bias", "drift"):
+            rows = self._rows("gps", mode)
+            scale = self.magnitude[rows] * ((time - self.onset[rows]) if mode == "drift" else 1.0)
+            offset = scale * self.direction[rows]
+            gps[self.robot[rows]] += np.column_stack((offset.real, offset.imag))
+        rows = self._rows("gps", "freeze")
+        gps[self.robot[rows]] = self.frozen_gps[rows]
+        return gps
+
+    def compass(self, compass: np.ndarray) -> np.ndarray:
+        """Compass readings with compass faults applied (wrapped to (-pi, pi])."""
+        if not self.any:
+            return compass
+        compass = compass.copy()
+        rows = self._rows("compass", "bias")
+        compass[self.robot[rows]] = np.angle(np.exp(1j * (compass[self.robot[rows]] + self.magnitude[rows])))
+        rows = self._rows("compass", "stuck")
+        compass[self.robot[rows]] = self.frozen_compass[rows]
+        return compass
+
+    def ir(self, ir: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """IR readings with proximity faults applied."""
+        if not self.any:
+            return ir
+        ir = ir.copy()
+        ir[self.robot[self._rows("proximity", "stuck_low")]] = 0.0
+        ir[self.robot[self._rows("proximity", "stuck_high")]] = 1.0
+        rows = self._rows("proximity", "random")
+        if len(rows):
+            ir[self.robot[rows]] = rng.random((len(rows), ir.shape[1]))
+        return ir
+
+    def broadcast_gps(self, gps: np.ndarray) -> np.ndarray:
+        """The positions robots put in their packets: forgers lie, the rest send their GPS."""
+        rows = self._rows("radio", "forge") if self.any else ()
+        if not len(rows):
+            return gps
+        gps = gps.copy()
+        offset = self.magnitude[rows] * self.direction[rows]
+        gps[self.robot[rows]] += np.column_stack((offset.real, offset.imag))
+        return gps
+
+    def truth(self) -> list[dict[str, Any]]:
+        """Ground truth: one row per faulty robot."""
+        return [
+            {
+                "robot": int(self.robot[i]),
+                "device": self.device[i],
+                "mode": self.mode[i],
+                "magnitude": float(self.magnitude[i]),
+                "onset_s": float(self.onset[i]),
+                "active": bool(self.active[i]),
+            }
+            for i in range(len(self.robot))
+        ]

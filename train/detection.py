@@ -1,0 +1,84 @@
+"""Detection metrics of one episode, from the detector's events and the faults' ground truth.
+
+Per robot: its fault (if any), when it was first in a suspicion (suspecting
+or suspected: the two are mutual in the thesis's protocol), announced and
+shut down, and which device the swarm diagnosed. Per run: how many faults
+were detected and diagnosed correctly, the latencies onset -> first
+suspicion -> announcement -> shutdown, and false announcements (a robot
+announced while it had no active fault) per healthy robot-hour.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+from swarm_env.diagnosis import Event
+
+EXPECTED_DIAGNOSIS = {"gps": "gps", "compass": "compass", "motors": "motors", "radio": "radio", "power": "radio"}
+"""The device a correct diagnosis names for each faulty device (a dead robot is, to its neighbours, a silent radio)."""
+
+
+def _first(events: list[Event], kind: str, robot: int, after: float = -math.inf, either: bool = False) -> float:
+    """When ``robot`` first met an event of ``kind`` (as its subject, or also as its observer)."""
+    times = [
+        e.time
+        for e in events
+        if e.kind == kind and (e.robot == robot or (either and e.by == robot)) and e.time >= after - 1e-9
+    ]
+    return min(times) if times else math.nan
+
+
+def robot_detection(events: list[Event], faults: list[dict[str, Any]], n_robots: int) -> list[dict[str, Any]]:
+    """One row per robot: fault truth and what the swarm concluded about it."""
+    truth = {f["robot"]: f for f in faults}
+    rows = []
+    for robot in range(n_robots):
+        fault = truth.get(robot)
+        onset = fault["onset_s"] if fault and fault["active"] else math.nan
+        announced = _first(events, "announcement", robot)
+        diagnoses = [e.device for e in events if e.kind == "diagnosis" and e.robot == robot]
+        rows.append({
+            "robot": robot,
+            "fault_device": fault["device"] if fault else "",
+            "fault_mode": fault["mode"] if fault else "",
+            "fault_magnitude": fault["magnitude"] if fault else math.nan,
+            "fault_onset_s": onset,
+            "first_suspicion_s": _first(events, "suspicion", robot, onset if fault else -math.inf, either=True),
+            "announced_s": announced,
+            "shutdown_s": _first(events, "shutdown", robot),
+            "diagnosis": diagnoses[0] if diagnoses else "",
+            "false_announcement": bool(not math.isnan(announced) and not (fault and announced >= onset - 1e-9)),
+        })
+    return rows
+
+
+def run_detection(rows: list[dict[str, Any]], episode_time: float) -> dict[str, Any]:
+    """Swarm-level detection metrics from :func:`robot_detection` rows."""
+    faulty = [r for r in rows if not math.isnan(r["fault_onset_s"])]
+    detected = [r for r in faulty if not math.isnan(r["announced_s"]) and not r["false_announcement"]]
+    healthy_s = sum(
+        min(episode_time, r["fault_onset_s"]) if not math.isnan(r["fault_onset_s"]) else episode_time for r in rows
+    )
+    false = sum(r["false_announcement"] for r in rows)
+    healthy_hours = healthy_s / 3600.0
+    correct = [r for r in detected if r["diagnosis"] == EXPECTED_DIAGNOSIS.get(r["fault_device"])]
+    return {
+        "faults_active": len(faulty),
+        "faults_detected": len(detected),
+        "faults_shut_down": sum(not math.isnan(r["shutdown_s"]) for r in detected),
+        "diagnoses_correct": len(correct),
+        "false_announcements": int(false),
+        "healthy_robot_hours": healthy_hours,
+        "false_per_robot_hour": false / healthy_hours if healthy_hours > 0 else math.nan,
+        "suspicion_latency_s": [r["first_suspicion_s"] - r["fault_onset_s"] for r in detected],
+        "announcement_latency_s": [r["announced_s"] - r["fault_onset_s"] for r in detected],
+        "shutdown_latency_s": [r["shutdown_s"] - r["fault_onset_s"] for r in detected],
+        "suspicion_to_shutdown_s": [r["shutdown_s"] - r["first_suspicion_s"] for r in detected],
+    }
+
+
+def events_json(events: list[Event]) -> str:
+    """The event log as a JSON list, for the run row."""
+    return json.dumps([e.row() for e in events])
