@@ -169,14 +169,14 @@ class DetectorConfig:
     seconds, when the commanded displacement is at least ``min_displacement``
     and no IR reading in the window exceeded ``obstacle_ir``: the compass
     check compares the heading of the GPS displacement with the compass
-    (``heading_tolerance`` rad), the motor check compares the GPS
-    displacement with the one the wheel commands predict (relative error
+    (``heading_tolerance`` rad), the motor check compares the distance the
+    GPS moved with the one the wheel commands predict (relative error
     ``motor_tolerance``). Failing for ``motion_streak`` seconds in a row
     convicts the sender.
 
-    Silence: a robot last heard within ``silence_range`` metres that is
-    heard by nobody for ``silence`` seconds cannot have driven out of range,
-    so its radio is declared faulty.
+    Silence: a robot heard well inside radio range that nobody hears for
+    ``silence`` seconds cannot have driven out of range, so its radio is
+    declared faulty.
 
     ``recovery``: ``none`` (announce only), ``shutdown``, ``push`` (shut down,
     then a healthy robot pushes it to the nearest wall) or ``bridge`` (the
@@ -195,14 +195,13 @@ class DetectorConfig:
     motion_streak: float = 1.5
     obstacle_ir: float = 0.2
     silence: float = 1.0
-    silence_range: float = 0.15
     recovery: str = "shutdown"
 
     def __post_init__(self) -> None:
         if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):
             raise ConfigError("detector.contrast", self.contrast, "a fraction in (0, 1)")
         for name in ("tolerance", "memory", "window", "min_displacement", "heading_tolerance",
-                     "motor_tolerance", "motion_streak", "silence", "silence_range"):
+                     "motor_tolerance", "motion_streak", "silence"):
             _check_positive(f"detector.{name}", getattr(self, name))
         _check_non_negative("detector.obstacle_ir", self.obstacle_ir)
         _check_int("detector.suspicion_streak", self.suspicion_streak, 1)

@@ -28,14 +28,18 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
 4. **Device diagnosis** (9.2), in the thesis's order: navigation (the
    distance check failed), then compass (the heading of the sender's GPS
    displacement over ``window`` against its broadcast compass), then motors
-   (the displacement its broadcast wheel commands predict, dead-reckoned on
-   its compass, against its GPS displacement). The compass and motor checks
+   (the distance its broadcast wheel commands predict against the length of
+   its GPS displacement; blamed only while the compass check passes). The compass and motor checks
    also detect faults the distance check cannot see. A robot whose distance
    checks of its own accusers pass while theirs of it fail is lying about
    its position: that is diagnosed as ``radio`` (a forged broadcast).
-5. **Silence.** A robot heard within ``silence_range`` that nobody hears for
-   ``silence`` seconds cannot have driven out of range: its radio is
-   announced faulty.
+5. **Silence.** Two e-pucks part at most twice their top speed, so a robot
+   last heard well inside its listener's range (closer than the range less
+   what they can part in ``silence`` seconds, with a margin for the
+   strength's error) that nobody hears for ``silence`` seconds has not
+   driven away: its radio is announced faulty. Only a listener that still
+   listens, and whose inbox was not full (it may have dropped the packets),
+   can tell.
 
 Every neighbour that hears a sender's packets gets the same broadcast
 stream, so the motion checks are computed once per sender over that stream,
@@ -60,6 +64,8 @@ if TYPE_CHECKING:
 DIAGNOSES: tuple[str, ...] = ("gps", "compass", "motors", "radio")
 """What the detector can name as the failed device."""
 _NEVER = -(2**30)
+SIGNAL_MARGIN = 0.1
+"""Relative allowance for the error of a signal-strength distance."""
 
 
 @dataclass(frozen=True)
@@ -94,8 +100,9 @@ class Detector(Protocol):
 class ExogenousDetector:
     """The thesis's detector, vectorised over robots and packets."""
 
-    def __init__(self, config: DetectorConfig, dt: float, max_speed: float) -> None:
+    def __init__(self, config: DetectorConfig, dt: float, max_speed: float, radio_range: float) -> None:
         self.config = config
+        self.silence_range = (radio_range - 2.0 * max_speed * config.silence) / (1.0 + SIGNAL_MARGIN)
         self.dt = dt
         self.max_speed = max_speed
         self.memory = max(1, round(config.memory / dt))
@@ -137,7 +144,7 @@ class ExogenousDetector:
         events += self._check_distances(t, sim.time, sim.gps, inbox, direct)
         listeners = np.bincount(inbox.origin[direct], minlength=self.n_robots)
         events += self._check_motion(sim.time, content, listeners, inbox.origin, direct)
-        events += self._check_silence(t, sim.time, inbox, direct)
+        events += self._check_silence(t, sim.time, inbox, direct, sim.powered)
         return events
 
     def _fresh(self, t: int, observer: np.ndarray, subject: np.ndarray) -> np.ndarray:
@@ -240,10 +247,11 @@ class ExogenousDetector:
         still = np.abs(moved) < 0.5 * cfg.min_displacement
         angle = np.abs(np.angle(moved * np.conj(predicted)))
         compass_bad = valid & ~still & (angle > cfg.heading_tolerance)
-        motor_bad = valid & (np.abs(moved - predicted) > cfg.motor_tolerance * np.abs(predicted))
+        motor_bad = valid & (np.abs(np.abs(moved) - np.abs(predicted)) > cfg.motor_tolerance * np.abs(predicted))
         self.compass_bad = np.where(valid, np.where(compass_bad, self.compass_bad + 1, 0), self.compass_bad)
         self.motor_bad = np.where(valid, np.where(motor_bad, self.motor_bad + 1, 0), self.motor_bad)
-        failing = np.maximum(self.compass_bad, self.motor_bad) >= self.motion_streak
+        # Sequential diagnosis (9.2): the motors are blamed only while the compass check passes.
+        failing = (self.compass_bad >= self.motion_streak) | ((self.motor_bad >= self.motion_streak) & ~compass_bad)
         convicted = np.flatnonzero(failing & ~self.announced)
         events: list[Event] = []
         for robot in convicted:
@@ -254,16 +262,26 @@ class ExogenousDetector:
             events += self._announce(time, int(robot), by, device)
         return events
 
-    def _check_silence(self, t: int, time: float, inbox: Any, direct: np.ndarray) -> list[Event]:
-        """Step 5: robots that fell silent while too close to have left radio range."""
+    def _check_silence(
+        self, t: int, time: float, inbox: Any, direct: np.ndarray, sim_radio_on: np.ndarray
+    ) -> list[Event]:
+        """Step 5: robots that fell silent while too close to their last listener to have left its range.
+
+        Only a listener still listening (powered, not itself announced) can notice the silence.
+        """
         rx, slot = np.nonzero(direct)
         tx = inbox.origin[rx, slot]
         self.heard_step[tx] = t
         self.heard_close[self.heard_step == t] = False
-        close = inbox.d_signal[rx, slot] <= self.config.silence_range
+        close = inbox.d_signal[rx, slot] <= self.silence_range
         self.heard_close[tx[close]] = True
-        self.last_listener[tx] = rx
-        silent = np.flatnonzero((t - self.heard_step == self.silence) & self.heard_close & ~self.announced)
+        self.last_listener[tx[close]] = rx[close]
+        listener = np.maximum(self.last_listener, 0)
+        full = inbox.valid.all(axis=1)
+        listening = (self.last_listener >= 0) & ~self.announced[listener] & sim_radio_on[listener] & ~full[listener]
+        silent = np.flatnonzero(
+            (t - self.heard_step == self.silence) & self.heard_close & listening & ~self.announced
+        )
         events: list[Event] = []
         for robot in silent:
             events.append(Event(time, "silence", int(robot), int(self.last_listener[robot])))

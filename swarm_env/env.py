@@ -5,7 +5,12 @@
 dict into an (N, 2) array, calls :meth:`Simulator.step`, and splits the
 results back into dicts. :meth:`SwarmParallelEnv.step_array` skips the dicts.
 
-Robots that stop (shut down, or battery flat) are terminated and leave
+``infos`` carry each robot's ground truth, kept apart from its observation:
+true pose and distance, energy, its fault (device, mode, onset; ``None``
+when healthy), whether the swarm has announced it faulty, and this step's
+detection events that involve it (as subject or observer).
+
+Robots that stop (shut down, halted as a relay, or battery flat) are terminated and leave
 ``agents`` on the next step, as PettingZoo expects; the task's completion
 terminates everyone and ``max_time`` truncates everyone.
 """
@@ -120,10 +125,16 @@ class SwarmParallelEnv(ParallelEnv):
         agents = self.agents if agents is None else agents
         truth = self.sim.ground_truth()
         task = self.sim.task.info()
+        faults = {f["robot"]: f for f in truth["faults"]}
+        events = [e.row() for e in self.sim.step_events]
+        announced = self.sim.detector.announced if self.sim.detector is not None else np.zeros(len(self._index), bool)
         out = {}
         for agent in agents:
             i = self._index[agent]
             out[agent] = {
+                "fault": faults.get(i),
+                "announced_faulty": bool(announced[i]),
+                "detection_events": [e for e in events if i in (e["robot"], e["by"])],
                 "true_pose": truth["pose"][i],
                 "true_distance": float(truth["distance"][i]),
                 "energy_used": float(truth["energy_used"][i]),

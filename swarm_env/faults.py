@@ -26,7 +26,8 @@ radio      ``mute``: sends nothing (still receives), ``loss``: extra
 power      ``death``: the battery empties at once
 ========== ============================================================
 
-Onsets are ``fixed`` (at ``onset_time``), ``uniform`` (in [0, onset_time])
+A spec without a ``mode`` gets its device's first one (for the GPS, the
+thesis's noise fault). Onsets are ``fixed`` (at ``onset_time``), ``uniform`` (in [0, onset_time])
 or ``exponential`` (mean ``onset_time``, an MTBF). A spec names its
 ``robots`` or asks for ``count`` robots drawn at random from those no
 earlier spec took, so each robot has at most one fault. The ground truth
@@ -61,7 +62,7 @@ class FaultSpec:
     """One kind of fault, its onset schedule and the robots it strikes."""
 
     device: str = "gps"
-    mode: str = "noise"
+    mode: str | None = None
     magnitude: float | None = None
     onset: str = "fixed"
     onset_time: float = 0.0
@@ -71,6 +72,8 @@ class FaultSpec:
     def __post_init__(self) -> None:
         if self.device not in MODES:
             raise ConfigError("faults[].device", self.device, f"one of {DEVICES}")
+        if self.mode is None:
+            object.__setattr__(self, "mode", next(iter(MODES[self.device])))
         if self.mode not in MODES[self.device]:
             raise ConfigError(f"faults[{self.device}].mode", self.mode, f"one of {tuple(MODES[self.device])}")
         if self.magnitude is not None and not (math.isfinite(self.magnitude) and self.magnitude >= 0):

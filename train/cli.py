@@ -20,8 +20,13 @@ def run(
     seed: Annotated[int, typer.Option()] = 0,
     max_time: Annotated[float | None, typer.Option(help="time cap, simulated seconds")] = None,
     gif: Annotated[Path | None, typer.Option(help="write an animated GIF of the run here")] = None,
+    faults: Annotated[int, typer.Option(help="K random robots get a fault (the thesis's GPS fault by default)")] = 0,
+    fault_type: Annotated[str, typer.Option(help="DEVICE or DEVICE:MODE, e.g. gps, gps:bias, compass:stuck")] = "gps",
+    onset: Annotated[str, typer.Option(help="fault onset: T (fixed, s), uniform:T or exponential:MTBF")] = "0",
+    recovery: Annotated[str | None, typer.Option(help="none, shutdown, push or bridge (turns the detector on)")] = None,
+    radio_range: Annotated[float | None, typer.Option(help="radio range, m (the chapter-5 presets use 2.2)")] = None,
 ) -> None:
-    """Run one episode with the thesis's controllers and print its metrics."""
+    """Run one episode with the thesis's controllers and print its metrics (and detection events, with faults)."""
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     from swarm_env.errors import ConfigError
     from swarm_env.registry import scenario_config
@@ -31,6 +36,12 @@ def run(
         raise typer.BadParameter(f"scenario={scenario!r} is not allowed: one of {sorted(SCENARIOS)}")
     overrides = {k: v for k, v in {"n_robots": robots, "max_time": max_time}.items() if v is not None}
     try:
+        if faults:
+            overrides["faults"] = [fault_spec(faults, fault_type, onset)]
+        if radio_range is not None:
+            overrides["radio"] = {"range": radio_range}
+        if faults or recovery is not None:
+            overrides["detector"] = {"recovery": recovery or "shutdown"}
         config = scenario_config(SCENARIOS[scenario], **overrides)
     except ConfigError as error:
         raise typer.BadParameter(str(error)) from error
@@ -46,11 +57,57 @@ def run(
     typer.echo(f"{'swarm':>5} {r['distance_swarm_m']:>11.2f} {r['gps_distance_swarm_m']:>15.2f} "
                f"{r['energy_swarm_j']:>9.1f}")
     typer.echo("delivery times s: " + ", ".join(f"{t:.1f}" for t in r["delivery_times_s"]))
+    if config.detector is not None:
+        _print_detection(result)
     if gif:
         import imageio.v3 as iio
 
         iio.imwrite(gif, result.frames, duration=int(1000 * 8 * config.dt / 4), loop=0)
         typer.echo(f"GIF: {gif} ({len(result.frames)} frames)")
+
+
+def fault_spec(count: int, fault_type: str, onset: str) -> dict[str, object]:
+    """A fault spec (as a dict) from the ``run`` options; bad values raise ConfigError naming the option."""
+    from swarm_env.errors import ConfigError
+    from swarm_env.faults import MODES
+
+    device, _, mode = fault_type.partition(":")
+    if device not in MODES:
+        raise ConfigError("--fault-type", fault_type, f"DEVICE[:MODE] with DEVICE one of {tuple(MODES)}")
+    mode = mode or next(iter(MODES[device]))
+    kind, _, value = onset.rpartition(":")
+    kind = kind or "fixed"
+    try:
+        onset_time = float(value)
+    except ValueError as error:
+        raise ConfigError("--onset", onset, "T, uniform:T or exponential:MTBF (seconds)") from error
+    return {"device": device, "mode": mode, "count": count, "onset": kind, "onset_time": onset_time}
+
+
+def _print_detection(result: object) -> None:
+    import json
+
+    run = result.run
+    for event in json.loads(run["events"]):
+        if event["kind"] != "suspicion":
+            device = f" ({event['device']})" if event["device"] else ""
+            who = f"robot {event['robot']:>3} by {event['by']:>3}"
+            typer.echo(f"{event['time']:8.2f} s  {event['kind']:<12} {who}{device}")
+    typer.echo(
+        f"faults: {run['faults_detected']}/{run['faults_active']} detected, {run['faults_shut_down']} shut down, "
+        f"{run['diagnoses_correct']} diagnosed correctly; false announcements {run['false_announcements']} "
+        f"({run['false_per_robot_hour']:.3f} per robot-hour)"
+    )
+    for name in ("suspicion_latency_s", "announcement_latency_s", "shutdown_latency_s"):
+        values = ", ".join(f"{v:.2f}" for v in run[name])
+        typer.echo(f"{name.replace('_', ' ')}: {values or '-'}")
+    for row in result.robots:
+        if row["fault_device"]:
+            typer.echo(
+                f"robot {row['robot']}: {row['fault_device']}:{row['fault_mode']} from {row['fault_onset_s']:.1f} s, "
+                f"diagnosed {row['diagnosis'] or '-'}, GPS distance {row['gps_distance_m']:.1f} m "
+                f"against {row['distance_m']:.1f} m true"
+            )
 
 
 @app.command()

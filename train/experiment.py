@@ -52,28 +52,40 @@ class Task:
 
 @dataclass(frozen=True)
 class Experiment:
-    """A sweep: ``scenario`` (a registered id) x ``sizes`` x ``seeds`` x ``conditions``."""
+    """A sweep: ``scenario`` (a registered id) x ``sizes`` x ``seeds`` x ``conditions``.
+
+    ``condition_sizes`` gives some conditions their own swarm sizes (the
+    thesis compares 10 robots with 3 faults against 7 healthy ones).
+    """
 
     name: str
     scenario: str
     sizes: tuple[int, ...]
     seeds: tuple[int, ...]
     conditions: dict[str, dict[str, Any]] = field(default_factory=lambda: {"no_faults": {}})
+    condition_sizes: dict[str, tuple[int, ...]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.sizes:
             raise ConfigError("sizes", self.sizes, "at least one swarm size")
         if not self.seeds:
             raise ConfigError("seeds", self.seeds, "at least one seed")
+        for name in self.condition_sizes:
+            if name not in self.conditions:
+                raise ConfigError("condition_sizes", name, f"one of the conditions {sorted(self.conditions)}")
         for name, overrides in self.conditions.items():
-            for n in self.sizes:
-                scenario_config(self.scenario, n_robots=n, **overrides)
             if "n_robots" in overrides:
                 raise ConfigError(f"conditions[{name}]", overrides, "overrides without n_robots (sizes set it)")
+            for n in self.sizes_of(name):
+                scenario_config(self.scenario, n_robots=n, **overrides)
+
+    def sizes_of(self, condition: str) -> tuple[int, ...]:
+        """The swarm sizes a condition runs with."""
+        return self.condition_sizes.get(condition, self.sizes)
 
     def tasks(self) -> Iterator[Task]:
         for condition, overrides in self.conditions.items():
-            for n in self.sizes:
+            for n in self.sizes_of(condition):
                 for seed in self.seeds:
                     yield Task(self.name, self.scenario, condition, overrides, n, seed)
 

@@ -1,10 +1,66 @@
-"""The thesis's sweeps (chapters 4 and 6), 10 runs per swarm size."""
+"""The thesis's sweeps, 10 runs per swarm size and condition.
+
+* ``chapter4``: foraging in the 1.5 m arena (Tables 4.1-4.2).
+* ``chapter6``: pairwise transport in the 5 m arena (Tables 6.1-6.2), capped
+  at 2 h because the thesis's 4-robot runs took 4,314 s on average.
+* ``chapter5``: foraging, 10 robots with 3 GPS faults from t = 0: not shut
+  down, shut down, pushed aside; against 10 and 7 healthy robots (Tables
+  5.2-5.3, C.1).
+* ``chapter7``: transport, 12 robots with 4 or 6 GPS faults at uniform
+  random times in [0, 1174 s] (the thesis's mean fault-free 12-robot time,
+  7.3): shut down and pushed aside (Tables 7.1-7.4); against 12, 8 and 6
+  healthy robots. ``chapter8``: the same faults with the relay bridge
+  (Tables 8.2-8.3).
+* ``detection``: detector robustness, 100 runs per condition of 10 wandering
+  robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
+  strength noise, 5 % packet loss): one robot with a GPS bias of each size,
+  the thesis's 1 m noise fault, a forged position and a mute radio; and
+  healthy swarms run for 5 min to count false shutdowns.
+* ``diagnosis``: one compass, motor or GPS fault among 10 wandering robots at
+  a random time in [0, 20 s], 20 runs per mode, for the confusion matrix.
+
+The chapter-5 presets give the radio a range covering the 1.5 m arena: the
+thesis states 0.4 m only for the 5 m transport arena (6.1), and its
+0.16-0.22 s reaction times (Table 5.1) need the faulty robots' neighbours in
+range from t = 0.
+"""
 
 from __future__ import annotations
+
+from typing import Any
 
 from train.experiment import Experiment
 
 SEEDS = tuple(range(10))
+FAULT_FREE_TRANSPORT_S = 1174.0
+"""Thesis 7.3: mean completion time of the fault-free 12-robot transport swarm."""
+ARENA_RADIO = {"range": 2.2}
+NOISY = {"sensors": {"gps_sigma": 0.02}, "radio": {"strength_noise": 0.1, "loss": 0.05, "range": 2.2}}
+
+
+def _gps_noise(count: int, onset: str = "fixed", onset_time: float = 0.0) -> list[dict[str, Any]]:
+    return [{"device": "gps", "mode": "noise", "count": count, "onset": onset, "onset_time": onset_time}]
+
+
+def _one(device: str, mode: str, magnitude: float | None = None, onset_time: float = 20.0) -> list[dict[str, Any]]:
+    spec = {"device": device, "mode": mode, "count": 1, "onset": "uniform", "onset_time": onset_time}
+    return [spec if magnitude is None else {**spec, "magnitude": magnitude}]
+
+
+def _transport(count: int, recovery: str) -> dict[str, Any]:
+    return {
+        "faults": _gps_noise(count, "uniform", FAULT_FREE_TRANSPORT_S),
+        "detector": {"recovery": recovery},
+        "max_time": 7200.0,
+    }
+
+
+GPS_BIASES = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
+DIAGNOSIS_MODES = (
+    ("gps", "bias", 0.5), ("gps", "noise", None), ("compass", "bias", None), ("compass", "stuck", None),
+    ("motors", "left_stuck", None), ("motors", "right_stuck", None), ("motors", "both_stuck", None),
+    ("motors", "gain", None),
+)
 
 PRESETS: dict[str, Experiment] = {
     "chapter4": Experiment(
@@ -20,10 +76,87 @@ PRESETS: dict[str, Experiment] = {
         seeds=SEEDS,
         conditions={"no_faults": {"max_time": 7200.0}},
     ),
+    "chapter5": Experiment(
+        name="chapter5",
+        scenario="Foraging-v0",
+        sizes=(10,),
+        seeds=SEEDS,
+        conditions={
+            "no_faults": {"radio": ARENA_RADIO, "detector": {}},
+            "faulty_not_shut_down": {"radio": ARENA_RADIO, "faults": _gps_noise(3), "detector": {"recovery": "none"}},
+            "shut_down": {"radio": ARENA_RADIO, "faults": _gps_noise(3), "detector": {"recovery": "shutdown"}},
+            "pushed_aside": {"radio": ARENA_RADIO, "faults": _gps_noise(3), "detector": {"recovery": "push"}},
+        },
+        condition_sizes={"no_faults": (7, 10)},
+    ),
+    "chapter7": Experiment(
+        name="chapter7",
+        scenario="Transport-v0",
+        sizes=(12,),
+        seeds=SEEDS,
+        conditions={
+            "no_faults": {"detector": {}, "max_time": 7200.0},
+            "gps4_shut_down": _transport(4, "shutdown"),
+            "gps6_shut_down": _transport(6, "shutdown"),
+            "gps4_pushed_aside": _transport(4, "push"),
+            "gps6_pushed_aside": _transport(6, "push"),
+        },
+        condition_sizes={"no_faults": (6, 8, 12)},
+    ),
+    "chapter8": Experiment(
+        name="chapter8",
+        scenario="Transport-v0",
+        sizes=(12,),
+        seeds=SEEDS,
+        conditions={"gps4_relay_bridge": _transport(4, "bridge"), "gps6_relay_bridge": _transport(6, "bridge")},
+    ),
+    "detection": Experiment(
+        name="detection",
+        scenario="Wander-v0",
+        sizes=(10,),
+        seeds=tuple(range(100)),
+        conditions={
+            "healthy": {**NOISY, "detector": {}, "max_time": 300.0},
+            **{
+                f"gps_bias_{m:g}": {**NOISY, "faults": _one("gps", "bias", m, 0.0), "detector": {}, "max_time": 60.0}
+                for m in GPS_BIASES
+            },
+            "gps_noise_1": {**NOISY, "faults": _one("gps", "noise", 1.0, 0.0), "detector": {}, "max_time": 60.0},
+            "radio_forge_1": {**NOISY, "faults": _one("radio", "forge", 1.0, 0.0), "detector": {}, "max_time": 60.0},
+            "radio_mute": {**NOISY, "faults": _one("radio", "mute", None, 0.0), "detector": {}, "max_time": 60.0},
+        },
+    ),
+    "diagnosis": Experiment(
+        name="diagnosis",
+        scenario="Wander-v0",
+        sizes=(10,),
+        seeds=tuple(range(20)),
+        conditions={
+            f"{device}_{mode}": {
+                "radio": ARENA_RADIO, "faults": _one(device, mode, magnitude), "detector": {}, "max_time": 120.0
+            }
+            for device, mode, magnitude in DIAGNOSIS_MODES
+        },
+    ),
 }
-"""Chapter 4: foraging in the 1.5 m arena (Tables 4.1-4.2). Chapter 6: pairwise
-transport in the 5 m arena (Tables 6.1-6.2), capped at 2 h because the thesis's
-4-robot runs took 4,314 s on average."""
 
 THESIS_TABLES = {"chapter4": "4.1", "chapter6": "6.1"}
-"""The thesis's per-robot mean table for each preset."""
+"""The thesis's per-robot mean table for each fault-free preset."""
+
+THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
+    "chapter5": {
+        "no_faults": ("no_faults", 0),
+        "faulty_not_shut_down": ("faulty_not_shut_down", 3),
+        "shut_down": ("shut_down", 3),
+        "pushed_aside": ("pushed_aside", 3),
+    },
+    "chapter7": {
+        "no_faults": ("no_faults", 0),
+        "gps4_shut_down": ("shut_down", 4),
+        "gps6_shut_down": ("shut_down", 6),
+        "gps4_pushed_aside": ("pushed_aside", 4),
+        "gps6_pushed_aside": ("pushed_aside", 6),
+    },
+    "chapter8": {"gps4_relay_bridge": ("relay_bridge", 4), "gps6_relay_bridge": ("relay_bridge", 6)},
+}
+"""For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""

@@ -1,0 +1,116 @@
+"""The exogenous detector: it catches and names faulty devices, and leaves healthy robots alone."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swarm_env.diagnosis import Event
+from swarm_env.registry import scenario_config
+from swarm_env.simulator import Simulator
+from train.episode import run_episode
+from train.presets import NOISY
+
+ARENA_RADIO = {"range": 2.2}
+
+
+def _run(faults, seed, max_time=60.0, scenario="Wander-v0", **overrides):
+    overrides.setdefault("radio", ARENA_RADIO)
+    overrides.setdefault("detector", {})
+    config = scenario_config(scenario, faults=faults, max_time=max_time, **overrides)
+    return run_episode(config, seed)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_thesis_gps_faults_are_detected_and_shut_down_in_foraging(seed):
+    result = _run([{"device": "gps", "count": 3}], seed, max_time=600.0, scenario="Foraging-v0")
+    run = result.run
+    assert run["faults_detected"] == run["faults_shut_down"] == 3
+    assert run["false_announcements"] == 0
+    assert run["diagnoses_correct"] == 3
+    assert max(run["shutdown_latency_s"]) < 2.0
+    faulty = [r for r in result.robots if r["fault_device"]]
+    assert all(r["gps_distance_m"] > 3 * r["distance_m"] for r in faulty), "the GPS-distance artefact (Table C.1)"
+
+
+def test_a_noisy_healthy_swarm_announces_nobody():
+    run = _run([], 0, max_time=120.0, **NOISY, detector={}).run
+    assert run["false_announcements"] == 0
+    assert run["healthy_robot_hours"] == pytest.approx(10 * 120 / 3600)
+
+
+def test_small_gps_bias_is_caught_under_noise():
+    run = _run([{"device": "gps", "mode": "bias", "magnitude": 0.3, "count": 1}], 3, **NOISY, detector={}).run
+    assert run["faults_detected"] == 1
+    assert run["diagnoses_correct"] == 1
+
+
+def test_forged_position_is_caught_and_told_apart_from_a_gps_fault():
+    result = _run([{"device": "radio", "mode": "forge", "magnitude": 1.0, "robots": (4,)}], 0)
+    row = result.robots[4]
+    assert result.run["faults_detected"] == 1
+    assert row["diagnosis"] == "radio"
+    assert result.run["false_announcements"] == 0
+
+
+def test_a_muted_robot_is_noticed():
+    result = _run([{"device": "radio", "mode": "mute", "onset_time": 5.0, "robots": (2,)}], 1)
+    kinds = {event["kind"] for event in __import__("json").loads(result.run["events"]) if event["robot"] == 2}
+    assert "silence" in kinds
+    assert result.robots[2]["diagnosis"] == "radio"
+    assert result.run["false_announcements"] == 0
+
+
+@pytest.mark.parametrize(
+    ("device", "mode"), [("compass", "bias"), ("compass", "stuck"), ("motors", "both_stuck"), ("motors", "gain")]
+)
+def test_compass_and_motor_faults_are_diagnosed(device, mode):
+    result = _run([{"device": device, "mode": mode, "onset_time": 3.0, "robots": (5,)}], 0, max_time=120.0)
+    assert result.run["faults_detected"] == 1
+    assert result.robots[5]["diagnosis"] == device
+    assert result.run["false_announcements"] == 0
+
+
+def test_detector_off_means_no_events_and_no_shutdown():
+    config = scenario_config("Wander-v0", faults=[{"device": "gps", "count": 3}], radio=ARENA_RADIO, max_time=20.0)
+    result = run_episode(config, 0)
+    assert "events" not in result.run or result.run["events"] == "[]"
+    assert all(r["shutdown_s"] != r["shutdown_s"] for r in result.robots)
+
+
+class CountingDetector:
+    """A stand-in detector that announces robot 0 at step 5."""
+
+    def reset(self, n_robots):
+        self.announced = np.zeros(n_robots, dtype=bool)
+        self.announcer = np.full(n_robots, -1)
+        self.calls = 0
+
+    def step(self, sim, content):
+        self.calls += 1
+        if sim.steps == 5:
+            self.announced[0] = True
+            self.announcer[0] = 1
+            return [Event(sim.time, "announcement", 0, 1)]
+        return []
+
+
+def test_the_detector_can_be_replaced():
+    detector = CountingDetector()
+    sim = Simulator(scenario_config("Wander-v0", detector={}), detector=detector)
+    sim.reset(0)
+    for _ in range(10):
+        sim.step(np.zeros((sim.n_robots, 2)))
+    assert detector.calls == 11
+    assert sim.shut_down[0] and not sim.shut_down[1:].any()
+    assert [e.kind for e in sim.events] == ["announcement", "shutdown"]
+
+
+def test_faults_and_detection_are_deterministic():
+    config = scenario_config(
+        "Foraging-v0", faults=[{"device": "gps", "count": 3, "onset": "uniform", "onset_time": 20.0}],
+        detector={"recovery": "push"}, radio=ARENA_RADIO, max_time=40.0,
+    )
+    first, second = run_episode(config, 7), run_episode(config, 7)
+    assert first.run["events"] == second.run["events"]
+    assert [r["distance_m"] for r in first.robots] == [r["distance_m"] for r in second.robots]
