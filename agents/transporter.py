@@ -58,12 +58,12 @@ PUSH_SPEED = 0.8
 ARRIVE_DEPTH = 0.12
 """How far inside the loading circle a container must be before the pair turns for the collection circle."""
 COLLECTED_WITHIN = 0.1
+"""How close to its goal point in the collection circle a pair takes a container (deep, to leave room)."""
 FAR_SIDE = 0.25
 """How far past the collection circle's centre (m, in +y, away from the loading circle) pairs aim."""
 LEFT_NEAR_COLLECTION = 0.4
 """A container found this close outside the collection circle was left there by an earlier pair, so it has
 been loaded already: take it straight to collection."""
-"""How close to its goal point in the collection circle a pair takes a container (deep, to leave room)."""
 STALL_PROGRESS = 0.01
 STALL_TIME = 3.0
 """A pair whose container has come no closer to the goal by STALL_PROGRESS metres in STALL_TIME seconds is

@@ -10,7 +10,8 @@ For 12, 100 and 1,000 robots in a wander arena at the foraging density
 Figures are medians over repeats, printed as robot-steps/s and as a ratio
 to raw pymunk, plus the real-time factor at 12 robots, and the real-time
 factor of a 10-robot foraging and a 12-robot transport run driven by the
-thesis controllers. Machines here are shared and noisy: compare the
+thesis controllers, and what the exogenous detector adds to the step at 12
+and 1,000 robots (twin swarms timed alternately). Machines here are shared and noisy: compare the
 ratios, not the absolute numbers.
 """
 
@@ -75,6 +76,26 @@ def measure(n_robots: int, repeats: int) -> dict[str, float]:
     return {"pymunk": t_raw, "array": t_array, "dicts": t_dict, "dt": cfg.dt}
 
 
+def detector_overhead(n_robots: int, repeats: int) -> tuple[float, float]:
+    """Median step time without and with the exogenous detector, timed alternately on twin swarms."""
+    from swarm_env.config import DetectorConfig
+
+    plain = scenario(n_robots)
+    sims = [Simulator(plain), Simulator(plain.with_overrides(detector=DetectorConfig()))]
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(0.2, 1.0, size=(n_robots, 2))
+    steps = max(20, 4000 // n_robots)
+    for sim in sims:
+        sim.reset(0)
+        for _ in range(steps):
+            sim.step(actions)
+    times: list[list[float]] = [[], []]
+    for _ in range(repeats):
+        for which, sim in enumerate(sims):
+            times[which].append(per_step(lambda sim=sim: sim.step(actions), steps, 1))
+    return statistics.median(times[0]), statistics.median(times[1])
+
+
 def controller_rtf(scenario_id: str, n_robots: int, steps: int, repeats: int) -> tuple[float, float]:
     """Median real-time factor of a scenario run with its thesis controller: (sim + controller, sim alone)."""
     import swarm_env
@@ -121,6 +142,11 @@ def main() -> None:
     if 100 in results and 1000 in results:
         ratio = (results[1000]["array"] / 1000) / (results[100]["array"] / 100)
         print(f"per-robot cost at 1000 robots / at 100 robots: {ratio:.2f}")
+    print("exogenous detector (no faults, every packet checked): step without / with it")
+    for n in (12, 1000):
+        without, with_detector = detector_overhead(n, args.repeats)
+        print(f"  {n:>5} robots: {without * 1e6:.0f} us / {with_detector * 1e6:.0f} us = "
+              f"+{100 * (with_detector / without - 1):.0f} %")
     print("real-time factor with the thesis controllers, one core (controller + simulator; simulator alone):")
     for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
         total, alone = controller_rtf(scenario_id, n, steps=500, repeats=args.repeats)

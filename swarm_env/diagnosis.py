@@ -44,14 +44,15 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
 Every neighbour that hears a sender's packets gets the same broadcast
 stream, so the motion checks are computed once per sender over that stream,
 and count only while at least ``confirmations + 1`` robots hear it (the
-suspicion and its confirmation). Per-pair verdicts are (N, N) arrays that
+suspicion and its confirmation). ``motion_streak`` seconds of failing
+windows, judged every ``MOTION_EVERY`` steps, convict. Per-pair verdicts are (N, N) arrays that
 are updated only where packets arrived, so a step costs O(packets).
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
 import numpy as np
 
@@ -64,6 +65,10 @@ if TYPE_CHECKING:
 DIAGNOSES: tuple[str, ...] = ("gps", "compass", "motors", "radio")
 """What the detector can name as the failed device."""
 _NEVER = -(2**30)
+_MAX_RUN = np.iinfo(np.int16).max
+MOTION_EVERY = 4
+"""The motion checks slide their window every step but judge it every this many steps (windows a step
+apart share almost all their data)."""
 SIGNAL_MARGIN = 0.1
 """Relative allowance for the error of a signal-strength distance."""
 
@@ -80,6 +85,15 @@ class Event:
 
     def row(self) -> dict[str, Any]:
         return asdict(self)
+
+
+class Packets(NamedTuple):
+    """This step's direct packets from robots not announced: receiver, inbox slot, sender, signal distance."""
+
+    rx: np.ndarray
+    slot: np.ndarray
+    tx: np.ndarray
+    d_signal: np.ndarray
 
 
 class Detector(Protocol):
@@ -107,7 +121,7 @@ class ExogenousDetector:
         self.max_speed = max_speed
         self.memory = max(1, round(config.memory / dt))
         self.window = max(2, round(config.window / dt))
-        self.motion_streak = max(1, round(config.motion_streak / dt))
+        self.motion_streak = max(1, round(config.motion_streak / (dt * MOTION_EVERY)))
         self.silence = max(1, round(config.silence / dt))
 
     def reset(self, n_robots: int) -> None:
@@ -118,6 +132,9 @@ class ExogenousDetector:
         self.checked = np.full((n, n), _NEVER, dtype=np.int32)
         self.suspects = np.zeros((n, n), dtype=bool)
         self.doubted = np.full((n, n), _NEVER, dtype=np.int32)
+        self._disagree_flat, self._agree_flat = self.disagree.ravel(), self.agree.ravel()
+        self._checked_flat, self._suspects_flat = self.checked.ravel(), self.suspects.ravel()
+        self._doubted_flat = self.doubted.ravel()
         self.pairs = np.zeros((0, 2), dtype=np.intp)
         self.announced = np.zeros(n, dtype=bool)
         self.announcer = np.full(n, -1, dtype=np.intp)
@@ -139,12 +156,16 @@ class ExogenousDetector:
     def step(self, sim: Simulator, content: np.ndarray) -> list[Event]:
         t = sim.steps
         inbox = sim.radio.inbox
-        direct = inbox.valid & (inbox.hops == 0) & ~self.announced[inbox.origin] & ~self.announced[:, None]
+        direct = inbox.valid & (inbox.hops == 0)
+        if self.announced.any():
+            direct &= ~self.announced[inbox.origin] & ~self.announced[:, None]
+        rx, slot = np.nonzero(direct)
+        packets = Packets(rx, slot, inbox.origin[rx, slot], inbox.d_signal[rx, slot])
         events = self._confirm(t, sim.time, inbox.origin, direct)
-        events += self._check_distances(t, sim.time, sim.gps, inbox, direct)
-        listeners = np.bincount(inbox.origin[direct], minlength=self.n_robots)
-        events += self._check_motion(sim.time, content, listeners, inbox.origin, direct)
-        events += self._check_silence(t, sim.time, inbox, direct, sim.powered)
+        events += self._check_distances(t, sim.time, sim.gps, inbox, packets)
+        listeners = np.bincount(packets.tx, minlength=self.n_robots)
+        events += self._check_motion(sim.time, content, listeners, packets)
+        events += self._check_silence(t, sim.time, inbox, packets, sim.powered)
         return events
 
     def _fresh(self, t: int, observer: np.ndarray, subject: np.ndarray) -> np.ndarray:
@@ -193,26 +214,24 @@ class ExogenousDetector:
         self.diagnosis[robot] = device
         return [Event(time, "announcement", robot, by), Event(time, "diagnosis", robot, by, device)]
 
-    def _check_distances(
-        self, t: int, time: float, gps: np.ndarray, inbox: Any, direct: np.ndarray
-    ) -> list[Event]:
+    def _check_distances(self, t: int, time: float, gps: np.ndarray, inbox: Any, packets: Packets) -> list[Event]:
         """Step 1: the distance check of every direct packet, and the suspicions it raises."""
         cfg = self.config
-        rx, slot = np.nonzero(direct)
-        tx = inbox.origin[rx, slot]
-        sent = inbox.content[rx, slot][:, GPS]
+        rx, tx, d_signal = packets.rx, packets.tx, packets.d_signal
+        pair = rx * self.n_robots + tx
+        sent = inbox.content[rx, packets.slot, GPS.start : GPS.stop]
         d_nav = np.hypot(sent[:, 0] - gps[rx, 0], sent[:, 1] - gps[rx, 1])
-        d_signal = inbox.d_signal[rx, slot]
         allowed = np.maximum(cfg.tolerance, (1.0 - cfg.contrast) * np.maximum(d_nav, d_signal))
         disagree = np.abs(d_nav - d_signal) > allowed
-        streak = np.where(disagree, self.disagree[rx, tx] + 1, 0)
-        self.disagree[rx, tx] = np.minimum(streak, np.iinfo(np.int16).max).astype(np.int16)
-        agree_run = np.where(disagree, 0, self.agree[rx, tx] + 1)
-        self.agree[rx, tx] = np.minimum(agree_run, np.iinfo(np.int16).max).astype(np.int16)
-        was = self._doubts(t - 1, rx, tx)
-        self.checked[rx, tx] = t
-        self.doubted[rx[disagree], tx[disagree]] = t
-        self.suspects[rx, tx] = (streak >= cfg.suspicion_streak) | (was & (agree_run < cfg.suspicion_streak))
+        was = self._suspects_flat[pair] & (self._doubted_flat[pair] >= t - 1 - self.memory)
+        runs = np.minimum(np.where(disagree, self._disagree_flat[pair], self._agree_flat[pair]) + 1, _MAX_RUN)
+        streak = np.where(disagree, runs, 0)
+        agree_run = np.where(disagree, 0, runs)
+        self._disagree_flat[pair] = streak
+        self._agree_flat[pair] = agree_run
+        self._checked_flat[pair] = t
+        self._doubted_flat[pair[disagree]] = t
+        self._suspects_flat[pair] = (streak >= cfg.suspicion_streak) | (was & (agree_run < cfg.suspicion_streak))
         new = np.flatnonzero((streak >= cfg.suspicion_streak) & ~was)
         if not len(new):
             return []
@@ -220,7 +239,7 @@ class ExogenousDetector:
         return [Event(time, "suspicion", int(tx[i]), int(rx[i])) for i in new]
 
     def _check_motion(
-        self, time: float, content: np.ndarray, listeners: np.ndarray, origin: np.ndarray, direct: np.ndarray
+        self, time: float, content: np.ndarray, listeners: np.ndarray, packets: Packets
     ) -> list[Event]:
         """Step 4: compass and motor checks over each sender's broadcast stream."""
         cfg = self.config
@@ -234,7 +253,7 @@ class ExogenousDetector:
         self._predicted[newest] = self._dead_reckoning
         self._obstacle[newest] = content[:, IR].max(axis=1) > cfg.obstacle_ir
         self._filled += 1
-        if self._filled <= w:
+        if self._filled <= w or self._filled % MOTION_EVERY:
             return []
         moved = self._gps[newest] - self._gps[oldest]
         predicted = self._predicted[newest] - self._predicted[oldest]
@@ -255,35 +274,33 @@ class ExogenousDetector:
         convicted = np.flatnonzero(failing & ~self.announced)
         events: list[Event] = []
         for robot in convicted:
-            hearers = np.flatnonzero((origin == robot).any(axis=1) & direct.any(axis=1))
-            by = int(hearers[0]) if len(hearers) else -1
+            hearers = packets.rx[packets.tx == robot]
+            by = int(hearers.min()) if len(hearers) else -1
             device = "compass" if self.compass_bad[robot] >= self.motion_streak else "motors"
             events.append(Event(time, "suspicion", int(robot), by))
             events += self._announce(time, int(robot), by, device)
         return events
 
     def _check_silence(
-        self, t: int, time: float, inbox: Any, direct: np.ndarray, sim_radio_on: np.ndarray
+        self, t: int, time: float, inbox: Any, packets: Packets, powered: np.ndarray
     ) -> list[Event]:
         """Step 5: robots that fell silent while too close to their last listener to have left its range.
 
-        Only a listener still listening (powered, not itself announced) can notice the silence.
+        Only a listener still listening (powered, not itself announced, its inbox not full) can tell.
         """
-        rx, slot = np.nonzero(direct)
-        tx = inbox.origin[rx, slot]
+        tx = packets.tx
         self.heard_step[tx] = t
-        self.heard_close[self.heard_step == t] = False
-        close = inbox.d_signal[rx, slot] <= self.silence_range
+        self.heard_close[tx] = False
+        close = packets.d_signal <= self.silence_range
         self.heard_close[tx[close]] = True
-        self.last_listener[tx[close]] = rx[close]
-        listener = np.maximum(self.last_listener, 0)
-        full = inbox.valid.all(axis=1)
-        listening = (self.last_listener >= 0) & ~self.announced[listener] & sim_radio_on[listener] & ~full[listener]
-        silent = np.flatnonzero(
-            (t - self.heard_step == self.silence) & self.heard_close & listening & ~self.announced
-        )
+        self.last_listener[tx[close]] = packets.rx[close]
+        silent = np.flatnonzero((t - self.heard_step == self.silence) & self.heard_close & ~self.announced)
+        if not len(silent):
+            return []
+        listener = self.last_listener[silent]
+        listening = ~self.announced[listener] & powered[listener] & ~inbox.valid[listener].all(axis=1)
         events: list[Event] = []
-        for robot in silent:
-            events.append(Event(time, "silence", int(robot), int(self.last_listener[robot])))
-            events += self._announce(time, int(robot), int(self.last_listener[robot]), "radio")
+        for robot, by in zip(silent[listening], listener[listening], strict=True):
+            events.append(Event(time, "silence", int(robot), int(by)))
+            events += self._announce(time, int(robot), int(by), "radio")
         return events

@@ -1,0 +1,92 @@
+"""Recovery after an announcement: shutdown, push aside, relay bridge."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from swarm_env.registry import scenario_config
+from swarm_env.simulator import Simulator
+from train.episode import run_episode
+
+# Robots 0 and 2 are 0.6 m apart, out of each other's 0.4 m range; 1 and 3 sit between them.
+BRIDGE_STARTS = ((0.5, 0.5, 0.0), (0.8, 0.5, 0.0), (1.1, 0.5, 0.0), (0.8, 0.75, 0.0))
+
+
+def _bridge_sim(**overrides):
+    config = scenario_config(
+        "Wander-v0", n_robots=4, starts=BRIDGE_STARTS, detector={"recovery": "bridge"},
+        faults=[{"device": "gps", "mode": "bias", "magnitude": 1.0, "robots": (1,)}], **overrides,
+    )
+    sim = Simulator(config)
+    sim.reset(0)
+    return sim
+
+
+def _relayed_from_0_at_2(sim):
+    inbox = sim.radio.inbox
+    mine = inbox.valid[2] & (inbox.origin[2] == 0)
+    return mine.any() and bool((inbox.sender[2][mine] == 1).all() and (inbox.hops[2][mine] == 1).all())
+
+
+def test_relay_bridge_carries_packets_beyond_range_until_its_battery_is_empty():
+    sim = _bridge_sim()
+    assert not _relayed_from_0_at_2(sim)
+    for _ in range(20):
+        sim.step(np.zeros((4, 2)))
+    assert sim.detector.announced.tolist() == [False, True, False, False]
+    assert sim.halted[1] and sim.powered[1] and not sim.shut_down[1]
+    assert _relayed_from_0_at_2(sim)
+    assert 1 not in sim.radio.inbox.origin[sim.radio.inbox.valid], "the bridge relays but sends nothing of its own"
+    position = sim.world.robot_pos[1].copy()
+    for _ in range(20):
+        sim.step(np.array([[0.0, 0.0], [1.0, 1.0], [0.0, 0.0], [0.0, 0.0]]))
+    assert np.allclose(sim.world.robot_pos[1], position, atol=1e-3), "a bridge ignores wheel commands"
+
+
+def test_a_flat_bridge_stops_relaying():
+    sim = _bridge_sim(energy={"capacity_wh": 0.0005})
+    for _ in range(40):
+        sim.step(np.zeros((4, 2)))
+    assert not sim.powered[1]
+    assert not _relayed_from_0_at_2(sim)
+
+
+def test_push_aside_moves_faulty_robots_to_the_walls():
+    gaps = {}
+    for recovery in ("shutdown", "push"):
+        config = scenario_config(
+            "Foraging-v0", faults=[{"device": "gps", "count": 3}], detector={"recovery": recovery},
+            radio={"range": 2.2}, max_time=60.0,
+        )
+        gaps[recovery] = np.median([gap for seed in (0, 2, 4) for gap in _final_wall_gaps(config, seed)])
+    assert gaps["push"] < 0.06
+    assert gaps["shutdown"] > 2 * gaps["push"]
+
+
+def _final_wall_gaps(config, seed):
+    from agents.base import Knowledge
+    from train.episode import controller_for
+
+    sim = Simulator(config)
+    obs = sim.reset(seed)
+    controller = controller_for(config.task)
+    controller.reset(Knowledge.from_config(config), sim.rng)
+    while sim.time < 40.0:
+        command = controller.act(obs, sim.radio.inbox)
+        obs, *_ = sim.step(command.wheels, command.payload)
+    faulty = [f["robot"] for f in sim.faults.truth()]
+    x, y = sim.world.robot_pos[faulty].T
+    size = config.arena_size
+    return list(np.minimum(np.minimum(x, size - x), np.minimum(y, size - y)) - config.robot.radius)
+
+
+def test_without_shutdown_faulty_robots_keep_moving():
+    config = scenario_config(
+        "Foraging-v0", faults=[{"device": "gps", "count": 3}], detector={"recovery": "none"},
+        radio={"range": 2.2}, max_time=30.0,
+    )
+    result = run_episode(config, 0)
+    faulty = [r for r in result.robots if r["fault_device"]]
+    assert result.run["faults_detected"] == 3
+    assert all(r["shutdown_s"] != r["shutdown_s"] for r in faulty)
+    assert all(r["distance_m"] > 0.5 for r in faulty)
