@@ -112,7 +112,7 @@ def _print_detection(result: object) -> None:
 
 @app.command()
 def experiment(
-    name: Annotated[str, typer.Argument(help="chapter4 or chapter6")],
+    name: Annotated[str, typer.Argument(help="a preset: chapter4 to chapter8, detection or diagnosis")],
     out: Annotated[Path, typer.Option(help="folder for the Parquet results")] = Path("results"),
     backend: Annotated[str, typer.Option(help="local (worker processes) or ray")] = "local",
     workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
@@ -123,8 +123,8 @@ def experiment(
     import dataclasses
 
     from train.experiment import run_experiment
-    from train.presets import PRESETS, THESIS_TABLES
-    from train.report import compare, markdown
+    from train.presets import PRESETS, THESIS_CONDITIONS, THESIS_TABLES
+    from train.report import compare, compare_faults, confusion, detection_table, markdown
 
     if name not in PRESETS:
         raise typer.BadParameter(f"name={name!r} is not allowed: one of {sorted(PRESETS)}")
@@ -135,7 +135,18 @@ def experiment(
     runs = store.runs()
     keys = {task.key for task in preset.tasks()}
     runs = runs[runs["key"].isin(keys)]
-    typer.echo(markdown(compare(runs, THESIS_TABLES[name])))
+    if name in THESIS_TABLES:
+        typer.echo(markdown(compare(runs, THESIS_TABLES[name])))
+    if name in THESIS_CONDITIONS:
+        task = "foraging" if preset.scenario == "Foraging-v0" else "transport"
+        typer.echo(markdown(compare_faults(runs, THESIS_CONDITIONS[name], task)))
+    if "faults_active" in runs:
+        typer.echo(markdown(detection_table(runs)))
+    if name == "diagnosis":
+        robots = store.robots()
+        matrix, macro_f1 = confusion(robots[robots["key"].isin(keys)])
+        typer.echo(markdown(matrix.reset_index()))
+        typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")
     typer.echo(f"wall time of the runs: {runs['wall_s'].sum():.0f} s of compute")
 
 

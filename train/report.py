@@ -1,14 +1,18 @@
 """Our results beside the thesis's tables.
 
-For each swarm size: how many runs completed, the median and IQR of the
-completion time, the mean completion time next to the thesis's mean, and
-distance, energy and power per robot next to the thesis's.
+For each swarm size (and, for the fault presets, each condition): how many
+runs completed, the median and IQR of the completion time, the mean
+completion time next to the thesis's mean, and distance, energy and power
+per robot next to the thesis's. For the detector: detection rates, false
+announcements per healthy robot-hour, latency spreads, and the confusion
+matrix of diagnosed against true devices.
 """
 
 from __future__ import annotations
 
 from importlib import resources
 
+import numpy as np
 import pandas as pd
 
 
@@ -55,3 +59,95 @@ def markdown(frame: pd.DataFrame) -> str:
     rule = "| " + " | ".join("---" for _ in frame.columns) + " |"
     body = ["| " + " | ".join(str(v) for v in row) + " |" for row in frame.itertuples(index=False)]
     return "\n".join([header, rule, *body])
+
+
+def _thesis_row(thesis: pd.DataFrame, task: str, condition: str, robots: int, faulty: int) -> pd.Series | None:
+    match = thesis[
+        (thesis["task"] == task)
+        & (thesis["condition"] == condition)
+        & (thesis["robots"] == robots)
+        & (thesis["faulty_robots"] == faulty)
+        & (thesis["scope"] == "per_robot")
+    ]
+    return match.iloc[0] if len(match) else None
+
+
+def _latencies(series: pd.Series) -> list[float]:
+    return [float(v) for values in series for v in values]
+
+
+def _spread(values: list[float]) -> str:
+    """min / median / p95 / max of latencies, seconds."""
+    if not values:
+        return "-"
+    q = np.quantile(values, [0.0, 0.5, 0.95, 1.0])
+    return " / ".join(f"{v:.2f}" for v in q)
+
+
+def compare_faults(runs: pd.DataFrame, conditions: dict[str, tuple[str, int]], task: str) -> pd.DataFrame:
+    """One row per (condition, swarm size): task metrics beside the thesis's, and detection figures."""
+    thesis = thesis_summary()
+    rows = []
+    for (condition, n), group in runs.groupby(["condition", "n_robots"], sort=False):
+        thesis_condition, faulty = conditions[condition]
+        reference = _thesis_row(thesis, task, thesis_condition, int(n), faulty)
+        has_detector = "faults_active" in group
+        rows.append({
+            "condition": condition,
+            "robots": int(n),
+            "completed": f"{int(group['completed'].sum())}/{len(group)}",
+            "time median s": round(float(group["time_s"].median()), 1),
+            "time IQR s": _iqr(group["time_s"]),
+            "time mean s": round(float(group["time_s"].mean()), 1),
+            "thesis time s": reference["sim_time_s"] if reference is not None else float("nan"),
+            "distance/robot m": round(float(group["distance_per_robot_m"].mean()), 2),
+            "GPS distance/robot m": round(float(group["gps_distance_per_robot_m"].mean()), 2),
+            "thesis distance m": reference["distance_m"] if reference is not None else float("nan"),
+            "energy/robot J": round(float(group["energy_per_robot_j"].mean()), 1),
+            "thesis energy J": reference["energy_j"] if reference is not None else float("nan"),
+            "detected": f"{int(group['faults_detected'].sum())}/{int(group['faults_active'].sum())}"
+            if has_detector else "-",
+            "false": int(group["false_announcements"].sum()) if has_detector else 0,
+        })
+    return pd.DataFrame(rows)
+
+
+def detection_table(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per condition: detection rate, false announcements per healthy robot-hour, latency spreads."""
+    rows = []
+    for condition, group in runs.groupby("condition", sort=False):
+        active = int(group["faults_active"].sum())
+        detected = int(group["faults_detected"].sum())
+        hours = float(group["healthy_robot_hours"].sum())
+        false = int(group["false_announcements"].sum())
+        rows.append({
+            "condition": condition,
+            "runs": len(group),
+            "detected": f"{detected}/{active}",
+            "rate": round(detected / active, 3) if active else float("nan"),
+            "diagnosed right": int(group["diagnoses_correct"].sum()),
+            "false": false,
+            "healthy robot-h": round(hours, 1),
+            "false per robot-h": round(false / hours, 4) if hours else float("nan"),
+            "onset->suspicion s (min/med/p95/max)": _spread(_latencies(group["suspicion_latency_s"])),
+            "onset->shutdown s": _spread(_latencies(group["shutdown_latency_s"])),
+            "suspicion->shutdown s": _spread(_latencies(group["suspicion_to_shutdown_s"])),
+        })
+    return pd.DataFrame(rows)
+
+
+def confusion(
+    robots: pd.DataFrame, devices: tuple[str, ...] = ("gps", "compass", "motors")
+) -> tuple[pd.DataFrame, float]:
+    """Confusion matrix of true faulty device against diagnosis (``missed``: not detected), and macro-F1."""
+    faulty = robots[robots["fault_device"].isin(devices) & robots["fault_onset_s"].notna()]
+    diagnosis = faulty["diagnosis"].where(faulty["diagnosis"] != "", "missed")
+    columns = [*devices, "radio", "missed"]
+    matrix = pd.crosstab(faulty["fault_device"], diagnosis).reindex(index=list(devices), columns=columns, fill_value=0)
+    scores = []
+    for device in devices:
+        tp = matrix.loc[device, device]
+        precision = tp / matrix[device].sum() if matrix[device].sum() else 0.0
+        recall = tp / matrix.loc[device].sum() if matrix.loc[device].sum() else 0.0
+        scores.append(2 * precision * recall / (precision + recall) if precision + recall else 0.0)
+    return matrix.rename_axis(index="true device", columns="diagnosis"), float(np.mean(scores))

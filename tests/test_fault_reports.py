@@ -1,0 +1,84 @@
+"""Fault presets, the fault CLI options, and the detection reports."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from swarm_env.errors import ConfigError
+from train.cli import app, fault_spec
+from train.experiment import Experiment, run_experiment
+from train.presets import PRESETS, THESIS_CONDITIONS
+from train.report import compare_faults, confusion, detection_table
+
+
+def test_fault_presets_are_valid_and_sized_as_the_thesis():
+    chapter5 = PRESETS["chapter5"]
+    sizes = {(t.condition, t.n_robots) for t in chapter5.tasks()}
+    assert sizes == {("no_faults", 7), ("no_faults", 10), ("faulty_not_shut_down", 10), ("shut_down", 10),
+                     ("pushed_aside", 10)}
+    assert len(PRESETS["detection"].seeds) >= 100
+    for name, conditions in THESIS_CONDITIONS.items():
+        assert set(conditions) == set(PRESETS[name].conditions)
+
+
+def test_condition_sizes_must_name_conditions():
+    with pytest.raises(ConfigError, match="condition_sizes"):
+        Experiment("x", "Wander-v0", sizes=(2,), seeds=(0,), condition_sizes={"nope": (3,)})
+
+
+def test_fault_sweep_reports_detection(tmp_path: Path):
+    experiment = Experiment(
+        "faulty", "Foraging-v0", sizes=(10,), seeds=(0, 1),
+        conditions={"shut_down": {"radio": {"range": 2.2}, "faults": [{"device": "gps", "count": 3}],
+                                  "detector": {}, "max_time": 30.0}},
+    )
+    store = run_experiment(experiment, tmp_path, workers=1, progress=False)
+    runs = store.runs()
+    table = detection_table(runs)
+    assert table.loc[0, "detected"] == "6/6"
+    assert table.loc[0, "false"] == 0
+    assert table.loc[0, "onset->shutdown s"] != "-"
+    compared = compare_faults(runs, {"shut_down": ("shut_down", 3)}, "foraging")
+    assert compared.loc[0, "thesis time s"] == pytest.approx(175.34)
+    robots = store.robots()
+    assert set(robots.loc[robots["fault_device"] == "gps", "diagnosis"]) == {"gps"}
+
+
+def test_confusion_matrix_and_macro_f1():
+    robots = pd.DataFrame({
+        "fault_device": ["gps", "gps", "compass", "compass", "motors", "motors", ""],
+        "fault_onset_s": [0.0, 0.0, 1.0, 1.0, 2.0, 2.0, float("nan")],
+        "diagnosis": ["gps", "gps", "compass", "motors", "motors", "", ""],
+    })
+    matrix, macro_f1 = confusion(robots)
+    assert matrix.loc["compass", "motors"] == 1
+    assert matrix.loc["motors", "missed"] == 1
+    assert matrix.loc["gps", "gps"] == 2
+    # F1: gps 1, compass 2/3, motors 0.5 (precision 1/2, recall 1/2).
+    assert macro_f1 == pytest.approx((1 + 2 / 3 + 0.5) / 3)
+
+
+def test_fault_spec_from_cli_options():
+    assert fault_spec(3, "gps", "0") == {"device": "gps", "mode": "noise", "count": 3, "onset": "fixed",
+                                         "onset_time": 0.0}
+    assert fault_spec(1, "compass:stuck", "uniform:20")["onset"] == "uniform"
+    with pytest.raises(ConfigError, match="--fault-type"):
+        fault_spec(1, "laser", "0")
+    with pytest.raises(ConfigError, match="--onset"):
+        fault_spec(1, "gps", "soon")
+
+
+def test_cli_run_with_faults_prints_detection_events():
+    result = CliRunner().invoke(
+        app, ["run", "foraging", "--faults", "3", "--radio-range", "2.2", "--max-time", "20", "--seed", "1"]
+    )
+    assert result.exit_code == 0, result.output
+    assert "announcement" in result.output
+    assert "faults: 3/3 detected, 3 shut down" in result.output
+    bad = CliRunner().invoke(app, ["run", "foraging", "--faults", "3", "--recovery", "teleport"])
+    assert bad.exit_code != 0
+    assert "detector.recovery" in bad.output
