@@ -55,7 +55,7 @@ AVOID_FOR = 60.0
 LAG_SLOW = 0.03
 LAG_REGROUP = 0.08
 PUSH_SPEED = 0.8
-ARRIVE_DEPTH = 0.12
+ARRIVE_DEPTH = 0.03
 """How far inside the loading circle a container must be before the pair turns for the collection circle."""
 COLLECTED_WITHIN = 0.1
 """How close to its goal point in the collection circle a pair takes a container (deep, to leave room)."""
