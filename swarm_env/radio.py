@@ -15,6 +15,10 @@ Every robot within ``range`` of the transmitter may receive it:
   more arrive it keeps the newest (latest origin step, then fewest hops)
   and counts the others as dropped.
 
+Per-robot transmitter state, set by faults and recovery: ``Radio.sending``
+(a mute or bridging robot sends nothing of its own but still receives and
+relays) and ``Radio.extra_loss`` (a failing transmitter loses more).
+
 Relays (``RadioConfig.relays``, or the ``Radio.relay`` mask) rebroadcast what they
 receive, one hop more each time, up to ``hop_limit`` hops. Duplicates are
 suppressed with sequence numbers, as in flooding protocols: a robot accepts

@@ -182,7 +182,7 @@ class Simulator:
         self.commands = actuators.check_commands(actions, self.n_robots) * moving[:, None]
         if self.detector is not None and self.recovery == "push":
             robots, wheels = self.mitigation.act(self)
-            self.commands[robots] = wheels
+            self.commands[robots] = actuators.check_commands(wheels, len(robots))
         self.wheels = self.faults.commands(self.commands)
         speed, turn_rate = actuators.body_motion(self.wheels, cfg.robot.max_speed, cfg.robot.axle)
         before = self.world.robot_pos.copy()
