@@ -73,7 +73,9 @@ def _thesis_row(thesis: pd.DataFrame, task: str, condition: str, robots: int, fa
 
 
 def _latencies(series: pd.Series) -> list[float]:
-    return [float(v) for values in series for v in values]
+    """All runs' latencies, without the missing ones (a stage that never came: no shutdown, say)."""
+    values = [v for run in series for v in run if v is not None]
+    return [float(v) for v in values if not np.isnan(v)]
 
 
 def _spread(values: list[float]) -> str:
