@@ -171,8 +171,9 @@ class DetectorConfig:
     check compares the heading of the GPS displacement with the compass
     (``heading_tolerance`` rad), the motor check compares the distance the
     GPS moved with the one the wheel commands predict (relative error
-    ``motor_tolerance``). Failing for ``motion_streak`` seconds in a row
-    convicts the sender.
+    ``motor_tolerance``) and the turn the compass measured with the one the
+    commands predict (``turn_tolerance`` rad, or ``motor_tolerance`` of it).
+    Failing for ``motion_streak`` seconds in a row convicts the sender.
 
     Silence: a robot heard well inside radio range that nobody hears for
     ``silence`` seconds cannot have driven out of range, so its radio is
@@ -192,6 +193,7 @@ class DetectorConfig:
     min_displacement: float = 0.1
     heading_tolerance: float = 0.7
     motor_tolerance: float = 0.4
+    turn_tolerance: float = 0.5
     motion_streak: float = 1.5
     obstacle_ir: float = 0.2
     silence: float = 1.0
@@ -201,7 +203,7 @@ class DetectorConfig:
         if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):
             raise ConfigError("detector.contrast", self.contrast, "a fraction in (0, 1)")
         for name in ("tolerance", "memory", "window", "min_displacement", "heading_tolerance",
-                     "motor_tolerance", "motion_streak", "silence"):
+                     "motor_tolerance", "turn_tolerance", "motion_streak", "silence"):
             _check_positive(f"detector.{name}", getattr(self, name))
         _check_non_negative("detector.obstacle_ir", self.obstacle_ir)
         _check_int("detector.suspicion_streak", self.suspicion_streak, 1)

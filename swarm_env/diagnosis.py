@@ -29,7 +29,11 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    distance check failed), then compass (the heading of the sender's GPS
    displacement over ``window`` against its broadcast compass), then motors
    (the distance its broadcast wheel commands predict against the length of
-   its GPS displacement; blamed only while the compass check passes). The compass and motor checks
+   its GPS displacement, and the turn they predict against the turn its
+   compass measured; blamed only while the compass check passes). A compass
+   that reads exactly the same all window while the robot is told to turn
+   is stuck; one that turns faster than the wheels can turn the robot has
+   jumped. The compass and motor checks
    also detect faults the distance check cannot see. A robot whose distance
    checks of its own accusers pass while theirs of it fail is lying about
    its position: that is diagnosed as ``radio`` (a forged broadcast).
@@ -66,6 +70,9 @@ DIAGNOSES: tuple[str, ...] = ("gps", "compass", "motors", "radio")
 """What the detector can name as the failed device."""
 _NEVER = -(2**30)
 _MAX_RUN = np.iinfo(np.int16).max
+COMPASS_JUMP = 1.5
+"""A compass reading that turns this many times faster in one step than the wheels can turn the robot
+(both at full speed, opposite ways) has jumped: a compass fault, not a motion."""
 MOTION_EVERY = 4
 """The motion checks slide their window every step but judge it every this many steps (windows a step
 apart share almost all their data)."""
@@ -114,8 +121,12 @@ class Detector(Protocol):
 class ExogenousDetector:
     """The thesis's detector, vectorised over robots and packets."""
 
-    def __init__(self, config: DetectorConfig, dt: float, max_speed: float, radio_range: float) -> None:
+    def __init__(
+        self, config: DetectorConfig, dt: float, max_speed: float, axle: float, radio_range: float
+    ) -> None:
         self.config = config
+        self.axle = axle
+        self._max_turn = COMPASS_JUMP * 2.0 * max_speed / axle * dt
         self.silence_range = (radio_range - 2.0 * max_speed * config.silence) / (1.0 + SIGNAL_MARGIN)
         self.dt = dt
         self.max_speed = max_speed
@@ -146,7 +157,14 @@ class ExogenousDetector:
         self._gps = np.zeros((w, n), dtype=complex)
         self._predicted = np.zeros((w, n), dtype=complex)
         self._obstacle = np.zeros((w, n), dtype=bool)
+        self._turns = np.zeros((w, n))
+        self._commanded_turns = np.zeros((w, n))
+        self._compass_moved = np.ones((w, n), dtype=bool)
+        self._compass_jumped = np.zeros((w, n), dtype=bool)
         self._dead_reckoning = np.zeros(n, dtype=complex)
+        self._turned = np.zeros(n)
+        self._turn_commanded = np.zeros(n)
+        self._last_compass = np.zeros(n)
         self._filled = 0
         self.compass_bad = np.zeros(n, dtype=np.int64)
         self.motor_bad = np.zeros(n, dtype=np.int64)
@@ -244,31 +262,46 @@ class ExogenousDetector:
         """Step 4: compass and motor checks over each sender's broadcast stream."""
         cfg = self.config
         w = self.window
-        heading = np.exp(1j * content[:, HEADING])
-        speed = 0.5 * (content[:, WHEELS.start] + content[:, WHEELS.start + 1]) * self.max_speed
-        self._dead_reckoning += speed * self.dt * heading
+        compass = content[:, HEADING]
+        left, right = content[:, WHEELS.start], content[:, WHEELS.start + 1]
+        if not self._filled:
+            self._last_compass = compass.copy()
+        turn = np.angle(np.exp(1j * (compass - self._last_compass)))
+        self._last_compass = compass.copy()
+        self._dead_reckoning += 0.5 * (left + right) * self.max_speed * self.dt * np.exp(1j * compass)
+        self._turned += turn
+        self._turn_commanded += (left - right) * self.max_speed / self.axle * self.dt
         newest = self._filled % (w + 1)
         oldest = (self._filled + 1) % (w + 1)
         self._gps[newest] = content[:, GPS.start] + 1j * content[:, GPS.start + 1]
         self._predicted[newest] = self._dead_reckoning
+        self._turns[newest] = self._turned
+        self._commanded_turns[newest] = self._turn_commanded
+        self._compass_moved[newest] = turn != 0.0
+        self._compass_jumped[newest] = np.abs(turn) > self._max_turn
         self._obstacle[newest] = content[:, IR].max(axis=1) > cfg.obstacle_ir
         self._filled += 1
         if self._filled <= w or self._filled % MOTION_EVERY:
             return []
+        calm = ~self._obstacle.any(axis=0) & (listeners >= cfg.confirmations + 1) & ~self.announced
         moved = self._gps[newest] - self._gps[oldest]
         predicted = self._predicted[newest] - self._predicted[oldest]
-        valid = (
-            (np.abs(predicted) >= cfg.min_displacement)
-            & ~self._obstacle.any(axis=0)
-            & (listeners >= cfg.confirmations + 1)
-            & ~self.announced
-        )
+        turned = self._turns[newest] - self._turns[oldest]
+        commanded = self._commanded_turns[newest] - self._commanded_turns[oldest]
+        travelling = calm & (np.abs(predicted) >= cfg.min_displacement)
+        turning = calm & (np.maximum(np.abs(turned), np.abs(commanded)) >= cfg.turn_tolerance)
+        frozen = self._compass_moved.sum(axis=0) - self._compass_moved[oldest] == 0
+        jumped = calm & (self._compass_jumped.sum(axis=0) - self._compass_jumped[oldest] > 0)
         still = np.abs(moved) < 0.5 * cfg.min_displacement
-        angle = np.abs(np.angle(moved * np.conj(predicted)))
-        compass_bad = valid & ~still & (angle > cfg.heading_tolerance)
-        motor_bad = valid & (np.abs(np.abs(moved) - np.abs(predicted)) > cfg.motor_tolerance * np.abs(predicted))
-        self.compass_bad = np.where(valid, np.where(compass_bad, self.compass_bad + 1, 0), self.compass_bad)
-        self.motor_bad = np.where(valid, np.where(motor_bad, self.motor_bad + 1, 0), self.motor_bad)
+        off_course = np.abs(np.angle(moved * np.conj(predicted))) > cfg.heading_tolerance
+        told_to_turn = np.abs(commanded) >= cfg.turn_tolerance
+        compass_bad = (travelling & ~still & off_course) | (turning & frozen & told_to_turn) | jumped
+        short = np.abs(np.abs(moved) - np.abs(predicted)) > cfg.motor_tolerance * np.abs(predicted)
+        mistimed = np.abs(turned - commanded) > np.maximum(cfg.turn_tolerance, cfg.motor_tolerance * np.abs(commanded))
+        motor_bad = (travelling & short) | (turning & ~frozen & mistimed)
+        judged = travelling | turning | jumped
+        self.compass_bad = np.where(judged, np.where(compass_bad, self.compass_bad + 1, 0), self.compass_bad)
+        self.motor_bad = np.where(judged, np.where(motor_bad, self.motor_bad + 1, 0), self.motor_bad)
         # Sequential diagnosis (9.2): the motors are blamed only while the compass check passes.
         failing = (self.compass_bad >= self.motion_streak) | ((self.motor_bad >= self.motion_streak) & ~compass_bad)
         convicted = np.flatnonzero(failing & ~self.announced)

@@ -82,7 +82,8 @@ class Simulator:
         self.world: World | None = None
         self.faults = FaultInjector(config.faults, self.n_robots)
         if detector is None and config.detector is not None:
-            detector = ExogenousDetector(config.detector, config.dt, config.robot.max_speed, config.radio.range)
+            robot = config.robot
+            detector = ExogenousDetector(config.detector, config.dt, robot.max_speed, robot.axle, config.radio.range)
         self.detector = detector
         self.recovery = config.detector.recovery if config.detector is not None else "shutdown"
         self._mitigation = mitigation

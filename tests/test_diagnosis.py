@@ -62,7 +62,8 @@ def test_a_muted_robot_is_noticed():
 
 
 @pytest.mark.parametrize(
-    ("device", "mode"), [("compass", "bias"), ("compass", "stuck"), ("motors", "both_stuck"), ("motors", "gain")]
+    ("device", "mode"),
+    [("compass", "bias"), ("compass", "stuck"), ("motors", "both_stuck"), ("motors", "left_stuck"), ("motors", "gain")],
 )
 def test_compass_and_motor_faults_are_diagnosed(device, mode):
     result = _run([{"device": device, "mode": mode, "onset_time": 3.0, "robots": (5,)}], 0, max_time=120.0)
