@@ -157,9 +157,10 @@ class FaultInjector:
         self.active = np.zeros(len(specs), dtype=bool)
         self.frozen_gps = np.zeros((len(specs), 2))
         self.frozen_compass = np.zeros(len(specs))
-        self._groups = {(d, m): np.flatnonzero([(d, m) == dm for dm in zip(self.device, self.mode, strict=True)])
-                        for d in MODES for m in MODES[d]}
-        self._groups = {key: rows for key, rows in self._groups.items() if len(rows)}
+        groups: dict[tuple[str, str], list[int]] = {}
+        for row, key in enumerate(zip(self.device, self.mode, strict=True)):
+            groups.setdefault(key, []).append(row)
+        self._groups = {key: np.array(rows, dtype=np.intp) for key, rows in groups.items()}
         self.extra_loss = np.zeros(self.n_robots)
         self.sending = np.ones(self.n_robots, dtype=bool)
         self.faulty = np.zeros(self.n_robots, dtype=bool)
