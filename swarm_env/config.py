@@ -160,7 +160,8 @@ class DetectorConfig:
 
     Distance check (eq. 5.1-5.2): a receiver's GPS distance to a sender and
     its signal-strength distance agree when their difference is at most
-    ``max(tolerance, (1 - contrast) * larger)``; ``suspicion_streak``
+    ``max(tolerance, (1 - contrast) * larger)`` (the floor keeps GPS and
+    strength noise at close range from looking like a fault); ``suspicion_streak``
     disagreements in a row make the pair suspicious. A verdict older than
     ``memory`` seconds is forgotten. ``confirmations`` third robots must
     confirm before the suspect is announced.
@@ -185,7 +186,7 @@ class DetectorConfig:
     """
 
     contrast: float = 0.8
-    tolerance: float = 0.05
+    tolerance: float = 0.1
     suspicion_streak: int = 3
     memory: float = 0.5
     confirmations: int = 1

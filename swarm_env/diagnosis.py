@@ -30,7 +30,9 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    displacement over ``window`` against its broadcast compass), then motors
    (the distance its broadcast wheel commands predict against the length of
    its GPS displacement, and the turn they predict against the turn its
-   compass measured; blamed only while the compass check passes). A compass
+   compass measured, allowing for the turn lost while the motors change the
+   robot's spin (at most torque / inertia, designer knowledge of the
+   e-puck); blamed only while the compass check passes). A compass
    that reads exactly the same all window while the robot is told to turn
    is stuck; one that turns faster than the wheels can turn the robot has
    jumped. The compass and motor checks
@@ -60,7 +62,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
 import numpy as np
 
-from swarm_env.config import DetectorConfig
+from swarm_env.config import DetectorConfig, RobotConfig
 from swarm_env.radio import GPS, HEADING, IR, WHEELS
 
 if TYPE_CHECKING:
@@ -122,10 +124,12 @@ class ExogenousDetector:
     """The thesis's detector, vectorised over robots and packets."""
 
     def __init__(
-        self, config: DetectorConfig, dt: float, max_speed: float, axle: float, radio_range: float
+        self, config: DetectorConfig, dt: float, robot: RobotConfig, radio_range: float
     ) -> None:
+        max_speed, axle = robot.max_speed, robot.axle
         self.config = config
         self.axle = axle
+        self._angular_acceleration = robot.motor_force * axle / (robot.mass * robot.radius**2)
         self._max_turn = COMPASS_JUMP * 2.0 * max_speed / axle * dt
         self.silence_range = (radio_range - 2.0 * max_speed * config.silence) / (1.0 + SIGNAL_MARGIN)
         self.dt = dt
@@ -164,6 +168,9 @@ class ExogenousDetector:
         self._dead_reckoning = np.zeros(n, dtype=complex)
         self._turned = np.zeros(n)
         self._turn_commanded = np.zeros(n)
+        self._turn_lag = np.zeros(n)
+        self._turn_lags = np.zeros((w, n))
+        self._last_turn_rate = np.zeros(n)
         self._last_compass = np.zeros(n)
         self._filled = 0
         self.compass_bad = np.zeros(n, dtype=np.int64)
@@ -270,13 +277,17 @@ class ExogenousDetector:
         self._last_compass = compass.copy()
         self._dead_reckoning += 0.5 * (left + right) * self.max_speed * self.dt * np.exp(1j * compass)
         self._turned += turn
-        self._turn_commanded += (left - right) * self.max_speed / self.axle * self.dt
+        turn_rate = (left - right) * self.max_speed / self.axle
+        self._turn_commanded += turn_rate * self.dt
+        self._turn_lag += (turn_rate - self._last_turn_rate) ** 2 / (2.0 * self._angular_acceleration)
+        self._last_turn_rate = turn_rate
         newest = self._filled % (w + 1)
         oldest = (self._filled + 1) % (w + 1)
         self._gps[newest] = content[:, GPS.start] + 1j * content[:, GPS.start + 1]
         self._predicted[newest] = self._dead_reckoning
         self._turns[newest] = self._turned
         self._commanded_turns[newest] = self._turn_commanded
+        self._turn_lags[newest] = self._turn_lag
         self._compass_moved[newest] = turn != 0.0
         self._compass_jumped[newest] = np.abs(turn) > self._max_turn
         self._obstacle[newest] = content[:, IR].max(axis=1) > cfg.obstacle_ir
@@ -297,7 +308,9 @@ class ExogenousDetector:
         told_to_turn = np.abs(commanded) >= cfg.turn_tolerance
         compass_bad = (travelling & ~still & off_course) | (turning & frozen & told_to_turn) | jumped
         short = np.abs(np.abs(moved) - np.abs(predicted)) > cfg.motor_tolerance * np.abs(predicted)
-        mistimed = np.abs(turned - commanded) > np.maximum(cfg.turn_tolerance, cfg.motor_tolerance * np.abs(commanded))
+        lag = self._turn_lags[newest] - self._turn_lags[oldest]
+        allowed = np.maximum(cfg.turn_tolerance, cfg.motor_tolerance * np.abs(commanded)) + lag
+        mistimed = np.abs(turned - commanded) > allowed
         motor_bad = (travelling & short) | (turning & ~frozen & mistimed)
         judged = travelling | turning | jumped
         self.compass_bad = np.where(judged, np.where(compass_bad, self.compass_bad + 1, 0), self.compass_bad)

@@ -82,8 +82,7 @@ class Simulator:
         self.world: World | None = None
         self.faults = FaultInjector(config.faults, self.n_robots)
         if detector is None and config.detector is not None:
-            robot = config.robot
-            detector = ExogenousDetector(config.detector, config.dt, robot.max_speed, robot.axle, config.radio.range)
+            detector = ExogenousDetector(config.detector, config.dt, config.robot, config.radio.range)
         self.detector = detector
         self.recovery = config.detector.recovery if config.detector is not None else "shutdown"
         self._mitigation = mitigation
