@@ -14,7 +14,9 @@
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
   robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
   strength noise, 5 % packet loss): one robot with a GPS bias of each size,
-  the thesis's 1 m noise fault, a forged position and a mute radio; and
+  the thesis's 1 m noise fault and a forged position from t = 0, a radio
+  that goes mute at a random time in [0, 20 s] (a robot mute from the start
+  was never heard, so there is no silence to notice); and
   healthy swarms run for 5 min to count false shutdowns.
 * ``diagnosis``: one compass, motor or GPS fault among 10 wandering robots at
   a random time in [0, 20 s], 20 runs per mode, for the confusion matrix.
@@ -123,7 +125,7 @@ PRESETS: dict[str, Experiment] = {
             },
             "gps_noise_1": {**NOISY, "faults": _one("gps", "noise", 1.0, 0.0), "detector": {}, "max_time": 60.0},
             "radio_forge_1": {**NOISY, "faults": _one("radio", "forge", 1.0, 0.0), "detector": {}, "max_time": 60.0},
-            "radio_mute": {**NOISY, "faults": _one("radio", "mute", None, 0.0), "detector": {}, "max_time": 60.0},
+            "radio_mute": {**NOISY, "faults": _one("radio", "mute", None, 20.0), "detector": {}, "max_time": 60.0},
         },
     ),
     "diagnosis": Experiment(
