@@ -108,6 +108,7 @@ class Simulator:
         self.energy_capacity = cfg.energy.capacity_wh * battery.JOULES_PER_WH
         self.battery = np.full(n, self.energy_capacity)
         self.energy_used = np.zeros(n)
+        self.flat_at = np.full(n, np.nan)
         self.power = np.zeros(n)
         self.distance = np.zeros(n)
         self.gps_distance = np.zeros(n)
@@ -214,6 +215,7 @@ class Simulator:
         spent = np.minimum(self.power * cfg.dt, self.battery)
         self.battery -= spent
         self.energy_used += spent
+        self.flat_at[(self.battery <= 0.0) & np.isnan(self.flat_at)] = self.time
 
     def shutdown(self, robots: np.ndarray | list[int]) -> None:
         """Switch robots off for the rest of the episode: no motion, no radio."""
@@ -369,6 +371,7 @@ class Simulator:
             "distance": self.distance.copy(),
             "gps_distance": self.gps_distance.copy(),
             "energy_used": self.energy_used.copy(),
+            "flat_at": self.flat_at.copy(),
             "battery": self.battery.copy(),
             "powered": self.powered.copy(),
             "halted": self.halted.copy(),

@@ -82,3 +82,15 @@ def test_cli_run_with_faults_prints_detection_events():
     bad = CliRunner().invoke(app, ["run", "foraging", "--faults", "3", "--recovery", "teleport"])
     assert bad.exit_code != 0
     assert "detector.recovery" in bad.output
+
+
+def test_announcing_a_robot_whose_battery_ran_flat_is_a_detection():
+    from swarm_env.diagnosis import Event
+    from train.detection import robot_detection, run_detection
+
+    events = [Event(10.0, "silence", 2, 1), Event(10.0, "announcement", 2, 1), Event(10.0, "diagnosis", 2, 1, "radio")]
+    flat = [float("nan"), float("nan"), 9.0, float("nan")]
+    rows = robot_detection(events, [], 4, flat)
+    assert rows[2]["fault_device"] == "power" and not rows[2]["false_announcement"]
+    assert run_detection(rows, 20.0)["diagnoses_correct"] == 1
+    assert robot_detection(events, [], 4)[2]["false_announcement"], "without the flat battery it is a false one"

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from typing import Any
 
 from swarm_env.diagnosis import Event
@@ -30,9 +31,18 @@ def _first(events: list[Event], kind: str, robot: int, after: float = -math.inf,
     return min(times) if times else math.nan
 
 
-def robot_detection(events: list[Event], faults: list[dict[str, Any]], n_robots: int) -> list[dict[str, Any]]:
-    """One row per robot: fault truth and what the swarm concluded about it."""
+def robot_detection(
+    events: list[Event], faults: list[dict[str, Any]], n_robots: int, flat_at: Sequence[float] = ()
+) -> list[dict[str, Any]]:
+    """One row per robot: fault truth and what the swarm concluded about it.
+
+    A healthy robot whose battery ran flat (``flat_at[i]`` not NaN) has failed too, from that
+    time: announcing it is a detection (of a ``power`` failure), not a false positive.
+    """
     truth = {f["robot"]: f for f in faults}
+    for robot, when in enumerate(flat_at):
+        if robot not in truth and not math.isnan(when):
+            truth[robot] = {"device": "power", "mode": "flat", "magnitude": 0.0, "onset_s": float(when), "active": True}
     rows = []
     for robot in range(n_robots):
         fault = truth.get(robot)
