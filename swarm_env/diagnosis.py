@@ -25,20 +25,20 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    swarm, which from then on ignores the faulty robot's packets. The faulty
    robot shuts down (or, for the relay bridge, stops moving and only
    relays) the first step it hears a healthy robot after the announcement.
-4. **Device diagnosis** (9.2), in the thesis's order: navigation (the
-   distance check failed), then compass (the heading of the sender's GPS
-   displacement over ``window`` against its broadcast compass), then motors
-   (the distance its broadcast wheel commands predict against the length of
-   its GPS displacement, and the turn they predict against the turn its
-   compass measured, allowing for the turn lost while the motors change the
-   robot's spin (at most torque / inertia, designer knowledge of the
-   e-puck); blamed only while the compass check passes). A compass
+4. **Device diagnosis** (9.2), in the thesis's order. Navigation: the
+   distance check failed; but a robot whose own checks of its accusers pass
+   while theirs of it fail is lying about its position, diagnosed ``radio``
+   (a forged broadcast). Compass: the heading of the sender's GPS
+   displacement over ``window`` against its broadcast compass; a compass
    that reads exactly the same all window while the robot is told to turn
-   is stuck; one that turns faster than the wheels can turn the robot has
-   jumped. The compass and motor checks
-   also detect faults the distance check cannot see. A robot whose distance
-   checks of its own accusers pass while theirs of it fail is lying about
-   its position: that is diagnosed as ``radio`` (a forged broadcast).
+   is stuck, and one that turns faster than the wheels can turn the robot
+   has jumped. Motors: the distance its broadcast wheel commands predict
+   against the length of its GPS displacement, and the turn they predict
+   against the turn its compass measured, allowing for the turn lost while
+   the motors change the robot's spin (at most torque / inertia, designer
+   knowledge of the e-puck); blamed only while the compass check passes.
+   The compass and motor checks also catch faults the distance check
+   cannot see.
 5. **Silence.** Two e-pucks part at most twice their top speed, so a robot
    last heard well inside its listener's range (closer than the range less
    what they can part in ``silence`` seconds, with a margin for the
@@ -51,8 +51,9 @@ Every neighbour that hears a sender's packets gets the same broadcast
 stream, so the motion checks are computed once per sender over that stream,
 and count only while at least ``confirmations + 1`` robots hear it (the
 suspicion and its confirmation). ``motion_streak`` seconds of failing
-windows, judged every ``MOTION_EVERY`` steps, convict. Per-pair verdicts are (N, N) arrays that
-are updated only where packets arrived, so a step costs O(packets).
+windows, judged every ``MOTION_EVERY`` steps, convict. Per-pair verdicts
+are (N, N) arrays updated only where packets arrived, so a step costs
+O(packets).
 """
 
 from __future__ import annotations
