@@ -154,7 +154,6 @@ class ExogenousDetector:
         self.pairs = np.zeros((0, 2), dtype=np.intp)
         self.announced = np.zeros(n, dtype=bool)
         self.announcer = np.full(n, -1, dtype=np.intp)
-        self.diagnosis = np.full(n, "", dtype=object)
         self.heard_step = np.full(n, _NEVER, dtype=np.int64)
         self.heard_close = np.zeros(n, dtype=bool)
         self.last_listener = np.full(n, -1, dtype=np.intp)
@@ -237,7 +236,6 @@ class ExogenousDetector:
     def _announce(self, time: float, robot: int, by: int, device: str) -> list[Event]:
         self.announced[robot] = True
         self.announcer[robot] = by
-        self.diagnosis[robot] = device
         return [Event(time, "announcement", robot, by), Event(time, "diagnosis", robot, by, device)]
 
     def _check_distances(self, t: int, time: float, gps: np.ndarray, inbox: Any, packets: Packets) -> list[Event]:

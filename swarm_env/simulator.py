@@ -119,7 +119,7 @@ class Simulator:
         self._starting = np.zeros(0, dtype=np.intp)
         if self.faults.any:
             self.faults.reset(self.rng)
-            self._starting = self.faults.update(0.0, self.battery)
+            self._start_faults(0.0)
         if self.detector is not None:
             self.detector.reset(n)
             self.mitigation = self._mitigation or PushAside(cfg.arena_size, cfg.robot.radius)
@@ -196,7 +196,7 @@ class Simulator:
         gps_before = self.gps
         self._drain_battery(powered)
         if self.faults.any:
-            self._starting = self.faults.update(self.time, self.battery)
+            self._start_faults(self.time)
         self._update_powered()
         self._sense()
         gps_moved = self.gps - gps_before
@@ -225,6 +225,13 @@ class Simulator:
         self._update_powered()
 
     # -- faults, detection and recovery ---------------------------------------
+
+    def _start_faults(self, time: float) -> None:
+        """Switch on faults whose onset has come; a failing transmitter changes the radio once, at onset."""
+        self._starting = self.faults.update(time, self.battery)
+        if len(self._starting):
+            self.radio.sending &= self.faults.sending
+            self.radio.extra_loss = self.faults.extra_loss.copy()
 
     def _diagnose(self) -> None:
         """Run the detector on this step's packets, then recover from what it announced."""
@@ -311,8 +318,6 @@ class Simulator:
             low, high = self._gps_bounds
             self.gps = np.clip(self.faults.gps(self.gps, self.time, self.rng), low, high)
             self.compass = self.faults.compass(self.compass)
-            self.radio.sending &= self.faults.sending
-            self.radio.extra_loss = self.faults.extra_loss
         if sensors.has("camera"):
             seen, bearing, width = camera.detect(
                 n, heading, near, self._radius, self._red, sensors.camera_range, sensors.camera_half_fov

@@ -49,6 +49,10 @@ def _one(device: str, mode: str, magnitude: float | None = None, onset_time: flo
     return [spec if magnitude is None else {**spec, "magnitude": magnitude}]
 
 
+def _foraging(count: int, recovery: str) -> dict[str, Any]:
+    return {"radio": ARENA_RADIO, "faults": _gps_noise(count), "detector": {"recovery": recovery}}
+
+
 def _transport(count: int, recovery: str) -> dict[str, Any]:
     return {
         "faults": _gps_noise(count, "uniform", FAULT_FREE_TRANSPORT_S),
@@ -85,9 +89,9 @@ PRESETS: dict[str, Experiment] = {
         seeds=SEEDS,
         conditions={
             "no_faults": {"radio": ARENA_RADIO, "detector": {}},
-            "faulty_not_shut_down": {"radio": ARENA_RADIO, "faults": _gps_noise(3), "detector": {"recovery": "none"}},
-            "shut_down": {"radio": ARENA_RADIO, "faults": _gps_noise(3), "detector": {"recovery": "shutdown"}},
-            "pushed_aside": {"radio": ARENA_RADIO, "faults": _gps_noise(3), "detector": {"recovery": "push"}},
+            "faulty_not_shut_down": _foraging(3, "none"),
+            "shut_down": _foraging(3, "shutdown"),
+            "pushed_aside": _foraging(3, "push"),
         },
         condition_sizes={"no_faults": (7, 10)},
     ),
