@@ -162,9 +162,14 @@ class DetectorConfig:
     its signal-strength distance agree when their difference is at most
     ``max(tolerance, (1 - contrast) * larger)`` (the floor keeps GPS and
     strength noise at close range from looking like a fault); ``suspicion_streak``
-    disagreements in a row make the pair suspicious. A verdict older than
-    ``memory`` seconds is forgotten. ``confirmations`` third robots must
-    confirm before the suspect is announced.
+    disagreements in a row make the pair suspicious. Trust (a run of
+    agreements) counts only while it is at most ``memory`` seconds old. A
+    suspicion and its evidence are stored until agreements clear it, or
+    until ``suspicion_memory`` seconds pass without a new disagreement: the
+    thesis keeps a suspect's values until a third robot resolves them (5.2),
+    and in the 5 m arena that third robot may come by minutes later.
+    ``confirmations`` third robots must confirm before the suspect is
+    announced.
 
     Motion checks (9.2), on each sender's broadcast stream over ``window``
     seconds, when the commanded displacement is at least ``min_displacement``
@@ -189,6 +194,7 @@ class DetectorConfig:
     tolerance: float = 0.1
     suspicion_streak: int = 3
     memory: float = 0.5
+    suspicion_memory: float = 3600.0
     confirmations: int = 1
     window: float = 2.0
     min_displacement: float = 0.1
@@ -203,7 +209,7 @@ class DetectorConfig:
     def __post_init__(self) -> None:
         if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):
             raise ConfigError("detector.contrast", self.contrast, "a fraction in (0, 1)")
-        for name in ("tolerance", "memory", "window", "min_displacement", "heading_tolerance",
+        for name in ("tolerance", "memory", "suspicion_memory", "window", "min_displacement", "heading_tolerance",
                      "motor_tolerance", "turn_tolerance", "motion_streak", "silence"):
             _check_positive(f"detector.{name}", getattr(self, name))
         _check_non_negative("detector.obstacle_ir", self.obstacle_ir)

@@ -10,9 +10,10 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    Each robot keeps, per peer, its run of consecutive agreements and
    disagreements and when it last checked; after ``suspicion_streak``
    disagreements in a row it suspects the peer (and, the check being
-   symmetric, the peer soon suspects it back). It keeps the suspicion, and
+   symmetric, the peer soon suspects it back). It stores the suspicion, and
    the evidence, until as many agreements in a row clear it or no
-   disagreement has come for ``memory`` seconds.
+   disagreement has come for ``suspicion_memory`` seconds, so a witness met
+   long after the suspect has driven off can still settle it.
 2. **Confirmation.** A robot A that suspects B asks the robots it hears. A
    third robot C confirms when C suspects B too, and A and C trust each
    other (each one's last ``suspicion_streak`` checks of the other agreed);
@@ -28,7 +29,8 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
 4. **Device diagnosis** (9.2), in the thesis's order. Navigation: the
    distance check failed; but a robot whose own checks of its accusers pass
    while theirs of it fail is lying about its position, diagnosed ``radio``
-   (a forged broadcast). Compass: the heading of the sender's GPS
+   (a forged broadcast). Compass, only for a sender nobody suspects (its
+   navigation is validated): the heading of the sender's GPS
    displacement over ``window`` against its broadcast compass; a compass
    that reads exactly the same all window while the robot is told to turn
    is stuck, and one that turns faster than the wheels can turn the robot
@@ -64,7 +66,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 import numpy as np
 
 from swarm_env.config import DetectorConfig, RobotConfig
-from swarm_env.radio import GPS, HEADING, IR, WHEELS
+from swarm_env.radio import GPS, HEADING, HOPS, IR, ORIGIN, RX, WHEELS
 
 if TYPE_CHECKING:
     from swarm_env.simulator import Simulator
@@ -72,15 +74,22 @@ if TYPE_CHECKING:
 DIAGNOSES: tuple[str, ...] = ("gps", "compass", "motors", "radio")
 """What the detector can name as the failed device."""
 _NEVER = -(2**30)
-_MAX_RUN = np.iinfo(np.int16).max
 COMPASS_JUMP = 1.5
 """A compass reading that turns this many times faster in one step than the wheels can turn the robot
 (both at full speed, opposite ways) has jumped: a compass fault, not a motion."""
-MOTION_EVERY = 4
+MOTION_EVERY = 8
 """The motion checks slide their window every step but judge it every this many steps (windows a step
 apart share almost all their data)."""
 SIGNAL_MARGIN = 0.1
 """Relative allowance for the error of a signal-strength distance."""
+_VERDICT = _DISAGREE, _AGREE, _CHECKED, _DOUBTED, _SUSPECT = tuple(range(5))
+"""Columns of the per-pair verdict table, row ``observer * N + subject``: the current runs of
+disagreements and agreements, the step of the last check and of the last disagreement, and
+whether the observer suspects the subject."""
+_TOTALS = (
+    _PREDICTED_X, _PREDICTED_Y, _TURNED, _COMMANDED, _LAG, _COMPASS_MOVED, _COMPASS_JUMPED, _OBSTACLE, _GPS_X, _GPS_Y
+) = tuple(range(10))
+"""Rows of the motion checks' running totals (the GPS rows hold the position itself)."""
 
 
 @dataclass(frozen=True)
@@ -98,12 +107,14 @@ class Event:
 
 
 class Packets(NamedTuple):
-    """This step's direct packets from robots not announced: receiver, inbox slot, sender, signal distance."""
+    """This step's direct packets from robots not announced: receiver, inbox slot, sender, signal
+    distance, and the position the sender broadcast."""
 
     rx: np.ndarray
     slot: np.ndarray
     tx: np.ndarray
     d_signal: np.ndarray
+    sent_gps: np.ndarray
 
 
 class Detector(Protocol):
@@ -136,6 +147,7 @@ class ExogenousDetector:
         self.dt = dt
         self.max_speed = max_speed
         self.memory = max(1, round(config.memory / dt))
+        self.suspicion_memory = max(1, round(config.suspicion_memory / dt))
         self.window = max(2, round(config.window / dt))
         self.motion_streak = max(1, round(config.motion_streak / (dt * MOTION_EVERY)))
         self.silence = max(1, round(config.silence / dt))
@@ -143,35 +155,22 @@ class ExogenousDetector:
     def reset(self, n_robots: int) -> None:
         n = n_robots
         self.n_robots = n
-        self.disagree = np.zeros((n, n), dtype=np.int16)
-        self.agree = np.zeros((n, n), dtype=np.int16)
-        self.checked = np.full((n, n), _NEVER, dtype=np.int32)
-        self.suspects = np.zeros((n, n), dtype=bool)
-        self.doubted = np.full((n, n), _NEVER, dtype=np.int32)
-        self._disagree_flat, self._agree_flat = self.disagree.ravel(), self.agree.ravel()
-        self._checked_flat, self._suspects_flat = self.checked.ravel(), self.suspects.ravel()
-        self._doubted_flat = self.doubted.ravel()
+        self._verdicts = np.zeros((n * n, len(_VERDICT)), dtype=np.int32)
+        self._verdicts[:, [_CHECKED, _DOUBTED]] = _NEVER
+        self.disagree, self.agree, self.checked, self.doubted, self.suspects = (
+            self._verdicts[:, column].reshape(n, n) for column in _VERDICT
+        )
         self.pairs = np.zeros((0, 2), dtype=np.intp)
         self.announced = np.zeros(n, dtype=bool)
         self.announcer = np.full(n, -1, dtype=np.intp)
         self.heard_step = np.full(n, _NEVER, dtype=np.int64)
         self.heard_close = np.zeros(n, dtype=bool)
         self.last_listener = np.full(n, -1, dtype=np.intp)
-        w = self.window + 1
-        self._gps = np.zeros((w, n), dtype=complex)
-        self._predicted = np.zeros((w, n), dtype=complex)
-        self._obstacle = np.zeros((w, n), dtype=bool)
-        self._turns = np.zeros((w, n))
-        self._commanded_turns = np.zeros((w, n))
-        self._compass_moved = np.ones((w, n), dtype=bool)
-        self._compass_jumped = np.zeros((w, n), dtype=bool)
-        self._dead_reckoning = np.zeros(n, dtype=complex)
-        self._turned = np.zeros(n)
-        self._turn_commanded = np.zeros(n)
-        self._turn_lag = np.zeros(n)
-        self._turn_lags = np.zeros((w, n))
-        self._last_turn_rate = np.zeros(n)
+        self._block: np.ndarray | None = None
+        self._totals = np.zeros((len(_TOTALS), n))
+        self._history = np.zeros((self.window + 1, len(_TOTALS), n))
         self._last_compass = np.zeros(n)
+        self._last_turn_rate = np.zeros(n)
         self._filled = 0
         self.compass_bad = np.zeros(n, dtype=np.int64)
         self.motor_bad = np.zeros(n, dtype=np.int64)
@@ -181,17 +180,26 @@ class ExogenousDetector:
     def step(self, sim: Simulator, content: np.ndarray) -> list[Event]:
         t = sim.steps
         inbox = sim.radio.inbox
-        direct = inbox.valid & (inbox.hops == 0)
-        if self.announced.any():
-            direct &= ~self.announced[inbox.origin] & ~self.announced[:, None]
-        rx, slot = np.nonzero(direct)
-        packets = Packets(rx, slot, inbox.origin[rx, slot], inbox.d_signal[rx, slot])
-        events = self._confirm(t, sim.time, inbox.origin, direct)
-        events += self._check_distances(t, sim.time, sim.gps, inbox, packets)
-        listeners = np.bincount(packets.tx, minlength=self.n_robots)
-        events += self._check_motion(sim.time, content, listeners, packets)
+        packets = self._direct_packets(inbox)
+        events = self._confirm(t, sim.time, inbox, packets)
+        events += self._check_distances(t, sim.time, sim.gps, packets)
+        events += self._check_motion(sim.time, content, packets)
         events += self._check_silence(t, sim.time, inbox, packets, sim.powered)
         return events
+
+    def _direct_packets(self, inbox: Any) -> Packets:
+        """The packets received straight from their origin (not relayed), none to or from an announced robot."""
+        header, body = inbox.packet_header, inbox.packet_body
+        rx, origin = header[:, RX], header[:, ORIGIN]
+        direct = header[:, HOPS] == 0
+        if self.announced.any():
+            direct &= ~self.announced[origin] & ~self.announced[rx]
+        if not direct.all():
+            header, body, rx, origin = header[direct], body[direct], rx[direct], origin[direct]
+            slot, d_signal = inbox.packet_slot[direct], inbox.packet_d_signal[direct]
+        else:
+            slot, d_signal = inbox.packet_slot, inbox.packet_d_signal
+        return Packets(rx, slot, origin, d_signal, body[:, 1 + GPS.start : 1 + GPS.stop])
 
     def _fresh(self, t: int, observer: np.ndarray, subject: np.ndarray) -> np.ndarray:
         return self.checked[observer, subject] >= t - self.memory
@@ -202,12 +210,15 @@ class ExogenousDetector:
 
     def _doubts(self, t: int, observer: np.ndarray, subject: np.ndarray) -> np.ndarray:
         """Standing suspicions: raised by a run of disagreements, kept while disagreements keep coming."""
-        return self.suspects[observer, subject] & (self.doubted[observer, subject] >= t - self.memory)
+        return (self.suspects[observer, subject] != 0) & (self.doubted[observer, subject] >= t - self.suspicion_memory)
 
-    def _confirm(self, t: int, time: float, origin: np.ndarray, direct: np.ndarray) -> list[Event]:
+    def _confirm(self, t: int, time: float, inbox: Any, packets: Packets) -> list[Event]:
         """Step 2: resolve standing suspicions with the verdicts of third robots heard this step."""
         if not len(self.pairs):
             return []
+        origin = inbox.origin
+        direct = np.zeros(inbox.valid.shape, dtype=bool)
+        direct[packets.rx, packets.slot] = True
         a, b = self.pairs[:, 0], self.pairs[:, 1]
         standing = self._doubts(t - 1, a, b) & ~self.announced[a] & ~self.announced[b]
         a, b = a[standing], b[standing]
@@ -238,76 +249,70 @@ class ExogenousDetector:
         self.announcer[robot] = by
         return [Event(time, "announcement", robot, by), Event(time, "diagnosis", robot, by, device)]
 
-    def _check_distances(self, t: int, time: float, gps: np.ndarray, inbox: Any, packets: Packets) -> list[Event]:
+    def _check_distances(self, t: int, time: float, gps: np.ndarray, packets: Packets) -> list[Event]:
         """Step 1: the distance check of every direct packet, and the suspicions it raises."""
         cfg = self.config
         rx, tx, d_signal = packets.rx, packets.tx, packets.d_signal
         pair = rx * self.n_robots + tx
-        sent = inbox.content[rx, packets.slot, GPS.start : GPS.stop]
-        d_nav = np.hypot(sent[:, 0] - gps[rx, 0], sent[:, 1] - gps[rx, 1])
+        offset = packets.sent_gps - gps[rx]
+        d_nav = np.hypot(offset[:, 0], offset[:, 1])
         allowed = np.maximum(cfg.tolerance, (1.0 - cfg.contrast) * np.maximum(d_nav, d_signal))
         disagree = np.abs(d_nav - d_signal) > allowed
-        was = self._suspects_flat[pair] & (self._doubted_flat[pair] >= t - 1 - self.memory)
-        runs = np.minimum(np.where(disagree, self._disagree_flat[pair], self._agree_flat[pair]) + 1, _MAX_RUN)
-        streak = np.where(disagree, runs, 0)
-        agree_run = np.where(disagree, 0, runs)
-        self._disagree_flat[pair] = streak
-        self._agree_flat[pair] = agree_run
-        self._checked_flat[pair] = t
-        self._doubted_flat[pair[disagree]] = t
-        self._suspects_flat[pair] = (streak >= cfg.suspicion_streak) | (was & (agree_run < cfg.suspicion_streak))
-        new = np.flatnonzero((streak >= cfg.suspicion_streak) & ~was)
+        verdict = self._verdicts[pair]
+        was = (verdict[:, _SUSPECT] != 0) & (verdict[:, _DOUBTED] >= t - 1 - self.suspicion_memory)
+        runs = np.where(disagree, verdict[:, _DISAGREE], verdict[:, _AGREE]) + 1
+        streak = runs * disagree
+        raised = streak >= cfg.suspicion_streak
+        verdict[:, _DISAGREE] = streak
+        verdict[:, _AGREE] = runs - streak
+        verdict[:, _CHECKED] = t
+        verdict[disagree, _DOUBTED] = t
+        verdict[:, _SUSPECT] = raised | (was & (runs - streak < cfg.suspicion_streak))
+        self._verdicts[pair] = verdict
+        new = np.flatnonzero(raised > was)
         if not len(new):
             return []
         self.pairs = np.concatenate((self.pairs, np.column_stack((rx[new], tx[new]))))
         return [Event(time, "suspicion", int(tx[i]), int(rx[i])) for i in new]
 
-    def _check_motion(
-        self, time: float, content: np.ndarray, listeners: np.ndarray, packets: Packets
-    ) -> list[Event]:
-        """Step 4: compass and motor checks over each sender's broadcast stream."""
-        cfg = self.config
-        w = self.window
-        compass = content[:, HEADING]
-        left, right = content[:, WHEELS.start], content[:, WHEELS.start + 1]
-        if not self._filled:
-            self._last_compass = compass.copy()
-        turn = np.angle(np.exp(1j * (compass - self._last_compass)))
-        self._last_compass = compass.copy()
-        self._dead_reckoning += 0.5 * (left + right) * self.max_speed * self.dt * np.exp(1j * compass)
-        self._turned += turn
-        turn_rate = (left - right) * self.max_speed / self.axle
-        self._turn_commanded += turn_rate * self.dt
-        self._turn_lag += (turn_rate - self._last_turn_rate) ** 2 / (2.0 * self._angular_acceleration)
-        self._last_turn_rate = turn_rate
-        newest = self._filled % (w + 1)
-        oldest = (self._filled + 1) % (w + 1)
-        self._gps[newest] = content[:, GPS.start] + 1j * content[:, GPS.start + 1]
-        self._predicted[newest] = self._dead_reckoning
-        self._turns[newest] = self._turned
-        self._commanded_turns[newest] = self._turn_commanded
-        self._turn_lags[newest] = self._turn_lag
-        self._compass_moved[newest] = turn != 0.0
-        self._compass_jumped[newest] = np.abs(turn) > self._max_turn
-        self._obstacle[newest] = content[:, IR].max(axis=1) > cfg.obstacle_ir
+    def _check_motion(self, time: float, content: np.ndarray, packets: Packets) -> list[Event]:
+        """Step 4: compass and motor checks over each sender's broadcast stream.
+
+        Every step only stores what each robot broadcast; every ``MOTION_EVERY``
+        steps the stored block is folded into running totals, whose history
+        gives each window's sums as a difference of two rows.
+        """
+        if self._block is None:
+            self._block = np.zeros((MOTION_EVERY, *content.shape))
+        self._block[self._filled % MOTION_EVERY] = content
         self._filled += 1
-        if self._filled <= w or self._filled % MOTION_EVERY:
+        if self._filled % MOTION_EVERY:
             return []
-        calm = ~self._obstacle.any(axis=0) & (listeners >= cfg.confirmations + 1) & ~self.announced
-        moved = self._gps[newest] - self._gps[oldest]
-        predicted = self._predicted[newest] - self._predicted[oldest]
-        turned = self._turns[newest] - self._turns[oldest]
-        commanded = self._commanded_turns[newest] - self._commanded_turns[oldest]
+        self._fold_block(self._block)
+        if self._filled <= self.window:
+            return []
+        cfg = self.config
+        newest = (self._filled - 1) % (self.window + 1)
+        oldest = self._filled % (self.window + 1)
+        delta = self._history[newest] - self._history[oldest]
+        listeners = np.bincount(packets.tx, minlength=self.n_robots)
+        moved = delta[_GPS_X] + 1j * delta[_GPS_Y]
+        predicted = delta[_PREDICTED_X] + 1j * delta[_PREDICTED_Y]
+        turned, commanded, lag = delta[_TURNED], delta[_COMMANDED], delta[_LAG]
+        suspected = np.zeros(self.n_robots, dtype=bool)
+        suspected[self.pairs[:, 1]] = True
+        # 9.2: the compass is judged against a navigation device that has been validated, so a sender
+        # whose distance checks are in doubt (a GPS fault, or a forged position) is not judged here.
+        calm = (delta[_OBSTACLE] == 0) & (listeners >= cfg.confirmations + 1) & ~self.announced & ~suspected
         travelling = calm & (np.abs(predicted) >= cfg.min_displacement)
         turning = calm & (np.maximum(np.abs(turned), np.abs(commanded)) >= cfg.turn_tolerance)
-        frozen = self._compass_moved.sum(axis=0) - self._compass_moved[oldest] == 0
-        jumped = calm & (self._compass_jumped.sum(axis=0) - self._compass_jumped[oldest] > 0)
+        frozen = delta[_COMPASS_MOVED] == 0
+        jumped = calm & (delta[_COMPASS_JUMPED] > 0)
         still = np.abs(moved) < 0.5 * cfg.min_displacement
         off_course = np.abs(np.angle(moved * np.conj(predicted))) > cfg.heading_tolerance
         told_to_turn = np.abs(commanded) >= cfg.turn_tolerance
         compass_bad = (travelling & ~still & off_course) | (turning & frozen & told_to_turn) | jumped
         short = np.abs(np.abs(moved) - np.abs(predicted)) > cfg.motor_tolerance * np.abs(predicted)
-        lag = self._turn_lags[newest] - self._turn_lags[oldest]
         allowed = np.maximum(cfg.turn_tolerance, cfg.motor_tolerance * np.abs(commanded)) + lag
         mistimed = np.abs(turned - commanded) > allowed
         motor_bad = (travelling & short) | (turning & ~frozen & mistimed)
@@ -325,6 +330,43 @@ class ExogenousDetector:
             events.append(Event(time, "suspicion", int(robot), by))
             events += self._announce(time, int(robot), by, device)
         return events
+
+    def _fold_block(self, block: np.ndarray) -> None:
+        """Add the last ``MOTION_EVERY`` broadcasts to the running totals and record one history row per step.
+
+        Per step and sender: the compass turn since the last broadcast, the
+        displacement and turn its wheel commands predict (dead reckoning on
+        its compass), the turn lost to spin-up, whether the compass moved or
+        jumped, whether an IR sensor saw an obstacle; and its GPS position.
+        """
+        compass = block[:, :, HEADING]
+        if self._filled == MOTION_EVERY:
+            self._last_compass = compass[0].copy()
+        previous = np.vstack((self._last_compass[None], compass[:-1]))
+        turn = np.remainder(compass - previous + np.pi, 2.0 * np.pi) - np.pi
+        left, right = block[:, :, WHEELS.start], block[:, :, WHEELS.start + 1]
+        step = 0.5 * (left + right) * self.max_speed * self.dt
+        turn_rate = (left - right) * self.max_speed / self.axle
+        previous_rate = np.vstack((self._last_turn_rate[None], turn_rate[:-1]))
+        increments = np.empty((MOTION_EVERY, len(_TOTALS), self.n_robots))
+        increments[:, _PREDICTED_X] = step * np.cos(compass)
+        increments[:, _PREDICTED_Y] = step * np.sin(compass)
+        increments[:, _TURNED] = turn
+        increments[:, _COMMANDED] = turn_rate * self.dt
+        increments[:, _LAG] = (turn_rate - previous_rate) ** 2 / (2.0 * self._angular_acceleration)
+        increments[:, _COMPASS_MOVED] = turn != 0.0
+        increments[:, _COMPASS_JUMPED] = np.abs(turn) > self._max_turn
+        increments[:, _OBSTACLE] = block[:, :, IR].max(axis=2) > self.config.obstacle_ir
+        increments[:, _GPS_X] = 0.0
+        increments[:, _GPS_Y] = 0.0
+        totals = self._totals + np.cumsum(increments, axis=0)
+        totals[:, _GPS_X] = block[:, :, GPS.start]
+        totals[:, _GPS_Y] = block[:, :, GPS.start + 1]
+        rows = np.arange(self._filled - MOTION_EVERY, self._filled) % (self.window + 1)
+        self._history[rows] = totals
+        self._totals = totals[-1]
+        self._last_compass = compass[-1].copy()
+        self._last_turn_rate = turn_rate[-1].copy()
 
     def _check_silence(
         self, t: int, time: float, inbox: Any, packets: Packets, powered: np.ndarray

@@ -59,13 +59,23 @@ def content_width(payload_size: int) -> int:
 
 
 class Inbox:
-    """What each robot received this step, as (N, capacity) arrays; ``valid`` marks used slots."""
+    """What each robot received this step, as (N, capacity) arrays; ``valid`` marks used slots.
+
+    The same packets are also kept as flat rows, grouped by receiver in slot
+    order (the order of ``np.nonzero(valid)``), for layers that go through
+    every packet: ``packet_header``, ``packet_body``, ``packet_slot`` and
+    ``packet_d_signal``.
+    """
 
     def __init__(self, n_robots: int, capacity: int, width: int) -> None:
         self.valid = np.zeros((n_robots, capacity), dtype=bool)
         self.header = np.zeros((n_robots, capacity, 5), dtype=np.int64)
         self.body = np.zeros((n_robots, capacity, 1 + width))
         self.d_signal = np.zeros((n_robots, capacity))
+        self.packet_header = np.zeros((0, 5), dtype=np.int64)
+        self.packet_body = np.zeros((0, 1 + width))
+        self.packet_slot = np.zeros(0, dtype=np.intp)
+        self.packet_d_signal = np.zeros(0)
 
     @property
     def sender(self) -> np.ndarray:
@@ -95,11 +105,13 @@ class Inbox:
 
     def fill(self, header: np.ndarray, body: np.ndarray, slot: np.ndarray, reference_strength: float) -> None:
         rx = header[:, RX]
+        d_signal = np.sqrt(reference_strength / body[:, STRENGTH])
         self.valid[:] = False
         self.valid[rx, slot] = True
         self.header[rx, slot] = header
         self.body[rx, slot] = body
-        self.d_signal[rx, slot] = np.sqrt(reference_strength / body[:, STRENGTH])
+        self.d_signal[rx, slot] = d_signal
+        self.packet_header, self.packet_body, self.packet_slot, self.packet_d_signal = header, body, slot, d_signal
 
 
 class Radio:

@@ -208,6 +208,7 @@ class Simulator:
         return self.observe(), rewards, terminated, truncated
 
     def _drain_battery(self, powered: np.ndarray) -> None:
+        """Spend this step's energy; a robot whose battery runs flat loses its motors' hold (World.release)."""
         cfg = self.config
         load = self.world.contact_force(cfg.dt / cfg.substeps) / cfg.robot.motor_force
         radio_on = powered & self.config.sensors.has("radio")
@@ -215,7 +216,10 @@ class Simulator:
         spent = np.minimum(self.power * cfg.dt, self.battery)
         self.battery -= spent
         self.energy_used += spent
-        self.flat_at[(self.battery <= 0.0) & np.isnan(self.flat_at)] = self.time
+        flat = np.flatnonzero((self.battery <= 0.0) & np.isnan(self.flat_at))
+        if len(flat):
+            self.flat_at[flat] = self.time
+            self.world.release(flat)
 
     def shutdown(self, robots: np.ndarray | list[int]) -> None:
         """Switch robots off for the rest of the episode: no motion, no radio."""

@@ -115,3 +115,52 @@ def test_faults_and_detection_are_deterministic():
     first, second = run_episode(config, 7), run_episode(config, 7)
     assert first.run["events"] == second.run["events"]
     assert [r["distance_m"] for r in first.robots] == [r["distance_m"] for r in second.robots]
+
+
+def _hear(inbox, pairs, true_pos, sent_pos, t, reference_strength):
+    """Fill ``inbox`` with one direct packet per (receiver, sender) pair, at the true distance's strength."""
+    from swarm_env.radio import GPS, HOPS, ORIGIN, RX, SEQ, STRENGTH, TX
+
+    pairs = sorted(pairs)
+    header = np.zeros((len(pairs), 5), dtype=np.int64)
+    body = np.zeros((len(pairs), inbox.body.shape[-1]))
+    slot = np.zeros(len(pairs), dtype=np.intp)
+    for row, (rx, tx) in enumerate(pairs):
+        header[row, [TX, RX, ORIGIN, SEQ, HOPS]] = tx, rx, tx, t, 0
+        body[row, STRENGTH] = reference_strength / np.sum((true_pos[rx] - true_pos[tx]) ** 2)
+        body[row, 1 + GPS.start : 1 + GPS.stop] = sent_pos[tx]
+        slot[row] = sum(1 for other, _ in pairs[:row] if other == rx)
+    inbox.fill(header, body, slot, reference_strength)
+
+
+@pytest.mark.parametrize("suspicion_memory, announced", [(3600.0, True), (0.5, False)])
+def test_a_stored_suspicion_is_confirmed_by_a_witness_met_later(suspicion_memory, announced):
+    """A meets faulty B, parts; C meets B, parts; then A meets C alone: B is announced (thesis 5.2)."""
+    from types import SimpleNamespace
+
+    from swarm_env.config import DetectorConfig, RadioConfig, RobotConfig
+    from swarm_env.diagnosis import ExogenousDetector
+    from swarm_env.radio import Inbox, content_width
+
+    radio = RadioConfig()
+    dt = 0.064
+    detector = ExogenousDetector(DetectorConfig(suspicion_memory=suspicion_memory), dt, RobotConfig(), radio.range)
+    detector.reset(3)
+    width = content_width(radio.payload_size)
+    inbox = Inbox(3, radio.inbox_capacity, width)
+    true_pos = np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]])
+    gps = true_pos + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
+    phases = [(range(0, 10), [(0, 1), (1, 0)]), (range(10, 100), []), (range(100, 110), [(1, 2), (2, 1)]),
+              (range(110, 200), []), (range(200, 240), [(0, 2), (2, 0)])]
+    events = []
+    for steps, pairs in phases:
+        for t in steps:
+            _hear(inbox, pairs, true_pos, gps, t, radio.reference_strength)
+            sim = SimpleNamespace(steps=t, time=t * dt, radio=SimpleNamespace(inbox=inbox), gps=gps,
+                                  powered=np.ones(3, dtype=bool))
+            events += detector.step(sim, np.zeros((3, width)))
+    assert bool(detector.announced[1]) is announced
+    assert not detector.announced[[0, 2]].any(), "the healthy robots are never announced"
+    if announced:
+        assert [e.kind for e in events if e.kind in ("confirmation", "diagnosis")] == ["confirmation", "diagnosis"]
+        assert next(e.time for e in events if e.kind == "announcement") >= 200 * dt
