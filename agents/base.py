@@ -51,6 +51,16 @@ class Knowledge:
         )
 
 
+def state_set(n_states: int, *members: int) -> np.ndarray:
+    """A lookup table for "the state is one of ``members``": ``table[states]`` is a bool array.
+
+    One fancy index per step, where ``np.isin`` costs tens of microseconds on a dozen robots.
+    """
+    table = np.zeros(n_states, dtype=bool)
+    table[list(members)] = True
+    return table
+
+
 @dataclass
 class Command:
     """What every robot does this step: wheel commands (N, 2) and broadcast payload (N, P)."""

@@ -25,13 +25,17 @@ from __future__ import annotations
 import numpy as np
 
 from agents import messages
-from agents.base import Command, Knowledge, Policy
+from agents.base import Command, Knowledge, Policy, state_set
 from agents.perception import Senses, circle_to, heading_error, steer_to, wheels
 from agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
 
 WANDER, APPROACH, ALIGN, PUSH, BACK_OFF = range(5)
 STATE_NAMES = ("wander", "approach", "align", "push", "back_off")
+LINED_UP = state_set(len(STATE_NAMES), ALIGN, PUSH)
+"""States that keep their detour round the object."""
+CLAIMING = state_set(len(STATE_NAMES), APPROACH, ALIGN, PUSH)
+"""States that claim an object over the radio."""
 
 SAME_OBJECT = 0.12
 """Two position estimates closer than this (m) are taken to be the same object."""
@@ -99,7 +103,7 @@ class Forager:
         self._enter((self.state == ALIGN) & (self.clock > ALIGN_TIMEOUT), WANDER)
         delivered = (self.state == PUSH) & (self.target[:, 1] > self.strip_top + k.object_radius)
         self._enter(delivered, BACK_OFF)
-        self.detour[~np.isin(self.state, (ALIGN, PUSH))] = 0.0
+        self.detour[~LINED_UP[self.state]] = 0.0
         self._watch_for_stalls()
         self._enter((self.state == BACK_OFF) & (self.clock > BACK_OFF_TIME), WANDER)
 
@@ -129,7 +133,7 @@ class Forager:
         command[back] = wheels(np.full(back.sum(), -0.5), np.full(back.sum(), 0.3))
 
         payload = messages.empty_payload(k.n_robots, k.payload_size)
-        claiming = np.isin(self.state, (APPROACH, ALIGN, PUSH))
+        claiming = CLAIMING[self.state]
         payload[claiming, messages.KIND] = messages.CLAIM
         payload[claiming, messages.X] = self.target[claiming, 0]
         payload[claiming, messages.Y] = self.target[claiming, 1]

@@ -34,13 +34,27 @@ from __future__ import annotations
 import numpy as np
 
 from agents import messages
-from agents.base import Command, Knowledge, Policy
+from agents.base import Command, Knowledge, Policy, state_set
 from agents.perception import Senses, circle_to, heading_error, steer_to, wheels
 from agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
 
 WANDER, APPROACH, ALIGN, WAIT, JOIN, PUSH, REGROUP, BACK_OFF = range(8)
 STATE_NAMES = ("wander", "approach", "align", "wait", "join", "push", "regroup", "back_off")
+SIGHTING = state_set(len(STATE_NAMES), APPROACH, ALIGN, WAIT, PUSH, REGROUP)
+"""States that track the container with the camera."""
+PARTNERED = state_set(len(STATE_NAMES), JOIN, PUSH, REGROUP)
+"""States that can follow a partner's view of the container."""
+FINDING = state_set(len(STATE_NAMES), APPROACH, ALIGN, WAIT)
+"""A finder's states before the pair moves."""
+PAIRING = state_set(len(STATE_NAMES), WAIT, JOIN, PUSH, REGROUP)
+"""States in which a robot has, or waits for, a partner."""
+STARTING = state_set(len(STATE_NAMES), WAIT, JOIN, REGROUP)
+"""States that start (or restart) pushing once both robots are ready."""
+CARRYING = state_set(len(STATE_NAMES), PUSH, REGROUP)
+"""States that move the container."""
+PLACING = state_set(len(STATE_NAMES), ALIGN, WAIT, JOIN, REGROUP)
+"""States that hold a slot beside the container."""
 TO_LOADING, TO_COLLECTION = 0, 1
 
 SAME_OBJECT = 0.15
@@ -220,10 +234,10 @@ class PairTransporter:
         carried = (self.state == PUSH) & ~camera & _front_contact(s.ir)
         self.target[carried] += (s.gps - self.last_gps)[carried]
         self.last_gps = s.gps.copy()
-        tracking = np.isin(self.state, (APPROACH, ALIGN, WAIT, PUSH, REGROUP)) & camera
+        tracking = SIGHTING[self.state] & camera
         self.target[tracking] = seen_at[tracking]
         peer_sees = peer_heard & (peer_msg[:, messages.SEEN] > 0.5)
-        paired = np.isin(self.state, (JOIN, PUSH, REGROUP)) & peer_sees
+        paired = PARTNERED[self.state] & peer_sees
         peer_target = peer_msg[:, [messages.X, messages.Y]]
         both = paired & tracking
         self.target[both] = 0.5 * (self.target[both] + peer_target[both])
@@ -265,7 +279,7 @@ class PairTransporter:
         self._enter(start, APPROACH)
 
     def _finders(self, s: Senses, heard: messages.Heard) -> None:
-        finding = np.isin(self.state, (APPROACH, ALIGN, WAIT))
+        finding = FINDING[self.state]
         rival = (heard.near(messages.HELP, self.target, SAME_OBJECT) & (heard.origin < self.ids[:, None])).any(axis=1)
         self._give_up(finding & rival, avoid=False)
         self._give_up(finding & (self.unseen > LOST_AFTER) & (self.state != WAIT), avoid=False)
@@ -295,16 +309,16 @@ class PairTransporter:
         self._give_up((self.state == JOIN) & (self.clock > JOIN_TIMEOUT), avoid=True)
 
     def _pairs(self, peer_msg: np.ndarray, peer_heard: np.ndarray) -> None:
-        paired = np.isin(self.state, (WAIT, JOIN, PUSH, REGROUP)) & (self.peer >= 0)
+        paired = PAIRING[self.state] & (self.peer >= 0)
         self._give_up(paired & (self.peer_silent > PEER_SILENT), avoid=False)
         peer_ready = peer_heard & (peer_msg[:, messages.READY] > 0.5)
-        go = np.isin(self.state, (WAIT, JOIN, REGROUP)) & (self.peer >= 0) & self.ready & peer_ready
+        go = STARTING[self.state] & (self.peer >= 0) & self.ready & peer_ready
         self._enter(go, PUSH)
         self._give_up((self.state == PUSH) & (self.pair_blind > PUSH_BLIND), avoid=False)
         pushing = self.state == PUSH
         peer_lag = np.where(peer_heard, peer_msg[:, messages.LAG], 0.0)
         self._enter(pushing & (np.maximum(self.lag, peer_lag) > LAG_REGROUP), REGROUP)
-        carrying = np.isin(self.state, (PUSH, REGROUP))
+        carrying = CARRYING[self.state]
         distance = np.hypot(*(self.target[:, None, :] - self._goal_points()).transpose(2, 0, 1))
         to_goal = distance[np.arange(len(self.phase)), self.phase]
         progressing = to_goal < self.best_distance - STALL_PROGRESS
@@ -343,7 +357,7 @@ class PairTransporter:
         approach = self.state == APPROACH
         if approach.any():
             command[approach] = steer_to(gps[approach], heading[approach], self.target[approach])
-        placing = np.isin(self.state, (ALIGN, WAIT, JOIN, REGROUP))
+        placing = PLACING[self.state]
         if placing.any():
             placed_command, in_place = circle_to(
                 gps[placing],
@@ -375,8 +389,8 @@ class PairTransporter:
         command[back] = wheels(np.full(back.sum(), -0.5), np.full(back.sum(), 0.4))
 
         payload = messages.empty_payload(k.n_robots, k.payload_size)
-        finder = np.isin(self.state, (APPROACH, ALIGN, WAIT)) | (np.isin(self.state, (PUSH, REGROUP)) & (self.side < 0))
-        partner = (self.state == JOIN) | (np.isin(self.state, (PUSH, REGROUP)) & (self.side > 0))
+        finder = FINDING[self.state] | (CARRYING[self.state] & (self.side < 0))
+        partner = (self.state == JOIN) | (CARRYING[self.state] & (self.side > 0))
         payload[finder, messages.KIND] = messages.HELP
         payload[partner, messages.KIND] = messages.PARTNER
         talking = finder | partner
