@@ -94,3 +94,23 @@ def test_gain_spread_makes_sensors_differ(quiet):
     sim.reset(seed=3)
     assert np.unique(np.round(sim.ir[0], 12)).size == epuck.N_IR
     assert np.std(sim.ir_gain) == pytest.approx(0.05, rel=0.8)
+
+
+def test_each_ray_stops_at_its_nearest_wall_or_circle():
+    """free_distance against a brute-force minimum over every candidate circle, many robots at once."""
+    rng = np.random.default_rng(4)
+    n, arena = 30, 1.0
+    position = rng.uniform(0.05, 0.95, n) + 1j * rng.uniform(0.05, 0.95, n)
+    facing = np.exp(1j * rng.uniform(-np.pi, np.pi, n))
+    viewer = np.sort(rng.integers(0, n, 200))
+    centre = rng.uniform(0.0, 1.0, 200) + 1j * rng.uniform(0.0, 1.0, 200)
+    radius = rng.uniform(0.01, 0.05, 200)
+    got = proximity.free_distance(position, facing, arena, viewer, centre, radius)
+    origin, direction = proximity.sensor_rays(position, facing)
+    expected = proximity.wall_distance(origin, direction, arena)
+    for p in range(len(viewer)):
+        row = viewer[p]
+        one = proximity.circle_distance(origin[[row]], direction[[row]], centre[[p]], radius[[p]])[0]
+        expected[row] = np.minimum(expected[row], one)
+    assert np.array_equal(got, expected)
+    assert np.isfinite(got).all()

@@ -77,12 +77,18 @@ def free_distance(
 ) -> np.ndarray:
     """Distance along each of the N x 8 rays to the nearest wall or candidate circle.
 
-    ``viewer[p]`` sees the circle ``(centre[p], radius[p])`` (complex centres).
+    ``viewer[p]`` sees the circle ``(centre[p], radius[p])`` (complex centres);
+    ``viewer`` is sorted (as :class:`~swarm_env.neighbours.Neighbours` gives
+    its pairs), so each robot's nearest circle is one ``minimum.reduceat``
+    over its group, several times cheaper than ``np.minimum.at``.
     """
     origin, direction = sensor_rays(position, facing)
     dist = wall_distance(origin, direction, arena_size)
     if len(viewer):
-        np.minimum.at(dist, viewer, circle_distance(origin[viewer], direction[viewer], centre, radius))
+        to_circle = circle_distance(origin[viewer], direction[viewer], centre, radius)
+        first = np.flatnonzero(np.diff(viewer, prepend=-1))
+        robots = viewer[first]
+        dist[robots] = np.minimum(dist[robots], np.minimum.reduceat(to_circle, first, axis=0))
     return dist
 
 
