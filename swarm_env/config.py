@@ -51,17 +51,28 @@ def _check_int(name: str, value: int, low: int, high: int | None = None) -> None
 
 @dataclass(frozen=True)
 class RobotConfig:
-    """Physical e-puck parameters (thesis 3.2.1, Tables 3.1-3.2)."""
+    """Physical e-puck parameters (thesis 3.2.1, Tables 3.1-3.2).
+
+    ``unpowered_hold`` is the fraction of the motor force with which the
+    wheels of a robot that is shut down, bridging or flat resist being
+    pushed. The default 0.2 stands for the detent torque of unpowered
+    stepper motors, so a healthy robot can push a dead one aside; 1.0 is a
+    robot whose stopped motors brake with their full force, as a Webots
+    e-puck whose controller sets its wheel speeds to zero does.
+    """
 
     radius: float = epuck.BODY_RADIUS
     mass: float = epuck.MASS
     max_speed: float = epuck.MAX_SPEED
     axle: float = epuck.AXLE
     motor_force: float = epuck.MOTOR_FORCE
+    unpowered_hold: float = 0.2
 
     def __post_init__(self) -> None:
         for name in ("radius", "mass", "max_speed", "axle", "motor_force"):
             _check_positive(f"robot.{name}", getattr(self, name))
+        if not (isinstance(self.unpowered_hold, (int, float)) and 0.0 <= self.unpowered_hold <= 1.0):
+            raise ConfigError("robot.unpowered_hold", self.unpowered_hold, "a fraction of the motor force in [0, 1]")
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import swarm_env
-from swarm_env.config import ObjectConfig, RadioConfig, ScenarioConfig, SensorConfig
+from swarm_env.config import DetectorConfig, ObjectConfig, RadioConfig, RobotConfig, ScenarioConfig, SensorConfig
 
 
 @pytest.mark.parametrize(
@@ -23,6 +23,8 @@ from swarm_env.config import ObjectConfig, RadioConfig, ScenarioConfig, SensorCo
         (lambda: ScenarioConfig(dt=0.0), "dt", "0.0"),
         (lambda: ScenarioConfig(objects=ObjectConfig(positions=((-1.0, 0.5),))), "objects.positions[0]", "(-1.0"),
         (lambda: ScenarioConfig(n_robots=3, radio=RadioConfig(relays=(5,))), "radio.relays[]", "5"),
+        (lambda: RobotConfig(unpowered_hold=1.5), "robot.unpowered_hold", "1.5"),
+        (lambda: DetectorConfig(suspicion_memory=0.0), "detector.suspicion_memory", "0.0"),
     ],
 )
 def test_bad_config_names_field_value_and_allowed(build, field, value):

@@ -49,13 +49,18 @@ def test_battery_runs_flat_and_robot_stops(quiet):
     assert np.array_equal(sim.radio.sent, sent), "a flat robot must not transmit"
 
 
-def test_a_robot_with_a_flat_battery_can_be_pushed(quiet):
-    """A flat robot's motors lose their hold, as a shut-down robot's do: a healthy one pushes it along."""
-    sim = Simulator(quiet([(0.6, 0.75, 0.0), (0.5, 0.75, 0.0)]))
+@pytest.mark.parametrize("hold, pushed", [(0.2, True), (1.0, False)])
+def test_a_robot_with_a_flat_battery_yields_to_its_unpowered_hold(quiet, hold, pushed):
+    """A flat robot's motors lose their hold, as a shut-down robot's do: with the default detent
+    (robot.unpowered_hold = 0.2) a healthy robot pushes it at nearly full speed; braking with its
+    full motor force, it is barely moved."""
+    from swarm_env.config import RobotConfig
+
+    sim = Simulator(quiet([(0.6, 0.75, 0.0), (0.5, 0.75, 0.0)], robot=RobotConfig(unpowered_hold=hold)))
     sim.reset(seed=0)
     sim.battery[0] = 0.5
     start = sim.world.robot_pos[0].copy()
     for _ in range(80):
         sim.step(np.array([[0.0, 0.0], [1.0, 1.0]]))
     assert not np.isnan(sim.flat_at[0]) and np.isnan(sim.flat_at[1])
-    assert sim.world.robot_pos[0, 0] - start[0] > 0.45, "pushed at nearly full speed (held by its motors: about 0.3 m)"
+    assert bool(sim.world.robot_pos[0, 0] - start[0] > 0.45) == pushed

@@ -21,9 +21,6 @@ from swarm_env.config import ObjectConfig, RobotConfig
 from swarm_env.physics.batch_io import BodyTable, rows_index
 
 GRAVITY = 9.81
-PASSIVE_FRACTION = 0.2
-"""An unpowered e-puck's wheels resist being pushed with this fraction of the motor force
-(the detent torque of unpowered stepper motors), so a healthy robot can push it aside."""
 WALL_RADIUS = 0.01
 COLLISION_SLOP = 1e-3
 """Metres. pymunk's default 0.1 lets robots pass through walls (DESIGN.md)."""
@@ -134,14 +131,15 @@ class World:
         self.table.write_motion(self.control_rows, velocity.real, velocity.imag, turn_rate)
 
     def release(self, robots: np.ndarray) -> None:
-        """Unpower robots' motors: they stop, and resist pushing only with their detent torque.
+        """Unpower robots' motors: they stop, and resist pushing with ``robot.unpowered_hold`` of the motor force.
 
         Called on the rare steps when robots shut down, so a loop is fine.
         """
         for robot in np.atleast_1d(robots):
             pivot, gear = self._drive_joints[int(robot)]
-            pivot.max_force = PASSIVE_FRACTION * self.robot.motor_force
-            gear.max_force = PASSIVE_FRACTION * self.robot.motor_force * self.robot.axle / 2.0
+            hold = self.robot.unpowered_hold * self.robot.motor_force
+            pivot.max_force = hold
+            gear.max_force = hold * self.robot.axle / 2.0
 
     def step(self, dt: float, substeps: int) -> None:
         """Advance the physics by ``dt`` seconds in ``substeps`` pymunk steps, then read the bodies."""
