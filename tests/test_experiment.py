@@ -125,3 +125,19 @@ def test_cli_rejects_unknown_scenario():
     result = CliRunner().invoke(app, ["run", "dance"])
     assert result.exit_code != 0
     assert "dance" in result.output
+
+
+def test_cli_report_reads_an_unfinished_sweep_without_running_it(tmp_path: Path, monkeypatch):
+    import dataclasses
+
+    from train import presets
+
+    monkeypatch.setitem(presets.PRESETS, "small", SMALL)
+    half = dataclasses.replace(SMALL, seeds=SMALL.seeds[:3])
+    run_experiment(half, tmp_path, workers=1, progress=False)
+    result = CliRunner().invoke(app, ["report", "small", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert "12 of 24 runs on disk" in result.output
+    assert len(ResultStore(tmp_path / "small").done()) == 12, "report must not run the missing tasks"
+    missing = CliRunner().invoke(app, ["report", "small", "--out", str(tmp_path / "elsewhere")])
+    assert missing.exit_code != 0 and "has no results for small" in missing.output

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
+
+if TYPE_CHECKING:
+    from train.experiment import Experiment, ResultStore
 
 app = typer.Typer(add_completion=False, help="Simulate the thesis's e-puck swarms.")
 
@@ -120,21 +123,53 @@ def experiment(
     seeds: Annotated[int | None, typer.Option(help="run only the first N seeds")] = None,
 ) -> None:
     """Run (or resume) a thesis sweep and print our table beside the thesis's."""
+    from train.experiment import run_experiment
+
+    preset = _preset(name, seeds)
+    store = run_experiment(preset, out, backend=backend, workers=workers, ray_address=address)
+    _print_tables(name, preset, store)
+
+
+@app.command()
+def report(
+    name: Annotated[str, typer.Argument(help="a preset: chapter4 to chapter8, detection or diagnosis")],
+    out: Annotated[Path, typer.Option(help="folder for the Parquet results")] = Path("results"),
+    seeds: Annotated[int | None, typer.Option(help="only the first N seeds")] = None,
+) -> None:
+    """Print the tables of a sweep from the results on disk, running nothing (a sweep may be unfinished)."""
+    from train.experiment import ResultStore
+
+    preset = _preset(name, seeds)
+    folder = out / preset.name
+    if not (folder / "runs").is_dir():
+        raise typer.BadParameter(f"out={str(out)!r} is not allowed: it has no results for {name} ({folder})")
+    _print_tables(name, preset, ResultStore(folder))
+
+
+def _preset(name: str, seeds: int | None) -> Experiment:
     import dataclasses
 
-    from train.experiment import run_experiment
-    from train.presets import PRESETS, THESIS_CONDITIONS, THESIS_TABLES
-    from train.report import compare, compare_faults, confusion, detection_table, markdown
+    from train.presets import PRESETS
 
     if name not in PRESETS:
         raise typer.BadParameter(f"name={name!r} is not allowed: one of {sorted(PRESETS)}")
     preset = PRESETS[name]
     if seeds is not None:
         preset = dataclasses.replace(preset, seeds=preset.seeds[:seeds])
-    store = run_experiment(preset, out, backend=backend, workers=workers, ray_address=address)
+    return preset
+
+
+def _print_tables(name: str, preset: Experiment, store: ResultStore) -> None:
+    """Our tables beside the thesis's, for the preset's runs found in ``store``."""
+    from train.presets import THESIS_CONDITIONS, THESIS_TABLES
+    from train.report import compare, compare_faults, confusion, detection_table, markdown
+
     runs = store.runs()
     keys = {task.key for task in preset.tasks()}
-    runs = runs[runs["key"].isin(keys)]
+    runs = runs[runs["key"].isin(keys)] if len(runs) else runs
+    typer.echo(f"{len(runs)} of {len(keys)} runs on disk")
+    if not len(runs):
+        return
     if name in THESIS_TABLES:
         typer.echo(markdown(compare(runs, THESIS_TABLES[name])))
     if name in THESIS_CONDITIONS:
