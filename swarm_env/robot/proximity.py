@@ -86,7 +86,10 @@ def free_distance(
     dist = wall_distance(origin, direction, arena_size)
     if len(viewer):
         to_circle = circle_distance(origin[viewer], direction[viewer], centre, radius)
-        first = np.flatnonzero(np.diff(viewer, prepend=-1))
+        starts = np.empty(len(viewer), dtype=bool)
+        starts[0] = True
+        np.not_equal(viewer[1:], viewer[:-1], out=starts[1:])
+        first = np.flatnonzero(starts)
         robots = viewer[first]
         dist[robots] = np.minimum(dist[robots], np.minimum.reduceat(to_circle, first, axis=0))
     return dist
