@@ -209,7 +209,8 @@ class ExogenousDetector:
         return self._fresh(t, observer, subject) & (self.agree[observer, subject] >= self.config.suspicion_streak)
 
     def _doubts(self, t: int, observer: np.ndarray, subject: np.ndarray) -> np.ndarray:
-        """Standing suspicions: raised by a run of disagreements, kept while disagreements keep coming."""
+        """Standing suspicions: raised by a run of disagreements, stored until agreements clear them or
+        ``suspicion_memory`` passes without a disagreement."""
         return (self.suspects[observer, subject] != 0) & (self.doubted[observer, subject] >= t - self.suspicion_memory)
 
     def _confirm(self, t: int, time: float, inbox: Any, packets: Packets) -> list[Event]:
