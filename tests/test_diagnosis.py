@@ -164,3 +164,36 @@ def test_a_stored_suspicion_is_confirmed_by_a_witness_met_later(suspicion_memory
     if announced:
         assert [e.kind for e in events if e.kind in ("confirmation", "diagnosis")] == ["confirmation", "diagnosis"]
         assert next(e.time for e in events if e.kind == "announcement") >= 200 * dt
+
+
+def test_a_gps_fault_nobody_can_confirm_is_not_blamed_on_the_compass():
+    """B's 1 m GPS noise scatters the heading of its GPS displacement; A and C (out of each other's range)
+    both hear it but cannot confirm. The compass and motor checks must not judge a suspected sender (9.2)."""
+    from types import SimpleNamespace
+
+    from swarm_env.config import DetectorConfig, RadioConfig, RobotConfig
+    from swarm_env.diagnosis import ExogenousDetector
+    from swarm_env.radio import GPS, HEADING, WHEELS, Inbox, content_width
+
+    radio = RadioConfig()
+    dt = 0.064
+    detector = ExogenousDetector(DetectorConfig(), dt, RobotConfig(), radio.range)
+    detector.reset(3)
+    width = content_width(radio.payload_size)
+    inbox = Inbox(3, radio.inbox_capacity, width)
+    rng = np.random.default_rng(0)
+    true_pos = np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]])
+    events = []
+    for t in range(400):
+        gps = true_pos + np.array([[0.0, 0.0], rng.normal(0.0, 1.0, 2), [0.0, 0.0]])
+        content = np.zeros((3, width))
+        content[:, GPS] = gps
+        content[1, HEADING] = 0.0
+        content[1, WHEELS] = 1.0
+        _hear(inbox, [(0, 1), (1, 0), (1, 2), (2, 1)], true_pos, gps, t, radio.reference_strength)
+        sim = SimpleNamespace(steps=t, time=t * dt, radio=SimpleNamespace(inbox=inbox), gps=gps,
+                              powered=np.ones(3, dtype=bool))
+        events += detector.step(sim, content)
+    assert {(e.kind, e.robot) for e in events if e.kind == "suspicion"} >= {("suspicion", 1)}
+    assert not [e for e in events if e.kind == "diagnosis"], "no third robot could confirm, so nothing is diagnosed"
+    assert not detector.announced.any()
