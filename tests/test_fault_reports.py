@@ -94,3 +94,29 @@ def test_announcing_a_robot_whose_battery_ran_flat_is_a_detection():
     assert rows[2]["fault_device"] == "power" and not rows[2]["false_announcement"]
     assert run_detection(rows, 20.0)["diagnoses_correct"] == 1
     assert robot_detection(events, [], 4)[2]["false_announcement"], "without the flat battery it is a false one"
+
+
+def _times(condition: str, times: list[float]) -> pd.DataFrame:
+    return pd.DataFrame({"condition": condition, "n_robots": 12, "time_s": times})
+
+
+@pytest.mark.parametrize(
+    ("slow_times", "holds"),
+    [([2000.0 + 10 * i for i in range(10)], "yes"), ([500.0 + 10 * i for i in range(10)], "no"),
+     ([1010.0 + 30 * i for i in range(10)], "not significant")],
+)
+def test_thesis_orderings_are_tested_not_just_compared(slow_times, holds):
+    from train.presets import ORDERING_CONDITIONS, THESIS_ORDERINGS
+    from train.report import orderings
+
+    stored = {
+        "chapter6": _times("no_faults", [1000.0 + 30 * i for i in range(10)]),
+        "chapter7": _times("gps4_shut_down", slow_times),
+    }
+    table = orderings(THESIS_ORDERINGS["chapter7"], lambda e: stored.get(e, pd.DataFrame()),
+                      ORDERING_CONDITIONS, "transport")
+    assert len(table) == 1, "claims whose runs are not on disk are left out"
+    row = table.iloc[0]
+    assert row["thesis ratio"] == pytest.approx(2002.30 / 1174.24, abs=0.01)
+    assert row["runs"] == "10 / 10"
+    assert row["holds"] == holds

@@ -127,7 +127,7 @@ def experiment(
 
     preset = _preset(name, seeds)
     store = run_experiment(preset, out, backend=backend, workers=workers, ray_address=address)
-    _print_tables(name, preset, store)
+    _print_tables(name, preset, store, out)
 
 
 @app.command()
@@ -143,7 +143,7 @@ def report(
     folder = out / preset.name
     if not (folder / "runs").is_dir():
         raise typer.BadParameter(f"out={str(out)!r} is not allowed: it has no results for {name} ({folder})")
-    _print_tables(name, preset, ResultStore(folder))
+    _print_tables(name, preset, ResultStore(folder), out)
 
 
 def _preset(name: str, seeds: int | None) -> Experiment:
@@ -159,10 +159,12 @@ def _preset(name: str, seeds: int | None) -> Experiment:
     return preset
 
 
-def _print_tables(name: str, preset: Experiment, store: ResultStore) -> None:
-    """Our tables beside the thesis's, for the preset's runs found in ``store``."""
-    from train.presets import THESIS_CONDITIONS, THESIS_TABLES
-    from train.report import compare, compare_faults, confusion, detection_table, markdown
+def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -> None:
+    """Our tables beside the thesis's, for the preset's runs found in ``store`` (other experiments'
+    runs for the thesis's orderings are read from ``out``)."""
+    from train.experiment import stored_runs
+    from train.presets import ORDERING_CONDITIONS, THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
+    from train.report import compare, compare_faults, confusion, detection_table, markdown, orderings
 
     runs = store.runs()
     keys = {task.key for task in preset.tasks()}
@@ -182,6 +184,12 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore) -> None:
         matrix, macro_f1 = confusion(robots[robots["key"].isin(keys)])
         typer.echo(markdown(matrix.reset_index()))
         typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")
+    if name in THESIS_ORDERINGS:
+        task = "foraging" if preset.scenario == "Foraging-v0" else "transport"
+        table = orderings(THESIS_ORDERINGS[name], lambda experiment: stored_runs(out, experiment),
+                          ORDERING_CONDITIONS, task)
+        if len(table):
+            typer.echo(markdown(table))
     typer.echo(f"wall time of the runs: {runs['wall_s'].sum():.0f} s of compute")
 
 

@@ -128,6 +128,11 @@ class ResultStore:
         return _read_folder(self.folder / "robots")
 
 
+def stored_runs(out: Path, experiment: str) -> pd.DataFrame:
+    """An experiment's run rows under ``out``, creating nothing (empty when none are stored)."""
+    return _read_folder(Path(out) / experiment / "runs")
+
+
 def _read_folder(folder: Path) -> pd.DataFrame:
     files = sorted(folder.glob("*.parquet"))
     if not files:

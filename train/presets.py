@@ -166,3 +166,34 @@ THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
     "chapter8": {"gps4_relay_bridge": ("relay_bridge", 4), "gps6_relay_bridge": ("relay_bridge", 6)},
 }
 """For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""
+
+THESIS_ORDERINGS: dict[str, list[tuple[str, tuple[str, str, int], tuple[str, str, int]]]] = {
+    "chapter5": [
+        ("3 shut-down faults slow the task (5.2)", ("chapter5", "no_faults", 10), ("chapter5", "shut_down", 10)),
+        ("pushing aside beats shutdown (5.3)", ("chapter5", "pushed_aside", 10), ("chapter5", "shut_down", 10)),
+    ],
+    "chapter7": [
+        ("4 shut-down faults slow the task (7.1)", ("chapter6", "no_faults", 12), ("chapter7", "gps4_shut_down", 12)),
+        ("6 shut-down faults slow the task (7.2)", ("chapter6", "no_faults", 12), ("chapter7", "gps6_shut_down", 12)),
+        ("pushing aside beats shutdown, 4 faults (7.3)",
+         ("chapter7", "gps4_pushed_aside", 12), ("chapter7", "gps4_shut_down", 12)),
+        ("pushing aside beats shutdown, 6 faults (7.3)",
+         ("chapter7", "gps6_pushed_aside", 12), ("chapter7", "gps6_shut_down", 12)),
+    ],
+    "chapter8": [
+        ("the bridge beats shutdown, 4 faults (8.2)",
+         ("chapter8", "gps4_relay_bridge", 12), ("chapter7", "gps4_shut_down", 12)),
+        ("the bridge beats shutdown, 6 faults (8.2)",
+         ("chapter8", "gps6_relay_bridge", 12), ("chapter7", "gps6_shut_down", 12)),
+        ("the bridge is a little slower than pushing aside, 4 faults (8.3)",
+         ("chapter7", "gps4_pushed_aside", 12), ("chapter8", "gps4_relay_bridge", 12)),
+        ("the bridge is about as fast as pushing aside, 6 faults (8.3)",
+         ("chapter7", "gps6_pushed_aside", 12), ("chapter8", "gps6_relay_bridge", 12)),
+    ],
+}
+"""The thesis's orderings of mean completion times, as (claim, faster side, slower side); each side is
+(experiment, condition, swarm size). The chapter-8 claims compare with the chapter-7 runs, and the
+chapter-7 faults with the healthy 12-robot swarm of chapter 6 (the same runs as the healthy chapter-7
+condition, less the detector, which in a healthy swarm only watches)."""
+ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
+"""Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""

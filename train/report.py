@@ -5,15 +5,26 @@ runs completed, the median and IQR of the completion time, the mean
 completion time next to the thesis's mean, and distance, energy and power
 per robot next to the thesis's. For the detector: detection rates, false
 announcements per healthy robot-hour, latency spreads, and the confusion
-matrix of diagnosed against true devices.
+matrix of diagnosed against true devices. For the thesis's orderings (a
+condition that took longer than another in its tables), our ratio of mean
+times beside the thesis's, and a one-sided Mann-Whitney test of whether our
+runs of the slower condition take longer: with transport times spread over
+a factor of three within a condition, ten runs each cannot tell small
+differences apart.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from importlib import resources
 
 import numpy as np
 import pandas as pd
+from scipy.stats import mannwhitneyu
+
+Side = tuple[str, str, int]
+"""One side of an ordering: (experiment, condition, swarm size)."""
+SIGNIFICANCE = 0.05
 
 
 def thesis_summary() -> pd.DataFrame:
@@ -153,3 +164,45 @@ def confusion(
         recall = tp / matrix.loc[device].sum() if matrix.loc[device].sum() else 0.0
         scores.append(2 * precision * recall / (precision + recall) if precision + recall else 0.0)
     return matrix.rename_axis(index="true device", columns="diagnosis"), float(np.mean(scores))
+
+
+def orderings(
+    claims: list[tuple[str, Side, Side]],
+    runs_of: Callable[[str], pd.DataFrame],
+    thesis_conditions: dict[str, dict[str, tuple[str, int]]],
+    task: str,
+) -> pd.DataFrame:
+    """One row per thesis ordering ``(claim, faster, slower)``: mean-time ratios slower / faster, ours and
+    the thesis's, our median ratio, and the one-sided Mann-Whitney p that our slower side takes longer.
+
+    ``runs_of(experiment)`` gives an experiment's runs (an empty frame when none are on disk). A claim
+    holds when our ratio is above 1 with p < ``SIGNIFICANCE``.
+    """
+    thesis = thesis_summary()
+    rows = []
+    for claim, faster, slower in claims:
+        times, references = [], []
+        for experiment, condition, n in (faster, slower):
+            runs = runs_of(experiment)
+            if len(runs):
+                runs = runs[(runs["condition"] == condition) & (runs["n_robots"] == n)]
+            times.append(runs["time_s"].to_numpy(dtype=float) if len(runs) else np.zeros(0))
+            thesis_condition, faulty = thesis_conditions[experiment][condition]
+            reference = _thesis_row(thesis, task, thesis_condition, n, faulty)
+            references.append(float(reference["sim_time_s"]) if reference is not None else float("nan"))
+        fast, slow = times
+        if not (len(fast) and len(slow)):
+            continue
+        ratio = slow.mean() / fast.mean()
+        p = float(mannwhitneyu(slow, fast, alternative="greater").pvalue)
+        verdict = "yes" if ratio > 1.0 and p < SIGNIFICANCE else ("no" if ratio <= 1.0 else "not significant")
+        rows.append({
+            "thesis ordering": claim,
+            "runs": f"{len(fast)} / {len(slow)}",
+            "thesis ratio": round(references[1] / references[0], 2),
+            "our mean ratio": round(float(ratio), 2),
+            "our median ratio": round(float(np.median(slow) / np.median(fast)), 2),
+            "p (slower takes longer)": round(p, 3),
+            "holds": verdict,
+        })
+    return pd.DataFrame(rows)
