@@ -77,7 +77,7 @@ _NEVER = -(2**30)
 COMPASS_JUMP = 1.5
 """A compass reading that turns this many times faster in one step than the wheels can turn the robot
 (both at full speed, opposite ways) has jumped: a compass fault, not a motion."""
-MOTION_EVERY = 8
+MOTION_EVERY = 4
 """The motion checks slide their window every step but judge it every this many steps (windows a step
 apart share almost all their data)."""
 SIGNAL_MARGIN = 0.1
@@ -149,6 +149,8 @@ class ExogenousDetector:
         self.memory = max(1, round(config.memory / dt))
         self.suspicion_memory = max(1, round(config.suspicion_memory / dt))
         self.window = max(2, round(config.window / dt))
+        self._history_length = -(-(self.window + 1) // MOTION_EVERY) * MOTION_EVERY
+        """At least ``window + 1`` steps, a whole number of blocks, so each block lands in consecutive rows."""
         self.motion_streak = max(1, round(config.motion_streak / (dt * MOTION_EVERY)))
         self.silence = max(1, round(config.silence / dt))
 
@@ -164,13 +166,11 @@ class ExogenousDetector:
         self.announced = np.zeros(n, dtype=bool)
         self.announcer = np.full(n, -1, dtype=np.intp)
         self.heard_step = np.full(n, _NEVER, dtype=np.int64)
-        self.heard_close = np.zeros(n, dtype=bool)
+        self.heard_close_step = np.full(n, _NEVER, dtype=np.int64)
         self.last_listener = np.full(n, -1, dtype=np.intp)
         self._block: np.ndarray | None = None
         self._totals = np.zeros((len(_TOTALS), n))
-        self._history = np.zeros((self.window + 1, len(_TOTALS), n))
-        self._last_compass = np.zeros(n)
-        self._last_turn_rate = np.zeros(n)
+        self._history = np.zeros((self._history_length, len(_TOTALS), n))
         self._filled = 0
         self.compass_bad = np.zeros(n, dtype=np.int64)
         self.motor_bad = np.zeros(n, dtype=np.int64)
@@ -264,11 +264,12 @@ class ExogenousDetector:
         runs = np.where(disagree, verdict[:, _DISAGREE], verdict[:, _AGREE]) + 1
         streak = runs * disagree
         raised = streak >= cfg.suspicion_streak
+        agree_run = runs - streak
         verdict[:, _DISAGREE] = streak
-        verdict[:, _AGREE] = runs - streak
+        verdict[:, _AGREE] = agree_run
         verdict[:, _CHECKED] = t
         verdict[disagree, _DOUBTED] = t
-        verdict[:, _SUSPECT] = raised | (was & (runs - streak < cfg.suspicion_streak))
+        verdict[:, _SUSPECT] = raised | (was & (agree_run < cfg.suspicion_streak))
         self._verdicts[pair] = verdict
         new = np.flatnonzero(raised > was)
         if not len(new):
@@ -284,8 +285,8 @@ class ExogenousDetector:
         gives each window's sums as a difference of two rows.
         """
         if self._block is None:
-            self._block = np.zeros((MOTION_EVERY, *content.shape))
-        self._block[self._filled % MOTION_EVERY] = content
+            self._block = np.zeros((MOTION_EVERY + 1, *content.shape))
+        self._block[1 + self._filled % MOTION_EVERY] = content
         self._filled += 1
         if self._filled % MOTION_EVERY:
             return []
@@ -293,8 +294,8 @@ class ExogenousDetector:
         if self._filled <= self.window:
             return []
         cfg = self.config
-        newest = (self._filled - 1) % (self.window + 1)
-        oldest = self._filled % (self.window + 1)
+        newest = (self._filled - 1) % self._history_length
+        oldest = (self._filled - 1 - self.window) % self._history_length
         delta = self._history[newest] - self._history[oldest]
         listeners = np.bincount(packets.tx, minlength=self.n_robots)
         moved = delta[_GPS_X] + 1j * delta[_GPS_Y]
@@ -305,16 +306,17 @@ class ExogenousDetector:
         # 9.2: the compass is judged against a navigation device that has been validated, so a sender
         # whose distance checks are in doubt (a GPS fault, or a forged position) is not judged here.
         calm = (delta[_OBSTACLE] == 0) & (listeners >= cfg.confirmations + 1) & ~self.announced & ~suspected
-        travelling = calm & (np.abs(predicted) >= cfg.min_displacement)
-        turning = calm & (np.maximum(np.abs(turned), np.abs(commanded)) >= cfg.turn_tolerance)
+        length, predicted_length, commanded_turn = np.abs(moved), np.abs(predicted), np.abs(commanded)
+        travelling = calm & (predicted_length >= cfg.min_displacement)
+        turning = calm & (np.maximum(np.abs(turned), commanded_turn) >= cfg.turn_tolerance)
         frozen = delta[_COMPASS_MOVED] == 0
         jumped = calm & (delta[_COMPASS_JUMPED] > 0)
-        still = np.abs(moved) < 0.5 * cfg.min_displacement
+        still = length < 0.5 * cfg.min_displacement
         off_course = np.abs(np.angle(moved * np.conj(predicted))) > cfg.heading_tolerance
-        told_to_turn = np.abs(commanded) >= cfg.turn_tolerance
+        told_to_turn = commanded_turn >= cfg.turn_tolerance
         compass_bad = (travelling & ~still & off_course) | (turning & frozen & told_to_turn) | jumped
-        short = np.abs(np.abs(moved) - np.abs(predicted)) > cfg.motor_tolerance * np.abs(predicted)
-        allowed = np.maximum(cfg.turn_tolerance, cfg.motor_tolerance * np.abs(commanded)) + lag
+        short = np.abs(length - predicted_length) > cfg.motor_tolerance * predicted_length
+        allowed = np.maximum(cfg.turn_tolerance, cfg.motor_tolerance * commanded_turn) + lag
         mistimed = np.abs(turned - commanded) > allowed
         motor_bad = (travelling & short) | (turning & ~frozen & mistimed)
         judged = travelling | turning | jumped
@@ -333,41 +335,37 @@ class ExogenousDetector:
         return events
 
     def _fold_block(self, block: np.ndarray) -> None:
-        """Add the last ``MOTION_EVERY`` broadcasts to the running totals and record one history row per step.
+        """Add the last ``MOTION_EVERY`` broadcasts (rows 1 on of ``block``; row 0 holds the one before)
+        to the running totals, and record one history row per step.
 
         Per step and sender: the compass turn since the last broadcast, the
         displacement and turn its wheel commands predict (dead reckoning on
         its compass), the turn lost to spin-up, whether the compass moved or
         jumped, whether an IR sensor saw an obstacle; and its GPS position.
+        The first block's row 0 is zeros: the increments of the very first
+        step are never inside a judged window.
         """
         compass = block[:, :, HEADING]
-        if self._filled == MOTION_EVERY:
-            self._last_compass = compass[0].copy()
-        previous = np.vstack((self._last_compass[None], compass[:-1]))
-        turn = np.remainder(compass - previous + np.pi, 2.0 * np.pi) - np.pi
+        turn = np.remainder(compass[1:] - compass[:-1] + np.pi, 2.0 * np.pi) - np.pi
         left, right = block[:, :, WHEELS.start], block[:, :, WHEELS.start + 1]
-        step = 0.5 * (left + right) * self.max_speed * self.dt
-        turn_rate = (left - right) * self.max_speed / self.axle
-        previous_rate = np.vstack((self._last_turn_rate[None], turn_rate[:-1]))
+        turn_rate = (left - right) * (self.max_speed / self.axle)
+        step = (left[1:] + right[1:]) * (0.5 * self.max_speed * self.dt)
         increments = np.empty((MOTION_EVERY, len(_TOTALS), self.n_robots))
-        increments[:, _PREDICTED_X] = step * np.cos(compass)
-        increments[:, _PREDICTED_Y] = step * np.sin(compass)
+        increments[:, _PREDICTED_X] = step * np.cos(compass[1:])
+        increments[:, _PREDICTED_Y] = step * np.sin(compass[1:])
         increments[:, _TURNED] = turn
-        increments[:, _COMMANDED] = turn_rate * self.dt
-        increments[:, _LAG] = (turn_rate - previous_rate) ** 2 / (2.0 * self._angular_acceleration)
+        increments[:, _COMMANDED] = turn_rate[1:] * self.dt
+        increments[:, _LAG] = (turn_rate[1:] - turn_rate[:-1]) ** 2 / (2.0 * self._angular_acceleration)
         increments[:, _COMPASS_MOVED] = turn != 0.0
         increments[:, _COMPASS_JUMPED] = np.abs(turn) > self._max_turn
-        increments[:, _OBSTACLE] = block[:, :, IR].max(axis=2) > self.config.obstacle_ir
-        increments[:, _GPS_X] = 0.0
-        increments[:, _GPS_Y] = 0.0
+        increments[:, _OBSTACLE] = block[1:, :, IR].max(axis=2) > self.config.obstacle_ir
+        increments[:, _GPS_X:] = 0.0
         totals = self._totals + np.cumsum(increments, axis=0)
-        totals[:, _GPS_X] = block[:, :, GPS.start]
-        totals[:, _GPS_Y] = block[:, :, GPS.start + 1]
-        rows = np.arange(self._filled - MOTION_EVERY, self._filled) % (self.window + 1)
-        self._history[rows] = totals
+        totals[:, _GPS_X:] = block[1:, :, GPS].transpose(0, 2, 1)
+        start = (self._filled - MOTION_EVERY) % self._history_length
+        self._history[start : start + MOTION_EVERY] = totals
         self._totals = totals[-1]
-        self._last_compass = compass[-1].copy()
-        self._last_turn_rate = turn_rate[-1].copy()
+        block[0] = block[-1]
 
     def _check_silence(
         self, t: int, time: float, inbox: Any, packets: Packets, powered: np.ndarray
@@ -378,11 +376,12 @@ class ExogenousDetector:
         """
         tx = packets.tx
         self.heard_step[tx] = t
-        self.heard_close[tx] = False
         close = packets.d_signal <= self.silence_range
-        self.heard_close[tx[close]] = True
-        self.last_listener[tx[close]] = packets.rx[close]
-        silent = np.flatnonzero((t - self.heard_step == self.silence) & self.heard_close & ~self.announced)
+        closer = tx[close]
+        self.heard_close_step[closer] = t
+        self.last_listener[closer] = packets.rx[close]
+        last_heard_close = self.heard_close_step == self.heard_step
+        silent = np.flatnonzero((self.heard_step == t - self.silence) & last_heard_close & ~self.announced)
         if not len(silent):
             return []
         listener = self.last_listener[silent]
