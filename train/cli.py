@@ -174,8 +174,8 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
         return
     if name in THESIS_TABLES:
         typer.echo(markdown(compare(runs, THESIS_TABLES[name])))
+    task = "foraging" if preset.scenario == "Foraging-v0" else "transport"
     if name in THESIS_CONDITIONS:
-        task = "foraging" if preset.scenario == "Foraging-v0" else "transport"
         typer.echo(markdown(compare_faults(runs, THESIS_CONDITIONS[name], task)))
     if "faults_active" in runs:
         typer.echo(markdown(detection_table(runs)))
@@ -185,7 +185,6 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
         typer.echo(markdown(matrix.reset_index()))
         typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")
     if name in THESIS_ORDERINGS:
-        task = "foraging" if preset.scenario == "Foraging-v0" else "transport"
         table = orderings(THESIS_ORDERINGS[name], lambda experiment: stored_runs(out, experiment),
                           ORDERING_CONDITIONS, task)
         if len(table):
