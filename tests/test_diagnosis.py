@@ -117,83 +117,78 @@ def test_faults_and_detection_are_deterministic():
     assert [r["distance_m"] for r in first.robots] == [r["distance_m"] for r in second.robots]
 
 
-def _hear(inbox, pairs, true_pos, sent_pos, t, reference_strength):
-    """Fill ``inbox`` with one direct packet per (receiver, sender) pair, at the true distance's strength."""
-    from swarm_env.radio import GPS, HOPS, ORIGIN, RX, SEQ, STRENGTH, TX
+class _ThreeRobots:
+    """An exogenous detector fed hand-made direct packets among three robots (no simulator)."""
 
-    pairs = sorted(pairs)
-    header = np.zeros((len(pairs), 5), dtype=np.int64)
-    body = np.zeros((len(pairs), inbox.body.shape[-1]))
-    slot = np.zeros(len(pairs), dtype=np.intp)
-    for row, (rx, tx) in enumerate(pairs):
-        header[row, [TX, RX, ORIGIN, SEQ, HOPS]] = tx, rx, tx, t, 0
-        body[row, STRENGTH] = reference_strength / np.sum((true_pos[rx] - true_pos[tx]) ** 2)
-        body[row, 1 + GPS.start : 1 + GPS.stop] = sent_pos[tx]
-        slot[row] = sum(1 for other, _ in pairs[:row] if other == rx)
-    inbox.fill(header, body, slot, reference_strength)
+    DT = 0.064
+
+    def __init__(self, true_pos: np.ndarray, **detector) -> None:
+        from swarm_env.config import DetectorConfig, RadioConfig, RobotConfig
+        from swarm_env.diagnosis import ExogenousDetector
+        from swarm_env.radio import Inbox, content_width
+
+        self.radio = RadioConfig()
+        self.detector = ExogenousDetector(DetectorConfig(**detector), self.DT, RobotConfig(), self.radio.range)
+        self.detector.reset(3)
+        self.width = content_width(self.radio.payload_size)
+        self.inbox = Inbox(3, self.radio.inbox_capacity, self.width)
+        self.true_pos = true_pos
+        self.events = []
+
+    def step(self, t: int, pairs: list[tuple[int, int]], gps: np.ndarray, content: np.ndarray | None = None) -> None:
+        """Deliver one packet per (receiver, sender) pair at the true distance's strength, then run the detector."""
+        from types import SimpleNamespace
+
+        from swarm_env.radio import GPS, HOPS, ORIGIN, RX, SEQ, STRENGTH, TX
+
+        pairs = sorted(pairs)
+        header = np.zeros((len(pairs), 5), dtype=np.int64)
+        body = np.zeros((len(pairs), self.inbox.body.shape[-1]))
+        slot = np.zeros(len(pairs), dtype=np.intp)
+        for row, (rx, tx) in enumerate(pairs):
+            header[row, [TX, RX, ORIGIN, SEQ, HOPS]] = tx, rx, tx, t, 0
+            body[row, STRENGTH] = self.radio.reference_strength / np.sum((self.true_pos[rx] - self.true_pos[tx]) ** 2)
+            body[row, 1 + GPS.start : 1 + GPS.stop] = gps[tx]
+            slot[row] = sum(1 for other, _ in pairs[:row] if other == rx)
+        self.inbox.fill(header, body, slot, self.radio.reference_strength)
+        sim = SimpleNamespace(steps=t, time=t * self.DT, radio=SimpleNamespace(inbox=self.inbox), gps=gps,
+                              powered=np.ones(3, dtype=bool))
+        self.events += self.detector.step(sim, np.zeros((3, self.width)) if content is None else content)
 
 
 @pytest.mark.parametrize("suspicion_memory, announced", [(3600.0, True), (0.5, False)])
 def test_a_stored_suspicion_is_confirmed_by_a_witness_met_later(suspicion_memory, announced):
     """A meets faulty B, parts; C meets B, parts; then A meets C alone: B is announced (thesis 5.2)."""
-    from types import SimpleNamespace
-
-    from swarm_env.config import DetectorConfig, RadioConfig, RobotConfig
-    from swarm_env.diagnosis import ExogenousDetector
-    from swarm_env.radio import Inbox, content_width
-
-    radio = RadioConfig()
-    dt = 0.064
-    detector = ExogenousDetector(DetectorConfig(suspicion_memory=suspicion_memory), dt, RobotConfig(), radio.range)
-    detector.reset(3)
-    width = content_width(radio.payload_size)
-    inbox = Inbox(3, radio.inbox_capacity, width)
-    true_pos = np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]])
-    gps = true_pos + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
+    rig = _ThreeRobots(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), suspicion_memory=suspicion_memory)
+    gps = rig.true_pos + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
     phases = [(range(0, 10), [(0, 1), (1, 0)]), (range(10, 100), []), (range(100, 110), [(1, 2), (2, 1)]),
               (range(110, 200), []), (range(200, 240), [(0, 2), (2, 0)])]
-    events = []
     for steps, pairs in phases:
         for t in steps:
-            _hear(inbox, pairs, true_pos, gps, t, radio.reference_strength)
-            sim = SimpleNamespace(steps=t, time=t * dt, radio=SimpleNamespace(inbox=inbox), gps=gps,
-                                  powered=np.ones(3, dtype=bool))
-            events += detector.step(sim, np.zeros((3, width)))
+            rig.step(t, pairs, gps)
+    detector, events = rig.detector, rig.events
     assert bool(detector.announced[1]) is announced
     assert not detector.announced[[0, 2]].any(), "the healthy robots are never announced"
     if announced:
         assert [e.kind for e in events if e.kind in ("confirmation", "diagnosis")] == ["confirmation", "diagnosis"]
-        assert next(e.time for e in events if e.kind == "announcement") >= 200 * dt
+        assert next(e.time for e in events if e.kind == "announcement") >= 200 * rig.DT
 
 
 def test_a_gps_fault_nobody_can_confirm_is_not_blamed_on_the_compass():
     """B's 1 m GPS noise scatters the heading of its GPS displacement; A and C (out of each other's range)
     both hear it but cannot confirm. The compass and motor checks must not judge a suspected sender (9.2)."""
-    from types import SimpleNamespace
+    from swarm_env.radio import GPS, HEADING, WHEELS
 
-    from swarm_env.config import DetectorConfig, RadioConfig, RobotConfig
-    from swarm_env.diagnosis import ExogenousDetector
-    from swarm_env.radio import GPS, HEADING, WHEELS, Inbox, content_width
-
-    radio = RadioConfig()
-    dt = 0.064
-    detector = ExogenousDetector(DetectorConfig(), dt, RobotConfig(), radio.range)
-    detector.reset(3)
-    width = content_width(radio.payload_size)
-    inbox = Inbox(3, radio.inbox_capacity, width)
+    rig = _ThreeRobots(np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]))
     rng = np.random.default_rng(0)
-    true_pos = np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]])
-    events = []
     for t in range(400):
-        gps = true_pos + np.array([[0.0, 0.0], rng.normal(0.0, 1.0, 2), [0.0, 0.0]])
-        content = np.zeros((3, width))
+        gps = rig.true_pos + np.array([[0.0, 0.0], rng.normal(0.0, 1.0, 2), [0.0, 0.0]])
+        content = np.zeros((3, rig.width))
         content[:, GPS] = gps
         content[1, HEADING] = 0.0
         content[1, WHEELS] = 1.0
-        _hear(inbox, [(0, 1), (1, 0), (1, 2), (2, 1)], true_pos, gps, t, radio.reference_strength)
-        sim = SimpleNamespace(steps=t, time=t * dt, radio=SimpleNamespace(inbox=inbox), gps=gps,
-                              powered=np.ones(3, dtype=bool))
-        events += detector.step(sim, content)
+        rig.step(t, [(0, 1), (1, 0), (1, 2), (2, 1)], gps, content)
+    events = rig.events
     assert {(e.kind, e.robot) for e in events if e.kind == "suspicion"} >= {("suspicion", 1)}
     assert not [e for e in events if e.kind == "diagnosis"], "no third robot could confirm, so nothing is diagnosed"
-    assert not detector.announced.any()
+    assert not rig.detector.announced.any()
