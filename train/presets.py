@@ -10,7 +10,11 @@
   random times in [0, 1174 s] (the thesis's mean fault-free 12-robot time,
   7.3): shut down and pushed aside (Tables 7.1-7.4); against 12, 8 and 6
   healthy robots. ``chapter8``: the same faults with the relay bridge
-  (Tables 8.2-8.3).
+  (Tables 8.2-8.3). ``chapter7_braked``: the chapter-7 shutdown conditions
+  with shut-down robots braked at their full motor force
+  (``robot.unpowered_hold`` 1.0), as a Webots e-puck whose wheels are held at
+  zero speed, to test how much the orderings depend on how easily a
+  shut-down robot is shoved.
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
   robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
   strength noise, 5 % packet loss): one robot with a GPS bias of each size,
@@ -53,12 +57,17 @@ def _foraging(count: int, recovery: str) -> dict[str, Any]:
     return {"radio": ARENA_RADIO, "faults": _gps_noise(count), "detector": {"recovery": recovery}}
 
 
-def _transport(count: int, recovery: str) -> dict[str, Any]:
+def _transport(count: int, recovery: str, **extra: Any) -> dict[str, Any]:
     return {
         "faults": _gps_noise(count, "uniform", FAULT_FREE_TRANSPORT_S),
         "detector": {"recovery": recovery},
         "max_time": 7200.0,
+        **extra,
     }
+
+
+BRAKED = {"robot": {"unpowered_hold": 1.0}}
+"""Shut-down robots hold their place with the full motor force."""
 
 
 GPS_BIASES = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
@@ -108,6 +117,16 @@ PRESETS: dict[str, Experiment] = {
             "gps6_pushed_aside": _transport(6, "push"),
         },
         condition_sizes={"no_faults": (6, 8, 12)},
+    ),
+    "chapter7_braked": Experiment(
+        name="chapter7_braked",
+        scenario="Transport-v0",
+        sizes=(12,),
+        seeds=SEEDS,
+        conditions={
+            "gps4_shut_down_braked": _transport(4, "shutdown", **BRAKED),
+            "gps6_shut_down_braked": _transport(6, "shutdown", **BRAKED),
+        },
     ),
     "chapter8": Experiment(
         name="chapter8",
@@ -163,6 +182,7 @@ THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
         "gps4_pushed_aside": ("pushed_aside", 4),
         "gps6_pushed_aside": ("pushed_aside", 6),
     },
+    "chapter7_braked": {"gps4_shut_down_braked": ("shut_down", 4), "gps6_shut_down_braked": ("shut_down", 6)},
     "chapter8": {"gps4_relay_bridge": ("relay_bridge", 4), "gps6_relay_bridge": ("relay_bridge", 6)},
 }
 """For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""
@@ -179,6 +199,16 @@ THESIS_ORDERINGS: dict[str, list[tuple[str, tuple[str, str, int], tuple[str, str
          ("chapter7", "gps4_pushed_aside", 12), ("chapter7", "gps4_shut_down", 12)),
         ("pushing aside beats shutdown, 6 faults (7.3)",
          ("chapter7", "gps6_pushed_aside", 12), ("chapter7", "gps6_shut_down", 12)),
+    ],
+    "chapter7_braked": [
+        ("4 braked shut-down faults slow the task (7.1)",
+         ("chapter6", "no_faults", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
+        ("6 braked shut-down faults slow the task (7.2)",
+         ("chapter6", "no_faults", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
+        ("pushing aside beats braked shutdown, 4 faults (7.3)",
+         ("chapter7", "gps4_pushed_aside", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
+        ("pushing aside beats braked shutdown, 6 faults (7.3)",
+         ("chapter7", "gps6_pushed_aside", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
     ],
     "chapter8": [
         ("the bridge beats shutdown, 4 faults (8.2)",
