@@ -109,6 +109,9 @@ class Simulator:
         self.battery = np.full(n, self.energy_capacity)
         self.energy_used = np.zeros(n)
         self.flat_at = np.full(n, np.nan)
+        self.failed = np.zeros(n, dtype=bool)
+        self.met_at = np.full(n, np.nan)
+        self._unmet = False
         self.power = np.zeros(n)
         self.distance = np.zeros(n)
         self.gps_distance = np.zeros(n)
@@ -220,6 +223,26 @@ class Simulator:
         if len(flat):
             self.flat_at[flat] = self.time
             self.world.release(flat)
+            self._fail(flat)
+
+    def _fail(self, robots: np.ndarray) -> None:
+        """Mark robots as failed (a fault began, or the battery ran flat), for the meeting record."""
+        self.failed[robots] = True
+        self._unmet = bool(np.isnan(self.met_at[self.failed]).any())
+
+    def _note_meetings(self, near: Neighbours) -> None:
+        """Ground truth for the detection metrics: when each failed robot first had a powered,
+        healthy robot within radio range (true distance). An exogenous detector cannot catch a
+        robot before that, so a miss with no meeting is not the detector's."""
+        n = self.n_robots
+        healthy = self.powered & ~self.failed & self.config.sensors.has("radio")
+        waiting = self.failed & np.isnan(self.met_at)
+        pair = np.flatnonzero(near.dist <= self.config.radio.range)
+        src, dst = near.src[pair], near.dst[pair]
+        robots = (src < n) & (dst < n)
+        src, dst = src[robots], dst[robots]
+        self.met_at[src[waiting[src] & healthy[dst]]] = self.time
+        self._unmet = bool(np.isnan(self.met_at[self.failed]).any())
 
     def shutdown(self, robots: np.ndarray | list[int]) -> None:
         """Switch robots off for the rest of the episode: no motion, no radio."""
@@ -234,6 +257,7 @@ class Simulator:
         """Switch on faults whose onset has come; a failing transmitter changes the radio once, at onset."""
         self._starting = self.faults.update(time, self.battery)
         if len(self._starting):
+            self._fail(self.faults.robot[self._starting])
             self.radio.sending &= self.faults.sending
             self.radio.extra_loss = self.faults.extra_loss.copy()
 
@@ -332,6 +356,8 @@ class Simulator:
             self.camera[:, 2] = np.minimum(width / (2 * sensors.camera_half_fov), 1.0)
         else:
             self.camera = np.zeros((n, 3))
+        if self._unmet:
+            self._note_meetings(near)
         radio_on = self.powered & sensors.has("radio")
         self._content = self._packet_content()
         self.radio.step(self.steps, self._content, radio_on, near, self.rng)
@@ -381,6 +407,7 @@ class Simulator:
             "gps_distance": self.gps_distance.copy(),
             "energy_used": self.energy_used.copy(),
             "flat_at": self.flat_at.copy(),
+            "met_at": self.met_at.copy(),
             "battery": self.battery.copy(),
             "powered": self.powered.copy(),
             "halted": self.halted.copy(),

@@ -154,3 +154,21 @@ def test_transmitter_loss():
         sim.step(np.zeros((sim.n_robots, 2)))
         got += np.bincount(sim.radio.inbox.origin[sim.radio.inbox.valid], minlength=sim.n_robots)
     assert got[1] < 0.25 * got[0]
+
+
+def test_a_failed_robot_meets_only_healthy_powered_robots_in_radio_range():
+    """Simulator.met_at: the first step after onset at which a healthy robot is within radio range (true distance)."""
+    starts = ((0.2, 0.2, 0.0), (0.45, 0.2, 0.0), (1.3, 0.2, np.pi))
+    sim = _sim([{"device": "gps", "mode": "bias", "robots": (0, 1), "magnitude": 0.5}], starts=starts)
+    assert np.isnan(sim.met_at).all(), "two faulty robots in range of each other have met no healthy one"
+    wheels = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 1.0]])
+    gap_before = np.inf
+    for _ in range(200):
+        sim.step(wheels)
+        gap = np.hypot(*(sim.world.robot_pos[2] - sim.world.robot_pos[1]))
+        if not np.isnan(sim.met_at[1]):
+            break
+        gap_before = gap
+    assert sim.met_at[1] == pytest.approx(sim.time) and gap <= sim.config.radio.range < gap_before
+    assert np.isnan(sim.met_at[0]) and np.isnan(sim.met_at[2]), "robot 0 is still out of range; robot 2 is healthy"
+    assert np.isnan(sim.ground_truth()["met_at"][0]) and sim.ground_truth()["met_at"][1] == sim.met_at[1]

@@ -164,7 +164,7 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
     runs for the thesis's orderings are read from ``out``)."""
     from train.experiment import stored_runs
     from train.presets import ORDERING_CONDITIONS, THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
-    from train.report import compare, compare_faults, confusion, detection_table, markdown, orderings
+    from train.report import compare, compare_faults, confusion, detection_table, markdown, misses, orderings
 
     runs = store.runs()
     keys = {task.key for task in preset.tasks()}
@@ -179,8 +179,12 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
         typer.echo(markdown(compare_faults(runs, THESIS_CONDITIONS[name], task)))
     if "faults_active" in runs:
         typer.echo(markdown(detection_table(runs)))
-    if name == "diagnosis":
         robots = store.robots()
+        missed = misses(robots[robots["key"].isin(keys)], runs)
+        if len(missed):
+            typer.echo("faults not announced:")
+            typer.echo(markdown(missed))
+    if name == "diagnosis":
         matrix, macro_f1 = confusion(robots[robots["key"].isin(keys)])
         typer.echo(markdown(matrix.reset_index()))
         typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")

@@ -2,8 +2,10 @@
 
 Per robot: its fault (if any), when it was first in a suspicion (suspecting
 or suspected: the two are mutual in the thesis's protocol), announced and
-shut down, and which device the swarm diagnosed. Per run: how many faults
-were detected and diagnosed correctly, the latencies onset -> first
+shut down, which device the swarm diagnosed, and when a powered healthy
+robot first came within radio range of it after its onset (ground truth:
+before that no exogenous detector can catch it). Per run: how many faults
+were detected, met and diagnosed correctly, the latencies onset -> first
 suspicion -> announcement -> shutdown, and false announcements (a robot
 announced while it had no active fault) per healthy robot-hour.
 """
@@ -32,12 +34,18 @@ def _first(events: list[Event], kind: str, robot: int, after: float = -math.inf,
 
 
 def robot_detection(
-    events: list[Event], faults: list[dict[str, Any]], n_robots: int, flat_at: Sequence[float] = ()
+    events: list[Event],
+    faults: list[dict[str, Any]],
+    n_robots: int,
+    flat_at: Sequence[float] = (),
+    met_at: Sequence[float] = (),
 ) -> list[dict[str, Any]]:
     """One row per robot: fault truth and what the swarm concluded about it.
 
     A healthy robot whose battery ran flat (``flat_at[i]`` not NaN) has failed too, from that
     time: announcing it is a detection (of a ``power`` failure), not a false positive.
+    ``met_at[i]`` is when a failed robot first had a powered healthy robot in radio range
+    (``Simulator.met_at``; NaN: never, or not recorded).
     """
     truth = {f["robot"]: f for f in faults}
     for robot, when in enumerate(flat_at):
@@ -55,6 +63,7 @@ def robot_detection(
             "fault_mode": fault["mode"] if fault else "",
             "fault_magnitude": fault["magnitude"] if fault else math.nan,
             "fault_onset_s": onset,
+            "met_healthy_s": float(met_at[robot]) if fault and len(met_at) else math.nan,
             "first_suspicion_s": _first(events, "suspicion", robot, onset if fault else -math.inf, either=True),
             "announced_s": announced,
             "shutdown_s": _first(events, "shutdown", robot),
@@ -77,6 +86,7 @@ def run_detection(rows: list[dict[str, Any]], episode_time: float) -> dict[str, 
     return {
         "faults_active": len(faulty),
         "faults_detected": len(detected),
+        "faults_met": sum(not math.isnan(r["met_healthy_s"]) for r in faulty),
         "faults_shut_down": sum(not math.isnan(r["shutdown_s"]) for r in detected),
         "diagnoses_correct": len(correct),
         "false_announcements": int(false),

@@ -125,7 +125,7 @@ def _result(
         "steps": int(sim.steps),
         "wall_s": wall,
     }
-    detection = robot_detection(sim.events, truth["faults"], n, truth["flat_at"])
+    detection = robot_detection(sim.events, truth["faults"], n, truth["flat_at"], truth["met_at"])
     if config.faults or config.detector is not None:
         run.update(run_detection(detection, sim.time))
         run["events"] = events_json(sim.events)

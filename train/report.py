@@ -125,6 +125,13 @@ def compare_faults(runs: pd.DataFrame, conditions: dict[str, tuple[str, int]], t
     return pd.DataFrame(rows)
 
 
+def _met(group: pd.DataFrame) -> str:
+    """How many active faults had a healthy robot in radio range ('-' for runs stored before it was recorded)."""
+    if "faults_met" not in group or group["faults_met"].isna().any():
+        return "-"
+    return f"{int(group['faults_met'].sum())}/{int(group['faults_active'].sum())}"
+
+
 def detection_table(runs: pd.DataFrame) -> pd.DataFrame:
     """Per condition: detection rate, false announcements per healthy robot-hour, latency spreads."""
     rows = []
@@ -138,6 +145,7 @@ def detection_table(runs: pd.DataFrame) -> pd.DataFrame:
             "runs": len(group),
             "detected": f"{detected}/{active}",
             "rate": round(detected / active, 3) if active else float("nan"),
+            "met a healthy robot": _met(group),
             "diagnosed right": int(group["diagnoses_correct"].sum()),
             "false": false,
             "healthy robot-h": round(hours, 1),
@@ -147,6 +155,37 @@ def detection_table(runs: pd.DataFrame) -> pd.DataFrame:
             "suspicion->shutdown s": _spread(_latencies(group["suspicion_to_shutdown_s"])),
         })
     return pd.DataFrame(rows)
+
+
+def misses(robots: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
+    """Every active fault the swarm did not announce, with why it may have escaped: whether a healthy
+    robot ever came within radio range after onset, whether anyone suspected it, and how long the
+    run went on after its onset."""
+    active = robots[robots["fault_onset_s"].notna() & robots["announced_s"].isna()]
+    by_key = runs.set_index("key")
+    end = active["key"].map(by_key["time_s"])
+    recorded = (
+        active["key"].map(by_key["faults_met"].notna()) if "faults_met" in by_key
+        else pd.Series(False, index=active.index)
+    )
+    met = active["met_healthy_s"] if "met_healthy_s" in active else pd.Series(float("nan"), index=active.index)
+    reason = [
+        "suspected, not confirmed" if not pd.isna(suspicion)
+        else ("never met a healthy robot" if pd.isna(when) else "met, never suspected") if was_recorded
+        else "not suspected (meetings not recorded)"
+        for suspicion, when, was_recorded in zip(active["first_suspicion_s"], met, recorded, strict=True)
+    ]
+    return pd.DataFrame({
+        "condition": active["condition"].to_numpy(),
+        "seed": active["seed"].to_numpy(),
+        "robot": active["robot"].to_numpy(),
+        "fault": (active["fault_device"] + ":" + active["fault_mode"]).to_numpy(),
+        "onset s": active["fault_onset_s"].round(1).to_numpy(),
+        "run left s": (end - active["fault_onset_s"]).round(1).to_numpy(),
+        "met healthy s": met.round(1).to_numpy(),
+        "first suspicion s": active["first_suspicion_s"].round(1).to_numpy(),
+        "why missed": reason,
+    })
 
 
 def confusion(
