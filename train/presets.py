@@ -10,7 +10,7 @@
   random times in [0, 1174 s] (the thesis's mean fault-free 12-robot time,
   7.3): shut down and pushed aside (Tables 7.1-7.4); against 12, 8 and 6
   healthy robots. ``chapter8``: the same faults with the relay bridge
-  (Tables 8.2-8.3). ``chapter7_braked``: the chapter-7 shutdown conditions
+  (Tables 8.2-8.3). ``chapter7_braked``: the chapter-7 fault conditions
   with shut-down robots braked at their full motor force
   (``robot.unpowered_hold`` 1.0), as a Webots e-puck whose wheels are held at
   zero speed, to test how much the orderings depend on how easily a
@@ -126,6 +126,8 @@ PRESETS: dict[str, Experiment] = {
         conditions={
             "gps4_shut_down_braked": _transport(4, "shutdown", **BRAKED),
             "gps6_shut_down_braked": _transport(6, "shutdown", **BRAKED),
+            "gps4_pushed_aside_braked": _transport(4, "push", **BRAKED),
+            "gps6_pushed_aside_braked": _transport(6, "push", **BRAKED),
         },
     ),
     "chapter8": Experiment(
@@ -182,7 +184,12 @@ THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
         "gps4_pushed_aside": ("pushed_aside", 4),
         "gps6_pushed_aside": ("pushed_aside", 6),
     },
-    "chapter7_braked": {"gps4_shut_down_braked": ("shut_down", 4), "gps6_shut_down_braked": ("shut_down", 6)},
+    "chapter7_braked": {
+        "gps4_shut_down_braked": ("shut_down", 4),
+        "gps6_shut_down_braked": ("shut_down", 6),
+        "gps4_pushed_aside_braked": ("pushed_aside", 4),
+        "gps6_pushed_aside_braked": ("pushed_aside", 6),
+    },
     "chapter8": {"gps4_relay_bridge": ("relay_bridge", 4), "gps6_relay_bridge": ("relay_bridge", 6)},
 }
 """For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""
@@ -205,10 +212,10 @@ THESIS_ORDERINGS: dict[str, list[tuple[str, tuple[str, str, int], tuple[str, str
          ("chapter6", "no_faults", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
         ("6 braked shut-down faults slow the task (7.2)",
          ("chapter6", "no_faults", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
-        ("pushing aside beats braked shutdown, 4 faults (7.3)",
-         ("chapter7", "gps4_pushed_aside", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
-        ("pushing aside beats braked shutdown, 6 faults (7.3)",
-         ("chapter7", "gps6_pushed_aside", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
+        ("pushing aside beats shutdown, braked, 4 faults (7.3)",
+         ("chapter7_braked", "gps4_pushed_aside_braked", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
+        ("pushing aside beats shutdown, braked, 6 faults (7.3)",
+         ("chapter7_braked", "gps6_pushed_aside_braked", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
     ],
     "chapter8": [
         ("the bridge beats shutdown, 4 faults (8.2)",
