@@ -170,7 +170,7 @@ def misses(robots: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
     )
     met = active["met_healthy_s"] if "met_healthy_s" in active else pd.Series(float("nan"), index=active.index)
     reason = [
-        "suspected, not confirmed" if not pd.isna(suspicion)
+        "in a suspicion, not confirmed" if not pd.isna(suspicion)
         else ("never met a healthy robot" if pd.isna(when) else "met, never suspected") if was_recorded
         else "not suspected (meetings not recorded)"
         for suspicion, when, was_recorded in zip(active["first_suspicion_s"], met, recorded, strict=True)
