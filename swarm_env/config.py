@@ -23,6 +23,7 @@ SENSOR_NAMES: tuple[str, ...] = ("proximity", "ground", "gps", "compass", "camer
 TASK_NAMES: tuple[str, ...] = ("wander", "foraging", "transport")
 OBSERVATION_FORMATS: tuple[str, ...] = ("box", "dict")
 RECOVERIES: tuple[str, ...] = ("none", "shutdown", "push", "bridge")
+CONFIRMATIONS: tuple[str, ...] = ("witness", "clearing")
 
 
 def _check_positive(name: str, value: float) -> None:
@@ -180,7 +181,13 @@ class DetectorConfig:
     thesis keeps a suspect's values until a third robot resolves them (5.2),
     and in the 5 m arena that third robot may come by minutes later.
     ``confirmations`` third robots must confirm before the suspect is
-    announced.
+    announced. ``confirmation`` says what a third robot C must show when A
+    suspects B: ``witness`` (the default) needs A and C to trust each other
+    and C to doubt B too; ``clearing`` needs only the trust, which clears A
+    and so convicts B, as the thesis words it (5.2, 9.2). ``clearing``
+    confirms sooner where robots meet rarely, but a suspicion that noise
+    raised between two healthy robots becomes an announcement as soon as
+    either meets a third.
 
     Motion checks (9.2), on each sender's broadcast stream over ``window``
     seconds, when the commanded displacement is at least ``min_displacement``
@@ -207,6 +214,7 @@ class DetectorConfig:
     memory: float = 0.5
     suspicion_memory: float = 3600.0
     confirmations: int = 1
+    confirmation: str = "witness"
     window: float = 2.0
     min_displacement: float = 0.1
     heading_tolerance: float = 0.7
@@ -228,6 +236,8 @@ class DetectorConfig:
         _check_int("detector.confirmations", self.confirmations, 1)
         if self.recovery not in RECOVERIES:
             raise ConfigError("detector.recovery", self.recovery, f"one of {RECOVERIES}")
+        if self.confirmation not in CONFIRMATIONS:
+            raise ConfigError("detector.confirmation", self.confirmation, f"one of {CONFIRMATIONS}")
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,9 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
 2. **Confirmation.** A robot A that suspects B asks the robots it hears. A
    third robot C confirms when C suspects B too, and A and C trust each
    other (each one's last ``suspicion_streak`` checks of the other agreed);
-   then A is cleared and B is announced faulty.
+   then A is cleared and B is announced faulty. With
+   ``confirmation="clearing"`` the trust alone suffices, as the thesis
+   words it: A's passing check with C clears A, so B is the faulty one.
    If C cannot tell, a fourth robot may (every robot A hears is asked at
    once). The question goes out in A's packet and C's answer returns in
    C's next one, so the exchange costs one step of radio delay: A uses its
@@ -227,12 +229,9 @@ class ExogenousDetector:
         witness = origin[a]
         asked = direct[a] & (witness != b[:, None])
         aa, bb = a[:, None], b[:, None]
-        confirms = (
-            asked
-            & self._agrees(t - 1, witness, aa)
-            & self._agrees(t - 1, aa, witness)
-            & self._doubts(t - 1, witness, bb)
-        )
+        confirms = asked & self._agrees(t - 1, witness, aa) & self._agrees(t - 1, aa, witness)
+        if self.config.confirmation == "witness":
+            confirms &= self._doubts(t - 1, witness, bb)
         convicted = np.flatnonzero(confirms.sum(axis=1) >= self.config.confirmations)
         events: list[Event] = []
         for i in convicted:

@@ -25,6 +25,7 @@ from swarm_env.config import DetectorConfig, ObjectConfig, RadioConfig, RobotCon
         (lambda: ScenarioConfig(n_robots=3, radio=RadioConfig(relays=(5,))), "radio.relays[]", "5"),
         (lambda: RobotConfig(unpowered_hold=1.5), "robot.unpowered_hold", "1.5"),
         (lambda: DetectorConfig(suspicion_memory=0.0), "detector.suspicion_memory", "0.0"),
+        (lambda: DetectorConfig(confirmation="vote"), "detector.confirmation", "'vote'"),
     ],
 )
 def test_bad_config_names_field_value_and_allowed(build, field, value):

@@ -192,3 +192,16 @@ def test_a_gps_fault_nobody_can_confirm_is_not_blamed_on_the_compass():
     assert {(e.kind, e.robot) for e in events if e.kind == "suspicion"} >= {("suspicion", 1)}
     assert not [e for e in events if e.kind == "diagnosis"], "no third robot could confirm, so nothing is diagnosed"
     assert not rig.detector.announced.any()
+
+
+@pytest.mark.parametrize("confirmation, announced", [("witness", False), ("clearing", True)])
+def test_clearing_convicts_without_a_witness_who_met_the_suspect(confirmation, announced):
+    """A meets faulty B and parts; later A meets C, who never heard B. Only the thesis's looser rule
+    (A cleared by its passing check with C, so B is faulty) announces B."""
+    rig = _ThreeRobots(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), confirmation=confirmation)
+    gps = rig.true_pos + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
+    for steps, pairs in [(range(0, 10), [(0, 1), (1, 0)]), (range(10, 100), []), (range(100, 140), [(0, 2), (2, 0)])]:
+        for t in steps:
+            rig.step(t, pairs, gps)
+    assert bool(rig.detector.announced[1]) is announced
+    assert not rig.detector.announced[[0, 2]].any()

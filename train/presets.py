@@ -15,6 +15,11 @@
   (``robot.unpowered_hold`` 1.0), as a Webots e-puck whose wheels are held at
   zero speed, to test how much the orderings depend on how easily a
   shut-down robot is shoved.
+* ``detection_clearing`` and ``chapter7_clearing``: the healthy, 0.1 m and
+  0.3 m bias and 1 m noise detection runs, and chapter 7's fault
+  conditions, with the thesis's looser confirmation rule
+  (``detector.confirmation = "clearing"``: an accuser whose check with a
+  third robot passes is cleared, and its suspect announced).
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
   robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
   strength noise, 5 % packet loss): one robot with a GPS bias of each size,
@@ -167,6 +172,26 @@ PRESETS: dict[str, Experiment] = {
     ),
 }
 
+CLEARING_FAULTS = ("gps4_shut_down", "gps6_shut_down", "gps4_pushed_aside", "gps6_pushed_aside")
+CLEARING_DETECTION = ("healthy", "gps_bias_0.1", "gps_bias_0.3", "gps_noise_1")
+
+
+def _clearing(experiment: Experiment, conditions: tuple[str, ...]) -> Experiment:
+    """The same runs with the thesis's looser confirmation rule (``detector.confirmation = "clearing"``)."""
+    chosen = {
+        f"{name}_clearing": {
+            **experiment.conditions[name],
+            "detector": {**experiment.conditions[name]["detector"], "confirmation": "clearing"},
+        }
+        for name in conditions
+    }
+    return Experiment(name=f"{experiment.name}_clearing", scenario=experiment.scenario, sizes=experiment.sizes,
+                      seeds=experiment.seeds, conditions=chosen)
+
+
+PRESETS["detection_clearing"] = _clearing(PRESETS["detection"], CLEARING_DETECTION)
+PRESETS["chapter7_clearing"] = _clearing(PRESETS["chapter7"], CLEARING_FAULTS)
+
 THESIS_TABLES = {"chapter4": "4.1", "chapter6": "6.1"}
 """The thesis's per-robot mean table for each fault-free preset."""
 
@@ -193,6 +218,9 @@ THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
     "chapter8": {"gps4_relay_bridge": ("relay_bridge", 4), "gps6_relay_bridge": ("relay_bridge", 6)},
 }
 """For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""
+THESIS_CONDITIONS["chapter7_clearing"] = {
+    f"{name}_clearing": THESIS_CONDITIONS["chapter7"][name] for name in CLEARING_FAULTS
+}
 
 THESIS_ORDERINGS: dict[str, list[tuple[str, tuple[str, str, int], tuple[str, str, int]]]] = {
     "chapter5": [
