@@ -139,6 +139,7 @@ def test_unannounced_faults_are_listed_with_why_they_escaped():
     assert table["robot"].tolist() == [0, 1]
     assert table["why missed"].tolist() == ["never met a healthy robot", "in a suspicion, not confirmed"]
     assert table["run left s"].tolist() == [90.0, 90.0]
+    assert misses(robots[robots["robot"] == 2], pd.DataFrame([run])).empty, "robot 2 was announced"
     unrecorded = misses(robots.drop(columns="met_healthy_s"), pd.DataFrame([run]).drop(columns="faults_met"))
     assert unrecorded["why missed"].tolist() == [
         "not suspected (meetings not recorded)", "in a suspicion, not confirmed"

@@ -162,6 +162,8 @@ def misses(robots: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
     robot ever came within radio range after onset, whether anyone suspected it, and how long the
     run went on after its onset."""
     active = robots[robots["fault_onset_s"].notna() & robots["announced_s"].isna()]
+    if not len(active):
+        return pd.DataFrame()
     by_key = runs.set_index("key")
     end = active["key"].map(by_key["time_s"])
     recorded = (
