@@ -144,3 +144,21 @@ def test_unannounced_faults_are_listed_with_why_they_escaped():
     assert unrecorded["why missed"].tolist() == [
         "not suspected (meetings not recorded)", "in a suspicion, not confirmed"
     ]
+
+
+@pytest.mark.parametrize(("bridge_times", "holds"), [([1005.0 + 30 * i for i in range(10)], "yes"),
+                                                     ([3000.0 + 30 * i for i in range(10)], "no")])
+def test_a_similar_claim_holds_only_without_a_difference(bridge_times, holds):
+    """Thesis 8.3: the bridge about as fast as pushing aside, tested two-sided."""
+    from train.presets import ORDERING_CONDITIONS, THESIS_ORDERINGS
+    from train.report import orderings
+
+    stored = {
+        "chapter7": _times("gps6_pushed_aside", [1000.0 + 30 * i for i in range(10)]),
+        "chapter8": _times("gps6_relay_bridge", bridge_times),
+    }
+    table = orderings(THESIS_ORDERINGS["chapter8"], lambda e: stored.get(e, pd.DataFrame()),
+                      ORDERING_CONDITIONS, "transport")
+    row = table.set_index("thesis ordering").loc["the bridge is about as fast as pushing aside, 6 faults (8.3)"]
+    assert row["test"] == "two-sided (similar)"
+    assert row["holds"] == holds

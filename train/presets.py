@@ -41,6 +41,7 @@ from __future__ import annotations
 from typing import Any
 
 from train.experiment import Experiment
+from train.report import Ordering
 
 SEEDS = tuple(range(10))
 FAULT_FREE_TRANSPORT_S = 1174.0
@@ -222,43 +223,48 @@ THESIS_CONDITIONS["chapter7_clearing"] = {
     f"{name}_clearing": THESIS_CONDITIONS["chapter7"][name] for name in CLEARING_FAULTS
 }
 
-THESIS_ORDERINGS: dict[str, list[tuple[str, tuple[str, str, int], tuple[str, str, int]]]] = {
+THESIS_ORDERINGS: dict[str, list[Ordering]] = {
     "chapter5": [
-        ("3 shut-down faults slow the task (5.2)", ("chapter5", "no_faults", 10), ("chapter5", "shut_down", 10)),
-        ("pushing aside beats shutdown (5.3)", ("chapter5", "pushed_aside", 10), ("chapter5", "shut_down", 10)),
+        Ordering("3 shut-down faults slow the task (5.2)",
+                 ("chapter5", "no_faults", 10), ("chapter5", "shut_down", 10)),
+        Ordering("pushing aside beats shutdown (5.3)",
+                 ("chapter5", "pushed_aside", 10), ("chapter5", "shut_down", 10)),
     ],
     "chapter7": [
-        ("4 shut-down faults slow the task (7.1)", ("chapter6", "no_faults", 12), ("chapter7", "gps4_shut_down", 12)),
-        ("6 shut-down faults slow the task (7.2)", ("chapter6", "no_faults", 12), ("chapter7", "gps6_shut_down", 12)),
-        ("pushing aside beats shutdown, 4 faults (7.3)",
-         ("chapter7", "gps4_pushed_aside", 12), ("chapter7", "gps4_shut_down", 12)),
-        ("pushing aside beats shutdown, 6 faults (7.3)",
-         ("chapter7", "gps6_pushed_aside", 12), ("chapter7", "gps6_shut_down", 12)),
+        Ordering("4 shut-down faults slow the task (7.1)",
+                 ("chapter6", "no_faults", 12), ("chapter7", "gps4_shut_down", 12)),
+        Ordering("6 shut-down faults slow the task (7.2)",
+                 ("chapter6", "no_faults", 12), ("chapter7", "gps6_shut_down", 12)),
+        Ordering("pushing aside beats shutdown, 4 faults (7.3)",
+                 ("chapter7", "gps4_pushed_aside", 12), ("chapter7", "gps4_shut_down", 12)),
+        Ordering("pushing aside beats shutdown, 6 faults (7.3)",
+                 ("chapter7", "gps6_pushed_aside", 12), ("chapter7", "gps6_shut_down", 12)),
     ],
     "chapter7_braked": [
-        ("4 braked shut-down faults slow the task (7.1)",
-         ("chapter6", "no_faults", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
-        ("6 braked shut-down faults slow the task (7.2)",
-         ("chapter6", "no_faults", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
-        ("pushing aside beats shutdown, braked, 4 faults (7.3)",
-         ("chapter7_braked", "gps4_pushed_aside_braked", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
-        ("pushing aside beats shutdown, braked, 6 faults (7.3)",
-         ("chapter7_braked", "gps6_pushed_aside_braked", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
+        Ordering("4 braked shut-down faults slow the task (7.1)",
+                 ("chapter6", "no_faults", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
+        Ordering("6 braked shut-down faults slow the task (7.2)",
+                 ("chapter6", "no_faults", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
+        Ordering("pushing aside beats shutdown, braked, 4 faults (7.3)",
+                 ("chapter7_braked", "gps4_pushed_aside_braked", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
+        Ordering("pushing aside beats shutdown, braked, 6 faults (7.3)",
+                 ("chapter7_braked", "gps6_pushed_aside_braked", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
     ],
     "chapter8": [
-        ("the bridge beats shutdown, 4 faults (8.2)",
-         ("chapter8", "gps4_relay_bridge", 12), ("chapter7", "gps4_shut_down", 12)),
-        ("the bridge beats shutdown, 6 faults (8.2)",
-         ("chapter8", "gps6_relay_bridge", 12), ("chapter7", "gps6_shut_down", 12)),
-        ("the bridge is a little slower than pushing aside, 4 faults (8.3)",
-         ("chapter7", "gps4_pushed_aside", 12), ("chapter8", "gps4_relay_bridge", 12)),
-        ("the bridge is about as fast as pushing aside, 6 faults (8.3)",
-         ("chapter7", "gps6_pushed_aside", 12), ("chapter8", "gps6_relay_bridge", 12)),
+        Ordering("the bridge beats shutdown, 4 faults (8.2)",
+                 ("chapter8", "gps4_relay_bridge", 12), ("chapter7", "gps4_shut_down", 12)),
+        Ordering("the bridge beats shutdown, 6 faults (8.2)",
+                 ("chapter8", "gps6_relay_bridge", 12), ("chapter7", "gps6_shut_down", 12)),
+        Ordering("the bridge is a little slower than pushing aside, 4 faults (8.3)",
+                 ("chapter7", "gps4_pushed_aside", 12), ("chapter8", "gps4_relay_bridge", 12)),
+        Ordering("the bridge is about as fast as pushing aside, 6 faults (8.3)",
+                 ("chapter7", "gps6_pushed_aside", 12), ("chapter8", "gps6_relay_bridge", 12), similar=True),
     ],
 }
-"""The thesis's orderings of mean completion times, as (claim, faster side, slower side); each side is
-(experiment, condition, swarm size). The chapter-8 claims compare with the chapter-7 runs, and the
-chapter-7 faults with the healthy 12-robot swarm of chapter 6 (the same runs as the healthy chapter-7
-condition, less the detector, which in a healthy swarm only watches)."""
+"""The thesis's orderings of mean completion times, as ``Ordering(claim, faster side, slower side)``
+(``similar``: the thesis found the two about as fast); each side is (experiment, condition, swarm
+size). The chapter-8 claims compare with the chapter-7 runs, and the chapter-7 faults with the healthy
+12-robot swarm of chapter 6 (the same runs as the healthy chapter-7 condition, less the detector, which
+in a healthy swarm only watches)."""
 ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
 """Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""

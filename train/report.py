@@ -10,13 +10,16 @@ condition that took longer than another in its tables), our ratio of mean
 times beside the thesis's, and a one-sided Mann-Whitney test of whether our
 runs of the slower condition take longer: with transport times spread over
 a factor of three within a condition, ten runs each cannot tell small
-differences apart.
+differences apart. Where the thesis found two conditions about as fast as
+each other, the test is two-sided and the claim holds when it finds no
+difference (which, with ten runs, is weak evidence of sameness).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from importlib import resources
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -25,6 +28,16 @@ from scipy.stats import mannwhitneyu
 Side = tuple[str, str, int]
 """One side of an ordering: (experiment, condition, swarm size)."""
 SIGNIFICANCE = 0.05
+
+
+class Ordering(NamedTuple):
+    """A thesis claim about two conditions: ``slower`` takes longer than ``faster``, or, when
+    ``similar``, the two take about as long."""
+
+    claim: str
+    faster: Side
+    slower: Side
+    similar: bool = False
 
 
 def thesis_summary() -> pd.DataFrame:
@@ -208,20 +221,21 @@ def confusion(
 
 
 def orderings(
-    claims: list[tuple[str, Side, Side]],
+    claims: list[Ordering],
     runs_of: Callable[[str], pd.DataFrame],
     thesis_conditions: dict[str, dict[str, tuple[str, int]]],
     task: str,
 ) -> pd.DataFrame:
-    """One row per thesis ordering ``(claim, faster, slower)``: mean-time ratios slower / faster, ours and
-    the thesis's, our median ratio, and the one-sided Mann-Whitney p that our slower side takes longer.
+    """One row per thesis ordering: mean-time ratios slower / faster, ours and the thesis's, our median
+    ratio, and a Mann-Whitney p.
 
-    ``runs_of(experiment)`` gives an experiment's runs (an empty frame when none are on disk). A claim
-    holds when our ratio is above 1 with p < ``SIGNIFICANCE``.
+    ``runs_of(experiment)`` gives an experiment's runs (an empty frame when none are on disk). A
+    "slower" claim holds when our ratio is above 1 with a one-sided p < ``SIGNIFICANCE``; a "similar"
+    claim holds when the two-sided p is at least ``SIGNIFICANCE``.
     """
     thesis = thesis_summary()
     rows = []
-    for claim, faster, slower in claims:
+    for claim, faster, slower, similar in claims:
         times, references = [], []
         for experiment, condition, n in (faster, slower):
             runs = runs_of(experiment)
@@ -235,15 +249,20 @@ def orderings(
         if not (len(fast) and len(slow)):
             continue
         ratio = slow.mean() / fast.mean()
-        p = float(mannwhitneyu(slow, fast, alternative="greater").pvalue)
-        verdict = "yes" if ratio > 1.0 and p < SIGNIFICANCE else ("no" if ratio <= 1.0 else "not significant")
+        if similar:
+            p = float(mannwhitneyu(slow, fast, alternative="two-sided").pvalue)
+            verdict = "yes" if p >= SIGNIFICANCE else "no"
+        else:
+            p = float(mannwhitneyu(slow, fast, alternative="greater").pvalue)
+            verdict = "yes" if ratio > 1.0 and p < SIGNIFICANCE else ("no" if ratio <= 1.0 else "not significant")
         rows.append({
             "thesis ordering": claim,
             "runs": f"{len(fast)} / {len(slow)}",
             "thesis ratio": round(references[1] / references[0], 2),
             "our mean ratio": round(float(ratio), 2),
             "our median ratio": round(float(np.median(slow) / np.median(fast)), 2),
-            "p (slower takes longer)": round(p, 3),
+            "test": "two-sided (similar)" if similar else "one-sided (slower)",
+            "p": round(p, 3),
             "holds": verdict,
         })
     return pd.DataFrame(rows)
