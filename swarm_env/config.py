@@ -185,9 +185,11 @@ class DetectorConfig:
     suspects B: ``witness`` (the default) needs A and C to trust each other
     and C to doubt B too; ``clearing`` needs only the trust, which clears A
     and so convicts B, as the thesis words it (5.2, 9.2). ``clearing``
-    confirms sooner where robots meet rarely, but a suspicion that noise
-    raised between two healthy robots becomes an announcement as soon as
-    either meets a third.
+    confirms sooner where robots meet rarely, but a robot with a biased GPS
+    can be cleared by a neighbour across its offset and so convict a healthy
+    one, and a suspicion that noise raised between two healthy robots
+    becomes an announcement as soon as either meets a third
+    (docs/faults.md has the measured rates).
 
     Motion checks (9.2), on each sender's broadcast stream over ``window``
     seconds, when the commanded displacement is at least ``min_displacement``
