@@ -100,21 +100,25 @@ def _times(condition: str, times: list[float]) -> pd.DataFrame:
     return pd.DataFrame({"condition": condition, "n_robots": 12, "time_s": times})
 
 
+def _orderings_of(chapter: str, stored: dict[str, pd.DataFrame]) -> pd.DataFrame:
+    """The orderings table of one chapter's thesis claims over hand-made stored runs."""
+    from train.presets import ORDERING_CONDITIONS, THESIS_ORDERINGS
+    from train.report import orderings
+
+    return orderings(THESIS_ORDERINGS[chapter], lambda e: stored.get(e, pd.DataFrame()),
+                     ORDERING_CONDITIONS, "transport")
+
+
 @pytest.mark.parametrize(
     ("slow_times", "holds"),
     [([2000.0 + 10 * i for i in range(10)], "yes"), ([500.0 + 10 * i for i in range(10)], "no"),
      ([1010.0 + 30 * i for i in range(10)], "not significant")],
 )
 def test_thesis_orderings_are_tested_not_just_compared(slow_times, holds):
-    from train.presets import ORDERING_CONDITIONS, THESIS_ORDERINGS
-    from train.report import orderings
-
-    stored = {
+    table = _orderings_of("chapter7", {
         "chapter6": _times("no_faults", [1000.0 + 30 * i for i in range(10)]),
         "chapter7": _times("gps4_shut_down", slow_times),
-    }
-    table = orderings(THESIS_ORDERINGS["chapter7"], lambda e: stored.get(e, pd.DataFrame()),
-                      ORDERING_CONDITIONS, "transport")
+    })
     assert len(table) == 1, "claims whose runs are not on disk are left out"
     row = table.iloc[0]
     assert row["thesis ratio"] == pytest.approx(2002.30 / 1174.24, abs=0.01)
@@ -150,15 +154,10 @@ def test_unannounced_faults_are_listed_with_why_they_escaped():
                                                      ([3000.0 + 30 * i for i in range(10)], "no")])
 def test_a_similar_claim_holds_only_without_a_difference(bridge_times, holds):
     """Thesis 8.3: the bridge about as fast as pushing aside, tested two-sided."""
-    from train.presets import ORDERING_CONDITIONS, THESIS_ORDERINGS
-    from train.report import orderings
-
-    stored = {
+    table = _orderings_of("chapter8", {
         "chapter7": _times("gps6_pushed_aside", [1000.0 + 30 * i for i in range(10)]),
         "chapter8": _times("gps6_relay_bridge", bridge_times),
-    }
-    table = orderings(THESIS_ORDERINGS["chapter8"], lambda e: stored.get(e, pd.DataFrame()),
-                      ORDERING_CONDITIONS, "transport")
+    })
     row = table.set_index("thesis ordering").loc["the bridge is about as fast as pushing aside, 6 faults (8.3)"]
     assert row["test"] == "two-sided (similar)"
     assert row["holds"] == holds
