@@ -228,6 +228,10 @@ class Simulator:
     def _fail(self, robots: np.ndarray) -> None:
         """Mark robots as failed (a fault began, or the battery ran flat), for the meeting record."""
         self.failed[robots] = True
+        self._update_unmet()
+
+    def _update_unmet(self) -> None:
+        """Whether any failed robot still awaits its first meeting (skips the check when none does)."""
         self._unmet = bool(np.isnan(self.met_at[self.failed]).any())
 
     def _note_meetings(self, near: Neighbours) -> None:
@@ -242,7 +246,7 @@ class Simulator:
         robots = (src < n) & (dst < n)
         src, dst = src[robots], dst[robots]
         self.met_at[src[waiting[src] & healthy[dst]]] = self.time
-        self._unmet = bool(np.isnan(self.met_at[self.failed]).any())
+        self._update_unmet()
 
     def shutdown(self, robots: np.ndarray | list[int]) -> None:
         """Switch robots off for the rest of the episode: no motion, no radio."""

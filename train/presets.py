@@ -63,17 +63,12 @@ def _foraging(count: int, recovery: str) -> dict[str, Any]:
     return {"radio": ARENA_RADIO, "faults": _gps_noise(count), "detector": {"recovery": recovery}}
 
 
-def _transport(count: int, recovery: str, **extra: Any) -> dict[str, Any]:
+def _transport(count: int, recovery: str) -> dict[str, Any]:
     return {
         "faults": _gps_noise(count, "uniform", FAULT_FREE_TRANSPORT_S),
         "detector": {"recovery": recovery},
         "max_time": 7200.0,
-        **extra,
     }
-
-
-BRAKED = {"robot": {"unpowered_hold": 1.0}}
-"""Shut-down robots hold their place with the full motor force."""
 
 
 GPS_BIASES = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
@@ -124,18 +119,6 @@ PRESETS: dict[str, Experiment] = {
         },
         condition_sizes={"no_faults": (6, 8, 12)},
     ),
-    "chapter7_braked": Experiment(
-        name="chapter7_braked",
-        scenario="Transport-v0",
-        sizes=(12,),
-        seeds=SEEDS,
-        conditions={
-            "gps4_shut_down_braked": _transport(4, "shutdown", **BRAKED),
-            "gps6_shut_down_braked": _transport(6, "shutdown", **BRAKED),
-            "gps4_pushed_aside_braked": _transport(4, "push", **BRAKED),
-            "gps6_pushed_aside_braked": _transport(6, "push", **BRAKED),
-        },
-    ),
     "chapter8": Experiment(
         name="chapter8",
         scenario="Transport-v0",
@@ -173,25 +156,30 @@ PRESETS: dict[str, Experiment] = {
     ),
 }
 
-CLEARING_FAULTS = ("gps4_shut_down", "gps6_shut_down", "gps4_pushed_aside", "gps6_pushed_aside")
+CHAPTER7_FAULTS = ("gps4_shut_down", "gps6_shut_down", "gps4_pushed_aside", "gps6_pushed_aside")
 CLEARING_DETECTION = ("healthy", "gps_bias_0.1", "gps_bias_0.3", "gps_noise_1")
+VARIANTS = {
+    "braked": {"robot": {"unpowered_hold": 1.0}},
+    "clearing": {"detector": {"confirmation": "clearing"}},
+}
+"""Sensitivity variants of thesis presets: shut-down robots held with the full motor force, and the
+thesis's looser confirmation rule. Each override merges into the condition's own config section."""
 
 
-def _clearing(experiment: Experiment, conditions: tuple[str, ...]) -> Experiment:
-    """The same runs with the thesis's looser confirmation rule (``detector.confirmation = "clearing"``)."""
-    chosen = {
-        f"{name}_clearing": {
-            **experiment.conditions[name],
-            "detector": {**experiment.conditions[name]["detector"], "confirmation": "clearing"},
-        }
-        for name in conditions
-    }
-    return Experiment(name=f"{experiment.name}_clearing", scenario=experiment.scenario, sizes=experiment.sizes,
+def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -> Experiment:
+    """``experiment``'s ``conditions`` again, each with ``VARIANTS[suffix]`` merged in, named ``*_suffix``."""
+    def merged(overrides: dict[str, Any]) -> dict[str, Any]:
+        return {**overrides, **{section: {**overrides.get(section, {}), **values}
+                                for section, values in VARIANTS[suffix].items()}}
+
+    chosen = {f"{name}_{suffix}": merged(experiment.conditions[name]) for name in conditions}
+    return Experiment(name=f"{experiment.name}_{suffix}", scenario=experiment.scenario, sizes=experiment.sizes,
                       seeds=experiment.seeds, conditions=chosen)
 
 
-PRESETS["detection_clearing"] = _clearing(PRESETS["detection"], CLEARING_DETECTION)
-PRESETS["chapter7_clearing"] = _clearing(PRESETS["chapter7"], CLEARING_FAULTS)
+PRESETS["chapter7_braked"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "braked")
+PRESETS["detection_clearing"] = _variant(PRESETS["detection"], CLEARING_DETECTION, "clearing")
+PRESETS["chapter7_clearing"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "clearing")
 
 THESIS_TABLES = {"chapter4": "4.1", "chapter6": "6.1"}
 """The thesis's per-robot mean table for each fault-free preset."""
@@ -210,18 +198,13 @@ THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
         "gps4_pushed_aside": ("pushed_aside", 4),
         "gps6_pushed_aside": ("pushed_aside", 6),
     },
-    "chapter7_braked": {
-        "gps4_shut_down_braked": ("shut_down", 4),
-        "gps6_shut_down_braked": ("shut_down", 6),
-        "gps4_pushed_aside_braked": ("pushed_aside", 4),
-        "gps6_pushed_aside_braked": ("pushed_aside", 6),
-    },
     "chapter8": {"gps4_relay_bridge": ("relay_bridge", 4), "gps6_relay_bridge": ("relay_bridge", 6)},
 }
 """For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""
-THESIS_CONDITIONS["chapter7_clearing"] = {
-    f"{name}_clearing": THESIS_CONDITIONS["chapter7"][name] for name in CLEARING_FAULTS
-}
+THESIS_CONDITIONS.update({
+    f"chapter7_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS["chapter7"][name] for name in CHAPTER7_FAULTS}
+    for suffix in ("braked", "clearing")
+})
 
 THESIS_ORDERINGS: dict[str, list[Ordering]] = {
     "chapter5": [

@@ -170,6 +170,14 @@ def detection_table(runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _why_missed(suspicion_s: float, met_s: float, meetings_recorded: bool) -> str:
+    if not pd.isna(suspicion_s):
+        return "in a suspicion, not confirmed"
+    if not meetings_recorded:
+        return "not suspected (meetings not recorded)"
+    return "never met a healthy robot" if pd.isna(met_s) else "met, never suspected"
+
+
 def misses(robots: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
     """Every active fault the swarm did not announce, with why it may have escaped: whether a healthy
     robot ever came within radio range after onset, whether anyone suspected it, and how long the
@@ -184,12 +192,7 @@ def misses(robots: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
         else pd.Series(False, index=active.index)
     )
     met = active["met_healthy_s"] if "met_healthy_s" in active else pd.Series(float("nan"), index=active.index)
-    reason = [
-        "in a suspicion, not confirmed" if not pd.isna(suspicion)
-        else ("never met a healthy robot" if pd.isna(when) else "met, never suspected") if was_recorded
-        else "not suspected (meetings not recorded)"
-        for suspicion, when, was_recorded in zip(active["first_suspicion_s"], met, recorded, strict=True)
-    ]
+    reason = [_why_missed(*row) for row in zip(active["first_suspicion_s"], met, recorded, strict=True)]
     return pd.DataFrame({
         "condition": active["condition"].to_numpy(),
         "seed": active["seed"].to_numpy(),
