@@ -14,7 +14,9 @@ move it in pairs:
    hears;
 3. **push**: when both are ready they push together towards the goal,
    sharing over the radio how far each is from its slot; the pair slows
-   down when either lags and regroups when one falls too far behind;
+   down when either lags and regroups when one falls too far behind; a
+   pair whose container has stalled short of its goal moves to another
+   lane (a sideways shift of its goal point) and pushes on along it;
 4. at the loading circle they sweep the container round, turning the push
    line gradually, towards the collection circle and carry on;
 5. in the collection circle (deep enough, or as deep as earlier containers
@@ -60,9 +62,16 @@ TO_LOADING, TO_COLLECTION = 0, 1
 SAME_OBJECT = 0.15
 LOST_AFTER = 4.0
 PUSH_BLIND = 2.0
+CARRY_UNSEEN = 15.0
+"""Seconds a pushing pair may go on with neither camera seeing the container, even while touching something:
+pushers that lose the container and push each other (or a wall) would otherwise carry a phantom. Normal
+pushing leaves both cameras blind for at most about 5 s."""
 PEER_SILENT = 3.0
 WAIT_TIMEOUT = 240.0
 JOIN_TIMEOUT = 90.0
+ALIGN_TIMEOUT = 90.0
+"""Seconds a finder may circle for its slot; a slot it cannot reach (against a wall, or behind a touching
+container) makes it give up and leave that container alone for a while."""
 REGROUP_TIMEOUT = 60.0
 BACK_OFF_TIME = 2.0
 AVOID_FOR = 60.0
@@ -70,18 +79,25 @@ LAG_SLOW = 0.03
 LAG_REGROUP = 0.08
 PUSH_SPEED = 0.8
 ARRIVE_DEPTH = 0.03
-"""How far inside the loading circle a container must be before the pair turns for the collection circle."""
+"""How far inside the loading circle (its true edge, not the pair's lane-shifted goal) a container must be
+before the pair turns for the collection circle."""
+INSIDE_DEPTH = 0.05
+"""A stalled container within the collection circle's radius less this of the pair's goal point (on the
+circle's far side) counts as delivered: measuring from the goal, not the circle's centre, keeps containers
+stalled at the near edge, where they would wall the circle off, from counting."""
 COLLECTED_WITHIN = 0.1
 """How close to its goal point in the collection circle a pair takes a container (deep, to leave room)."""
 FAR_SIDE = 0.25
 """How far past the collection circle's centre (m, in +y, away from the loading circle) pairs aim."""
-LEFT_NEAR_COLLECTION = 0.4
-"""A container found this close outside the collection circle was left there by an earlier pair, so it has
-been loaded already: take it straight to collection."""
 STALL_PROGRESS = 0.01
 STALL_TIME = 3.0
 """A pair whose container has come no closer to the goal by STALL_PROGRESS metres in STALL_TIME seconds is
 stalled; in the collection circle (behind earlier containers, say) that counts as delivered."""
+LEFT_NEAR_COLLECTION = 0.4
+"""A container found this close outside the collection circle was most likely left there by an earlier pair
+after loading (robots cannot see whether it was), so it goes straight to collection."""
+REROUTE_AFTER = 10.0
+"""Seconds a pair may stay stalled short of its goal before the finder moves the pair to the next lane."""
 LATERAL_GAIN = 4.0
 LINE_TURN_RATE = 0.15
 LANES = np.array([-0.2, 0.0, 0.2, -0.1, 0.1])
@@ -114,7 +130,7 @@ class PairTransporter:
             self.wander = BraitenbergWander(k.layout.fields["ir"].slice)
         loading, collection = k.zones["loading"], k.zones["collection"]
         self.goals = np.array([loading.center, collection.center], dtype=float)
-        self.arrive = np.array([loading.radius - ARRIVE_DEPTH, COLLECTED_WITHIN])
+        self.loading_radius = loading.radius
         self.collection = np.array(collection.center, dtype=float)
         self.collection_radius = collection.radius
         self.reach = k.object_radius + k.robot_radius
@@ -129,6 +145,7 @@ class PairTransporter:
         self.last_gps = np.zeros((n, 2))
         self.sees = np.zeros(n, dtype=bool)
         self.pair_blind = np.zeros(n)
+        self.pair_unseen = np.zeros(n)
         self.phase = np.zeros(n, dtype=int)
         self.peer = np.full(n, -1)
         self.side = np.zeros(n)
@@ -155,6 +172,18 @@ class PairTransporter:
             self.avoid_until[mask] = self.time + AVOID_FOR
         self.peer[mask] = -1
         self._enter(mask, WANDER)
+
+    def _set_lane(self, mask: np.ndarray, lanes: np.ndarray) -> None:
+        """Move the masked robots to ``lanes`` (one per robot, read where masked) and restart their stall watch.
+
+        A stalled finder moves its pair to the next lane, so that a container
+        held up by others (at the collection circle's near edge, say) is
+        pushed in along another line; its partner follows the lane the finder
+        broadcasts.
+        """
+        self.lane[mask] = lanes[mask]
+        self.best_distance[mask] = np.inf
+        self.stalled[mask] = 0.0
 
     def _goal_points(self) -> np.ndarray:
         """Each robot's goal point in each zone, (N, 2, 2): the zone's centre shifted by the pair's lane.
@@ -228,7 +257,8 @@ class PairTransporter:
         front IR sensors assumes it moved as the pusher did. The pair counts
         the container as lost only when neither camera sees it and neither
         robot touches it (``touching`` includes the peer's contact, which the
-        pair shares through the IR readings every packet carries).
+        pair shares through the IR readings every packet carries), or when
+        neither camera has seen it for ``CARRY_UNSEEN`` seconds.
         """
         camera = near_target
         carried = (self.state == PUSH) & ~camera & _front_contact(s.ir)
@@ -246,6 +276,8 @@ class PairTransporter:
         self.sees = tracking
         in_touch = near_target | touching | peer_sees | (self.state != PUSH)
         self.pair_blind = np.where(in_touch, 0.0, self.pair_blind + self.k.dt)
+        in_view = near_target | peer_sees | (self.state != PUSH)
+        self.pair_unseen = np.where(in_view, 0.0, self.pair_unseen + self.k.dt)
 
     def _wanderers(self, s: Senses, heard: messages.Heard, seen_at: np.ndarray) -> None:
         wandering = self.state == WANDER
@@ -285,6 +317,7 @@ class PairTransporter:
         self._give_up(finding & (self.unseen > LOST_AFTER) & (self.state != WAIT), avoid=False)
         close = np.hypot(*(self.target - s.gps).T) < self.reach + 0.08
         self._enter((self.state == APPROACH) & close, ALIGN)
+        self._give_up((self.state == ALIGN) & (self.clock > ALIGN_TIMEOUT), avoid=True)
         self._give_up((self.state == WAIT) & (self.peer < 0) & (self.clock > WAIT_TIMEOUT), avoid=True)
         offers = (
             heard.of_kind(messages.PARTNER)
@@ -314,25 +347,31 @@ class PairTransporter:
         peer_ready = peer_heard & (peer_msg[:, messages.READY] > 0.5)
         go = STARTING[self.state] & (self.peer >= 0) & self.ready & peer_ready
         self._enter(go, PUSH)
-        self._give_up((self.state == PUSH) & (self.pair_blind > PUSH_BLIND), avoid=False)
+        lost = (self.pair_blind > PUSH_BLIND) | (self.pair_unseen > CARRY_UNSEEN)
+        self._give_up((self.state == PUSH) & lost, avoid=False)
         pushing = self.state == PUSH
         peer_lag = np.where(peer_heard, peer_msg[:, messages.LAG], 0.0)
         self._enter(pushing & (np.maximum(self.lag, peer_lag) > LAG_REGROUP), REGROUP)
         carrying = CARRYING[self.state]
+        follows = PARTNERED[self.state] & (self.side > 0) & peer_heard & (peer_msg[:, messages.KIND] == messages.HELP)
+        self._set_lane(follows & (peer_msg[:, messages.LANE] != self.lane), peer_msg[:, messages.LANE])
         distance = np.hypot(*(self.target[:, None, :] - self._goal_points()).transpose(2, 0, 1))
         to_goal = distance[np.arange(len(self.phase)), self.phase]
         progressing = to_goal < self.best_distance - STALL_PROGRESS
         self.best_distance = np.where(progressing | ~carrying, to_goal, self.best_distance)
         self.stalled = np.where(progressing | ~carrying, 0.0, self.stalled + self.k.dt)
-        inside = distance[:, TO_COLLECTION] < self.collection_radius - 0.05
+        inside = distance[:, TO_COLLECTION] < self.collection_radius - INSIDE_DEPTH
         blocked_inside = inside & (self.stalled > STALL_TIME)
         delivered = (
             carrying
             & (self.phase == TO_COLLECTION)
-            & ((distance[:, TO_COLLECTION] < self.arrive[TO_COLLECTION]) | blocked_inside)
+            & ((distance[:, TO_COLLECTION] < COLLECTED_WITHIN) | blocked_inside)
         )
-        loaded = carrying & (self.phase == TO_LOADING) & (distance[:, TO_LOADING] < self.arrive[TO_LOADING])
+        from_loading = np.hypot(*(self.target - self.goals[TO_LOADING]).T)
+        loaded = carrying & (self.phase == TO_LOADING) & (from_loading < self.loading_radius - ARRIVE_DEPTH)
         self.phase[loaded] = TO_COLLECTION
+        stuck = carrying & (self.side < 0) & ~delivered & (self.stalled > REROUTE_AFTER)
+        self._set_lane(stuck, LANES[(np.abs(LANES[None, :] - self.lane[:, None]).argmin(axis=1) + 1) % len(LANES)])
         self.avoid[delivered] = self.target[delivered]
         self.avoid_until[delivered] = self.time + AVOID_FOR
         self.peer[delivered] = -1
