@@ -100,9 +100,9 @@ REROUTE_AFTER = 10.0
 """Seconds a pair may stay stalled short of its goal before the finder moves the pair to the next lane."""
 LATERAL_GAIN = 4.0
 LINE_TURN_RATE = 0.15
-LANES = np.array([-0.2, 0.0, 0.2, -0.1, 0.1])
-"""Sideways offsets (m) of the goal points; a pair uses its finder's."""
 """Radians per second: how fast a pushing pair turns its push line."""
+LANES = np.array([-0.2, 0.0, 0.2, -0.1, 0.1])
+"""Sideways offsets (m) of the goal points; a pair starts in its finder's and moves to the next when stalled."""
 FRONT = np.array([0, 1, 6, 7])
 """ps0, ps1, ps6, ps7: the sensors that touch a container being pushed."""
 CONTACT_SLACK = 0.025
