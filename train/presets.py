@@ -223,16 +223,6 @@ THESIS_ORDERINGS: dict[str, list[Ordering]] = {
         Ordering("pushing aside beats shutdown, 6 faults (7.3)",
                  ("chapter7", "gps6_pushed_aside", 12), ("chapter7", "gps6_shut_down", 12)),
     ],
-    "chapter7_braked": [
-        Ordering("4 braked shut-down faults slow the task (7.1)",
-                 ("chapter6", "no_faults", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
-        Ordering("6 braked shut-down faults slow the task (7.2)",
-                 ("chapter6", "no_faults", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
-        Ordering("pushing aside beats shutdown, braked, 4 faults (7.3)",
-                 ("chapter7_braked", "gps4_pushed_aside_braked", 12), ("chapter7_braked", "gps4_shut_down_braked", 12)),
-        Ordering("pushing aside beats shutdown, braked, 6 faults (7.3)",
-                 ("chapter7_braked", "gps6_pushed_aside_braked", 12), ("chapter7_braked", "gps6_shut_down_braked", 12)),
-    ],
     "chapter8": [
         Ordering("the bridge beats shutdown, 4 faults (8.2)",
                  ("chapter8", "gps4_relay_bridge", 12), ("chapter7", "gps4_shut_down", 12)),
@@ -244,6 +234,18 @@ THESIS_ORDERINGS: dict[str, list[Ordering]] = {
                  ("chapter7", "gps6_pushed_aside", 12), ("chapter8", "gps6_relay_bridge", 12), similar=True),
     ],
 }
+
+
+def _braked(run: tuple[str, str, int]) -> tuple[str, str, int]:
+    """The braked variant's run for a chapter-7 run; the healthy chapter-6 baseline stays as it is."""
+    experiment, condition, n = run
+    return (f"{experiment}_braked", f"{condition}_braked", n) if experiment == "chapter7" else run
+
+
+THESIS_ORDERINGS["chapter7_braked"] = [
+    Ordering(f"{o.claim}, braked", _braked(o.faster), _braked(o.slower), o.similar)
+    for o in THESIS_ORDERINGS["chapter7"]
+]
 """The thesis's orderings of mean completion times, as ``Ordering(claim, faster side, slower side)``
 (``similar``: the thesis found the two about as fast); each side is (experiment, condition, swarm
 size). The chapter-8 claims compare with the chapter-7 runs, and the chapter-7 faults with the healthy
