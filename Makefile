@@ -24,6 +24,7 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_step.py
+	$(BIN)/python bench/step_breakdown.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -1,0 +1,23 @@
+"""The step breakdown benchmark: its shares are consistent, and it leaves the simulator as it found it."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+
+import step_breakdown
+
+
+def test_breakdown_shares_nest_and_timers_are_removed():
+    originals = [getattr(owner, name) for owner, name, _ in step_breakdown.STAGES]
+    step_time, shares = step_breakdown.breakdown(12, steps=20, repeats=1)
+    assert step_time > 0.0
+    assert all(0.0 < shares[label] < 1.0 for label in shares if "camera" not in label)
+    top_level = sum(share for label, share in shares.items() if not label.startswith(" "))
+    assert top_level <= 1.0
+    sensing = [share for label, share in shares.items() if label.startswith(" ") and "summary" not in label]
+    assert sum(sensing) <= shares["sense"]
+    assert shares["  radio summary"] <= shares["observe"]
+    assert [getattr(owner, name) for owner, name, _ in step_breakdown.STAGES] == originals
