@@ -116,6 +116,12 @@ def _front_contact(ir: np.ndarray) -> np.ndarray:
     return ir[:, FRONT].max(axis=1) > CONTACT
 
 
+def _next_lane(lanes: np.ndarray) -> np.ndarray:
+    """The entry of ``LANES`` after each of ``lanes`` (which may be a broadcast value), wrapping round."""
+    current = np.abs(LANES[None, :] - lanes[:, None]).argmin(axis=1)
+    return LANES[(current + 1) % len(LANES)]
+
+
 class PairTransporter:
     """Scripted pair transporters; ``wander`` is the replaceable wander slot."""
 
@@ -371,7 +377,7 @@ class PairTransporter:
         loaded = carrying & (self.phase == TO_LOADING) & (from_loading < self.loading_radius - ARRIVE_DEPTH)
         self.phase[loaded] = TO_COLLECTION
         stuck = carrying & (self.side < 0) & ~delivered & (self.stalled > REROUTE_AFTER)
-        self._set_lane(stuck, LANES[(np.abs(LANES[None, :] - self.lane[:, None]).argmin(axis=1) + 1) % len(LANES)])
+        self._set_lane(stuck, _next_lane(self.lane))
         self.avoid[delivered] = self.target[delivered]
         self.avoid_until[delivered] = self.time + AVOID_FOR
         self.peer[delivered] = -1

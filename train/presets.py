@@ -234,6 +234,11 @@ THESIS_ORDERINGS: dict[str, list[Ordering]] = {
                  ("chapter7", "gps6_pushed_aside", 12), ("chapter8", "gps6_relay_bridge", 12), similar=True),
     ],
 }
+"""The thesis's orderings of mean completion times, as ``Ordering(claim, faster side, slower side)``
+(``similar``: the thesis found the two about as fast); each side is (experiment, condition, swarm
+size). The chapter-8 claims compare with the chapter-7 runs, and the chapter-7 faults with the healthy
+12-robot swarm of chapter 6 (the same runs as the healthy chapter-7 condition, less the detector, which
+in a healthy swarm only watches)."""
 
 
 def _braked(run: tuple[str, str, int]) -> tuple[str, str, int]:
@@ -246,10 +251,5 @@ THESIS_ORDERINGS["chapter7_braked"] = [
     Ordering(f"{o.claim}, braked", _braked(o.faster), _braked(o.slower), o.similar)
     for o in THESIS_ORDERINGS["chapter7"]
 ]
-"""The thesis's orderings of mean completion times, as ``Ordering(claim, faster side, slower side)``
-(``similar``: the thesis found the two about as fast); each side is (experiment, condition, swarm
-size). The chapter-8 claims compare with the chapter-7 runs, and the chapter-7 faults with the healthy
-12-robot swarm of chapter 6 (the same runs as the healthy chapter-7 condition, less the detector, which
-in a healthy swarm only watches)."""
 ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
 """Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""
