@@ -101,6 +101,13 @@ REROUTE_AFTER = 10.0
 LATERAL_GAIN = 4.0
 LINE_TURN_RATE = 0.15
 """Radians per second: how fast a pushing pair turns its push line."""
+SWEEP_ANGLE = 0.3
+"""A pushing pair whose push line is still this many radians (or more) from its goal is sweeping round."""
+SWEEP_SPEED = 0.35
+"""Push speed (fraction of full speed, about 4.5 cm/s) while sweeping round: at ``LINE_TURN_RATE`` that keeps
+the turn's radius near 0.3 m, inside the 0.5 m loading circle. At full push speed the radius is about 0.7 m,
+and a pair turning north at the circle carried its container on into the east wall, where no slot behind it
+can be reached (20 robots seed 4)."""
 LANES = np.array([-0.2, 0.0, 0.2, -0.1, 0.1])
 """Sideways offsets (m) of the goal points; a pair starts in its finder's and moves to the next when stalled."""
 FRONT = np.array([0, 1, 6, 7])
@@ -158,6 +165,7 @@ class PairTransporter:
         self.ready = np.zeros(n, dtype=bool)
         self.lag = np.zeros(n)
         self.line_angle = np.zeros(n)
+        self.sweeping = np.zeros(n, dtype=bool)
         self.lane = np.zeros(n)
         self.best_distance = np.zeros(n)
         self.stalled = np.zeros(n)
@@ -205,19 +213,38 @@ class PairTransporter:
         points[:, TO_COLLECTION, 1] += FAR_SIDE
         return points
 
+    def _phase_towards(self, goal: np.ndarray) -> np.ndarray:
+        """The phase of each broadcast goal point (M, 2): towards the zone whose centre it is nearer.
+
+        A partner takes its finder's phase from the goal the finder
+        broadcasts: a container found just outside the collection circle
+        goes straight there (``LEFT_NEAR_COLLECTION``), and a partner that
+        assumed the loading circle pushed along another line than its
+        finder, so the pair never moved it (14 robots seed 8).
+        """
+        to_zone = np.hypot(*(goal[:, None, :] - self.goals[None, :, :]).transpose(2, 0, 1))
+        return np.where(to_zone[:, TO_COLLECTION] < to_zone[:, TO_LOADING], TO_COLLECTION, TO_LOADING)
+
     def _slots(self) -> tuple[np.ndarray, np.ndarray]:
         """Each robot's pushing slot and push line for its container and goal.
 
         While pushing, the line turns towards the goal at most
         ``LINE_TURN_RATE``, so that at the loading circle a pair sweeps the
         container round towards the collection circle instead of stopping
-        to regroup in what is usually a crowded place.
+        to regroup in what is usually a crowded place. A regrouping pair
+        keeps its push line, so that pushing resumes the sweep: snapping the
+        line to the goal let a pair that turned for collection at the
+        circle's edge and then regrouped push its container straight to
+        collection, never loaded (12 robots seed 4, on an earlier version).
         """
         goal = self._goal_points()[np.arange(len(self.phase)), self.phase]
         towards = goal - self.target
         wanted = np.arctan2(towards[:, 1], towards[:, 0])
-        step = np.clip(heading_error(self.line_angle, wanted), -LINE_TURN_RATE * self.k.dt, LINE_TURN_RATE * self.k.dt)
-        self.line_angle = np.where(self.state == PUSH, self.line_angle + step, wanted)
+        error = heading_error(self.line_angle, wanted)
+        step = np.clip(error, -LINE_TURN_RATE * self.k.dt, LINE_TURN_RATE * self.k.dt)
+        self.sweeping = (self.state == PUSH) & (np.abs(error) >= SWEEP_ANGLE)
+        turned = np.where(self.state == REGROUP, self.line_angle, wanted)
+        self.line_angle = np.where(self.state == PUSH, self.line_angle + step, turned)
         line = np.stack((np.cos(self.line_angle), np.sin(self.line_angle)), axis=1)
         perpendicular = np.stack((line[:, 1], -line[:, 0]), axis=1)
         slot = self.target - line * self.behind + perpendicular * (self.side * self.side_offset)[:, None]
@@ -299,7 +326,7 @@ class PairTransporter:
             self.peer_silent[rows] = 0.0
             self.target[rows] = msg[:, [messages.X, messages.Y]]
             self.lane[rows] = msg[:, messages.LANE]
-            self.phase[rows] = TO_LOADING
+            self.phase[rows] = self._phase_towards(msg[:, [messages.TX, messages.TY]])
             self.side[rows] = 1.0
             self._enter(answer, JOIN)
         claimed = heard.near(messages.HELP, seen_at, SAME_OBJECT) | heard.near(messages.PARTNER, seen_at, SAME_OBJECT)
@@ -361,6 +388,7 @@ class PairTransporter:
         carrying = CARRYING[self.state]
         follows = PARTNERED[self.state] & (self.side > 0) & peer_heard & (peer_msg[:, messages.KIND] == messages.HELP)
         self._set_lane(follows & (peer_msg[:, messages.LANE] != self.lane), peer_msg[:, messages.LANE])
+        self.phase[follows] = self._phase_towards(peer_msg[follows][:, [messages.TX, messages.TY]])
         distance = np.hypot(*(self.target[:, None, :] - self._goal_points()).transpose(2, 0, 1))
         to_goal = distance[np.arange(len(self.phase)), self.phase]
         progressing = to_goal < self.best_distance - STALL_PROGRESS
@@ -427,6 +455,7 @@ class PairTransporter:
             peer_lag = np.where(peer.heard, peer.payload[:, messages.LAG], 0.0)
             worst = np.maximum(self.lag, peer_lag)
             speed = PUSH_SPEED * np.clip(1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW), 0.0, 1.0)
+            speed = np.where(self.sweeping, np.minimum(speed, SWEEP_SPEED), speed)
             desired = np.arctan2(line[:, 1], line[:, 0]) + np.clip(LATERAL_GAIN * lateral, -0.4, 0.4)
             turn = 0.8 * heading_error(heading, desired)
             command[pushing] = wheels(speed[pushing], turn[pushing])

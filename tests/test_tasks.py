@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -174,6 +176,57 @@ def test_a_pair_turns_for_collection_only_inside_the_true_loading_circle(at, loa
     pair._pairs(peer_msg, heard)
     expected = transporter.TO_COLLECTION if loaded else transporter.TO_LOADING
     assert list(pair.phase) == [expected, expected]
+
+
+def test_a_partner_takes_its_finders_phase_from_the_broadcast_goal():
+    """A finder that takes a container found near the collection circle straight there must not get a
+    partner that pushes it towards the loading circle."""
+    pair, peer_msg, heard, _ = _pushing_pair(transporter.TO_COLLECTION, (4.3, 3.5), 0.0)
+    pair.phase[1] = transporter.TO_LOADING
+    peer_msg[1, [messages.TX, messages.TY]] = pair._goal_points()[0, transporter.TO_COLLECTION]
+    pair._pairs(peer_msg, heard)
+    assert list(pair.phase) == [transporter.TO_COLLECTION, transporter.TO_COLLECTION]
+
+
+def test_a_pair_slows_down_while_it_sweeps_its_push_line_round():
+    """At full push speed a 135-degree turn of the push line carries the container some 0.7 m round; the
+    pair slows to SWEEP_SPEED while the line is far from its goal, and pushes at full speed once aligned."""
+    pair, _, _, senses = _pushing_pair(transporter.TO_COLLECTION, (4.25, 1.0), 0.0)
+    goal = pair._goal_points()[0, transporter.TO_COLLECTION]
+    aligned_angle = np.arctan2(goal[1] - 1.0, goal[0] - 4.25)
+    obs = np.zeros((2, pair.k.layout.size))
+
+    def push_speed(line_angle: float) -> np.ndarray:
+        """Mean wheel command of both pushers, each in its slot and facing along the push line."""
+        pair.line_angle[:] = line_angle
+        slot, line = pair._slots()
+        pair.line_angle[:] = line_angle
+        in_slot = dataclasses.replace(senses, gps=slot, heading=np.arctan2(line[:, 1], line[:, 0]))
+        peer = messages.Packet(
+            payload=messages.empty_payload(2, pair.k.payload_size), gps=slot[::-1], ir=senses.ir,
+            heard=np.ones(2, dtype=bool),
+        )
+        return pair._command(obs, in_slot, peer).wheels.mean(axis=1)
+
+    assert push_speed(aligned_angle - 3 * np.pi / 4) == pytest.approx([transporter.SWEEP_SPEED] * 2, abs=1e-6)
+    assert pair.sweeping.all()
+    assert push_speed(aligned_angle) == pytest.approx([transporter.PUSH_SPEED] * 2, abs=1e-6)
+    assert not pair.sweeping.any()
+
+
+def test_a_regrouping_pair_keeps_its_push_line_and_a_forming_one_aims_at_the_goal():
+    """A regroup in the middle of the sweep at the loading circle must resume the sweep, not point the
+    line straight at the collection circle (which carried a never-loaded container there)."""
+    pair, _, _, _ = _pushing_pair(transporter.TO_COLLECTION, (4.0, 1.0), 0.0)
+    goal = pair._goal_points()[0, transporter.TO_COLLECTION]
+    aligned_angle = np.arctan2(goal[1] - 1.0, goal[0] - 4.0)
+    pair.state[:] = transporter.REGROUP
+    pair.line_angle[:] = aligned_angle - 2.0
+    pair._slots()
+    assert pair.line_angle == pytest.approx([aligned_angle - 2.0] * 2)
+    pair.state[:] = transporter.JOIN
+    pair._slots()
+    assert pair.line_angle == pytest.approx([aligned_angle] * 2)
 
 
 @pytest.mark.slow
