@@ -13,7 +13,7 @@ from the scenario config, not from the simulation state.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -77,6 +77,14 @@ class Controller(Protocol):
 
     def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
         """Commands for all robots from their observations (N, D) and inboxes."""
+
+
+@runtime_checkable
+class ReportsStats(Protocol):
+    """A controller that also keeps counters of its own, which ``train/episode.py`` adds to the run row."""
+
+    def stats(self) -> dict[str, int]:
+        """The counters so far this episode, by column name."""
 
 
 class Policy(Protocol):

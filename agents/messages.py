@@ -41,10 +41,12 @@ def empty_payload(n_robots: int, size: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Heard:
-    """The packets each robot received this step, (N, K, ...): payloads, who sent them, their GPS and IR."""
+    """The packets each robot received this step, (N, K, ...): payloads, who sent them, through how many
+    relays (``hops``), their GPS and IR."""
 
     valid: np.ndarray
     origin: np.ndarray
+    hops: np.ndarray
     payload: np.ndarray
     gps: np.ndarray
     ir: np.ndarray
@@ -55,6 +57,7 @@ class Heard:
         return cls(
             valid=inbox.valid,
             origin=inbox.origin,
+            hops=inbox.hops,
             payload=content[..., PAYLOAD_START:],
             gps=content[..., GPS],
             ir=content[..., IR],

@@ -11,14 +11,17 @@ move it in pairs:
 2. **partner**: a wandering robot that hears a help request (within radio
    range) announces itself, goes to the second slot beside the finder and
    says when it is ready; the finder takes the lowest-numbered partner it
-   hears;
+   hears. The partner takes the finder's goal (loading or collection
+   circle) from the goal point in the request;
 3. **push**: when both are ready they push together towards the goal,
    sharing over the radio how far each is from its slot; the pair slows
    down when either lags and regroups when one falls too far behind; a
    pair whose container has stalled short of its goal moves to another
    lane (a sideways shift of its goal point) and pushes on along it;
 4. at the loading circle they sweep the container round, turning the push
-   line gradually, towards the collection circle and carry on;
+   line gradually and slowing down while it is far from the goal (so the
+   sweep stays inside the circle), towards the collection circle and carry
+   on; a pair that regroups keeps its push line and resumes the sweep;
 5. in the collection circle (deep enough, or as deep as earlier containers
    let them) they back off and wander again.
 
@@ -172,6 +175,12 @@ class PairTransporter:
         self.avoid = np.full((n, 2), -10.0)
         self.avoid_until = np.zeros(n)
         self.time = 0.0
+        self.relayed_answers = 0
+        """Help requests answered that the partner heard only through a relay (a bridging robot, 8.1)."""
+
+    def stats(self) -> dict[str, int]:
+        """Counters for the episode's run row: how often a relay found a finder its partner."""
+        return {"relayed_help_answered": self.relayed_answers}
 
     # -- helpers ------------------------------------------------------------
 
@@ -322,6 +331,7 @@ class PairTransporter:
             choice = requests.argmax(axis=1)
             rows = np.flatnonzero(answer)
             msg = heard.payload[rows, choice[rows]]
+            self.relayed_answers += int(np.count_nonzero(heard.hops[rows, choice[rows]]))
             self.peer[rows] = heard.origin[rows, choice[rows]]
             self.peer_silent[rows] = 0.0
             self.target[rows] = msg[:, [messages.X, messages.Y]]

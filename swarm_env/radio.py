@@ -125,6 +125,8 @@ class Radio:
         self.dropped = np.zeros(n_robots, dtype=np.int64)
         self.delivered = np.zeros(n_robots, dtype=np.int64)
         self.sent = np.zeros(n_robots, dtype=np.int64)
+        self.relayed = np.zeros(n_robots, dtype=np.int64)
+        """Packets each robot accepted through a relay (one hop or more): ones it did not hear from their origin."""
         self.relay = np.zeros(n_robots, dtype=bool)
         self.relay[list(config.relays)] = True
         self.sending = np.ones(n_robots, dtype=bool)
@@ -184,6 +186,7 @@ class Radio:
             counts = np.minimum(counts, capacity)
         self.delivered += counts
         if relayed:
+            self.relayed += np.bincount(header[header[:, HOPS] > 0, RX], minlength=self.n_robots)
             np.maximum.at(self.last_seen, (header[:, RX], header[:, ORIGIN]), header[:, SEQ])
         else:
             self.last_seen[header[:, RX], header[:, ORIGIN]] = header[:, SEQ]

@@ -88,6 +88,21 @@ def test_relay_extends_reach_by_one_hop_per_step(quiet):
     assert not _heard(silent, 2, 0).any()
 
 
+def test_packets_accepted_through_a_relay_are_counted_per_receiver(quiet):
+    sim = _sim(quiet, [0.5, 0.85, 1.2], relays=(1,))
+    through_relay = np.zeros(3, dtype=int)
+    for _ in range(10):
+        sim.step(np.zeros((3, 2)))
+        inbox = sim.radio.inbox
+        through_relay += (inbox.valid & (inbox.hops > 0)).sum(axis=1)
+    assert through_relay[0] > 0 and through_relay[2] > 0 and through_relay[1] == 0
+    assert sim.radio.relayed.tolist() == through_relay.tolist()
+    direct = _sim(quiet, [0.5, 0.85, 1.2])
+    for _ in range(10):
+        direct.step(np.zeros((3, 2)))
+    assert not direct.radio.relayed.any()
+
+
 def test_hop_limit_stops_relaying(quiet):
     xs = [0.5, 0.85, 1.2, 1.55]
     sim = _sim(quiet, xs, relays=(1, 2), hop_limit=1)

@@ -12,11 +12,15 @@ from train.episode import run_episode
 BRIDGE_STARTS = ((0.5, 0.5, 0.0), (0.8, 0.5, 0.0), (1.1, 0.5, 0.0), (0.8, 0.75, 0.0))
 
 
-def _bridge_sim(**overrides):
-    config = scenario_config(
-        "Wander-v0", n_robots=4, starts=BRIDGE_STARTS, detector={"recovery": "bridge"},
+def _bridge_config(recovery="bridge", **overrides):
+    return scenario_config(
+        "Wander-v0", n_robots=4, starts=BRIDGE_STARTS, detector={"recovery": recovery},
         faults=[{"device": "gps", "mode": "bias", "magnitude": 1.0, "robots": (1,)}], **overrides,
     )
+
+
+def _bridge_sim(**overrides):
+    config = _bridge_config(**overrides)
     sim = Simulator(config)
     sim.reset(0)
     return sim
@@ -41,6 +45,13 @@ def test_relay_bridge_carries_packets_beyond_range_until_its_battery_is_empty():
     for _ in range(20):
         sim.step(np.array([[0.0, 0.0], [1.0, 1.0], [0.0, 0.0], [0.0, 0.0]]))
     assert np.allclose(sim.world.robot_pos[1], position, atol=1e-3), "a bridge ignores wheel commands"
+
+
+def test_the_run_row_counts_packets_that_came_through_the_bridge():
+    bridged = run_episode(_bridge_config(max_time=5.0), 0).run
+    assert bridged["relayed_packets"] > 0
+    shut_down = run_episode(_bridge_config("shutdown", max_time=5.0), 0).run
+    assert shut_down["relayed_packets"] == 0
 
 
 def test_a_flat_bridge_stops_relaying():

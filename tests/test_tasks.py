@@ -120,6 +120,25 @@ def _pushing_pair(phase: int, target: tuple[float, float], lane: float) -> tuple
     return pair, peer_msg, np.ones(2, dtype=bool), Senses.read(obs, pair.k)
 
 
+@pytest.mark.parametrize("hops", [0, 1])
+def test_a_wanderer_answers_a_help_request_and_counts_it_if_a_relay_brought_it(hops):
+    config = swarm_env.scenario_config("Transport-v0", n_robots=2)
+    sim = Simulator(config)
+    obs = sim.reset(0)
+    pair = transporter.PairTransporter()
+    pair.reset(Knowledge.from_config(config), sim.rng)
+    payload = messages.empty_payload(2, config.radio.payload_size)[:, None, :]
+    payload[1, 0, [messages.KIND, messages.X, messages.Y, messages.PEER]] = messages.HELP, 2.5, 2.5, -1
+    heard = messages.Heard(
+        valid=np.array([[False], [True]]), origin=np.array([[-1], [0]]), hops=np.array([[0], [hops]]),
+        payload=payload, gps=np.zeros((2, 1, 2)), ir=np.zeros((2, 1, 8)),
+    )
+    senses = Senses.read(obs, pair.k)
+    pair._wanderers(senses, heard, senses.blob_position(pair.k.object_radius))
+    assert pair.state[1] == transporter.JOIN and pair.peer[1] == 0
+    assert pair.stats() == {"relayed_help_answered": hops}
+
+
 def test_a_stalled_pair_moves_to_the_next_lane_together():
     first = 0.0
     pair, peer_msg, heard, _ = _pushing_pair(transporter.TO_COLLECTION, (4.25, 3.0), first)

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.base import Command, Controller, Knowledge
+from agents.base import Command, Controller, Knowledge, ReportsStats
 from agents.forager import Forager
 from agents.transporter import PairTransporter
 from agents.wander import BraitenbergWander
@@ -91,13 +91,14 @@ def run_episode(
     wall = time.perf_counter() - start
     if renderer is not None:
         renderer.close()
-    return _result(config, seed, sim, wall, labels or {}, frames)
+    return _result(config, seed, sim, controller, wall, labels or {}, frames)
 
 
 def _result(
     config: ScenarioConfig,
     seed: int,
     sim: Simulator,
+    controller: Controller,
     wall: float,
     labels: dict[str, Any],
     frames: list[np.ndarray],
@@ -124,7 +125,10 @@ def _result(
         "delivery_times_s": [delivered[i] for i in sorted(delivered)],
         "steps": int(sim.steps),
         "wall_s": wall,
+        "relayed_packets": int(sim.radio.relayed.sum()),
     }
+    if isinstance(controller, ReportsStats):
+        run.update(controller.stats())
     detection = robot_detection(sim.events, truth["faults"], n, truth["flat_at"], truth["met_at"])
     if config.faults or config.detector is not None:
         run.update(run_detection(detection, sim.time))
