@@ -44,6 +44,8 @@ def test_fault_sweep_reports_detection(tmp_path: Path):
     assert table.loc[0, "onset->shutdown s"] != "-"
     compared = compare_faults(runs, {"shut_down": ("shut_down", 3)}, "foraging")
     assert compared.loc[0, "thesis time s"] == pytest.approx(175.34)
+    assert compared.loc[0, "relayed packets/run"] == 0.0, "shutdown leaves no relay"
+    assert compared.loc[0, "partners via relay"] == "-", "the forager keeps no relay counter"
     robots = store.robots()
     assert set(robots.loc[robots["fault_device"] == "gps", "diagnosis"]) == {"gps"}
 

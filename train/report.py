@@ -134,13 +134,28 @@ def compare_faults(runs: pd.DataFrame, conditions: dict[str, tuple[str, int]], t
             "detected": f"{int(group['faults_detected'].sum())}/{int(group['faults_active'].sum())}"
             if has_detector else "-",
             "false": int(group["false_announcements"].sum()) if has_detector else 0,
+            "relayed packets/run": _per_run(group, "relayed_packets"),
+            "partners via relay": _total(group, "relayed_help_answered"),
         })
     return pd.DataFrame(rows)
 
 
+def _recorded(group: pd.DataFrame, column: str) -> bool:
+    """Whether every run of the group has ``column`` (runs stored before it existed do not)."""
+    return column in group and not group[column].isna().any()
+
+
+def _per_run(group: pd.DataFrame, column: str) -> float | str:
+    return round(float(group[column].mean()), 1) if _recorded(group, column) else "-"
+
+
+def _total(group: pd.DataFrame, column: str) -> int | str:
+    return int(group[column].sum()) if _recorded(group, column) else "-"
+
+
 def _met(group: pd.DataFrame) -> str:
     """How many active faults had a healthy robot in radio range ('-' for runs stored before it was recorded)."""
-    if "faults_met" not in group or group["faults_met"].isna().any():
+    if not _recorded(group, "faults_met"):
         return "-"
     return f"{int(group['faults_met'].sum())}/{int(group['faults_active'].sum())}"
 
