@@ -130,26 +130,29 @@ def test_thesis_orderings_are_tested_not_just_compared(slow_times, holds):
 
 def test_unannounced_faults_are_listed_with_why_they_escaped():
     from swarm_env.diagnosis import Event
-    from train.detection import robot_detection, run_detection
+    from train.detection import events_json, robot_detection, run_detection
     from train.report import misses
 
     nan = float("nan")
     faults = [{"robot": r, "device": "gps", "mode": "noise", "magnitude": 1.0, "onset_s": 10.0, "active": True}
               for r in (0, 1, 2)]
-    events = [Event(11.0, "suspicion", 1, 3), Event(12.0, "suspicion", 2, 3), Event(20.0, "announcement", 2, 3)]
+    events = [Event(11.0, "suspicion", 1, 3), Event(12.0, "suspicion", 2, 3), Event(20.0, "announcement", 2, 3),
+              Event(13.0, "suspicion", 1, 2), Event(14.0, "suspicion", 1, 3)]
     rows = robot_detection(events, faults, 4, met_at=[nan, 11.0, 12.0, nan])
-    run = {"key": "k", "time_s": 100.0, **run_detection(rows, 100.0)}
+    run = {"key": "k", "time_s": 100.0, **run_detection(rows, 100.0), "events": events_json(events)}
     assert (run["faults_active"], run["faults_met"], run["faults_detected"]) == (3, 2, 1)
     robots = pd.DataFrame([{"key": "k", "condition": "c", "seed": 0, **r} for r in rows])
     table = misses(robots, pd.DataFrame([run]))
     assert table["robot"].tolist() == [0, 1]
     assert table["why missed"].tolist() == ["never met a healthy robot", "in a suspicion, not confirmed"]
     assert table["run left s"].tolist() == [90.0, 90.0]
+    assert table["healthy accusers"].tolist() == [0, 1], "robot 3 counts once; faulty robot 2 not at all"
     assert misses(robots[robots["robot"] == 2], pd.DataFrame([run])).empty, "robot 2 was announced"
     unrecorded = misses(robots.drop(columns="met_healthy_s"), pd.DataFrame([run]).drop(columns="faults_met"))
     assert unrecorded["why missed"].tolist() == [
         "not suspected (meetings not recorded)", "in a suspicion, not confirmed"
     ]
+    assert misses(robots, pd.DataFrame([run]).drop(columns="events"))["healthy accusers"].tolist() == ["-", "-"]
 
 
 @pytest.mark.parametrize(("bridge_times", "holds"), [([1005.0 + 30 * i for i in range(10)], "yes"),

@@ -17,6 +17,7 @@ difference (which, with ten runs, is weak evidence of sameness).
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from importlib import resources
 from typing import NamedTuple
@@ -193,10 +194,37 @@ def _why_missed(suspicion_s: float, met_s: float, meetings_recorded: bool) -> st
     return "never met a healthy robot" if pd.isna(met_s) else "met, never suspected"
 
 
+def _healthy_accusers(robots: pd.DataFrame, runs: pd.DataFrame, missed: pd.DataFrame) -> list[int | str]:
+    """For each missed fault, how many distinct robots, healthy at the time, suspected it after its
+    onset (from the run's event log; '-' where none was stored). A suspicion needs a witness that
+    doubts the same robot to meet the accuser, so one accuser alone cannot convict; two that never
+    met cannot either."""
+    if "events" not in runs:
+        return ["-"] * len(missed)
+    logs = runs.set_index("key")["events"]
+    onsets = robots.groupby("key")[["robot", "fault_onset_s"]].apply(
+        lambda group: dict(zip(group["robot"], group["fault_onset_s"], strict=True))
+    )
+    counts: list[int | str] = []
+    for key, robot, onset in zip(missed["key"], missed["robot"], missed["fault_onset_s"], strict=True):
+        log = logs.get(key)
+        if not isinstance(log, str):
+            counts.append("-")
+            continue
+        fault_at = onsets[key]
+        accusers = {
+            e["by"] for e in json.loads(log)
+            if e["kind"] == "suspicion" and e["robot"] == robot and e["time"] >= onset
+            and not fault_at.get(e["by"], float("nan")) <= e["time"]
+        }
+        counts.append(len(accusers))
+    return counts
+
+
 def misses(robots: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
     """Every active fault the swarm did not announce, with why it may have escaped: whether a healthy
-    robot ever came within radio range after onset, whether anyone suspected it, and how long the
-    run went on after its onset."""
+    robot ever came within radio range after onset, whether anyone suspected it (and how many healthy
+    robots did), and how long the run went on after its onset."""
     active = robots[robots["fault_onset_s"].notna() & robots["announced_s"].isna()]
     if not len(active):
         return pd.DataFrame()
@@ -217,6 +245,7 @@ def misses(robots: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
         "run left s": (end - active["fault_onset_s"]).round(1).to_numpy(),
         "met healthy s": met.round(1).to_numpy(),
         "first suspicion s": active["first_suspicion_s"].round(1).to_numpy(),
+        "healthy accusers": _healthy_accusers(robots, runs, active),
         "why missed": reason,
     })
 
