@@ -140,6 +140,7 @@ class SwarmParallelEnv(ParallelEnv):
                 "energy_used": float(truth["energy_used"][i]),
                 "powered": bool(truth["powered"][i]),
                 "inbox_dropped": int(truth["inbox_dropped"][i]),
+                "inbox_relayed": int(truth["inbox_relayed"][i]),
                 "task": task,
             }
         return out

@@ -416,5 +416,6 @@ class Simulator:
             "powered": self.powered.copy(),
             "halted": self.halted.copy(),
             "inbox_dropped": self.radio.dropped.copy(),
+            "inbox_relayed": self.radio.relayed.copy(),
             "faults": self.faults.truth() if self.faults.any else [],
         }

@@ -40,6 +40,8 @@ def test_relay_bridge_carries_packets_beyond_range_until_its_battery_is_empty():
     assert sim.detector.announced.tolist() == [False, True, False, False]
     assert sim.halted[1] and sim.powered[1] and not sim.shut_down[1]
     assert _relayed_from_0_at_2(sim)
+    relayed = sim.ground_truth()["inbox_relayed"]
+    assert relayed[0] > 0 and relayed[2] > 0 and relayed[1] == 0, "0 and 2 hear each other only through 1"
     assert 1 not in sim.radio.inbox.origin[sim.radio.inbox.valid], "the bridge relays but sends nothing of its own"
     position = sim.world.robot_pos[1].copy()
     for _ in range(20):
