@@ -11,8 +11,11 @@ Figures are medians over repeats, printed as robot-steps/s and as a ratio
 to raw pymunk, plus the real-time factor at 12 robots, and the real-time
 factor of a 10-robot foraging and a 12-robot transport run driven by the
 thesis controllers, and what the exogenous detector adds to the step at 12
-and 1,000 robots (twin swarms timed alternately). Machines here are shared and noisy: compare the
-ratios, not the absolute numbers.
+and 1,000 robots (twin swarms timed alternately), and what the compiled
+kernels save against their numpy references (``swarm_env/compiled.py``;
+the same swarm timed alternately both ways, which the kernels' bit-for-bit
+equality allows). Machines here are shared and noisy: compare the ratios,
+not the absolute numbers.
 """
 
 from __future__ import annotations
@@ -121,6 +124,28 @@ def controller_rtf(scenario_id: str, n_robots: int, steps: int, repeats: int) ->
     return config.dt / statistics.median(times), config.dt / statistics.median(sim_times)
 
 
+def compiled_saving(n_robots: int, repeats: int) -> tuple[float, float]:
+    """Median step time with the numpy references and with the compiled kernels, on one swarm."""
+    from swarm_env import compiled
+
+    sim = Simulator(scenario(n_robots))
+    sim.reset(0)
+    actions = np.random.default_rng(0).uniform(0.2, 1.0, size=(n_robots, 2))
+    steps = max(20, 4000 // n_robots)
+    for _ in range(steps):
+        sim.step(actions)
+    times: list[list[float]] = [[], []]
+    original = compiled.ENABLED
+    try:
+        for _ in range(repeats):
+            for which, enabled in enumerate((False, True)):
+                compiled.ENABLED = enabled
+                times[which].append(per_step(lambda: sim.step(actions), steps, 1))
+    finally:
+        compiled.ENABLED = original
+    return statistics.median(times[0]), statistics.median(times[1])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
@@ -147,6 +172,10 @@ def main() -> None:
         without, with_detector = detector_overhead(n, args.repeats)
         print(f"  {n:>5} robots: {without * 1e6:.0f} us / {with_detector * 1e6:.0f} us = "
               f"+{100 * (with_detector / without - 1):.0f} %")
+    print("compiled kernels: step with the numpy references / with the kernels")
+    for n in (12, 1000):
+        reference, kernels = compiled_saving(n, args.repeats)
+        print(f"  {n:>5} robots: {reference * 1e6:.0f} us / {kernels * 1e6:.0f} us = {reference / kernels:.2f}x")
     print("real-time factor with the thesis controllers, one core (controller + simulator; simulator alone):")
     for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
         total, alone = controller_rtf(scenario_id, n, steps=500, repeats=args.repeats)

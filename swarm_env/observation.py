@@ -28,9 +28,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from gymnasium import spaces
 
+from swarm_env import compiled
 from swarm_env.config import ScenarioConfig
 from swarm_env.robot import epuck
 
@@ -119,7 +121,57 @@ def radio_summary(
     d_signal: np.ndarray,
     sender_gps: np.ndarray,
 ) -> np.ndarray:
-    """(N, 3k) summary of the k nearest direct packets (hops == 0) by d_signal."""
+    """(N, 3k) summary of the k nearest direct packets (hops == 0) by d_signal: the compiled kernel,
+    unless ``SWARM_ENV_COMPILED=0`` (``swarm_env/compiled.py``)."""
+    if compiled.ENABLED:
+        return _radio_summary_compiled(k, float(far), gps, valid, hops, d_signal, sender_gps)
+    return radio_summary_numpy(k, far, gps, valid, hops, d_signal, sender_gps)
+
+
+@numba.njit(cache=True)
+def _radio_summary_compiled(
+    k: int,
+    far: float,
+    gps: np.ndarray,
+    valid: np.ndarray,
+    hops: np.ndarray,
+    d_signal: np.ndarray,
+    sender_gps: np.ndarray,
+) -> np.ndarray:
+    """:func:`radio_summary_numpy` as one loop over robots, with a stable insertion sort of each inbox."""
+    n, capacity = valid.shape
+    out = np.zeros((n, k, len(RADIO_FIELDS)))
+    key = np.empty(capacity)
+    order = np.empty(capacity, dtype=np.int64)
+    for i in range(n):
+        for slot in range(capacity):
+            key[slot] = d_signal[i, slot] if valid[i, slot] and hops[i, slot] == 0 else np.inf
+            order[slot] = slot
+        for slot in range(1, capacity):
+            moving, place = order[slot], slot
+            while place > 0 and key[order[place - 1]] > key[moving]:
+                order[place] = order[place - 1]
+                place -= 1
+            order[place] = moving
+        for rank in range(min(k, capacity)):
+            slot = order[rank]
+            if valid[i, slot] and hops[i, slot] == 0:
+                out[i, rank, 0] = 1.0
+                out[i, rank, 1] = min(d_signal[i, slot], far)
+                out[i, rank, 2] = np.hypot(sender_gps[i, slot, 0] - gps[i, 0], sender_gps[i, slot, 1] - gps[i, 1])
+    return out.reshape(n, k * len(RADIO_FIELDS))
+
+
+def radio_summary_numpy(
+    k: int,
+    far: float,
+    gps: np.ndarray,
+    valid: np.ndarray,
+    hops: np.ndarray,
+    d_signal: np.ndarray,
+    sender_gps: np.ndarray,
+) -> np.ndarray:
+    """The numpy reference of :func:`radio_summary`."""
     n = len(gps)
     out = np.zeros((n, k, len(RADIO_FIELDS)))
     if k == 0:

@@ -338,8 +338,7 @@ class Simulator:
         if sensors.has("ground"):
             collars = world.object_pos if self._has_collar else np.zeros((0, 2))
             collar_radius = cfg.objects.radius + cfg.objects.collar_width if self._has_collar else 0.0
-            points = ground.sensor_points(position, facing)
-            true_ground = ground.reflectance(points, self.zones, collars, collar_radius)
+            true_ground = ground.floor_under(position, facing, self.zones, collars, collar_radius)
             self.ground = ground.read(true_ground, sensors.ground_noise, self.rng)
         else:
             self.ground = np.zeros((n, epuck.N_GROUND))

@@ -26,6 +26,11 @@ class ZoneMap:
         self._half = np.array(half).reshape(-1, 2)
         self._radius = np.array([zone.radius for zone in zones])
 
+    @property
+    def geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Arrays for compiled kernels: (is_circle, centre (Z, 2), half size (Z, 2), radius)."""
+        return self._is_circle, self._center, self._half, self._radius
+
     def index(self, name: str) -> int:
         """Position of the zone called ``name``."""
         return self.names.index(name)

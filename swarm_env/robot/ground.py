@@ -5,17 +5,79 @@ robot (``epuck.GROUND_*``): plain floor, a zone (each zone has its own
 reflectance, so sensors tell them apart) or the black collar around a
 container's base (thesis 6.1), which is darkest and wins over zones. Additive
 Gaussian noise follows; the reading saturates to [0, 1].
+
+:func:`floor_under` runs a compiled kernel equal bit for bit to its numpy
+reference, :func:`sensor_points` then :func:`reflectance`
+(``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
+from swarm_env.compiled import cmul
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.robot import epuck
 
 SENSOR_OFFSET = epuck.GROUND_FORWARD + 1j * epuck.GROUND_RIGHT
 """Ground-sensor points in the robot frame (forward + i * right)."""
+
+
+def floor_under(
+    position: np.ndarray, facing: np.ndarray, zones: ZoneMap, collar_centres: np.ndarray, collar_radius: float
+) -> np.ndarray:
+    """Noise-free reflectance under each robot's ground sensors, (N, 3).
+
+    ``position`` and ``facing`` are complex (N,): centre and ``exp(i heading)``.
+    """
+    if compiled.ENABLED:
+        is_circle, centre, half, radius = zones.geometry
+        table = np.append(zones.reflectance, epuck.FLOOR_REFLECTANCE)
+        return _floor_under_compiled(
+            position, facing, is_circle, centre, half, radius, table, collar_centres, float(collar_radius)
+        )
+    return reflectance(sensor_points(position, facing), zones, collar_centres, collar_radius)
+
+
+@numba.njit(cache=True)
+def _floor_under_compiled(
+    position: np.ndarray,
+    facing: np.ndarray,
+    is_circle: np.ndarray,
+    centre: np.ndarray,
+    half: np.ndarray,
+    radius: np.ndarray,
+    table: np.ndarray,
+    collar_centres: np.ndarray,
+    collar_radius: float,
+) -> np.ndarray:
+    """:func:`sensor_points` and :func:`reflectance` as one loop over sensor points."""
+    n, n_sensors, n_zones = position.shape[0], SENSOR_OFFSET.shape[0], is_circle.shape[0]
+    out = np.empty((n, n_sensors))
+    collar_squared = collar_radius**2
+    for i in range(n):
+        for s in range(n_sensors):
+            point = position[i] + cmul(facing[i], SENSOR_OFFSET[s])
+            x, y = point.real, point.imag
+            value = table[n_zones]
+            for z in range(n_zones):
+                dx, dy = x - centre[z, 0], y - centre[z, 1]
+                if is_circle[z]:
+                    inside = dx * dx + dy * dy <= radius[z] ** 2
+                else:
+                    inside = abs(dx) <= half[z, 0] and abs(dy) <= half[z, 1]
+                if inside:
+                    value = table[z]
+                    break
+            for c in range(collar_centres.shape[0]):
+                dx, dy = x - collar_centres[c, 0], y - collar_centres[c, 1]
+                if dx * dx + dy * dy <= collar_squared:
+                    value = epuck.COLLAR_REFLECTANCE
+                    break
+            out[i, s] = value
+    return out
 
 
 def sensor_points(position: np.ndarray, facing: np.ndarray) -> np.ndarray:

@@ -8,15 +8,21 @@ per-sensor gain (drawn once per episode) and relative Gaussian noise follow,
 then the value saturates at the ADC's 4095 and is divided by it, so the
 observation lies in [0, 1] (1 = touching).
 
-Rays are cast in numpy against circles and the four walls: pymunk's own ray
-queries are 10-28x slower (DESIGN.md). Points and directions are complex
-numbers ``x + iy``, so a rotation by the heading is one multiplication.
+Rays are cast against circles and the four walls, not with pymunk's own
+ray queries, which are 10-28x slower (DESIGN.md). Points and directions are
+complex numbers ``x + iy``, so a rotation by the heading is one
+multiplication. :func:`free_distance` runs a compiled kernel that repeats
+the numpy reference :func:`free_distance_numpy` operation for operation
+(``swarm_env/compiled.py``); at a dozen robots it is some 30 times faster.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
+from swarm_env.compiled import cmul
 from swarm_env.robot import epuck
 
 SENSOR_OFFSET = epuck.IR_FORWARD + 1j * epuck.IR_RIGHT
@@ -76,6 +82,64 @@ def free_distance(
     radius: np.ndarray,
 ) -> np.ndarray:
     """Distance along each of the N x 8 rays to the nearest wall or candidate circle.
+
+    ``viewer[p]`` sees the circle ``(centre[p], radius[p])`` (complex
+    centres). The compiled kernel, unless ``SWARM_ENV_COMPILED=0``.
+    """
+    if compiled.ENABLED:
+        return _free_distance_compiled(position, facing, float(arena_size), viewer, centre, radius)
+    return free_distance_numpy(position, facing, arena_size, viewer, centre, radius)
+
+
+@numba.njit(cache=True)
+def _free_distance_compiled(
+    position: np.ndarray,
+    facing: np.ndarray,
+    arena_size: float,
+    viewer: np.ndarray,
+    centre: np.ndarray,
+    radius: np.ndarray,
+) -> np.ndarray:
+    """:func:`free_distance_numpy` as one loop over rays and one over candidate circles."""
+    n, n_rays = position.shape[0], SENSOR_OFFSET.shape[0]
+    dist = np.empty((n, n_rays))
+    for i in range(n):
+        for s in range(n_rays):
+            origin = position[i] + cmul(facing[i], SENSOR_OFFSET[s])
+            direction = cmul(facing[i], SENSOR_DIRECTION[s])
+            along_x = np.inf
+            if direction.real != 0:
+                along_x = ((arena_size if direction.real > 0 else 0.0) - origin.real) / direction.real
+            along_y = np.inf
+            if direction.imag != 0:
+                along_y = ((arena_size if direction.imag > 0 else 0.0) - origin.imag) / direction.imag
+            dist[i, s] = max(min(along_x, along_y), 0.0)
+    for p in range(viewer.shape[0]):
+        i = viewer[p]
+        for s in range(n_rays):
+            origin = position[i] + cmul(facing[i], SENSOR_OFFSET[s])
+            direction = cmul(facing[i], SENSOR_DIRECTION[s])
+            w = centre[p] - origin
+            b = cmul(w, direction.conjugate()).real
+            c = w.real * w.real + w.imag * w.imag - radius[p] * radius[p]
+            disc = b * b - c
+            t = b - np.sqrt(max(disc, 0.0))
+            if c <= 0.0:
+                dist[i, s] = 0.0
+            elif disc >= 0.0 and t >= 0.0 and t < dist[i, s]:
+                dist[i, s] = t
+    return dist
+
+
+def free_distance_numpy(
+    position: np.ndarray,
+    facing: np.ndarray,
+    arena_size: float,
+    viewer: np.ndarray,
+    centre: np.ndarray,
+    radius: np.ndarray,
+) -> np.ndarray:
+    """The numpy reference of :func:`free_distance`.
 
     ``viewer[p]`` sees the circle ``(centre[p], radius[p])`` (complex centres);
     ``viewer`` is sorted (as :class:`~swarm_env.neighbours.Neighbours` gives

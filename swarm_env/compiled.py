@@ -1,0 +1,84 @@
+"""Compiled (numba) kernels for the step's hot spots, each equal bit for bit to its numpy reference.
+
+At a dozen robots a numpy step is a few hundred array calls of a few
+microseconds each, so call overhead, not arithmetic, sets its cost
+(docs/architecture.md, "Speed"). A kernel replaces one stage's calls with a
+single compiled loop over robots. Each kernel repeats its numpy reference
+operation for operation, so that trajectories, and every result measured
+with the numpy code, stay the same bit for bit (tests/test_compiled.py):
+IEEE addition, multiplication, division and square root round the same
+way in both, and numpy's complex multiply, which uses fused multiply-adds
+where the CPU has them, is matched by :func:`cmul` (the import-time probe
+:func:`numpy_fuses_complex_multiply` says which form numpy uses here).
+
+``SWARM_ENV_COMPILED=0`` in the environment runs the numpy references
+instead (for debugging, and to time one against the other).
+"""
+
+from __future__ import annotations
+
+import os
+from fractions import Fraction
+
+import numba
+import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
+
+from swarm_env.errors import ConfigError
+
+_SWITCH = "SWARM_ENV_COMPILED"
+
+
+def _enabled() -> bool:
+    value = os.environ.get(_SWITCH, "1")
+    if value not in ("0", "1"):
+        raise ConfigError(_SWITCH, value, "'1' (compiled kernels, the default) or '0' (numpy references)")
+    return value == "1"
+
+
+ENABLED = _enabled()
+"""Whether the simulator uses the compiled kernels (read once, at import)."""
+
+
+def _fused(x: float, y: float, z: float) -> float:
+    """x * y + z rounded once, as a fused multiply-add does (exact rationals, one rounding)."""
+    return float(Fraction(x) * Fraction(y) + Fraction(z))
+
+
+def numpy_fuses_complex_multiply() -> bool:
+    """Whether numpy's complex multiply rounds ``re = x*u - y*v`` and ``im = x*v + y*u`` with one fused
+    multiply-add each (as its AVX2/FMA loops do) rather than rounding every product."""
+    a, b = 0.397 - 0.416j, 0.742 - 0.449j
+    product = complex((np.array([a]) * np.array([b]))[0])
+    fused = complex(_fused(a.real, b.real, -(a.imag * b.imag)), _fused(a.real, b.imag, a.imag * b.real))
+    plain = complex(a.real * b.real - a.imag * b.imag, a.real * b.imag + a.imag * b.real)
+    if fused.real == plain.real or fused.imag == plain.imag:
+        raise AssertionError("the probe's operands must round differently fused and unfused, in both parts")
+    return product == fused
+
+
+FUSED = numpy_fuses_complex_multiply()
+
+
+@intrinsic
+def _fma(typingctx, x, y, z):  # type: ignore[no-untyped-def]
+    """LLVM's fused multiply-add, x * y + z with one rounding."""
+    signature = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
+        double = ir.DoubleType()
+        function = builder.module.declare_intrinsic("llvm.fma", [double], ir.FunctionType(double, [double] * 3))
+        return builder.call(function, args)
+
+    return signature, codegen
+
+
+@numba.njit(inline="always")
+def cmul(a: complex, b: complex) -> complex:
+    """Complex product rounded as numpy rounds it on this machine."""
+    x, y, u, v = a.real, a.imag, b.real, b.imag
+    if FUSED:
+        return complex(_fma(x, u, -(y * v)), _fma(x, v, y * u))
+    return complex(x * u - y * v, x * v + y * u)

@@ -1,0 +1,119 @@
+"""The compiled kernels equal their numpy references bit for bit, so trajectories do not depend on them."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pytest
+
+import swarm_env
+from agents.base import Knowledge
+from swarm_env import compiled, observation
+from swarm_env.config import ZoneConfig
+from swarm_env.errors import ConfigError
+from swarm_env.physics.zones import ZoneMap
+from swarm_env.robot import ground, proximity
+from swarm_env.simulator import Simulator
+from train.episode import controller_for
+
+
+@numba.njit
+def _products(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    out = np.empty_like(a)
+    for i in range(a.shape[0]):
+        out[i] = compiled.cmul(a[i], b[i])
+    return out
+
+
+def test_the_compiled_complex_multiply_rounds_as_numpy_does():
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=10_000) + 1j * rng.normal(size=10_000)
+    b = rng.normal(size=10_000) + 1j * rng.normal(size=10_000)
+    assert np.array_equal(_products(a, b), a * b)
+
+
+def _scene(rng: np.random.Generator, n: int, size: float) -> tuple:
+    """Robots, some overlapping each other, one against the west wall facing it, and every pair within
+    0.3 m as candidate circles."""
+    pos = rng.uniform(0.0, size, (n, 2))
+    pos[: n // 4] = rng.uniform(0.0, 0.05, (n // 4, 2)) + pos[n // 4 : n // 2]
+    heading = rng.uniform(-np.pi, np.pi, n)
+    heading[1:4] = [0.0, np.pi / 2, -np.pi / 2]
+    pos[0], heading[0] = (0.0, size / 2), np.pi
+    position, facing = pos[:, 0] + 1j * pos[:, 1], np.exp(1j * heading)
+    gap = np.abs(position[:, None] - position[None, :])
+    viewer, target = np.nonzero((gap < 0.3) & ~np.eye(n, dtype=bool))
+    radius = rng.uniform(0.03, 0.06, len(viewer))
+    return position, facing, size, viewer, position[target], radius
+
+
+@pytest.mark.parametrize(("n", "size"), [(4, 1.5), (12, 1.5), (100, 5.0), (400, 10.0)])
+def test_the_compiled_ray_kernel_equals_the_numpy_reference(n, size):
+    rng = np.random.default_rng(n)
+    for _ in range(5):
+        scene = _scene(rng, n, size)
+        reference = proximity.free_distance_numpy(*scene)
+        assert (reference == 0.0).any() and np.isfinite(reference).all()
+        assert np.array_equal(proximity._free_distance_compiled(*scene), reference)
+
+
+@pytest.mark.parametrize("k", [0, 1, 4, 20])
+def test_the_compiled_radio_summary_equals_the_numpy_reference(k):
+    rng = np.random.default_rng(k)
+    n, capacity = 30, 16
+    valid = rng.random((n, capacity)) < 0.6
+    valid[0] = False
+    hops = rng.integers(0, 3, (n, capacity)) * (rng.random((n, capacity)) < 0.3)
+    d_signal = rng.uniform(0.0, 0.5, (n, capacity))
+    d_signal[1, :8] = 0.25
+    valid[1, :8], hops[1, :8] = True, 0
+    gps, sender_gps = rng.uniform(0, 5, (n, 2)), rng.uniform(0, 5, (n, capacity, 2))
+    args = (k, 0.45, gps, valid, hops, d_signal, sender_gps)
+    reference = observation.radio_summary_numpy(*args)
+    assert reference.shape == (n, 3 * k)
+    assert np.array_equal(observation._radio_summary_compiled(*args), reference)
+
+
+def test_the_compiled_floor_kernel_equals_the_numpy_reference(monkeypatch):
+    config = swarm_env.scenario_config("Transport-v0")
+    zones = ZoneMap((*config.zones, ZoneConfig("strip", "rect", (2.5, 0.3), size=(5.0, 0.6), reflectance=0.2)))
+    rng = np.random.default_rng(0)
+    n = 500
+    position = rng.uniform(0.0, 5.0, n) + 1j * rng.uniform(0.0, 5.0, n)
+    position[:100] = 4.25 + 0.75j + 0.5 * np.exp(1j * rng.uniform(0, 2 * np.pi, 100))
+    facing = np.exp(1j * rng.uniform(-np.pi, np.pi, n))
+    collars = np.column_stack((position[100:110].real, position[100:110].imag)) + rng.normal(0, 0.03, (10, 2))
+    compiled_ = ground.floor_under(position, facing, zones, collars, 0.06)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    reference = ground.floor_under(position, facing, zones, collars, 0.06)
+    assert len(np.unique(reference)) == 5, "floor, three zones and collars all appear"
+    assert np.array_equal(compiled_, reference)
+
+
+def _trajectory(config, seed: int, steps: int) -> list[np.ndarray]:
+    sim = Simulator(config)
+    obs = sim.reset(seed)
+    controller = controller_for(config.task)
+    controller.reset(Knowledge.from_config(config), sim.rng)
+    out = []
+    for _ in range(steps):
+        command = controller.act(obs, sim.radio.inbox)
+        obs, *_ = sim.step(command.wheels, command.payload)
+        out.append(np.concatenate((obs.ravel(), sim.world.robot_pos.ravel())))
+    return out
+
+
+@pytest.mark.parametrize(("scenario", "n"), [("Foraging-v0", 10), ("Transport-v0", 12)])
+def test_trajectories_are_the_same_with_and_without_the_compiled_kernels(monkeypatch, scenario, n):
+    config = swarm_env.scenario_config(scenario, n_robots=n)
+    fast = _trajectory(config, 3, 400)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    reference = _trajectory(config, 3, 400)
+    assert all(np.array_equal(a, b) for a, b in zip(fast, reference, strict=True))
+
+
+@pytest.mark.parametrize("value", ["yes", "", "2"])
+def test_a_bad_switch_value_is_refused_by_name(monkeypatch, value):
+    monkeypatch.setenv("SWARM_ENV_COMPILED", value)
+    with pytest.raises(ConfigError, match="SWARM_ENV_COMPILED"):
+        compiled._enabled()
