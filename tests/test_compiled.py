@@ -11,6 +11,7 @@ from agents.base import Knowledge
 from swarm_env import compiled, observation
 from swarm_env.config import ZoneConfig
 from swarm_env.errors import ConfigError
+from swarm_env.physics import batch_io
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.robot import ground, proximity
 from swarm_env.simulator import Simulator
@@ -88,6 +89,18 @@ def test_the_compiled_floor_kernel_equals_the_numpy_reference(monkeypatch):
     reference = ground.floor_under(position, facing, zones, collars, 0.06)
     assert len(np.unique(reference)) == 5, "floor, three zones and collars all appear"
     assert np.array_equal(compiled_, reference)
+
+
+def test_the_compiled_impulse_sums_equal_the_numpy_reference():
+    rng = np.random.default_rng(0)
+    tracked = rng.choice(np.arange(1000, 2000), 40, replace=False)
+    order = np.argsort(tracked, kind="stable")
+    ids = rng.choice(np.concatenate((tracked, [0, 5, 2500])), (300, 2))
+    impulses = rng.normal(0.0, 0.01, (300, 2))
+    args = (ids, impulses, tracked[order], order, 40)
+    reference = batch_io.impulse_sums_numpy(*args)
+    assert (reference > 0).sum() > 30
+    assert np.array_equal(batch_io._impulse_sums_compiled(*args), reference)
 
 
 def _trajectory(config, seed: int, steps: int) -> list[np.ndarray]:

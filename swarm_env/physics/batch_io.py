@@ -3,14 +3,19 @@
 ``pymunk.batch`` is experimental, so it is used only here. It moves the
 state of every body in one call (45-50x faster than a Python loop at 1,000
 robots, DESIGN.md). Its rows follow the space's own body order, which this
-module maps to ours once, at set-up, from the body ids.
+module maps to ours once, at set-up, from the body ids. Summing the contact
+impulses per body runs as a compiled kernel equal bit for bit to its numpy
+reference (``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import pymunk
 import pymunk.batch as pb
+
+from swarm_env import compiled
 
 _STATE = pb.BodyFields.ANGLE | pb.BodyFields.POSITION | pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
 _MOTION = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
@@ -112,14 +117,11 @@ class BodyTable:
         """Summed contact impulse magnitude on each tracked body over the last pymunk step, (n_tracked,)."""
         self._contact_buffer.clear()
         pb.get_space_arbiters(self._space, _IMPULSES, self._contact_buffer)
-        ints = np.frombuffer(self._contact_buffer.int_buf(), dtype=np.int64)
-        floats = np.frombuffer(self._contact_buffer.float_buf()).reshape(-1, 2)
-        impulse = np.hypot(floats[:, 0], floats[:, 1])
-        ids = ints.reshape(-1, 2)
-        where = np.minimum(np.searchsorted(self._tracked_ids, ids), len(self._tracked_ids) - 1)
-        contact, side = np.nonzero(self._tracked_ids[where] == ids)
-        body = self._tracked_of_sorted[where[contact, side]]
-        return np.bincount(body, weights=impulse[contact], minlength=len(self.rows))
+        ids = np.frombuffer(self._contact_buffer.int_buf(), dtype=np.int64).reshape(-1, 2)
+        impulses = np.frombuffer(self._contact_buffer.float_buf()).reshape(-1, 2)
+        if compiled.ENABLED:
+            return _impulse_sums_compiled(ids, impulses, self._tracked_ids, self._tracked_of_sorted, len(self.rows))
+        return impulse_sums_numpy(ids, impulses, self._tracked_ids, self._tracked_of_sorted, len(self.rows))
 
     def max_penetration(self) -> float:
         """Deepest overlap of any two shapes (or a shape and a wall) in the space, metres."""
@@ -131,3 +133,34 @@ class BodyTable:
             return 0.0
         depth = np.where(np.arange(2)[None, :] < ints[:, None], -floats, 0.0)
         return float(depth.max())
+
+
+def impulse_sums_numpy(
+    ids: np.ndarray, impulses: np.ndarray, tracked_ids: np.ndarray, tracked_of_sorted: np.ndarray, n_tracked: int
+) -> np.ndarray:
+    """Each tracked body's summed impulse magnitude over the arbiters ``ids`` (M, 2) with ``impulses``
+    (M, 2); ``tracked_ids`` is sorted and ``tracked_of_sorted`` maps it back to the tracked order."""
+    impulse = np.hypot(impulses[:, 0], impulses[:, 1])
+    where = np.minimum(np.searchsorted(tracked_ids, ids), len(tracked_ids) - 1)
+    contact, side = np.nonzero(tracked_ids[where] == ids)
+    body = tracked_of_sorted[where[contact, side]]
+    return np.bincount(body, weights=impulse[contact], minlength=n_tracked)
+
+
+@numba.njit(cache=True)
+def _impulse_sums_compiled(
+    ids: np.ndarray, impulses: np.ndarray, tracked_ids: np.ndarray, tracked_of_sorted: np.ndarray, n_tracked: int
+) -> np.ndarray:
+    """:func:`impulse_sums_numpy` as one loop over arbiters, adding in the same order."""
+    out = np.zeros(n_tracked)
+    last = tracked_ids.shape[0] - 1
+    for contact in range(ids.shape[0]):
+        impulse = np.hypot(impulses[contact, 0], impulses[contact, 1])
+        for side in range(2):
+            body_id = ids[contact, side]
+            where = np.searchsorted(tracked_ids, body_id)
+            if where > last:
+                where = last
+            if tracked_ids[where] == body_id:
+                out[tracked_of_sorted[where]] += impulse
+    return out
