@@ -36,8 +36,10 @@ by receiver, so that common case skips the sorting and the filtering.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.config import RadioConfig
 from swarm_env.neighbours import Neighbours, ragged_members
 from swarm_env.robot import epuck
@@ -164,8 +166,18 @@ class Radio:
 
     def _deliver(self, radio_on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         header, body = self._header, self._body
-        rx = header[:, RX]
         relayed = self._relayed_in_flight
+        if not relayed and compiled.ENABLED:
+            inbox = self.inbox
+            header, body, slot, d_signal = _deliver_direct_compiled(
+                header, body, radio_on, self.config.inbox_capacity, self.config.reference_strength,
+                self.dropped, self.delivered, self.last_seen, inbox.valid, inbox.header, inbox.body, inbox.d_signal,
+            )
+            inbox.packet_header, inbox.packet_body, inbox.packet_slot, inbox.packet_d_signal = (
+                header, body, slot, d_signal
+            )
+            return header, body
+        rx = header[:, RX]
         if relayed:
             origin = header[:, ORIGIN]
             fresh = radio_on[rx] & (origin != rx) & (header[:, SEQ] > self.last_seen[rx, origin])
@@ -215,8 +227,14 @@ class Radio:
         self, t: int, content: np.ndarray, radio_on: np.ndarray, near: Neighbours, rng: np.random.Generator
     ) -> tuple[np.ndarray, np.ndarray]:
         """Every powered robot's own packet, one copy per robot in range, grouped by receiver."""
-        links = self._links(near, radio_on)
         own = radio_on & self.sending
+        if compiled.ENABLED:
+            self.sent += own
+            header, body = _broadcast_compiled(
+                t, content, radio_on, own, near.src, near.dst, near.dist, self.n_robots, self.config.range
+            )
+            return self._through_the_air(header, body, rng)
+        links = self._links(near, radio_on)
         if not own.all():
             links = links[own[near.dst[links]]]
         tx, rx = near.dst[links], near.src[links]
@@ -272,3 +290,87 @@ class Radio:
             strength *= np.exp(cfg.strength_noise * rng.standard_normal(len(strength)))
         body[:, STRENGTH] = strength
         return header, body
+
+
+@numba.njit(cache=True)
+def _deliver_direct_compiled(
+    header: np.ndarray,
+    body: np.ndarray,
+    radio_on: np.ndarray,
+    capacity: int,
+    reference_strength: float,
+    dropped: np.ndarray,
+    delivered: np.ndarray,
+    last_seen: np.ndarray,
+    valid: np.ndarray,
+    inbox_header: np.ndarray,
+    inbox_body: np.ndarray,
+    inbox_d_signal: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``Radio._deliver`` and ``Inbox.fill`` for a batch without relayed copies (grouped by receiver),
+    as two loops over packets: the counters, ``last_seen`` and the inbox arrays are updated in place,
+    and the accepted rows are returned with their slots and signal distances."""
+    n_packets, n_robots = header.shape[0], radio_on.shape[0]
+    filled = np.zeros(n_robots, dtype=np.int64)
+    slot = np.full(n_packets, -1, dtype=np.int64)
+    for p in range(n_packets):
+        receiver = header[p, RX]
+        if radio_on[receiver]:
+            if filled[receiver] < capacity:
+                slot[p] = filled[receiver]
+            else:
+                dropped[receiver] += 1
+            filled[receiver] += 1
+    for receiver in range(n_robots):
+        delivered[receiver] += min(filled[receiver], capacity)
+    kept = np.flatnonzero(slot >= 0)
+    out_header, out_body, out_slot = header[kept], body[kept], slot[kept]
+    d_signal = np.empty(kept.shape[0])
+    valid[:] = False
+    for q in range(kept.shape[0]):
+        receiver, s = out_header[q, RX], out_slot[q]
+        last_seen[receiver, out_header[q, ORIGIN]] = out_header[q, SEQ]
+        d_signal[q] = np.sqrt(reference_strength / out_body[q, STRENGTH])
+        valid[receiver, s] = True
+        inbox_header[receiver, s] = out_header[q]
+        inbox_body[receiver, s] = out_body[q]
+        inbox_d_signal[receiver, s] = d_signal[q]
+    return out_header, out_body, out_slot, d_signal
+
+
+@numba.njit(cache=True)
+def _broadcast_compiled(
+    t: int,
+    content: np.ndarray,
+    radio_on: np.ndarray,
+    own: np.ndarray,
+    src: np.ndarray,
+    dst: np.ndarray,
+    dist: np.ndarray,
+    n_robots: int,
+    radio_range: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``Radio._broadcast`` before the air: one packet row per link from a sending robot to a listening
+    one in range, in the order of the pairs (so grouped by receiver), strength column holding the distance."""
+    n_pairs = src.shape[0]
+    link = np.zeros(n_pairs, dtype=np.bool_)
+    for p in range(n_pairs):
+        receiver, sender = src[p], dst[p]
+        link[p] = (
+            receiver < n_robots and sender < n_robots and dist[p] <= radio_range
+            and radio_on[receiver] and radio_on[sender] and own[sender]
+        )
+    links = np.flatnonzero(link)
+    header = np.empty((links.shape[0], 5), dtype=np.int64)
+    body = np.empty((links.shape[0], content.shape[1] + 1))
+    for q in range(links.shape[0]):
+        p = links[q]
+        sender = dst[p]
+        header[q, TX] = sender
+        header[q, RX] = src[p]
+        header[q, ORIGIN] = sender
+        header[q, SEQ] = t
+        header[q, HOPS] = 0
+        body[q, STRENGTH] = dist[p]
+        body[q, 1:] = content[sender]
+    return header, body

@@ -103,6 +103,37 @@ def test_the_compiled_impulse_sums_equal_the_numpy_reference():
     assert np.array_equal(batch_io._impulse_sums_compiled(*args), reference)
 
 
+def _radio_trace(config, steps: int) -> list[np.ndarray]:
+    sim = Simulator(config)
+    sim.reset(1)
+    actions = np.random.default_rng(1).uniform(-1.0, 1.0, (config.n_robots, 2))
+    out = []
+    for step in range(steps):
+        if step == steps // 2:
+            sim.shut_down[:5] = True
+            sim._update_powered()
+            sim.radio.sending[5:8] = False
+        sim.step(actions)
+        inbox = sim.radio.inbox
+        out += [inbox.valid.copy(), inbox.header.copy(), inbox.body.copy(), inbox.d_signal.copy(),
+                inbox.packet_header, inbox.packet_slot, inbox.packet_d_signal, sim.radio.dropped.copy(),
+                sim.radio.delivered.copy(), sim.radio.last_seen.copy()]
+    return out
+
+
+def test_the_compiled_broadcast_and_delivery_fill_inboxes_as_the_numpy_reference_does(monkeypatch):
+    """A crowded swarm with a 3-packet inbox (so packets are dropped), loss, and robots that stop
+    listening, or only stop sending, half-way."""
+    config = swarm_env.scenario_config(
+        "Wander-v0", n_robots=30, starts=None, radio={"inbox_capacity": 3, "loss": 0.1, "strength_noise": 0.1}
+    )
+    fast = _radio_trace(config, 40)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    reference = _radio_trace(config, 40)
+    assert reference[-3].sum() > 0, "packets were dropped"
+    assert all(np.array_equal(a, b) for a, b in zip(fast, reference, strict=True))
+
+
 def _trajectory(config, seed: int, steps: int) -> list[np.ndarray]:
     sim = Simulator(config)
     obs = sim.reset(seed)
