@@ -65,8 +65,10 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.config import DetectorConfig, RobotConfig
 from swarm_env.radio import GPS, HEADING, HOPS, IR, ORIGIN, RX, WHEELS
 
@@ -250,7 +252,24 @@ class ExogenousDetector:
         return [Event(time, "announcement", robot, by), Event(time, "diagnosis", robot, by, device)]
 
     def _check_distances(self, t: int, time: float, gps: np.ndarray, packets: Packets) -> list[Event]:
-        """Step 1: the distance check of every direct packet, and the suspicions it raises."""
+        """Step 1: the distance check of every direct packet, and the suspicions it raises (a compiled
+        kernel equal bit for bit to :meth:`_new_suspicions_numpy`, unless ``SWARM_ENV_COMPILED=0``)."""
+        if compiled.ENABLED:
+            cfg = self.config
+            new = _new_suspicions_compiled(
+                self._verdicts, self.n_robots, packets.rx, packets.tx, packets.d_signal, packets.sent_gps, gps, t,
+                cfg.tolerance, cfg.contrast, cfg.suspicion_streak, self.suspicion_memory,
+            )
+        else:
+            new = self._new_suspicions_numpy(t, gps, packets)
+        if not len(new):
+            return []
+        rx, tx = packets.rx, packets.tx
+        self.pairs = np.concatenate((self.pairs, np.column_stack((rx[new], tx[new]))))
+        return [Event(time, "suspicion", int(tx[i]), int(rx[i])) for i in new]
+
+    def _new_suspicions_numpy(self, t: int, gps: np.ndarray, packets: Packets) -> np.ndarray:
+        """Update the verdicts of every direct packet's pair; the packets whose pair became suspicious."""
         cfg = self.config
         rx, tx, d_signal = packets.rx, packets.tx, packets.d_signal
         pair = rx * self.n_robots + tx
@@ -270,11 +289,7 @@ class ExogenousDetector:
         verdict[disagree, _DOUBTED] = t
         verdict[:, _SUSPECT] = raised | (was & (agree_run < cfg.suspicion_streak))
         self._verdicts[pair] = verdict
-        new = np.flatnonzero(raised > was)
-        if not len(new):
-            return []
-        self.pairs = np.concatenate((self.pairs, np.column_stack((rx[new], tx[new]))))
-        return [Event(time, "suspicion", int(tx[i]), int(rx[i])) for i in new]
+        return np.flatnonzero(raised > was)
 
     def _check_motion(self, time: float, content: np.ndarray, packets: Packets) -> list[Event]:
         """Step 4: compass and motor checks over each sender's broadcast stream.
@@ -390,3 +405,45 @@ class ExogenousDetector:
             events.append(Event(time, "silence", int(robot), int(by)))
             events += self._announce(time, int(robot), int(by), "radio")
         return events
+
+
+@numba.njit(cache=True)
+def _new_suspicions_compiled(
+    verdicts: np.ndarray,
+    n_robots: int,
+    rx: np.ndarray,
+    tx: np.ndarray,
+    d_signal: np.ndarray,
+    sent_gps: np.ndarray,
+    gps: np.ndarray,
+    t: int,
+    tolerance: float,
+    contrast: float,
+    suspicion_streak: int,
+    suspicion_memory: int,
+) -> np.ndarray:
+    """``ExogenousDetector._new_suspicions_numpy`` as one loop over packets (each pair appears at most
+    once a step, so updating in place matches numpy's gather, update and scatter)."""
+    new = np.empty(rx.shape[0], dtype=np.int64)
+    found = 0
+    spread = 1.0 - contrast
+    for p in range(rx.shape[0]):
+        row = rx[p] * n_robots + tx[p]
+        d_nav = np.hypot(sent_gps[p, 0] - gps[rx[p], 0], sent_gps[p, 1] - gps[rx[p], 1])
+        allowed = max(tolerance, spread * max(d_nav, d_signal[p]))
+        disagree = abs(d_nav - d_signal[p]) > allowed
+        was = verdicts[row, _SUSPECT] != 0 and verdicts[row, _DOUBTED] >= t - 1 - suspicion_memory
+        runs = (verdicts[row, _DISAGREE] if disagree else verdicts[row, _AGREE]) + 1
+        streak = runs if disagree else 0
+        raised = streak >= suspicion_streak
+        agree_run = runs - streak
+        verdicts[row, _DISAGREE] = streak
+        verdicts[row, _AGREE] = agree_run
+        verdicts[row, _CHECKED] = t
+        if disagree:
+            verdicts[row, _DOUBTED] = t
+        verdicts[row, _SUSPECT] = 1 if raised or (was and agree_run < suspicion_streak) else 0
+        if raised and not was:
+            new[found] = p
+            found += 1
+    return new[:found]

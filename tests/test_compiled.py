@@ -134,7 +134,7 @@ def test_the_compiled_broadcast_and_delivery_fill_inboxes_as_the_numpy_reference
     assert all(np.array_equal(a, b) for a, b in zip(fast, reference, strict=True))
 
 
-def _trajectory(config, seed: int, steps: int) -> list[np.ndarray]:
+def _trajectory(config, seed: int, steps: int) -> tuple[list[np.ndarray], list]:
     sim = Simulator(config)
     obs = sim.reset(seed)
     controller = controller_for(config.task)
@@ -144,16 +144,28 @@ def _trajectory(config, seed: int, steps: int) -> list[np.ndarray]:
         command = controller.act(obs, sim.radio.inbox)
         obs, *_ = sim.step(command.wheels, command.payload)
         out.append(np.concatenate((obs.ravel(), sim.world.robot_pos.ravel())))
-    return out
+    return out, list(sim.events)
 
 
-@pytest.mark.parametrize(("scenario", "n"), [("Foraging-v0", 10), ("Transport-v0", 12)])
-def test_trajectories_are_the_same_with_and_without_the_compiled_kernels(monkeypatch, scenario, n):
-    config = swarm_env.scenario_config(scenario, n_robots=n)
-    fast = _trajectory(config, 3, 400)
+NOISY = {"gps_sigma": 0.02}
+FAULTY = [{"device": "gps", "mode": "bias", "magnitude": 0.3, "count": 2, "onset": "fixed", "onset_time": 5.0}]
+
+
+@pytest.mark.parametrize(("scenario", "overrides"), [
+    ("Foraging-v0", {}),
+    ("Transport-v0", {}),
+    ("Foraging-v0", {"sensors": NOISY, "radio": {"range": 2.2, "loss": 0.05, "strength_noise": 0.1},
+                     "faults": FAULTY, "detector": {"recovery": "push"}}),
+])
+def test_trajectories_are_the_same_with_and_without_the_compiled_kernels(monkeypatch, scenario, overrides):
+    config = swarm_env.scenario_config(scenario, **overrides)
+    fast, fast_events = _trajectory(config, 3, 400)
     monkeypatch.setattr(compiled, "ENABLED", False)
-    reference = _trajectory(config, 3, 400)
+    reference, reference_events = _trajectory(config, 3, 400)
     assert all(np.array_equal(a, b) for a, b in zip(fast, reference, strict=True))
+    assert fast_events == reference_events
+    if overrides:
+        assert any(e.kind == "announcement" for e in reference_events), "the detector had something to find"
 
 
 @pytest.mark.parametrize("value", ["yes", "", "2"])
