@@ -388,14 +388,13 @@ class ExogenousDetector:
 
         Only a listener still listening (powered, not itself announced, its inbox not full) can tell.
         """
-        tx = packets.tx
-        self.heard_step[tx] = t
-        close = packets.d_signal <= self.silence_range
-        closer = tx[close]
-        self.heard_close_step[closer] = t
-        self.last_listener[closer] = packets.rx[close]
-        last_heard_close = self.heard_close_step == self.heard_step
-        silent = np.flatnonzero((self.heard_step == t - self.silence) & last_heard_close & ~self.announced)
+        if compiled.ENABLED:
+            silent = _fallen_silent_compiled(
+                t, self.silence, packets.tx, packets.rx, packets.d_signal, self.silence_range,
+                self.heard_step, self.heard_close_step, self.last_listener, self.announced,
+            )
+        else:
+            silent = self._fallen_silent_numpy(t, packets)
         if not len(silent):
             return []
         listener = self.last_listener[silent]
@@ -405,6 +404,17 @@ class ExogenousDetector:
             events.append(Event(time, "silence", int(robot), int(by)))
             events += self._announce(time, int(robot), int(by), "radio")
         return events
+
+    def _fallen_silent_numpy(self, t: int, packets: Packets) -> np.ndarray:
+        """Record who was heard (and heard close) this step; the robots last heard close ``silence`` ago."""
+        tx = packets.tx
+        self.heard_step[tx] = t
+        close = packets.d_signal <= self.silence_range
+        closer = tx[close]
+        self.heard_close_step[closer] = t
+        self.last_listener[closer] = packets.rx[close]
+        last_heard_close = self.heard_close_step == self.heard_step
+        return np.flatnonzero((self.heard_step == t - self.silence) & last_heard_close & ~self.announced)
 
 
 @numba.njit(cache=True)
@@ -447,3 +457,33 @@ def _new_suspicions_compiled(
             new[found] = p
             found += 1
     return new[:found]
+
+
+@numba.njit(cache=True)
+def _fallen_silent_compiled(
+    t: int,
+    silence: int,
+    tx: np.ndarray,
+    rx: np.ndarray,
+    d_signal: np.ndarray,
+    silence_range: float,
+    heard_step: np.ndarray,
+    heard_close_step: np.ndarray,
+    last_listener: np.ndarray,
+    announced: np.ndarray,
+) -> np.ndarray:
+    """``ExogenousDetector._fallen_silent_numpy`` as loops over packets and robots (in packet order, so
+    a sender heard by several listeners keeps the last, as numpy's scatter does)."""
+    for p in range(tx.shape[0]):
+        heard_step[tx[p]] = t
+    for p in range(tx.shape[0]):
+        if d_signal[p] <= silence_range:
+            heard_close_step[tx[p]] = t
+            last_listener[tx[p]] = rx[p]
+    silent = np.empty(heard_step.shape[0], dtype=np.int64)
+    found = 0
+    for robot in range(heard_step.shape[0]):
+        if heard_step[robot] == t - silence and heard_close_step[robot] == heard_step[robot] and not announced[robot]:
+            silent[found] = robot
+            found += 1
+    return silent[:found]

@@ -148,7 +148,8 @@ def _trajectory(config, seed: int, steps: int) -> tuple[list[np.ndarray], list]:
 
 
 NOISY = {"gps_sigma": 0.02}
-FAULTY = [{"device": "gps", "mode": "bias", "magnitude": 0.3, "count": 2, "onset": "fixed", "onset_time": 5.0}]
+FAULTY = [{"device": "gps", "mode": "bias", "magnitude": 0.3, "count": 2, "onset": "fixed", "onset_time": 5.0},
+          {"device": "radio", "mode": "mute", "count": 1, "onset": "fixed", "onset_time": 8.0}]
 
 
 @pytest.mark.parametrize(("scenario", "overrides"), [
@@ -165,7 +166,7 @@ def test_trajectories_are_the_same_with_and_without_the_compiled_kernels(monkeyp
     assert all(np.array_equal(a, b) for a, b in zip(fast, reference, strict=True))
     assert fast_events == reference_events
     if overrides:
-        assert any(e.kind == "announcement" for e in reference_events), "the detector had something to find"
+        assert {"announcement", "silence"} <= {e.kind for e in reference_events}, "the detector found faults"
 
 
 @pytest.mark.parametrize("value", ["yes", "", "2"])
