@@ -103,10 +103,12 @@ def _free_distance_compiled(
     """:func:`free_distance_numpy` as one loop over rays and one over candidate circles."""
     n, n_rays = position.shape[0], SENSOR_OFFSET.shape[0]
     dist = np.empty((n, n_rays))
+    origins = np.empty((n, n_rays), dtype=np.complex128)
+    directions = np.empty((n, n_rays), dtype=np.complex128)
     for i in range(n):
         for s in range(n_rays):
-            origin = position[i] + cmul(facing[i], SENSOR_OFFSET[s])
-            direction = cmul(facing[i], SENSOR_DIRECTION[s])
+            origin = origins[i, s] = position[i] + cmul(facing[i], SENSOR_OFFSET[s])
+            direction = directions[i, s] = cmul(facing[i], SENSOR_DIRECTION[s])
             along_x = np.inf
             if direction.real != 0:
                 along_x = ((arena_size if direction.real > 0 else 0.0) - origin.real) / direction.real
@@ -117,10 +119,8 @@ def _free_distance_compiled(
     for p in range(viewer.shape[0]):
         i = viewer[p]
         for s in range(n_rays):
-            origin = position[i] + cmul(facing[i], SENSOR_OFFSET[s])
-            direction = cmul(facing[i], SENSOR_DIRECTION[s])
-            w = centre[p] - origin
-            b = cmul(w, direction.conjugate()).real
+            w = centre[p] - origins[i, s]
+            b = cmul(w, directions[i, s].conjugate()).real
             c = w.real * w.real + w.imag * w.imag - radius[p] * radius[p]
             disc = b * b - c
             t = b - np.sqrt(max(disc, 0.0))
