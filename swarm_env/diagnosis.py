@@ -57,7 +57,9 @@ and count only while at least ``confirmations + 1`` robots hear it (the
 suspicion and its confirmation). ``motion_streak`` seconds of failing
 windows, judged every ``MOTION_EVERY`` steps, convict. Per-pair verdicts
 are (N, N) arrays updated only where packets arrived, so a step costs
-O(packets).
+O(packets). The distance check and the silence bookkeeping run as
+compiled kernels, equal bit for bit to the numpy methods beside them
+(``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations

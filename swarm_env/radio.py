@@ -31,7 +31,9 @@ sequence number, hops) and floats (strength, then the content). Everything
 is vectorised over packet copies; the candidate pairs come from the step's
 single KD-tree query (:class:`~swarm_env.neighbours.Neighbours`). Without
 relays no duplicate can arise and the copies are generated already grouped
-by receiver, so that common case skips the sorting and the filtering.
+by receiver, so that common case skips the sorting and the filtering; its
+broadcast and delivery run as compiled kernels, equal bit for bit to the
+numpy code beside them (``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
@@ -113,6 +115,10 @@ class Inbox:
         self.header[rx, slot] = header
         self.body[rx, slot] = body
         self.d_signal[rx, slot] = d_signal
+        self.keep_rows(header, body, slot, d_signal)
+
+    def keep_rows(self, header: np.ndarray, body: np.ndarray, slot: np.ndarray, d_signal: np.ndarray) -> None:
+        """Store this step's packets as flat rows too (the slots were filled by :meth:`fill` or a kernel)."""
         self.packet_header, self.packet_body, self.packet_slot, self.packet_d_signal = header, body, slot, d_signal
 
 
@@ -173,9 +179,7 @@ class Radio:
                 header, body, radio_on, self.config.inbox_capacity, self.config.reference_strength,
                 self.dropped, self.delivered, self.last_seen, inbox.valid, inbox.header, inbox.body, inbox.d_signal,
             )
-            inbox.packet_header, inbox.packet_body, inbox.packet_slot, inbox.packet_d_signal = (
-                header, body, slot, d_signal
-            )
+            inbox.keep_rows(header, body, slot, d_signal)
             return header, body
         rx = header[:, RX]
         if relayed:
