@@ -18,7 +18,9 @@ instead (for debugging, and to time one against the other).
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from fractions import Fraction
+from typing import Any
 
 import numba
 import numpy as np
@@ -63,11 +65,12 @@ FUSED = numpy_fuses_complex_multiply()
 
 
 @intrinsic
-def _fma(typingctx, x, y, z):  # type: ignore[no-untyped-def]
-    """LLVM's fused multiply-add, x * y + z with one rounding."""
+def _fma(typingctx: Any, x: Any, y: Any, z: Any) -> tuple[Any, Callable[..., Any]]:
+    """LLVM's fused multiply-add, x * y + z with one rounding (numba typing: returns the signature and
+    the code generator)."""
     signature = types.float64(types.float64, types.float64, types.float64)
 
-    def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
+    def codegen(context: Any, builder: ir.IRBuilder, sig: Any, args: list[Any]) -> Any:
         double = ir.DoubleType()
         function = builder.module.declare_intrinsic("llvm.fma", [double], ir.FunctionType(double, [double] * 3))
         return builder.call(function, args)
