@@ -62,7 +62,7 @@ class Simulator:
         self.config = config
         self.n_robots = config.n_robots
         self.layout = observation.ObservationLayout(config)
-        self.zones = ZoneMap(config.zones)
+        self.zones = ZoneMap(config.zones, epuck.FLOOR_REFLECTANCE)
         self.task = make_task(config)
         objects = config.objects
         self._object_positions = np.array(objects.positions if objects else [], dtype=float).reshape(-1, 2)

@@ -77,7 +77,7 @@ def test_the_compiled_radio_summary_equals_the_numpy_reference(k):
 
 def test_the_compiled_floor_kernel_equals_the_numpy_reference(monkeypatch):
     config = swarm_env.scenario_config("Transport-v0")
-    zones = ZoneMap((*config.zones, ZoneConfig("strip", "rect", (2.5, 0.3), size=(5.0, 0.6), reflectance=0.2)))
+    zones = ZoneMap((*config.zones, ZoneConfig("strip", "rect", (2.5, 0.3), size=(5.0, 0.6), reflectance=0.2)), 0.9)
     rng = np.random.default_rng(0)
     n = 500
     position = rng.uniform(0.0, 5.0, n) + 1j * rng.uniform(0.0, 5.0, n)

@@ -16,10 +16,11 @@ from swarm_env.config import ZoneConfig
 class ZoneMap:
     """The zones of one arena, queried with arrays of points."""
 
-    def __init__(self, zones: Sequence[ZoneConfig]) -> None:
+    def __init__(self, zones: Sequence[ZoneConfig], floor_reflectance: float) -> None:
         self.zones = tuple(zones)
         self.names = tuple(zone.name for zone in zones)
-        self.reflectance = np.array([zone.reflectance for zone in zones])
+        self.reflectance = np.array([*(zone.reflectance for zone in zones), floor_reflectance])
+        """Each zone's reflectance, then the plain floor's: indexed by :meth:`first_zone` (-1 is the floor)."""
         self._is_circle = np.array([zone.shape == "circle" for zone in zones], dtype=bool)
         self._center = np.array([zone.center for zone in zones], dtype=float).reshape(-1, 2)
         half = [np.asarray(zone.size, dtype=float) / 2.0 for zone in zones]

@@ -34,9 +34,8 @@ def floor_under(
     """
     if compiled.ENABLED:
         is_circle, centre, half, radius = zones.geometry
-        table = np.append(zones.reflectance, epuck.FLOOR_REFLECTANCE)
         return _floor_under_compiled(
-            position, facing, is_circle, centre, half, radius, table, collar_centres, float(collar_radius)
+            position, facing, is_circle, centre, half, radius, zones.reflectance, collar_centres, float(collar_radius)
         )
     return reflectance(sensor_points(position, facing), zones, collar_centres, collar_radius)
 
@@ -98,8 +97,7 @@ def reflectance(
     """Noise-free reflectance at each point (any leading shape, last axis 2)."""
     flat = points.reshape(-1, 2)
     zone = zones.first_zone(flat)
-    table = np.append(zones.reflectance, epuck.FLOOR_REFLECTANCE)
-    value = table[zone]
+    value = zones.reflectance[zone]
     if len(collar_centres):
         delta = flat[:, None, :] - collar_centres[None, :, :]
         on_collar = (np.einsum("pck,pck->pc", delta, delta) <= collar_radius**2).any(axis=1)
