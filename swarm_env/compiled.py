@@ -9,7 +9,9 @@ with the numpy code, stay the same bit for bit (tests/test_compiled.py):
 IEEE addition, multiplication, division and square root round the same
 way in both, and numpy's complex multiply, which uses fused multiply-adds
 where the CPU has them, is matched by :func:`cmul` (the import-time probe
-:func:`numpy_fuses_complex_multiply` says which form numpy uses here).
+:func:`numpy_fuses_complex_multiply` says which form numpy uses here). Its
+complex absolute value is matched the same way by :func:`cabs`
+(:func:`numpy_complex_abs_form`).
 
 ``SWARM_ENV_COMPILED=0`` in the environment runs the numpy references
 instead (for debugging, and to time one against the other).
@@ -17,6 +19,7 @@ instead (for debugging, and to time one against the other).
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable
 from fractions import Fraction
@@ -64,6 +67,25 @@ def numpy_fuses_complex_multiply() -> bool:
 FUSED = numpy_fuses_complex_multiply()
 
 
+def numpy_complex_abs_form() -> str:
+    """How numpy's ``abs`` of a complex array rounds here: ``"fused"`` or ``"plain"`` when it computes
+    ``larger * sqrt(r * r + 1)`` with ``r = smaller / larger`` (its SIMD loops), with ``r * r + 1`` as one
+    fused multiply-add or rounded twice; ``"other"`` when it does neither (a scalar ``hypot``, say), and
+    no kernel can match it."""
+    x, y = 0.468, 0.141
+    ratio = y / x
+    fused = math.sqrt(_fused(ratio, ratio, 1.0)) * x
+    plain = math.sqrt(ratio * ratio + 1.0) * x
+    if fused == plain:
+        raise AssertionError("the probe's operands must round differently fused and unfused")
+    value = float(np.abs(np.array([complex(x, y)]))[0])
+    return "fused" if value == fused else "plain" if value == plain else "other"
+
+
+ABS_FORM = numpy_complex_abs_form()
+_ABS_FUSED = ABS_FORM == "fused"
+
+
 @intrinsic
 def _fma(typingctx: Any, x: Any, y: Any, z: Any) -> tuple[Any, Callable[..., Any]]:
     """LLVM's fused multiply-add, x * y + z with one rounding (numba typing: returns the signature and
@@ -85,3 +107,17 @@ def cmul(a: complex, b: complex) -> complex:
     if FUSED:
         return complex(_fma(x, u, -(y * v)), _fma(x, v, y * u))
     return complex(x * u - y * v, x * v + y * u)
+
+
+@numba.njit(inline="always")
+def cabs(x: float, y: float) -> float:
+    """``abs(x + iy)`` rounded as numpy's complex absolute value rounds it here (``ABS_FORM`` "fused" or
+    "plain"; a caller must not use this where it is "other")."""
+    x, y = abs(x), abs(y)
+    larger, smaller = max(x, y), min(x, y)
+    if larger == 0.0:
+        return 0.0
+    ratio = smaller / larger
+    if _ABS_FUSED:
+        return math.sqrt(_fma(ratio, ratio, 1.0)) * larger
+    return math.sqrt(ratio * ratio + 1.0) * larger

@@ -112,6 +112,93 @@ class ObservationLayout:
         return {name: row[f.slice] for name, f in self.fields.items()}
 
 
+def flat(
+    layout: ObservationLayout,
+    ir: np.ndarray,
+    ground: np.ndarray,
+    gps: np.ndarray,
+    pointing: np.ndarray,
+    camera: np.ndarray,
+    charge: np.ndarray,
+    radio: np.ndarray,
+    powered: np.ndarray,
+) -> np.ndarray:
+    """The flat (N, D) float32 observations from each field's values (a disabled sensor's as zeros;
+    ``pointing`` is the compass as ``cos + i sin``), zeroed for unpowered robots: a compiled kernel
+    unless ``SWARM_ENV_COMPILED=0``."""
+    if compiled.ENABLED:
+        return _flat_compiled(layout.size, ir, ground, gps, pointing, camera, charge, radio, powered)
+    return flat_numpy(layout, ir, ground, gps, pointing, camera, charge, radio, powered)
+
+
+def flat_numpy(
+    layout: ObservationLayout,
+    ir: np.ndarray,
+    ground: np.ndarray,
+    gps: np.ndarray,
+    pointing: np.ndarray,
+    camera: np.ndarray,
+    charge: np.ndarray,
+    radio: np.ndarray,
+    powered: np.ndarray,
+) -> np.ndarray:
+    """The numpy reference of :func:`flat`."""
+    f = layout.fields
+    obs = np.zeros((len(powered), layout.size), dtype=np.float32)
+    obs[:, f["ir"].slice] = ir
+    obs[:, f["ground"].slice] = ground
+    obs[:, f["gps"].slice] = gps
+    obs[:, f["compass"].start] = pointing.real
+    obs[:, f["compass"].start + 1] = pointing.imag
+    obs[:, f["camera"].slice] = camera
+    obs[:, f["battery"].start] = charge
+    obs[:, f["radio"].slice] = radio
+    obs *= powered[:, None]
+    return obs
+
+
+@numba.njit(cache=True)
+def _flat_compiled(
+    size: int,
+    ir: np.ndarray,
+    ground: np.ndarray,
+    gps: np.ndarray,
+    pointing: np.ndarray,
+    camera: np.ndarray,
+    charge: np.ndarray,
+    radio: np.ndarray,
+    powered: np.ndarray,
+) -> np.ndarray:
+    """:func:`flat_numpy` as one loop over robots, in the fields' fixed order (each value rounded to
+    float32, then multiplied by 1 or 0, so an unpowered robot's negative values read -0 there too)."""
+    n = powered.shape[0]
+    obs = np.empty((n, size), dtype=np.float32)
+    row = np.empty(size)
+    for i in range(n):
+        c = 0
+        for j in range(ir.shape[1]):
+            row[c] = ir[i, j]
+            c += 1
+        for j in range(ground.shape[1]):
+            row[c] = ground[i, j]
+            c += 1
+        row[c], row[c + 1] = gps[i, 0], gps[i, 1]
+        row[c + 2], row[c + 3] = pointing[i].real, pointing[i].imag
+        c += 4
+        for j in range(camera.shape[1]):
+            row[c] = camera[i, j]
+            c += 1
+        row[c] = charge[i]
+        c += 1
+        for j in range(radio.shape[1]):
+            row[c] = radio[i, j]
+            c += 1
+        on = np.float32(1.0) if powered[i] else np.float32(0.0)
+        for j in range(size):
+            obs[i, j] = np.float32(row[j]) * on
+    return obs
+
+
 def radio_summary(
     k: int,
     far: float,
@@ -138,22 +225,34 @@ def _radio_summary_compiled(
     d_signal: np.ndarray,
     sender_gps: np.ndarray,
 ) -> np.ndarray:
-    """:func:`radio_summary_numpy` as one loop over robots, with a stable insertion sort of each inbox."""
+    """:func:`radio_summary_numpy` as one loop over robots, with a stable insertion sort of each inbox's
+    direct packets. Packets with a finite ``d_signal`` (all in practice) sort ahead of the empty and
+    relayed slots, so only they are sorted; an inbox holding a direct packet whose key is not finite
+    sorts all its slots, as the reference does."""
     n, capacity = valid.shape
     out = np.zeros((n, k, len(RADIO_FIELDS)))
     key = np.empty(capacity)
     order = np.empty(capacity, dtype=np.int64)
     for i in range(n):
+        used = 0
+        whole = False
         for slot in range(capacity):
-            key[slot] = d_signal[i, slot] if valid[i, slot] and hops[i, slot] == 0 else np.inf
-            order[slot] = slot
-        for slot in range(1, capacity):
-            moving, place = order[slot], slot
-            while place > 0 and key[order[place - 1]] > key[moving]:
-                order[place] = order[place - 1]
-                place -= 1
-            order[place] = moving
-        for rank in range(min(k, capacity)):
+            if valid[i, slot] and hops[i, slot] == 0:
+                key[used], order[used] = d_signal[i, slot], slot
+                used += 1
+                whole |= not np.isfinite(d_signal[i, slot])
+        if whole:
+            used = capacity
+            for slot in range(capacity):
+                key[slot] = d_signal[i, slot] if valid[i, slot] and hops[i, slot] == 0 else np.inf
+                order[slot] = slot
+        for place in range(1, used):
+            moving_key, moving, b = key[place], order[place], place - 1
+            while b >= 0 and key[b] > moving_key:
+                key[b + 1], order[b + 1] = key[b], order[b]
+                b -= 1
+            key[b + 1], order[b + 1] = moving_key, moving
+        for rank in range(min(k, used)):
             slot = order[rank]
             if valid[i, slot] and hops[i, slot] == 0:
                 out[i, rank, 0] = 1.0

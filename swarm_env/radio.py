@@ -29,7 +29,7 @@ copy circulates for ever.
 Packets are rows of two arrays: integers (transmitter, receiver, origin,
 sequence number, hops) and floats (strength, then the content). Everything
 is vectorised over packet copies; the candidate pairs come from the step's
-single KD-tree query (:class:`~swarm_env.neighbours.Neighbours`). Without
+single pair query (:class:`~swarm_env.neighbours.Neighbours`). Without
 relays no duplicate can arise and the copies are generated already grouped
 by receiver, so that common case skips the sorting and the filtering; its
 broadcast and delivery run as compiled kernels, equal bit for bit to the
@@ -317,28 +317,38 @@ def _deliver_direct_compiled(
     n_packets, n_robots = header.shape[0], radio_on.shape[0]
     filled = np.zeros(n_robots, dtype=np.int64)
     slot = np.full(n_packets, -1, dtype=np.int64)
+    n_kept = 0
     for p in range(n_packets):
         receiver = header[p, RX]
         if radio_on[receiver]:
             if filled[receiver] < capacity:
                 slot[p] = filled[receiver]
+                n_kept += 1
             else:
                 dropped[receiver] += 1
             filled[receiver] += 1
     for receiver in range(n_robots):
         delivered[receiver] += min(filled[receiver], capacity)
-    kept = np.flatnonzero(slot >= 0)
-    out_header, out_body, out_slot = header[kept], body[kept], slot[kept]
-    d_signal = np.empty(kept.shape[0])
+    out_header = np.empty((n_kept, header.shape[1]), dtype=header.dtype)
+    out_body = np.empty((n_kept, body.shape[1]))
+    out_slot = np.empty(n_kept, dtype=np.int64)
+    d_signal = np.empty(n_kept)
     valid[:] = False
-    for q in range(kept.shape[0]):
-        receiver, s = out_header[q, RX], out_slot[q]
-        last_seen[receiver, out_header[q, ORIGIN]] = out_header[q, SEQ]
-        d_signal[q] = np.sqrt(reference_strength / out_body[q, STRENGTH])
+    q = 0
+    for p in range(n_packets):
+        s = slot[p]
+        if s < 0:
+            continue
+        receiver = header[p, RX]
+        for c in range(header.shape[1]):
+            out_header[q, c] = inbox_header[receiver, s, c] = header[p, c]
+        for c in range(body.shape[1]):
+            out_body[q, c] = inbox_body[receiver, s, c] = body[p, c]
+        last_seen[receiver, header[p, ORIGIN]] = header[p, SEQ]
+        out_slot[q] = s
+        d_signal[q] = inbox_d_signal[receiver, s] = np.sqrt(reference_strength / body[p, STRENGTH])
         valid[receiver, s] = True
-        inbox_header[receiver, s] = out_header[q]
-        inbox_body[receiver, s] = out_body[q]
-        inbox_d_signal[receiver, s] = d_signal[q]
+        q += 1
     return out_header, out_body, out_slot, d_signal
 
 

@@ -215,10 +215,9 @@ class Simulator:
         cfg = self.config
         load = self.world.contact_force(cfg.dt / cfg.substeps) / cfg.robot.motor_force
         radio_on = powered & self.config.sensors.has("radio")
-        self.power = battery.power(cfg.energy, powered, radio_on, self.wheels, load)
-        spent = np.minimum(self.power * cfg.dt, self.battery)
-        self.battery -= spent
-        self.energy_used += spent
+        self.power = battery.drain(
+            cfg.energy, powered, radio_on, self.wheels, load, cfg.dt, self.battery, self.energy_used
+        )
         flat = np.flatnonzero((self.battery <= 0.0) & np.isnan(self.flat_at))
         if len(flat):
             self.flat_at[flat] = self.time
@@ -379,27 +378,18 @@ class Simulator:
         """The current flat observations, (N, D) float32; zeros for unpowered robots."""
         layout = self.layout
         sensors = self.config.sensors
-        f = layout.fields
-        obs = np.zeros((self.n_robots, layout.size), dtype=np.float32)
-        obs[:, f["ir"].slice] = self.ir
-        obs[:, f["ground"].slice] = self.ground
-        if sensors.has("gps"):
-            obs[:, f["gps"].slice] = self.gps
-        if sensors.has("compass"):
-            pointing = np.exp(1j * self.compass)
-            start = f["compass"].start
-            obs[:, start] = pointing.real
-            obs[:, start + 1] = pointing.imag
-        obs[:, f["camera"].slice] = self.camera
-        if sensors.has("battery"):
-            obs[:, f["battery"].slice] = (self.battery / self.energy_capacity)[:, None]
+        n = self.n_robots
+        pointing = np.exp(1j * self.compass) if sensors.has("compass") else np.zeros(n, dtype=complex)
+        charge = self.battery / self.energy_capacity if sensors.has("battery") else np.zeros(n)
         if sensors.has("radio") and layout.summary_k:
             inbox = self.radio.inbox
-            obs[:, f["radio"].slice] = observation.radio_summary(
+            radio = observation.radio_summary(
                 layout.summary_k, self._far, self.gps, inbox.valid, inbox.hops, inbox.d_signal, inbox.content[:, :, GPS]
             )
-        obs *= self.powered[:, None]
-        return obs
+        else:
+            radio = np.zeros((n, layout.fields["radio"].size))
+        gps = self.gps if sensors.has("gps") else np.zeros((n, 2))
+        return observation.flat(layout, self.ir, self.ground, gps, pointing, self.camera, charge, radio, self.powered)
 
     def ground_truth(self) -> dict[str, Any]:
         """True state, kept apart from what robots sense: arrays over robots."""

@@ -8,12 +8,12 @@ import pytest
 
 import swarm_env
 from agents.base import Knowledge
-from swarm_env import compiled, observation
-from swarm_env.config import ZoneConfig
+from swarm_env import compiled, neighbours, observation
+from swarm_env.config import EnergyConfig, RadioConfig, ScenarioConfig, ZoneConfig
 from swarm_env.errors import ConfigError
 from swarm_env.physics import batch_io
 from swarm_env.physics.zones import ZoneMap
-from swarm_env.robot import ground, proximity
+from swarm_env.robot import battery, ground, proximity
 from swarm_env.simulator import Simulator
 from train.episode import controller_for
 
@@ -31,6 +31,56 @@ def test_the_compiled_complex_multiply_rounds_as_numpy_does():
     a = rng.normal(size=10_000) + 1j * rng.normal(size=10_000)
     b = rng.normal(size=10_000) + 1j * rng.normal(size=10_000)
     assert np.array_equal(_products(a, b), a * b)
+
+
+@numba.njit
+def _absolutes(z: np.ndarray) -> np.ndarray:
+    out = np.empty(z.shape[0])
+    for i in range(z.shape[0]):
+        out[i] = compiled.cabs(z[i].real, z[i].imag)
+    return out
+
+
+def test_the_compiled_complex_absolute_value_rounds_as_numpy_does():
+    assert compiled.ABS_FORM != "other", "numpy's complex abs takes a form no kernel matches on this machine"
+    rng = np.random.default_rng(1)
+    z = rng.normal(size=10_000) * 10.0 ** rng.integers(-3, 3, 10_000) + 1j * rng.normal(size=10_000)
+    z[:3] = [0.0, 3.0, 2.0j]
+    assert np.array_equal(_absolutes(z), np.abs(z))
+
+
+def _reference_neighbours(centres: np.ndarray, radius: float, dense: bool) -> tuple:
+    """Pairs and ``around`` from the numpy references: the distance matrix or the KD-tree."""
+    near = neighbours.Neighbours.__new__(neighbours.Neighbours)
+    near.n_bodies, near.centres = len(centres), centres
+    near.points = centres[:, 0] + 1j * centres[:, 1]
+    near._tree, near._matrix = None, None
+    return near._pairs_dense(radius) if dense else near._pairs_tree(radius)
+
+
+@pytest.mark.parametrize("n", [1, 2, 20, 64, 65, 400])
+def test_the_compiled_pair_query_equals_both_numpy_references(n):
+    rng = np.random.default_rng(n)
+    centres = rng.uniform(0.0, np.sqrt(n * 0.225), size=(n, 2))
+    centres[n // 2 :] = np.round(centres[n // 2 :], 1)
+    near = neighbours.Neighbours(centres, 0.4)
+    assert neighbours.USE_KERNELS
+    for dense in (True, False):
+        reference = _reference_neighbours(centres, 0.4, dense)
+        assert all(np.array_equal(a, b) for a, b in zip((near.src, near.dst, near.dist), reference, strict=True))
+    if n > 1:
+        bodies = np.array([0, n - 1])
+        matrix = np.abs(near.points[None, :] - near.points[:, None])
+        np.fill_diagonal(matrix, np.inf)
+        expected = np.nonzero(matrix[bodies] <= 1.0)
+        if n <= neighbours.DENSE_LIMIT:
+            assert all(np.array_equal(a, b) for a, b in zip(near.around(bodies, 1.0), expected, strict=True))
+
+
+def test_the_compiled_pair_query_handles_a_spread_out_swarm():
+    centres = np.array([[0.0, 0.0], [0.3, 0.0], [5000.0, 0.0], [5000.0, 0.2]])
+    near = neighbours.Neighbours(centres, 0.4)
+    assert list(zip(near.src.tolist(), near.dst.tolist(), strict=True)) == [(0, 1), (1, 0), (2, 3), (3, 2)]
 
 
 def _scene(rng: np.random.Generator, n: int, size: float) -> tuple:
@@ -68,6 +118,7 @@ def test_the_compiled_radio_summary_equals_the_numpy_reference(k):
     d_signal = rng.uniform(0.0, 0.5, (n, capacity))
     d_signal[1, :8] = 0.25
     valid[1, :8], hops[1, :8] = True, 0
+    d_signal[2, [3, 9]], valid[2, [3, 9]], hops[2, [3, 9]] = np.inf, [True, False], 0
     gps, sender_gps = rng.uniform(0, 5, (n, 2)), rng.uniform(0, 5, (n, capacity, 2))
     args = (k, 0.45, gps, valid, hops, d_signal, sender_gps)
     reference = observation.radio_summary_numpy(*args)
@@ -101,6 +152,37 @@ def test_the_compiled_impulse_sums_equal_the_numpy_reference():
     reference = batch_io.impulse_sums_numpy(*args)
     assert (reference > 0).sum() > 30
     assert np.array_equal(batch_io._impulse_sums_compiled(*args), reference)
+
+
+def test_the_compiled_battery_drain_equals_the_numpy_reference():
+    rng = np.random.default_rng(2)
+    n = 50
+    powered, radio_on = rng.random(n) < 0.8, rng.random(n) < 0.7
+    commands, load = rng.uniform(-1.0, 1.0, (n, 2)), rng.uniform(0.0, 1.5, n)
+    charge = rng.uniform(0.0, 0.2, n)
+    charge[:5] = 0.0
+    results = []
+    for drain in (battery.drain_numpy, battery.drain):
+        left, used = charge.copy(), np.full(n, 3.0)
+        watts = drain(EnergyConfig(), powered, radio_on, commands, load, 0.064, left, used)
+        results.append((watts, left, used))
+    (watts, left, used), compiled_result = results
+    assert (left == 0.0).sum() > 5 and (watts == 0.0).sum() > 5
+    assert all(np.array_equal(a, b) for a, b in zip(results[0], compiled_result, strict=True))
+
+
+def test_the_compiled_observation_assembly_equals_the_numpy_reference():
+    layout = observation.ObservationLayout(ScenarioConfig(n_robots=3, radio=RadioConfig(summary_k=2)))
+    rng = np.random.default_rng(3)
+    n = 40
+    args = (
+        rng.random((n, 8)), rng.random((n, 3)), rng.uniform(-1.5, 3.0, (n, 2)),
+        np.exp(1j * rng.uniform(-np.pi, np.pi, n)), rng.uniform(-1.0, 1.0, (n, 3)), rng.random(n),
+        rng.random((n, 6)), rng.random(n) < 0.7,
+    )
+    reference = observation.flat_numpy(layout, *args)
+    assert reference.dtype == np.float32 and np.signbit(reference[~args[-1]]).any()
+    assert np.array_equal(observation._flat_compiled(layout.size, *args).view(np.uint32), reference.view(np.uint32))
 
 
 def _radio_trace(config, steps: int) -> list[np.ndarray]:

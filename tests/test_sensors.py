@@ -7,7 +7,7 @@ import pytest
 from conftest import QUIET_SENSORS
 
 from swarm_env.config import ObjectConfig, RadioConfig, ScenarioConfig, ZoneConfig
-from swarm_env.neighbours import DENSE_LIMIT, Neighbours
+from swarm_env.neighbours import Neighbours
 from swarm_env.robot import epuck
 from swarm_env.simulator import Simulator
 from swarm_env.tasks import foraging, transport
@@ -73,16 +73,15 @@ def test_gps_and_compass_noise_have_configured_sigma(quiet):
 
 
 @pytest.mark.parametrize("n", [20, 300])
-def test_dense_and_tree_pair_queries_agree(n):
+def test_the_pair_query_finds_every_pair_within_range_sorted(n):
     rng = np.random.default_rng(n)
     centres = rng.uniform(0, np.sqrt(n * 0.225), size=(n, 2))
     near = Neighbours(centres, 0.4)
-    assert (n <= DENSE_LIMIT) == (near._matrix is not None)
     d = np.linalg.norm(centres[:, None] - centres[None], axis=-1)
-    expected = {(i, j) for i, j in zip(*np.nonzero(d <= 0.4), strict=True) if i != j}
-    assert set(zip(near.src.tolist(), near.dst.tolist(), strict=True)) == expected
-    assert np.all(np.diff(near.src) >= 0)
+    expected = sorted((i, j) for i, j in zip(*np.nonzero(d <= 0.4), strict=True) if i != j)
+    assert list(zip(near.src.tolist(), near.dst.tolist(), strict=True)) == expected
     assert near.dist == pytest.approx(d[near.src, near.dst])
+    assert np.array_equal(near.starts + near.counts, np.cumsum(np.bincount(near.src, minlength=n)))
 
 
 def test_presets_use_the_thesis_layouts():

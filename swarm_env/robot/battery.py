@@ -10,12 +10,16 @@ Power per robot is the sum of
   its limit, so the fraction stops at 1).
 
 A robot whose battery is empty is flat: no power, no motion, no radio.
+:func:`drain` spends a step's energy as a compiled kernel equal bit for bit
+to its numpy reference (``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.config import EnergyConfig
 
 JOULES_PER_WH = 3600.0
@@ -33,3 +37,68 @@ def power(
     load = config.load_w * np.minimum(load_fraction, 1.0)
     watts = config.cpu_w + motors + load + config.radio_w * radio_on
     return np.where(powered, watts, 0.0)
+
+
+def drain(
+    config: EnergyConfig,
+    powered: np.ndarray,
+    radio_on: np.ndarray,
+    commands: np.ndarray,
+    load_fraction: np.ndarray,
+    dt: float,
+    charge: np.ndarray,
+    used: np.ndarray,
+) -> np.ndarray:
+    """Spend one step of :func:`power` from ``charge`` (joules, in place; never below zero) and add what
+    was spent to ``used``; returns the power, watts."""
+    if compiled.ENABLED:
+        return _drain_compiled(
+            config.cpu_w, config.radio_w, config.motor_w_per_wheel, config.load_w,
+            powered, radio_on, commands, load_fraction, dt, charge, used,
+        )
+    return drain_numpy(config, powered, radio_on, commands, load_fraction, dt, charge, used)
+
+
+def drain_numpy(
+    config: EnergyConfig,
+    powered: np.ndarray,
+    radio_on: np.ndarray,
+    commands: np.ndarray,
+    load_fraction: np.ndarray,
+    dt: float,
+    charge: np.ndarray,
+    used: np.ndarray,
+) -> np.ndarray:
+    """The numpy reference of :func:`drain`."""
+    watts = power(config, powered, radio_on, commands, load_fraction)
+    spent = np.minimum(watts * dt, charge)
+    charge -= spent
+    used += spent
+    return watts
+
+
+@numba.njit(cache=True)
+def _drain_compiled(
+    cpu_w: float,
+    radio_w: float,
+    motor_w_per_wheel: float,
+    load_w: float,
+    powered: np.ndarray,
+    radio_on: np.ndarray,
+    commands: np.ndarray,
+    load_fraction: np.ndarray,
+    dt: float,
+    charge: np.ndarray,
+    used: np.ndarray,
+) -> np.ndarray:
+    """:func:`drain_numpy` as one loop over robots, adding in the same order."""
+    watts = np.zeros(charge.shape[0])
+    for i in range(charge.shape[0]):
+        if powered[i]:
+            motors = motor_w_per_wheel * (abs(commands[i, 0]) + abs(commands[i, 1]))
+            load = load_w * min(load_fraction[i], 1.0)
+            watts[i] = cpu_w + motors + load + radio_w * (1.0 if radio_on[i] else 0.0)
+        spent = min(watts[i] * dt, charge[i])
+        charge[i] -= spent
+        used[i] += spent
+    return watts
