@@ -52,7 +52,7 @@ class Senses:
         """
         distance = object_radius / np.sin(np.maximum(self.blob_width, 1e-3) / 2.0)
         angle = self.heading + self.blob_bearing
-        return self.gps + distance[:, None] * np.stack((np.cos(angle), np.sin(angle)), axis=1)
+        return self.gps + distance[:, None] * np.column_stack((np.cos(angle), np.sin(angle)))
 
 
 def unit(vectors: np.ndarray) -> np.ndarray:
@@ -67,7 +67,7 @@ def wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:
     The motors saturate at full speed; the controller, not the simulator,
     owns that limit.
     """
-    return np.clip(np.stack((forward + turn, forward - turn), axis=1), -1.0, 1.0)
+    return np.column_stack((forward + turn, forward - turn)).clip(-1.0, 1.0)
 
 
 def heading_error(heading: np.ndarray, desired: np.ndarray) -> np.ndarray:
@@ -79,13 +79,13 @@ def steer_to(gps: np.ndarray, heading: np.ndarray, target: np.ndarray, speed: fl
     """Wheel commands that drive each robot to its target point, turning on the spot when facing away."""
     offset = target - gps
     error = heading_error(heading, np.arctan2(offset[:, 1], offset[:, 0]))
-    forward = speed * np.clip(np.cos(error), 0.0, 1.0) ** 2
+    forward = speed * np.cos(error).clip(0.0, 1.0) ** 2
     return wheels(forward, TURN_GAIN * error)
 
 
 def turn_to(heading: np.ndarray, desired: np.ndarray) -> np.ndarray:
     """Wheel commands that turn each robot on the spot towards a desired heading."""
-    return wheels(np.zeros(len(heading)), np.clip(TURN_GAIN * heading_error(heading, desired), -0.6, 0.6))
+    return wheels(np.zeros(len(heading)), (TURN_GAIN * heading_error(heading, desired)).clip(-0.6, 0.6))
 
 
 def circle_to(
@@ -112,7 +112,7 @@ def circle_to(
     if side is None:
         side = np.sign(rel[:, 0] * line[:, 1] - rel[:, 1] * line[:, 0])
         side = np.where(side == 0, 1.0, side)
-    perpendicular = np.stack((line[:, 1], -line[:, 0]), axis=1)
+    perpendicular = np.column_stack((line[:, 1], -line[:, 0]))
     beside = centre + perpendicular * side[:, None] * (reach + 0.05) - line * (0.5 * reach + 0.03)
     waypoint = np.where(ahead[:, None], beside, point)
     gap = np.hypot(*(gps - point).T)

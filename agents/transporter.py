@@ -121,6 +121,11 @@ CONTACT = 0.1
 """Normalised IR reading above which a front sensor counts as touching (about 2 cm)."""
 
 
+_SAID = [messages.X, messages.Y, messages.TX, messages.TY, messages.PEER, messages.READY, messages.LAG,
+         messages.SEEN, messages.LANE]
+"""The payload columns a finder or partner fills, in the order :meth:`PairTransporter._command` stacks them."""
+
+
 def _front_contact(ir: np.ndarray) -> np.ndarray:
     """Whether each robot's front IR sensors are touching something."""
     return ir[:, FRONT].max(axis=1) > CONTACT
@@ -185,11 +190,15 @@ class PairTransporter:
     # -- helpers ------------------------------------------------------------
 
     def _enter(self, mask: np.ndarray, state: int) -> None:
+        if not np.count_nonzero(mask):
+            return
         self.state[mask] = state
         self.clock[mask] = 0.0
         self.ready[mask] = False
 
     def _give_up(self, mask: np.ndarray, avoid: bool) -> None:
+        if not np.count_nonzero(mask):
+            return
         if avoid:
             self.avoid[mask] = self.target[mask]
             self.avoid_until[mask] = self.time + AVOID_FOR
@@ -250,12 +259,12 @@ class PairTransporter:
         towards = goal - self.target
         wanted = np.arctan2(towards[:, 1], towards[:, 0])
         error = heading_error(self.line_angle, wanted)
-        step = np.clip(error, -LINE_TURN_RATE * self.k.dt, LINE_TURN_RATE * self.k.dt)
+        step = error.clip(-LINE_TURN_RATE * self.k.dt, LINE_TURN_RATE * self.k.dt)
         self.sweeping = (self.state == PUSH) & (np.abs(error) >= SWEEP_ANGLE)
         turned = np.where(self.state == REGROUP, self.line_angle, wanted)
         self.line_angle = np.where(self.state == PUSH, self.line_angle + step, turned)
-        line = np.stack((np.cos(self.line_angle), np.sin(self.line_angle)), axis=1)
-        perpendicular = np.stack((line[:, 1], -line[:, 0]), axis=1)
+        line = np.column_stack((np.cos(self.line_angle), np.sin(self.line_angle)))
+        perpendicular = np.column_stack((line[:, 1], -line[:, 0]))
         slot = self.target - line * self.behind + perpendicular * (self.side * self.side_offset)[:, None]
         return slot, line
 
@@ -429,7 +438,7 @@ class PairTransporter:
         slot, line = self._slots()
         gps, heading = s.gps, s.heading
         offset = gps - slot
-        perpendicular = np.stack((line[:, 1], -line[:, 0]), axis=1)
+        perpendicular = np.column_stack((line[:, 1], -line[:, 0]))
         lateral = (offset * perpendicular).sum(axis=1)
         spread = ((gps - peer.gps) * perpendicular).sum(axis=1) - 2.0 * self.side * self.side_offset
         lateral = np.where(peer.heard, 0.5 * (lateral + spread), lateral)
@@ -464,9 +473,9 @@ class PairTransporter:
         if pushing.any():
             peer_lag = np.where(peer.heard, peer.payload[:, messages.LAG], 0.0)
             worst = np.maximum(self.lag, peer_lag)
-            speed = PUSH_SPEED * np.clip(1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW), 0.0, 1.0)
+            speed = PUSH_SPEED * (1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW)).clip(0.0, 1.0)
             speed = np.where(self.sweeping, np.minimum(speed, SWEEP_SPEED), speed)
-            desired = np.arctan2(line[:, 1], line[:, 0]) + np.clip(LATERAL_GAIN * lateral, -0.4, 0.4)
+            desired = np.arctan2(line[:, 1], line[:, 0]) + (LATERAL_GAIN * lateral).clip(-0.4, 0.4)
             turn = 0.8 * heading_error(heading, desired)
             command[pushing] = wheels(speed[pushing], turn[pushing])
         back = self.state == BACK_OFF
@@ -477,16 +486,13 @@ class PairTransporter:
         partner = (self.state == JOIN) | (CARRYING[self.state] & (self.side > 0))
         payload[finder, messages.KIND] = messages.HELP
         payload[partner, messages.KIND] = messages.PARTNER
-        talking = finder | partner
-        goal = self._goal_points()[np.arange(len(self.phase)), self.phase]
-        payload[talking, messages.LANE] = self.lane[talking]
-        payload[talking, messages.X] = self.target[talking, 0]
-        payload[talking, messages.Y] = self.target[talking, 1]
-        payload[talking, messages.TX] = goal[talking, 0]
-        payload[talking, messages.TY] = goal[talking, 1]
-        payload[talking, messages.PEER] = self.peer[talking]
-        payload[talking, messages.READY] = self.ready[talking] | (self.state[talking] == PUSH)
-        payload[talking, messages.LAG] = np.where(self.state == PUSH, self.lag, 0.0)[talking]
-        payload[talking, messages.SEEN] = self.sees[talking]
+        talking = np.flatnonzero(finder | partner)
+        if len(talking):
+            goal = self._goal_points()[talking, self.phase[talking]]
+            pushing = self.state[talking] == PUSH
+            payload[np.ix_(talking, _SAID)] = np.column_stack((
+                self.target[talking], goal, self.peer[talking], self.ready[talking] | pushing,
+                np.where(pushing, self.lag[talking], 0.0), self.sees[talking], self.lane[talking],
+            ))
         return Command(wheels=command, payload=payload)
 

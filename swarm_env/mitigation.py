@@ -49,7 +49,7 @@ class Mitigation(Protocol):
 
 
 def _wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:
-    return np.clip(np.stack((forward + turn, forward - turn), axis=1), -1.0, 1.0)
+    return np.column_stack((forward + turn, forward - turn)).clip(-1.0, 1.0)
 
 
 class PushAside:
@@ -122,7 +122,7 @@ class PushAside:
         goal = np.where((self.phase == APPROACH)[:, None], waypoint, behind)
         offset = goal - gps
         error = wrap_angle(np.arctan2(offset[:, 1], offset[:, 0]) - heading)
-        approach = _wheels(0.8 * np.clip(np.cos(error), 0.0, 1.0) ** 2, _TURN_GAIN * error)
+        approach = _wheels(0.8 * np.cos(error).clip(0.0, 1.0) ** 2, _TURN_GAIN * error)
         wall_error = wrap_angle(np.arctan2(self.normal[:, 1], self.normal[:, 0]) - heading)
         align = _wheels(np.zeros(len(self.robot)), _TURN_GAIN * wall_error)
         ir = sim.ir[self.robot]

@@ -346,7 +346,7 @@ class Simulator:
         if self.faults.any:
             self.faults.freeze(self.gps, self.compass, self._starting)
             low, high = self._gps_bounds
-            self.gps = np.clip(self.faults.gps(self.gps, self.time, self.rng), low, high)
+            self.gps = self.faults.gps(self.gps, self.time, self.rng).clip(low, high)
             self.compass = self.faults.compass(self.compass)
         if sensors.has("camera"):
             seen, bearing, width = camera.detect(

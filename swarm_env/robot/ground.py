@@ -109,4 +109,4 @@ def read(true_value: np.ndarray, noise: float, rng: np.random.Generator) -> np.n
     """Readings in [0, 1] with additive Gaussian noise."""
     if noise > 0.0:
         true_value = true_value + noise * rng.standard_normal(true_value.shape)
-    return np.clip(true_value, 0.0, 1.0)
+    return true_value.clip(0.0, 1.0)

@@ -20,7 +20,7 @@ def read_gps(
 ) -> np.ndarray:
     """GPS positions (N, 2), metres, saturated to the device's range ``bounds``."""
     reading = pos + sigma * rng.standard_normal(pos.shape) if sigma > 0.0 else pos
-    return np.clip(reading, bounds[0], bounds[1])
+    return reading.clip(bounds[0], bounds[1])
 
 
 def read_compass(heading: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:

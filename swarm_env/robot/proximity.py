@@ -169,4 +169,4 @@ def read(distance: np.ndarray, gain: np.ndarray, relative_noise: float, rng: np.
     value = raw_value(distance) * gain
     if relative_noise > 0.0:
         value *= 1.0 + relative_noise * rng.standard_normal(value.shape)
-    return np.clip(value, 0.0, epuck.IR_MAX_VALUE) / epuck.IR_MAX_VALUE
+    return value.clip(0.0, epuck.IR_MAX_VALUE) / epuck.IR_MAX_VALUE
