@@ -8,7 +8,7 @@ destination, so "all neighbours of these sources" is a vectorised ragged
 expansion, and the reversed pairs (``dst -> src``) come out grouped by
 receiver.
 
-The query is a compiled cell-list kernel (``swarm_env/compiled.py``): the
+The query runs as a compiled cell-list kernel (see ``swarm_env/compiled.py``): the
 bodies are binned into square cells at least ``radius`` wide, and each one
 is checked against the bodies of its own and the eight adjacent cells. Its
 numpy reference is a full distance matrix up to ``DENSE_LIMIT`` bodies
