@@ -19,9 +19,9 @@ move it in pairs:
    pair whose container has stalled short of its goal moves to another
    lane (a sideways shift of its goal point) and pushes on along it;
 4. at the loading circle they sweep the container round, turning the push
-   line gradually and slowing down while it is far from the goal (so the
-   sweep stays inside the circle), towards the collection circle and carry
-   on; a pair that regroups keeps its push line and resumes the sweep;
+   line at ``LINE_TURN_RATE`` (fast enough that the sweep stays inside the
+   circle), towards the collection circle and carry on; a pair that
+   regroups keeps its push line and resumes the sweep;
 5. in the collection circle (deep enough, or as deep as earlier containers
    let them) they back off and wander again.
 
@@ -102,15 +102,12 @@ after loading (robots cannot see whether it was), so it goes straight to collect
 REROUTE_AFTER = 10.0
 """Seconds a pair may stay stalled short of its goal before the finder moves the pair to the next lane."""
 LATERAL_GAIN = 4.0
-LINE_TURN_RATE = 0.15
-"""Radians per second: how fast a pushing pair turns its push line."""
-SWEEP_ANGLE = 0.3
-"""A pushing pair whose push line is still this many radians (or more) from its goal is sweeping round."""
-SWEEP_SPEED = 0.35
-"""Push speed (fraction of full speed, about 4.5 cm/s) while sweeping round: at ``LINE_TURN_RATE`` that keeps
-the turn's radius near 0.3 m, inside the 0.5 m loading circle. At full push speed the radius is about 0.7 m,
-and a pair turning north at the circle carried its container on into the east wall, where no slot behind it
-can be reached (20 robots seed 4)."""
+LINE_TURN_RATE = 0.3
+"""Radians per second: how fast a pushing pair turns its push line. At full push speed (about 0.1 m/s) the
+sweep round at the loading circle then has a radius near 0.35 m, inside the 0.5 m circle. At 0.15 rad/s it
+was about 0.7 m, and a pair turning north at the circle carried its container on into the east wall, where
+no slot behind it can be reached (20 robots seed 4); slowing the pair while it swept kept the turn inside
+but packed loaded containers at the circle's edge (10 robots seeds 1 and 4)."""
 LANES = np.array([-0.2, 0.0, 0.2, -0.1, 0.1])
 """Sideways offsets (m) of the goal points; a pair starts in its finder's and moves to the next when stalled."""
 FRONT = np.array([0, 1, 6, 7])
@@ -173,7 +170,6 @@ class PairTransporter:
         self.ready = np.zeros(n, dtype=bool)
         self.lag = np.zeros(n)
         self.line_angle = np.zeros(n)
-        self.sweeping = np.zeros(n, dtype=bool)
         self.lane = np.zeros(n)
         self.best_distance = np.zeros(n)
         self.stalled = np.zeros(n)
@@ -260,7 +256,6 @@ class PairTransporter:
         wanted = np.arctan2(towards[:, 1], towards[:, 0])
         error = heading_error(self.line_angle, wanted)
         step = error.clip(-LINE_TURN_RATE * self.k.dt, LINE_TURN_RATE * self.k.dt)
-        self.sweeping = (self.state == PUSH) & (np.abs(error) >= SWEEP_ANGLE)
         turned = np.where(self.state == REGROUP, self.line_angle, wanted)
         self.line_angle = np.where(self.state == PUSH, self.line_angle + step, turned)
         line = np.column_stack((np.cos(self.line_angle), np.sin(self.line_angle)))
@@ -474,7 +469,6 @@ class PairTransporter:
             peer_lag = np.where(peer.heard, peer.payload[:, messages.LAG], 0.0)
             worst = np.maximum(self.lag, peer_lag)
             speed = PUSH_SPEED * (1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW)).clip(0.0, 1.0)
-            speed = np.where(self.sweeping, np.minimum(speed, SWEEP_SPEED), speed)
             desired = np.arctan2(line[:, 1], line[:, 0]) + (LATERAL_GAIN * lateral).clip(-0.4, 0.4)
             turn = 0.8 * heading_error(heading, desired)
             command[pushing] = wheels(speed[pushing], turn[pushing])

@@ -207,30 +207,27 @@ def test_a_partner_takes_its_finders_phase_from_the_broadcast_goal():
     assert list(pair.phase) == [transporter.TO_COLLECTION, transporter.TO_COLLECTION]
 
 
-def test_a_pair_slows_down_while_it_sweeps_its_push_line_round():
-    """At full push speed a 135-degree turn of the push line carries the container some 0.7 m round; the
-    pair slows to SWEEP_SPEED while the line is far from its goal, and pushes at full speed once aligned."""
+def test_a_pair_sweeps_its_push_line_round_at_full_speed_and_inside_the_loading_circle():
+    """From a push line 135 degrees off its goal the pair pushes at full push speed while the line turns
+    LINE_TURN_RATE, a turn whose radius at that speed stays inside the loading circle (at half the rate it
+    carried a container into the east wall; slowing down instead packed containers at the circle's edge)."""
     pair, _, _, senses = _pushing_pair(transporter.TO_COLLECTION, (4.25, 1.0), 0.0)
     goal = pair._goal_points()[0, transporter.TO_COLLECTION]
-    aligned_angle = np.arctan2(goal[1] - 1.0, goal[0] - 4.25)
-    obs = np.zeros((2, pair.k.layout.size))
-
-    def push_speed(line_angle: float) -> np.ndarray:
-        """Mean wheel command of both pushers, each in its slot and facing along the push line."""
-        pair.line_angle[:] = line_angle
-        slot, line = pair._slots()
-        pair.line_angle[:] = line_angle
-        in_slot = dataclasses.replace(senses, gps=slot, heading=np.arctan2(line[:, 1], line[:, 0]))
-        peer = messages.Packet(
-            payload=messages.empty_payload(2, pair.k.payload_size), gps=slot[::-1], ir=senses.ir,
-            heard=np.ones(2, dtype=bool),
-        )
-        return pair._command(obs, in_slot, peer).wheels.mean(axis=1)
-
-    assert push_speed(aligned_angle - 3 * np.pi / 4) == pytest.approx([transporter.SWEEP_SPEED] * 2, abs=1e-6)
-    assert pair.sweeping.all()
-    assert push_speed(aligned_angle) == pytest.approx([transporter.PUSH_SPEED] * 2, abs=1e-6)
-    assert not pair.sweeping.any()
+    start_angle = np.arctan2(goal[1] - 1.0, goal[0] - 4.25) - 3 * np.pi / 4
+    pair.line_angle[:] = start_angle
+    slot, line = pair._slots()
+    pair.line_angle[:] = start_angle
+    in_slot = dataclasses.replace(senses, gps=slot, heading=np.arctan2(line[:, 1], line[:, 0]))
+    peer = messages.Packet(
+        payload=messages.empty_payload(2, pair.k.payload_size), gps=slot[::-1], ir=senses.ir,
+        heard=np.ones(2, dtype=bool),
+    )
+    command = pair._command(np.zeros((2, pair.k.layout.size)), in_slot, peer)
+    assert command.wheels.mean(axis=1) == pytest.approx([transporter.PUSH_SPEED] * 2, abs=1e-6)
+    assert pair.line_angle - start_angle == pytest.approx([transporter.LINE_TURN_RATE * pair.k.dt] * 2)
+    max_speed = swarm_env.scenario_config("Transport-v0", n_robots=2).robot.max_speed
+    sweep_radius = transporter.PUSH_SPEED * max_speed / transporter.LINE_TURN_RATE
+    assert sweep_radius < pair.loading_radius - 0.1
 
 
 def test_a_regrouping_pair_keeps_its_push_line_and_a_forming_one_aims_at_the_goal():
