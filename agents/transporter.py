@@ -6,8 +6,10 @@ move it in pairs:
 
 1. **finder**: a wandering robot that sees an unclaimed container
    approaches it, goes round to its pushing slot behind the container on
-   the line to the loading circle, and waits there broadcasting a help
-   request with the container's position and the goal;
+   the line to the loading circle (or to the collection circle, for a
+   container found inside the loading circle or just outside the
+   collection circle, which has been loaded), and waits there
+   broadcasting a help request with the container's position and the goal;
 2. **partner**: a wandering robot that hears a help request (within radio
    range) announces itself, goes to the second slot beside the finder and
    says when it is ready; the finder takes the lowest-numbered partner it
@@ -83,7 +85,10 @@ LAG_REGROUP = 0.08
 PUSH_SPEED = 0.8
 ARRIVE_DEPTH = 0.03
 """How far inside the loading circle (its true edge, not the pair's lane-shifted goal) a container must be
-before the pair turns for the collection circle."""
+before the pair turns for the collection circle. A container found that far inside has been loaded, so its
+finder takes it straight to collection: pushed towards the loading circle's centre first, it needed a
+half-turn among the containers left there, and four loaded ones packed at the circle's edge (12 robots
+seed 4)."""
 INSIDE_DEPTH = 0.05
 """A stalled container within the collection circle's radius less this of the pair's goal point (on the
 circle's far side) counts as delivered: measuring from the goal, not the circle's centre, keeps containers
@@ -348,10 +353,11 @@ class PairTransporter:
         from_collection = np.hypot(*(seen_at - self.collection).T)
         collected = from_collection < self.collection_radius
         near_collection = from_collection < self.collection_radius + LEFT_NEAR_COLLECTION
+        loaded = np.hypot(*(seen_at - self.goals[TO_LOADING]).T) < self.loading_radius - ARRIVE_DEPTH
         avoided_blob = (np.hypot(*(seen_at - self.avoid).T) < SAME_OBJECT) & (self.time < self.avoid_until)
         start = (self.state == WANDER) & s.blob_seen & ~claimed & ~collected & ~avoided_blob
         self.target[start] = seen_at[start]
-        self.phase[start] = np.where(near_collection[start], TO_COLLECTION, TO_LOADING)
+        self.phase[start] = np.where((near_collection | loaded)[start], TO_COLLECTION, TO_LOADING)
         self.lane[start] = LANES[self.ids[start] % len(LANES)]
         self.side[start] = -1.0
         self.peer[start] = -1

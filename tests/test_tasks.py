@@ -187,6 +187,21 @@ def test_a_pair_that_touches_something_but_never_sees_its_container_gives_up():
     assert (pair.state == transporter.WANDER).all()
 
 
+def test_a_finder_takes_a_container_found_inside_the_loading_circle_straight_to_collection():
+    """Robot 0 sees a container 0.3 m inside the loading circle, robot 1 one in the middle of the arena."""
+    config = swarm_env.scenario_config("Transport-v0", n_robots=2)
+    sim = Simulator(config)
+    obs = sim.reset(0)
+    finder = transporter.PairTransporter()
+    finder.reset(Knowledge.from_config(config), sim.rng)
+    loading_x, loading_y = finder.goals[transporter.TO_LOADING]
+    seen_at = np.array([(loading_x, loading_y + 0.3), (2.5, 2.5)])
+    senses = dataclasses.replace(Senses.read(obs, finder.k), blob_seen=np.ones(2, dtype=bool))
+    finder._wanderers(senses, messages.Heard.read(sim.radio.inbox), seen_at)
+    assert list(finder.state) == [transporter.APPROACH] * 2
+    assert list(finder.phase) == [transporter.TO_COLLECTION, transporter.TO_LOADING]
+
+
 @pytest.mark.parametrize(("at", "loaded"), [((3.83, 1.03), False), ((4.1, 1.1), True)])
 def test_a_pair_turns_for_collection_only_inside_the_true_loading_circle(at, loaded):
     """A pair's goal point is shifted sideways by its lane, but the loading circle is not: (3.83, 1.03) is
