@@ -102,19 +102,26 @@ def test_twelve_transporters_complete():
     assert result.run["objects_delivered"] == 8
 
 
+def _transporters(n_robots: int) -> tuple:
+    """Fresh scripted transporters on the transport preset: the controller, its simulator, and the first
+    observation."""
+    config = swarm_env.scenario_config("Transport-v0", n_robots=n_robots)
+    sim = Simulator(config)
+    obs = sim.reset(0)
+    controller = transporter.PairTransporter()
+    controller.reset(Knowledge.from_config(config), sim.rng)
+    return controller, sim, obs
+
+
 def _pushing_pair(phase: int, target: tuple[float, float], lane: float) -> tuple:
     """Robot 0 (finder) and robot 1 (partner) pushing a container at ``target`` in ``lane``, the packets
     each last heard from the other, and what they sense at the start of an episode."""
-    config = swarm_env.scenario_config("Transport-v0", n_robots=2)
-    sim = Simulator(config)
-    obs = sim.reset(0)
-    pair = transporter.PairTransporter()
-    pair.reset(Knowledge.from_config(config), sim.rng)
+    pair, _, obs = _transporters(2)
     pair.state[:] = transporter.PUSH
     pair.peer[:], pair.side[:], pair.lane[:] = [1, 0], [-1.0, 1.0], lane
     pair.phase[:] = phase
     pair.target[:] = target
-    peer_msg = messages.empty_payload(2, config.radio.payload_size)
+    peer_msg = messages.empty_payload(2, pair.k.payload_size)
     peer_msg[:, messages.KIND] = messages.PARTNER, messages.HELP
     peer_msg[:, messages.LANE] = lane
     return pair, peer_msg, np.ones(2, dtype=bool), Senses.read(obs, pair.k)
@@ -122,12 +129,8 @@ def _pushing_pair(phase: int, target: tuple[float, float], lane: float) -> tuple
 
 @pytest.mark.parametrize("hops", [0, 1])
 def test_a_wanderer_answers_a_help_request_and_counts_it_if_a_relay_brought_it(hops):
-    config = swarm_env.scenario_config("Transport-v0", n_robots=2)
-    sim = Simulator(config)
-    obs = sim.reset(0)
-    pair = transporter.PairTransporter()
-    pair.reset(Knowledge.from_config(config), sim.rng)
-    payload = messages.empty_payload(2, config.radio.payload_size)[:, None, :]
+    pair, _, obs = _transporters(2)
+    payload = messages.empty_payload(2, pair.k.payload_size)[:, None, :]
     payload[1, 0, [messages.KIND, messages.X, messages.Y, messages.PEER]] = messages.HELP, 2.5, 2.5, -1
     heard = messages.Heard(
         valid=np.array([[False], [True]]), origin=np.array([[-1], [0]]), hops=np.array([[0], [hops]]),
@@ -155,11 +158,7 @@ def test_a_stalled_pair_moves_to_the_next_lane_together():
 
 
 def test_a_finder_that_cannot_reach_its_slot_gives_up_on_that_container():
-    config = swarm_env.scenario_config("Transport-v0", n_robots=1)
-    sim = Simulator(config)
-    obs = sim.reset(0)
-    finder = transporter.PairTransporter()
-    finder.reset(Knowledge.from_config(config), sim.rng)
+    finder, sim, obs = _transporters(1)
     finder.state[:], finder.target[:] = transporter.ALIGN, (2.5, 2.5)
     finder.clock[:] = transporter.ALIGN_TIMEOUT - 0.01
     senses, heard = Senses.read(obs, finder.k), messages.Heard.read(sim.radio.inbox)
@@ -189,11 +188,7 @@ def test_a_pair_that_touches_something_but_never_sees_its_container_gives_up():
 
 def test_a_finder_takes_a_container_found_inside_the_loading_circle_straight_to_collection():
     """Robot 0 sees a container 0.3 m inside the loading circle, robot 1 one in the middle of the arena."""
-    config = swarm_env.scenario_config("Transport-v0", n_robots=2)
-    sim = Simulator(config)
-    obs = sim.reset(0)
-    finder = transporter.PairTransporter()
-    finder.reset(Knowledge.from_config(config), sim.rng)
+    finder, sim, obs = _transporters(2)
     loading_x, loading_y = finder.goals[transporter.TO_LOADING]
     seen_at = np.array([(loading_x, loading_y + 0.3), (2.5, 2.5)])
     senses = dataclasses.replace(Senses.read(obs, finder.k), blob_seen=np.ones(2, dtype=bool))
