@@ -13,7 +13,7 @@ from swarm_env.config import EnergyConfig, RadioConfig, ScenarioConfig, ZoneConf
 from swarm_env.errors import ConfigError
 from swarm_env.physics import batch_io
 from swarm_env.physics.zones import ZoneMap
-from swarm_env.robot import battery, ground, proximity
+from swarm_env.robot import battery, camera, ground, proximity
 from swarm_env.simulator import Simulator
 from train.episode import controller_for
 
@@ -183,6 +183,26 @@ def test_the_compiled_observation_assembly_equals_the_numpy_reference():
     reference = observation.flat_numpy(layout, *args)
     assert reference.dtype == np.float32 and np.signbit(reference[~args[-1]]).any()
     assert np.array_equal(observation._flat_compiled(layout.size, *args).view(np.uint32), reference.view(np.uint32))
+
+
+def test_the_compiled_camera_equals_the_numpy_reference():
+    """Random scenes of robots and red cylinders, some cylinders hiding others, seen from every side."""
+    rng = np.random.default_rng(4)
+    seen = 0
+    for trial in range(100):
+        n_robots, n_objects = int(rng.integers(1, 25)), int(rng.integers(1, 9))
+        centres = rng.uniform(0.0, rng.uniform(0.5, 3.0), (n_robots + n_objects, 2))
+        if n_objects >= 2 and trial % 3 == 0:
+            centres[n_robots + 1] = centres[n_robots] + (0.0, 0.3)
+        heading = rng.uniform(-np.pi, np.pi, n_robots)
+        radius = np.concatenate((np.full(n_robots, 0.0375), np.full(n_objects, 0.05)))
+        red = np.arange(n_robots, n_robots + n_objects)[rng.random(n_objects) < 0.8]
+        near = neighbours.Neighbours(centres, 0.5)
+        args = (n_robots, heading, near, radius, red, 1.0, np.radians(30))
+        reference = camera.detect_numpy(*args)
+        seen += int(reference[0].sum())
+        assert all(np.array_equal(a, b) for a, b in zip(camera.detect(*args), reference, strict=True))
+    assert seen > 100
 
 
 def _radio_trace(config, steps: int) -> list[np.ndarray]:

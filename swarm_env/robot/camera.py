@@ -8,13 +8,19 @@ visible blobs, the one that looks largest is reported: its bearing
 
 Any body that can block the view of a cylinder lies within ``range +
 radius`` of it, so one ball query around each red cylinder yields both its
-possible viewers and its possible occluders.
+possible viewers and its possible occluders. The rest runs as a compiled
+kernel equal bit for bit to the numpy reference :func:`detect_numpy`
+(``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.neighbours import Neighbours, ragged_members
 from swarm_env.robot.navigation import wrap_angle
 
@@ -29,6 +35,24 @@ def detect(
     half_fov: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Largest visible red blob per robot: (seen, bearing rad, apparent width rad)."""
+    if not compiled.ENABLED or len(red) == 0:
+        return detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
+    ball, member = near.around(red, view_range + float(radius.max()))
+    return _detect_compiled(
+        n_robots, heading, near.centres, radius, red, ball, member, len(red), view_range, half_fov
+    )
+
+
+def detect_numpy(
+    n_robots: int,
+    heading: np.ndarray,
+    near: Neighbours,
+    radius: np.ndarray,
+    red: np.ndarray,
+    view_range: float,
+    half_fov: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The numpy reference of :func:`detect`."""
     seen = np.zeros(n_robots, dtype=bool)
     bearing = np.zeros(n_robots)
     width = np.zeros(n_robots)
@@ -70,4 +94,59 @@ def detect(
     seen[viewer[best]] = True
     bearing[viewer[best]] = angle[best]
     width[viewer[best]] = apparent[best]
+    return seen, bearing, width
+
+
+@numba.njit(cache=True)
+def _detect_compiled(
+    n_robots: int,
+    heading: np.ndarray,
+    centres: np.ndarray,
+    radius: np.ndarray,
+    red: np.ndarray,
+    ball: np.ndarray,
+    member: np.ndarray,
+    n_balls: int,
+    view_range: float,
+    half_fov: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`detect_numpy` after the ball query, as loops over viewer-cylinder pairs: the first of the
+    largest visible blobs (in the query's order) wins a tie, as the reference's stable sort gives."""
+    seen = np.zeros(n_robots, dtype=np.bool_)
+    bearing = np.zeros(n_robots)
+    width = np.zeros(n_robots)
+    first = np.zeros(n_balls + 1, dtype=np.int64)
+    for p in range(ball.shape[0]):
+        first[ball[p] + 1] += 1
+    first = np.cumsum(first)
+    for p in range(ball.shape[0]):
+        viewer = member[p]
+        if viewer >= n_robots:
+            continue
+        target = red[ball[p]]
+        sight_x = centres[target, 0] - centres[viewer, 0]
+        sight_y = centres[target, 1] - centres[viewer, 1]
+        dist = math.hypot(sight_x, sight_y)
+        turned = math.atan2(sight_y, sight_x) - heading[viewer]
+        angle = np.pi - np.mod(np.pi - turned, 2.0 * np.pi)
+        if not (dist <= view_range and abs(angle) <= half_fov):
+            continue
+        unit_x, unit_y = sight_x / dist, sight_y / dist
+        covered = False
+        for q in range(first[ball[p]], first[ball[p] + 1]):
+            other = member[q]
+            to_x = centres[other, 0] - centres[viewer, 0]
+            to_y = centres[other, 1] - centres[viewer, 1]
+            along = to_x * unit_x + to_y * unit_y
+            across = abs(to_x * unit_y - to_y * unit_x)
+            if other != viewer and other != target and along > 0.0 and along < dist and across < radius[other]:
+                covered = True
+                break
+        if covered:
+            continue
+        apparent = 2.0 * math.asin(min(radius[target] / dist, 1.0))
+        if not seen[viewer] or apparent > width[viewer]:
+            seen[viewer] = True
+            bearing[viewer] = angle
+            width[viewer] = apparent
     return seen, bearing, width
