@@ -39,7 +39,7 @@ def detect(
         return detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
     ball, member = near.around(red, view_range + float(radius.max()))
     return _detect_compiled(
-        n_robots, heading, near.centres, radius, red, ball, member, len(red), view_range, half_fov
+        n_robots, heading, near.centres, radius, red, ball, member, view_range, half_fov
     )
 
 
@@ -106,7 +106,6 @@ def _detect_compiled(
     red: np.ndarray,
     ball: np.ndarray,
     member: np.ndarray,
-    n_balls: int,
     view_range: float,
     half_fov: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -115,7 +114,7 @@ def _detect_compiled(
     seen = np.zeros(n_robots, dtype=np.bool_)
     bearing = np.zeros(n_robots)
     width = np.zeros(n_robots)
-    first = np.zeros(n_balls + 1, dtype=np.int64)
+    first = np.zeros(red.shape[0] + 1, dtype=np.int64)
     for p in range(ball.shape[0]):
         first[ball[p] + 1] += 1
     first = np.cumsum(first)
