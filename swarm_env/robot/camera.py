@@ -8,14 +8,16 @@ visible blobs, the one that looks largest is reported: its bearing
 
 Any body that can block the view of a cylinder lies within ``range +
 radius`` of it, so one ball query around each red cylinder yields both its
-possible viewers and its possible occluders. The rest runs as a compiled
-kernel equal bit for bit to the numpy reference :func:`detect_numpy`
-(``swarm_env/compiled.py``).
+possible viewers and its possible occluders. Each viewer's distance,
+bearing and apparent width are computed in numpy: on CPUs with AVX-512,
+numpy's ``arctan2`` and ``arcsin`` take SIMD paths whose last bits differ
+from libm's, which numba calls, so a compiled ``atan2`` would change
+trajectories there. The occlusion test and the choice of blob run as a
+compiled kernel, equal bit for bit to the numpy reference
+:func:`detect_numpy` (``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
-
-import math
 
 import numba
 import numpy as np
@@ -37,10 +39,15 @@ def detect(
     """Largest visible red blob per robot: (seen, bearing rad, apparent width rad)."""
     if not compiled.ENABLED or len(red) == 0:
         return detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
+    centres = near.centres
     ball, member = near.around(red, view_range + float(radius.max()))
-    return _detect_compiled(
-        n_robots, heading, near.centres, radius, red, ball, member, view_range, half_fov
-    )
+    is_viewer = member < n_robots
+    viewer, target = member[is_viewer], red[ball[is_viewer]]
+    sight = centres[target] - centres[viewer]
+    dist = np.hypot(sight[:, 0], sight[:, 1])
+    angle = wrap_angle(np.arctan2(sight[:, 1], sight[:, 0]) - heading[viewer])
+    apparent = 2.0 * np.arcsin(np.minimum(radius[target] / dist, 1.0))
+    return _detect_compiled(n_robots, centres, radius, red, ball, member, dist, angle, apparent, view_range, half_fov)
 
 
 def detect_numpy(
@@ -100,17 +107,21 @@ def detect_numpy(
 @numba.njit(cache=True)
 def _detect_compiled(
     n_robots: int,
-    heading: np.ndarray,
     centres: np.ndarray,
     radius: np.ndarray,
     red: np.ndarray,
     ball: np.ndarray,
     member: np.ndarray,
+    dist: np.ndarray,
+    angle: np.ndarray,
+    apparent: np.ndarray,
     view_range: float,
     half_fov: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`detect_numpy` after the ball query, as loops over viewer-cylinder pairs: the first of the
-    largest visible blobs (in the query's order) wins a tie, as the reference's stable sort gives."""
+    """:func:`detect_numpy`'s cone test, occlusion and choice, as loops over the ball query's
+    viewer-cylinder pairs, whose distance, bearing and apparent width numpy computed (in the order of
+    ``member``'s robots). The first of the largest visible blobs (in the query's order) wins a tie, as
+    the reference's stable sort gives."""
     seen = np.zeros(n_robots, dtype=np.bool_)
     bearing = np.zeros(n_robots)
     width = np.zeros(n_robots)
@@ -118,19 +129,18 @@ def _detect_compiled(
     for p in range(ball.shape[0]):
         first[ball[p] + 1] += 1
     first = np.cumsum(first)
+    pair = -1
     for p in range(ball.shape[0]):
         viewer = member[p]
         if viewer >= n_robots:
             continue
-        target = red[ball[p]]
-        sight_x = centres[target, 0] - centres[viewer, 0]
-        sight_y = centres[target, 1] - centres[viewer, 1]
-        dist = math.hypot(sight_x, sight_y)
-        turned = math.atan2(sight_y, sight_x) - heading[viewer]
-        angle = np.pi - np.mod(np.pi - turned, 2.0 * np.pi)
-        if not (dist <= view_range and abs(angle) <= half_fov):
+        pair += 1
+        distance = dist[pair]
+        if not (distance <= view_range and abs(angle[pair]) <= half_fov):
             continue
-        unit_x, unit_y = sight_x / dist, sight_y / dist
+        target = red[ball[p]]
+        unit_x = (centres[target, 0] - centres[viewer, 0]) / distance
+        unit_y = (centres[target, 1] - centres[viewer, 1]) / distance
         covered = False
         for q in range(first[ball[p]], first[ball[p] + 1]):
             other = member[q]
@@ -138,14 +148,13 @@ def _detect_compiled(
             to_y = centres[other, 1] - centres[viewer, 1]
             along = to_x * unit_x + to_y * unit_y
             across = abs(to_x * unit_y - to_y * unit_x)
-            if other != viewer and other != target and along > 0.0 and along < dist and across < radius[other]:
+            if other != viewer and other != target and along > 0.0 and along < distance and across < radius[other]:
                 covered = True
                 break
         if covered:
             continue
-        apparent = 2.0 * math.asin(min(radius[target] / dist, 1.0))
-        if not seen[viewer] or apparent > width[viewer]:
+        if not seen[viewer] or apparent[pair] > width[viewer]:
             seen[viewer] = True
-            bearing[viewer] = angle
-            width[viewer] = apparent
+            bearing[viewer] = angle[pair]
+            width[viewer] = apparent[pair]
     return seen, bearing, width
