@@ -89,13 +89,13 @@ class Forager:
         tracking = busy & s.blob_seen & (np.hypot(*(seen_at - self.target).T) < 2 * SAME_OBJECT)
         self.target[tracking] = seen_at[tracking]
 
-        claimed_by_other = heard.near(messages.CLAIM, seen_at, SAME_OBJECT).any(axis=1)
+        claimed_by_other = heard.near((messages.CLAIM,), seen_at, SAME_OBJECT).any(axis=1)
         fresh = s.blob_seen & ~claimed_by_other & (seen_at[:, 1] < self.strip_top)
         start = fresh & (self.state == WANDER)
         self.target[start] = seen_at[start]
         self._enter(start, APPROACH)
 
-        outranked = (heard.near(messages.CLAIM, self.target, SAME_OBJECT) & (heard.origin < self.ids[:, None])).any(
+        outranked = (heard.near((messages.CLAIM,), self.target, SAME_OBJECT) & (heard.origin < self.ids[:, None])).any(
             axis=1
         )
         lost = self.unseen > LOST_AFTER

@@ -74,11 +74,15 @@ class Heard:
         """(N, K) mask of valid messages of ``kind``."""
         return self.valid & (self.payload[..., KIND] == kind)
 
-    def near(self, kind: float, points: np.ndarray, radius: float) -> np.ndarray:
-        """(N, K) mask: messages of ``kind`` about an object within ``radius`` of each robot's point."""
+    def near(self, kinds: tuple[float, ...], points: np.ndarray, radius: float) -> np.ndarray:
+        """(N, K) mask: messages of any of ``kinds`` about an object within ``radius`` of each robot's point."""
+        kind = self.payload[..., KIND]
+        of_kinds = kind == kinds[0]
+        for other in kinds[1:]:
+            of_kinds |= kind == other
         dx = self.payload[..., X] - points[:, None, 0]
         dy = self.payload[..., Y] - points[:, None, 1]
-        return self.of_kind(kind) & (dx * dx + dy * dy <= radius * radius)
+        return self.valid & of_kinds & (dx * dx + dy * dy <= radius * radius)
 
 
 @dataclass(frozen=True)

@@ -31,12 +31,13 @@ class Senses:
     @classmethod
     def read(cls, obs: np.ndarray, knowledge: Knowledge) -> Senses:
         f = knowledge.layout.fields
-        compass = obs[:, f["compass"].slice].astype(float)
-        camera = obs[:, f["camera"].slice].astype(float)
+        values = obs.astype(float)
+        compass = values[:, f["compass"].slice]
+        camera = values[:, f["camera"].slice]
         return cls(
-            ir=obs[:, f["ir"].slice].astype(float),
-            ground=obs[:, f["ground"].slice].astype(float),
-            gps=obs[:, f["gps"].slice].astype(float),
+            ir=values[:, f["ir"].slice],
+            ground=values[:, f["ground"].slice],
+            gps=values[:, f["gps"].slice],
             heading=np.arctan2(compass[:, 1], compass[:, 0]),
             blob_seen=camera[:, 0] > 0.5,
             blob_bearing=camera[:, 1] * knowledge.camera_half_fov,
@@ -52,7 +53,16 @@ class Senses:
         """
         distance = object_radius / np.sin(np.maximum(self.blob_width, 1e-3) / 2.0)
         angle = self.heading + self.blob_bearing
-        return self.gps + distance[:, None] * np.column_stack((np.cos(angle), np.sin(angle)))
+        return self.gps + distance[:, None] * column_pair(np.cos(angle), np.sin(angle))
+
+
+def column_pair(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``np.column_stack((x, y))`` for two (N,) arrays, filled in place: the controllers build several such
+    (N, 2) arrays a step, and this skips ``column_stack``'s general machinery."""
+    pair = np.empty((len(x), 2), dtype=np.result_type(x, y))
+    pair[:, 0] = x
+    pair[:, 1] = y
+    return pair
 
 
 def unit(vectors: np.ndarray) -> np.ndarray:
@@ -67,7 +77,7 @@ def wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:
     The motors saturate at full speed; the controller, not the simulator,
     owns that limit.
     """
-    return np.column_stack((forward + turn, forward - turn)).clip(-1.0, 1.0)
+    return column_pair(forward + turn, forward - turn).clip(-1.0, 1.0)
 
 
 def heading_error(heading: np.ndarray, desired: np.ndarray) -> np.ndarray:
@@ -112,7 +122,7 @@ def circle_to(
     if side is None:
         side = np.sign(rel[:, 0] * line[:, 1] - rel[:, 1] * line[:, 0])
         side = np.where(side == 0, 1.0, side)
-    perpendicular = np.column_stack((line[:, 1], -line[:, 0]))
+    perpendicular = column_pair(line[:, 1], -line[:, 0])
     beside = centre + perpendicular * side[:, None] * (reach + 0.05) - line * (0.5 * reach + 0.03)
     waypoint = np.where(ahead[:, None], beside, point)
     gap = np.hypot(*(gps - point).T)

@@ -42,7 +42,7 @@ import numpy as np
 
 from agents import messages
 from agents.base import Command, Knowledge, Policy, state_set
-from agents.perception import Senses, circle_to, heading_error, steer_to, wheels
+from agents.perception import Senses, circle_to, column_pair, heading_error, steer_to, wheels
 from agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
 
@@ -244,8 +244,8 @@ class PairTransporter:
         to_zone = np.hypot(*(goal[:, None, :] - self.goals[None, :, :]).transpose(2, 0, 1))
         return np.where(to_zone[:, TO_COLLECTION] < to_zone[:, TO_LOADING], TO_COLLECTION, TO_LOADING)
 
-    def _slots(self) -> tuple[np.ndarray, np.ndarray]:
-        """Each robot's pushing slot and push line for its container and goal.
+    def _slots(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each robot's pushing slot, push line and goal point for its container.
 
         While pushing, the line turns towards the goal at most
         ``LINE_TURN_RATE``, so that at the loading circle a pair sweeps the
@@ -263,10 +263,10 @@ class PairTransporter:
         step = error.clip(-LINE_TURN_RATE * self.k.dt, LINE_TURN_RATE * self.k.dt)
         turned = np.where(self.state == REGROUP, self.line_angle, wanted)
         self.line_angle = np.where(self.state == PUSH, self.line_angle + step, turned)
-        line = np.column_stack((np.cos(self.line_angle), np.sin(self.line_angle)))
-        perpendicular = np.column_stack((line[:, 1], -line[:, 0]))
+        line = column_pair(np.cos(self.line_angle), np.sin(self.line_angle))
+        perpendicular = column_pair(line[:, 1], -line[:, 0])
         slot = self.target - line * self.behind + perpendicular * (self.side * self.side_offset)[:, None]
-        return slot, line
+        return slot, line, goal
 
     # -- one step -------------------------------------------------------------
 
@@ -332,10 +332,14 @@ class PairTransporter:
 
     def _wanderers(self, s: Senses, heard: messages.Heard, seen_at: np.ndarray) -> None:
         wandering = self.state == WANDER
-        requests = heard.of_kind(messages.HELP) & (heard.payload[..., messages.PEER] < 0)
-        avoided = np.hypot(*(heard.payload[..., [messages.X, messages.Y]] - self.avoid[:, None, :]).transpose(2, 0, 1))
-        requests &= ~((avoided < SAME_OBJECT) & (self.time < self.avoid_until)[:, None])
-        answer = wandering & requests.any(axis=1)
+        requests = heard.of_kind(messages.HELP) & (heard.payload[..., messages.PEER] < 0) & wandering[:, None]
+        if requests.any():
+            avoided = np.hypot(
+                heard.payload[..., messages.X] - self.avoid[:, None, 0],
+                heard.payload[..., messages.Y] - self.avoid[:, None, 1],
+            )
+            requests &= ~((avoided < SAME_OBJECT) & (self.time < self.avoid_until)[:, None])
+        answer = requests.any(axis=1)
         if answer.any():
             choice = requests.argmax(axis=1)
             rows = np.flatnonzero(answer)
@@ -348,8 +352,7 @@ class PairTransporter:
             self.phase[rows] = self._phase_towards(msg[:, [messages.TX, messages.TY]])
             self.side[rows] = 1.0
             self._enter(answer, JOIN)
-        claimed = heard.near(messages.HELP, seen_at, SAME_OBJECT) | heard.near(messages.PARTNER, seen_at, SAME_OBJECT)
-        claimed = claimed.any(axis=1)
+        claimed = heard.near((messages.HELP, messages.PARTNER), seen_at, SAME_OBJECT).any(axis=1)
         from_collection = np.hypot(*(seen_at - self.collection).T)
         collected = from_collection < self.collection_radius
         near_collection = from_collection < self.collection_radius + LEFT_NEAR_COLLECTION
@@ -365,7 +368,8 @@ class PairTransporter:
 
     def _finders(self, s: Senses, heard: messages.Heard) -> None:
         finding = FINDING[self.state]
-        rival = (heard.near(messages.HELP, self.target, SAME_OBJECT) & (heard.origin < self.ids[:, None])).any(axis=1)
+        helped = heard.near((messages.HELP,), self.target, SAME_OBJECT)
+        rival = (helped & (heard.origin < self.ids[:, None])).any(axis=1)
         self._give_up(finding & rival, avoid=False)
         self._give_up(finding & (self.unseen > LOST_AFTER) & (self.state != WAIT), avoid=False)
         close = np.hypot(*(self.target - s.gps).T) < self.reach + 0.08
@@ -408,7 +412,8 @@ class PairTransporter:
         carrying = CARRYING[self.state]
         follows = PARTNERED[self.state] & (self.side > 0) & peer_heard & (peer_msg[:, messages.KIND] == messages.HELP)
         self._set_lane(follows & (peer_msg[:, messages.LANE] != self.lane), peer_msg[:, messages.LANE])
-        self.phase[follows] = self._phase_towards(peer_msg[follows][:, [messages.TX, messages.TY]])
+        if np.count_nonzero(follows):
+            self.phase[follows] = self._phase_towards(peer_msg[follows][:, [messages.TX, messages.TY]])
         distance = np.hypot(*(self.target[:, None, :] - self._goal_points()).transpose(2, 0, 1))
         to_goal = distance[np.arange(len(self.phase)), self.phase]
         progressing = to_goal < self.best_distance - STALL_PROGRESS
@@ -425,7 +430,8 @@ class PairTransporter:
         loaded = carrying & (self.phase == TO_LOADING) & (from_loading < self.loading_radius - ARRIVE_DEPTH)
         self.phase[loaded] = TO_COLLECTION
         stuck = carrying & (self.side < 0) & ~delivered & (self.stalled > REROUTE_AFTER)
-        self._set_lane(stuck, _next_lane(self.lane))
+        if np.count_nonzero(stuck):
+            self._set_lane(stuck, _next_lane(self.lane))
         self.avoid[delivered] = self.target[delivered]
         self.avoid_until[delivered] = self.time + AVOID_FOR
         self.peer[delivered] = -1
@@ -436,10 +442,10 @@ class PairTransporter:
     def _command(self, obs: np.ndarray, s: Senses, peer: messages.Packet) -> Command:
         k = self.k
         command = self.wander(obs)
-        slot, line = self._slots()
+        slot, line, goal = self._slots()
         gps, heading = s.gps, s.heading
         offset = gps - slot
-        perpendicular = np.column_stack((line[:, 1], -line[:, 0]))
+        perpendicular = column_pair(line[:, 1], -line[:, 0])
         lateral = (offset * perpendicular).sum(axis=1)
         spread = ((gps - peer.gps) * perpendicular).sum(axis=1) - 2.0 * self.side * self.side_offset
         lateral = np.where(peer.heard, 0.5 * (lateral + spread), lateral)
@@ -479,7 +485,9 @@ class PairTransporter:
             turn = 0.8 * heading_error(heading, desired)
             command[pushing] = wheels(speed[pushing], turn[pushing])
         back = self.state == BACK_OFF
-        command[back] = wheels(np.full(back.sum(), -0.5), np.full(back.sum(), 0.4))
+        backing = np.count_nonzero(back)
+        if backing:
+            command[back] = wheels(np.full(backing, -0.5), np.full(backing, 0.4))
 
         payload = messages.empty_payload(k.n_robots, k.payload_size)
         finder = FINDING[self.state] | (CARRYING[self.state] & (self.side < 0))
@@ -488,10 +496,9 @@ class PairTransporter:
         payload[partner, messages.KIND] = messages.PARTNER
         talking = np.flatnonzero(finder | partner)
         if len(talking):
-            goal = self._goal_points()[talking, self.phase[talking]]
             pushing = self.state[talking] == PUSH
             payload[np.ix_(talking, _SAID)] = np.column_stack((
-                self.target[talking], goal, self.peer[talking], self.ready[talking] | pushing,
+                self.target[talking], goal[talking], self.peer[talking], self.ready[talking] | pushing,
                 np.where(pushing, self.lag[talking], 0.0), self.sees[talking], self.lane[talking],
             ))
         return Command(wheels=command, payload=payload)

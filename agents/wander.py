@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from agents.perception import column_pair
 from swarm_env.robot import epuck
 
 OFFSET = 500.0
@@ -27,7 +28,7 @@ def braitenberg(ir: np.ndarray, offset: float = OFFSET, max_speed: float = MAX_S
     """Wheel commands in [-1, 1], (N, 2), from normalised IR readings (N, 8)."""
     right = ir[:, epuck.IR_RIGHT_SIDE].sum(axis=1)
     left = ir[:, epuck.IR_LEFT_SIDE].sum(axis=1)
-    units = np.column_stack((offset + (left - right) * max_speed, offset + (right - left) * max_speed))
+    units = column_pair(offset + (left - right) * max_speed, offset + (right - left) * max_speed)
     return (units / epuck.SPEED_UNITS).clip(-1.0, 1.0)
 
 

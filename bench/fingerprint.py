@@ -7,7 +7,7 @@ the paths the stored results depend on: 12 transporters, the same with 4
 GPS faults shut down and with 6 relay bridges, 10 foragers with 3 pushed
 aside, and noisy wandering robots with a GPS bias. Each line gives the
 case, the hash of every step's observations, true robot poses and object
-positions, and of the detection events, and the number of detection events.
+positions, and of the detection events, the number of detection events and of steps.
 
 The hashes are of floating-point bits, so they are comparable only on one
 machine and one numpy build (numpy's SIMD paths differ between CPUs).
@@ -28,31 +28,34 @@ from train.episode import controller_for
 
 FAULTS_EARLY = {"device": "gps", "mode": "noise", "onset": "uniform", "onset_time": 60.0}
 NOISY = {"sensors": {"gps_sigma": 0.02}, "radio": {"strength_noise": 0.1, "loss": 0.05, "range": 2.2}}
-CASES: dict[str, tuple[str, int, int, dict[str, Any]]] = {
-    "transport12": ("Transport-v0", 12, 3, {}),
+CASES: dict[str, tuple[str, int, int, int, dict[str, Any]]] = {
+    "transport12": ("Transport-v0", 12, 3, 25_000, {}),
     "transport12_shutdown": (
-        "Transport-v0", 12, 1, {"faults": [{**FAULTS_EARLY, "count": 4}], "detector": {"recovery": "shutdown"}}
+        "Transport-v0", 12, 1, 8_000, {"faults": [{**FAULTS_EARLY, "count": 4}], "detector": {"recovery": "shutdown"}}
     ),
     "transport12_bridge": (
-        "Transport-v0", 12, 2, {"faults": [{**FAULTS_EARLY, "count": 6}], "detector": {"recovery": "bridge"}}
+        "Transport-v0", 12, 2, 8_000, {"faults": [{**FAULTS_EARLY, "count": 6}], "detector": {"recovery": "bridge"}}
     ),
     "forage10_push": (
-        "Foraging-v0", 10, 4,
+        "Foraging-v0", 10, 4, 3_000,
         {"radio": {"range": 2.2}, "faults": [{"device": "gps", "mode": "noise", "count": 3, "onset": "fixed",
                                               "onset_time": 0.0}], "detector": {"recovery": "push"}},
     ),
     "wander_noisy": (
-        "Wander-v0", 10, 5,
+        "Wander-v0", 10, 5, 3_000,
         {**NOISY, "faults": [{"device": "gps", "mode": "bias", "magnitude": 0.3, "count": 1, "onset": "uniform",
                               "onset_time": 10.0}], "detector": {}},
     ),
 }
-"""Case name: (scenario id, robots, seed, config overrides)."""
+"""Case name: (scenario id, robots, seed, control steps unless the task ends first, config overrides). The
+transport run goes to completion (deliveries, lane changes and backing off are then all exercised)."""
 
 
-def fingerprint(case: str, steps: int) -> tuple[str, int]:
-    """The hash of ``steps`` steps of ``case`` (or fewer, if the task ends first) and its event count."""
-    scenario, n_robots, seed, overrides = CASES[case]
+def fingerprint(case: str, steps: int | None = None) -> tuple[str, int, int]:
+    """The hash of ``case``'s steps (``steps`` of them if given; fewer if the task ends first), its event
+    count and the number of steps run."""
+    scenario, n_robots, seed, case_steps, overrides = CASES[case]
+    steps = case_steps if steps is None else steps
     config = scenario_config(scenario, n_robots=n_robots, **overrides)
     sim = Simulator(config)
     controller = controller_for(config.task)
@@ -69,17 +72,17 @@ def fingerprint(case: str, steps: int) -> tuple[str, int]:
             break
     for event in sim.events:
         digest.update(repr(event).encode())
-    return digest.hexdigest(), len(sim.events)
+    return digest.hexdigest(), len(sim.events), sim.steps
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=3000, help="control steps per case")
+    parser.add_argument("--steps", type=int, default=None, help="control steps per case (default: each case's own)")
     parser.add_argument("cases", nargs="*", default=list(CASES), help=f"some of {list(CASES)}")
     args = parser.parse_args()
     for case in args.cases:
-        digest, events = fingerprint(case, args.steps)
-        print(f"{case:22s} {digest} {events:4d} events", flush=True)
+        digest, events, steps = fingerprint(case, args.steps)
+        print(f"{case:22s} {digest} {events:4d} events {steps:6d} steps", flush=True)
 
 
 if __name__ == "__main__":

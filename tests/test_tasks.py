@@ -225,7 +225,7 @@ def test_a_pair_sweeps_its_push_line_round_at_full_speed_and_inside_the_loading_
     goal = pair._goal_points()[0, transporter.TO_COLLECTION]
     start_angle = np.arctan2(goal[1] - 1.0, goal[0] - 4.25) - 3 * np.pi / 4
     pair.line_angle[:] = start_angle
-    slot, line = pair._slots()
+    slot, line, _ = pair._slots()
     pair.line_angle[:] = start_angle
     in_slot = dataclasses.replace(senses, gps=slot, heading=np.arctan2(line[:, 1], line[:, 0]))
     peer = messages.Packet(
