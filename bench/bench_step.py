@@ -8,7 +8,11 @@ For 12, 100 and 1,000 robots in a wander arena at the foraging density
 * ``dicts``: ``SwarmParallelEnv.step`` with PettingZoo dicts.
 
 Figures are medians over repeats, printed as robot-steps/s and as a ratio
-to raw pymunk, plus the real-time factor at 12 robots, and the real-time
+to raw pymunk. Every comparison is timed in rounds, one short run of each
+side per round, and its ratio is the median of the rounds' ratios: the
+load on a shared machine drifts over seconds (step times here have varied
+twofold between runs a minute apart), and two runs in the same round see
+much the same load. Also printed: plus the real-time factor at 12 robots, and the real-time
 factor of a 10-robot foraging and a 12-robot transport run driven by the
 thesis controllers, and what the exogenous detector adds to the step at 12
 and 1,000 robots (twin swarms timed alternately), and what the compiled
@@ -45,15 +49,24 @@ def scenario(n_robots: int) -> ScenarioConfig:
     )
 
 
-def per_step(fn: Callable[[], None], steps: int, repeats: int) -> float:
-    """Median seconds per call of ``fn`` over ``repeats`` runs of ``steps`` calls."""
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(steps):
-            fn()
-        times.append((time.perf_counter() - start) / steps)
-    return statistics.median(times)
+def per_step(fn: Callable[[], None], steps: int) -> float:
+    """Seconds per call of ``fn`` over ``steps`` calls."""
+    start = time.perf_counter()
+    for _ in range(steps):
+        fn()
+    return (time.perf_counter() - start) / steps
+
+
+def rounds(sides: list[Callable[[], None]], steps: int, repeats: int) -> tuple[list[float], list[float]]:
+    """Time ``sides`` in ``repeats`` rounds of ``steps`` calls each, one side after another.
+
+    Returns each side's median seconds per call, and the median over rounds of each side's time divided
+    by the first side's in the same round.
+    """
+    times = [[per_step(side, steps) for side in sides] for _ in range(repeats)]
+    medians = [statistics.median(row[i] for row in times) for i in range(len(sides))]
+    ratios = [statistics.median(row[i] / row[0] for row in times) for i in range(len(sides))]
+    return medians, ratios
 
 
 def measure(n_robots: int, repeats: int) -> dict[str, float]:
@@ -73,14 +86,15 @@ def measure(n_robots: int, repeats: int) -> dict[str, float]:
 
     for _ in range(steps):
         env.step_array(actions)
-    t_raw = per_step(raw, steps, repeats)
-    t_array = per_step(lambda: env.step_array(actions), steps, repeats)
-    t_dict = per_step(lambda: env.step(action_dict), steps, repeats)
-    return {"pymunk": t_raw, "array": t_array, "dicts": t_dict, "dt": cfg.dt}
+    (t_raw, t_array, t_dict), (_, x_array, x_dict) = rounds(
+        [raw, lambda: env.step_array(actions), lambda: env.step(action_dict)], steps, repeats
+    )
+    return {"pymunk": t_raw, "array": t_array, "dicts": t_dict, "x_array": x_array, "x_dicts": x_dict, "dt": cfg.dt}
 
 
-def detector_overhead(n_robots: int, repeats: int) -> tuple[float, float]:
-    """Median step time without and with the exogenous detector, timed alternately on twin swarms."""
+def detector_overhead(n_robots: int, repeats: int) -> tuple[float, float, float]:
+    """Median step time without and with the exogenous detector, timed in rounds on twin swarms, and the
+    median ratio of the two."""
     from swarm_env.config import DetectorConfig
 
     plain = scenario(n_robots)
@@ -92,11 +106,10 @@ def detector_overhead(n_robots: int, repeats: int) -> tuple[float, float]:
         sim.reset(0)
         for _ in range(steps):
             sim.step(actions)
-    times: list[list[float]] = [[], []]
-    for _ in range(repeats):
-        for which, sim in enumerate(sims):
-            times[which].append(per_step(lambda sim=sim: sim.step(actions), steps, 1))
-    return statistics.median(times[0]), statistics.median(times[1])
+    (without, with_detector), (_, ratio) = rounds(
+        [lambda sim=sim: sim.step(actions) for sim in sims], steps, repeats
+    )
+    return without, with_detector, ratio
 
 
 def controller_rtf(scenario_id: str, n_robots: int, steps: int, repeats: int) -> tuple[float, float]:
@@ -124,8 +137,9 @@ def controller_rtf(scenario_id: str, n_robots: int, steps: int, repeats: int) ->
     return config.dt / statistics.median(times), config.dt / statistics.median(sim_times)
 
 
-def compiled_saving(n_robots: int, repeats: int) -> tuple[float, float]:
-    """Median step time with the numpy references and with the compiled kernels, on one swarm."""
+def compiled_saving(n_robots: int, repeats: int) -> tuple[float, float, float]:
+    """Median step time with the numpy references and with the compiled kernels, on one swarm, timed in
+    rounds, and the median ratio of the two (references over kernels)."""
     from swarm_env import compiled
 
     sim = Simulator(scenario(n_robots))
@@ -134,24 +148,27 @@ def compiled_saving(n_robots: int, repeats: int) -> tuple[float, float]:
     steps = max(20, 4000 // n_robots)
     for _ in range(steps):
         sim.step(actions)
-    times: list[list[float]] = [[], []]
     original = compiled.ENABLED
+
+    def stepping(enabled: bool) -> Callable[[], None]:
+        def step() -> None:
+            compiled.ENABLED = enabled
+            sim.step(actions)
+        return step
+
     try:
-        for _ in range(repeats):
-            for which, enabled in enumerate((False, True)):
-                compiled.ENABLED = enabled
-                times[which].append(per_step(lambda: sim.step(actions), steps, 1))
+        (reference, kernels), (_, ratio) = rounds([stepping(False), stepping(True)], steps, repeats)
     finally:
         compiled.ENABLED = original
-    return statistics.median(times[0]), statistics.median(times[1])
+    return reference, kernels, 1.0 / ratio
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--repeats", type=int, default=15)
     parser.add_argument("--robots", type=int, nargs="+", default=[12, 100, 1000])
     args = parser.parse_args()
-    print(f"median of {args.repeats} repeats; robot-steps/s (ratio of step time to raw pymunk)")
+    print(f"median of {args.repeats} rounds; robot-steps/s (step time over raw pymunk's, median round)")
     print(f"{'robots':>7} {'pymunk us':>10} {'array us':>10} {'array rs/s':>11} {'x pymunk':>9} "
           f"{'dicts us':>10} {'dicts rs/s':>11} {'x pymunk':>9}")
     results = {}
@@ -159,8 +176,8 @@ def main() -> None:
         r = measure(n, args.repeats)
         results[n] = r
         print(f"{n:>7} {r['pymunk'] * 1e6:>10.1f} {r['array'] * 1e6:>10.1f} {n / r['array']:>11.0f} "
-              f"{r['array'] / r['pymunk']:>9.1f} {r['dicts'] * 1e6:>10.1f} {n / r['dicts']:>11.0f} "
-              f"{r['dicts'] / r['pymunk']:>9.1f}")
+              f"{r['x_array']:>9.1f} {r['dicts'] * 1e6:>10.1f} {n / r['dicts']:>11.0f} "
+              f"{r['x_dicts']:>9.1f}")
     if 12 in results:
         r = results[12]
         print(f"real-time factor at 12 robots: array {r['dt'] / r['array']:.0f}x, dicts {r['dt'] / r['dicts']:.0f}x")
@@ -169,13 +186,13 @@ def main() -> None:
         print(f"per-robot cost at 1000 robots / at 100 robots: {ratio:.2f}")
     print("exogenous detector (no faults, every packet checked): step without / with it")
     for n in (12, 1000):
-        without, with_detector = detector_overhead(n, args.repeats)
-        print(f"  {n:>5} robots: {without * 1e6:.0f} us / {with_detector * 1e6:.0f} us = "
-              f"+{100 * (with_detector / without - 1):.0f} %")
+        without, with_detector, ratio = detector_overhead(n, args.repeats)
+        print(f"  {n:>5} robots: {without * 1e6:.0f} us / {with_detector * 1e6:.0f} us, "
+              f"median round {100 * (ratio - 1):+.0f} %")
     print("compiled kernels: step with the numpy references / with the kernels")
     for n in (12, 1000):
-        reference, kernels = compiled_saving(n, args.repeats)
-        print(f"  {n:>5} robots: {reference * 1e6:.0f} us / {kernels * 1e6:.0f} us = {reference / kernels:.2f}x")
+        reference, kernels, ratio = compiled_saving(n, args.repeats)
+        print(f"  {n:>5} robots: {reference * 1e6:.0f} us / {kernels * 1e6:.0f} us, median round {ratio:.2f}x")
     print("real-time factor with the thesis controllers, one core (controller + simulator; simulator alone):")
     for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
         total, alone = controller_rtf(scenario_id, n, steps=500, repeats=args.repeats)

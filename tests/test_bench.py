@@ -7,6 +7,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
+import bench_step
 import step_breakdown
 
 
@@ -21,3 +22,13 @@ def test_breakdown_shares_nest_and_timers_are_removed():
     assert sum(sensing) <= shares["sense"]
     assert shares["  radio summary"] <= shares["observe"]
     assert [getattr(owner, name) for owner, name, _ in step_breakdown.STAGES] == originals
+
+
+def test_rounds_take_the_median_of_each_rounds_ratio(monkeypatch):
+    """A load that doubles between rounds moves both sides' medians but not the paired ratio."""
+
+    scripted = iter([1.0, 3.0, 2.0, 6.0, 4.0, 12.0, 1.0, 3.5, 2.0, 5.0])
+    monkeypatch.setattr(bench_step, "per_step", lambda side, steps: next(scripted))
+    medians, ratios = bench_step.rounds([lambda: None, lambda: None], steps=1, repeats=5)
+    assert medians == [2.0, 5.0]
+    assert ratios == [1.0, 3.0]
