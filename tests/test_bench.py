@@ -1,4 +1,5 @@
-"""The step breakdown benchmark: its shares are consistent, and it leaves the simulator as it found it."""
+"""The bench tools: the step breakdown nests and leaves the simulator as it found it, rounds pair their
+ratios, and fingerprints repeat."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
 import bench_step
+import fingerprint
 import step_breakdown
 
 
@@ -32,3 +34,10 @@ def test_rounds_take_the_median_of_each_rounds_ratio(monkeypatch):
     medians, ratios = bench_step.rounds([lambda: None, lambda: None], steps=1, repeats=5)
     assert medians == [2.0, 5.0]
     assert ratios == [1.0, 3.0]
+
+
+def test_a_fingerprint_repeats_for_a_case_and_changes_with_its_trajectory():
+    first = fingerprint.fingerprint("wander_noisy", steps=30)
+    assert first == fingerprint.fingerprint("wander_noisy", steps=30)
+    assert first[2] == 30 and len(first[0]) == 16
+    assert fingerprint.fingerprint("wander_noisy", steps=31)[0] != first[0]
