@@ -1,21 +1,21 @@
 """Step-cost benchmark: raw pymunk against our array API and PettingZoo dicts, side by side.
 
 For 12, 100 and 1,000 robots in a wander arena at the foraging density
-(0.225 m^2 per robot), each repeat times, on the same bodies:
+(0.225 m^2 per robot), each round times, on the same bodies:
 
 * ``pymunk``: ``space.step`` alone (the physics substeps of one control step);
 * ``array``: ``Simulator.step`` through the array API (sensors, radio, task);
 * ``dicts``: ``SwarmParallelEnv.step`` with PettingZoo dicts.
 
-Figures are medians over repeats, printed as robot-steps/s and as a ratio
+Figures are medians over rounds, printed as robot-steps/s and as a ratio
 to raw pymunk. Every comparison is timed in rounds, one short run of each
 side per round, and its ratio is the median of the rounds' ratios: the
 load on a shared machine drifts over seconds (step times here have varied
 twofold between runs a minute apart), and two runs in the same round see
-much the same load. Also printed: plus the real-time factor at 12 robots, and the real-time
-factor of a 10-robot foraging and a 12-robot transport run driven by the
-thesis controllers, and what the exogenous detector adds to the step at 12
-and 1,000 robots (twin swarms timed alternately), and what the compiled
+much the same load. Also printed: the real-time factor at 12 robots, the
+real-time factor of a 10-robot foraging and a 12-robot transport run
+driven by the thesis controllers, what the exogenous detector adds to the
+step at 12 and 1,000 robots (twin swarms timed in rounds), and what the compiled
 kernels save against their numpy references (``swarm_env/compiled.py``;
 the same swarm timed alternately both ways, which the kernels' bit-for-bit
 equality allows). Machines here are shared and noisy: compare the ratios,
