@@ -6,8 +6,9 @@ before and after the change on the same machine and compare. The runs cover
 the paths the stored results depend on: 12 transporters, the same with 4
 GPS faults shut down and with 6 relay bridges, 10 foragers with 3 pushed
 aside, and noisy wandering robots with a GPS bias. Each line gives the
-case, the hash of every step's observations, true robot poses and object
-positions, and of the detection events, the number of detection events and of steps.
+case; one hash of every step's observations, true robot poses and object
+positions, and of the detection events; the number of events; and the
+number of steps run.
 
 The hashes are of floating-point bits, so they are comparable only on one
 machine and one numpy build (numpy's SIMD paths differ between CPUs).
@@ -25,9 +26,9 @@ from agents.base import Knowledge
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
 from train.episode import controller_for
+from train.presets import NOISY
 
 FAULTS_EARLY = {"device": "gps", "mode": "noise", "onset": "uniform", "onset_time": 60.0}
-NOISY = {"sensors": {"gps_sigma": 0.02}, "radio": {"strength_noise": 0.1, "loss": 0.05, "range": 2.2}}
 CASES: dict[str, tuple[str, int, int, int, dict[str, Any]]] = {
     "transport12": ("Transport-v0", 12, 3, 25_000, {}),
     "transport12_shutdown": (
