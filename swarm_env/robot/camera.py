@@ -41,13 +41,28 @@ def detect(
         return detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
     centres = near.centres
     ball, member = near.around(red, view_range + float(radius.max()))
+    _, _, target, _, dist, angle = _sightlines(n_robots, heading, centres, red, ball, member)
+    apparent = _apparent_width(radius[target], dist)
+    return _detect_compiled(n_robots, centres, radius, red, ball, member, dist, angle, apparent, view_range, half_fov)
+
+
+def _sightlines(
+    n_robots: int, heading: np.ndarray, centres: np.ndarray, red: np.ndarray, ball: np.ndarray, member: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For each robot of the ball query around each red cylinder: the robot, its ball, the cylinder, the
+    sight vector, its length and its bearing from the robot's heading (in numpy, see the module's note)."""
     is_viewer = member < n_robots
-    viewer, target = member[is_viewer], red[ball[is_viewer]]
+    viewer, ball_of = member[is_viewer], ball[is_viewer]
+    target = red[ball_of]
     sight = centres[target] - centres[viewer]
     dist = np.hypot(sight[:, 0], sight[:, 1])
     angle = wrap_angle(np.arctan2(sight[:, 1], sight[:, 0]) - heading[viewer])
-    apparent = 2.0 * np.arcsin(np.minimum(radius[target] / dist, 1.0))
-    return _detect_compiled(n_robots, centres, radius, red, ball, member, dist, angle, apparent, view_range, half_fov)
+    return viewer, ball_of, target, sight, dist, angle
+
+
+def _apparent_width(radius: np.ndarray, dist: np.ndarray) -> np.ndarray:
+    """The angle a cylinder of ``radius`` subtends at centre distance ``dist``."""
+    return 2.0 * np.arcsin(np.minimum(radius / dist, 1.0))
 
 
 def detect_numpy(
@@ -68,12 +83,7 @@ def detect_numpy(
     centres = near.centres
     ball, member = near.around(red, view_range + float(radius.max()))
     counts = np.bincount(ball, minlength=len(red))
-    is_viewer = member < n_robots
-    viewer, ball_of = member[is_viewer], ball[is_viewer]
-    target = red[ball_of]
-    sight = centres[target] - centres[viewer]
-    dist = np.hypot(sight[:, 0], sight[:, 1])
-    angle = wrap_angle(np.arctan2(sight[:, 1], sight[:, 0]) - heading[viewer])
+    viewer, ball_of, target, sight, dist, angle = _sightlines(n_robots, heading, centres, red, ball, member)
     ok = (dist <= view_range) & (np.abs(angle) <= half_fov)
     viewer, ball_of, target, sight, dist, angle = (
         viewer[ok], ball_of[ok], target[ok], sight[ok], dist[ok], angle[ok]
@@ -93,7 +103,7 @@ def detect_numpy(
     )
     visible = np.bincount(owner[covers], minlength=len(viewer)) == 0
     viewer, angle, dist, target = viewer[visible], angle[visible], dist[visible], target[visible]
-    apparent = 2.0 * np.arcsin(np.minimum(radius[target] / dist, 1.0))
+    apparent = _apparent_width(radius[target], dist)
     order = np.lexsort((-apparent, viewer))
     first = np.ones(len(order), dtype=bool)
     first[1:] = viewer[order][1:] != viewer[order][:-1]
