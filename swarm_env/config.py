@@ -23,7 +23,7 @@ SENSOR_NAMES: tuple[str, ...] = ("proximity", "ground", "gps", "compass", "camer
 TASK_NAMES: tuple[str, ...] = ("wander", "foraging", "transport")
 OBSERVATION_FORMATS: tuple[str, ...] = ("box", "dict")
 RECOVERIES: tuple[str, ...] = ("none", "shutdown", "push", "bridge")
-CONFIRMATIONS: tuple[str, ...] = ("witness", "clearing")
+CONFIRMATIONS: tuple[str, ...] = ("witness", "clearing", "relayed")
 
 
 def _check_positive(name: str, value: float) -> None:
@@ -189,7 +189,11 @@ class DetectorConfig:
     can be cleared by a neighbour across its offset and so convict a healthy
     one, and a suspicion that noise raised between two healthy robots
     becomes an announcement as soon as either meets a third
-    (docs/faults.md has the measured rates).
+    (docs/faults.md has the measured rates). ``relayed`` is ``witness``
+    plus hearsay: robots that trust each other pass on who doubts whom
+    (the thesis's broadcast suspicion reports, 5.2), so two accusers of B
+    that never meet each other can still convict it, once the report of
+    one reaches the other through robots in between.
 
     Motion checks (9.2), on each sender's broadcast stream over ``window``
     seconds, when the commanded displacement is at least ``min_displacement``

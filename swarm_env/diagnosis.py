@@ -24,6 +24,14 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    once). The question goes out in A's packet and C's answer returns in
    C's next one, so the exchange costs one step of radio delay: A uses its
    own and C's verdicts as they stood when C sent the packet A just got.
+   With ``confirmation="relayed"`` the exchange also carries hearsay, the
+   thesis's broadcast suspicion reports (5.2): a robot holds one report per
+   suspect, "D doubted B at step k", learned from a robot it trusts, who
+   doubted B itself or held the report. A's standing suspicion of B and a
+   fresh report of another accuser convict B, so two accusers that never
+   meet each other can still agree. A report is dropped when its holder
+   hears the accuser itself no longer doubt B, and lapses with
+   ``suspicion_memory``.
 3. **Announcement and shutdown.** The announcement is broadcast to the
    swarm, which from then on ignores the faulty robot's packets. The faulty
    robot shuts down (or, for the relay bridge, stops moving and only
@@ -180,6 +188,12 @@ class ExogenousDetector:
         self._filled = 0
         self.compass_bad = np.zeros(n, dtype=np.int64)
         self.motor_bad = np.zeros(n, dtype=np.int64)
+        self.report_by = np.full((n, n), -1, dtype=np.intp)
+        """``report_by[i, b]``: a robot other than i that i has heard (first or second hand) doubts b; -1: none."""
+        self.report_step = np.full((n, n), _NEVER, dtype=np.int64)
+        """The step of that robot's last disagreement with b, which dates the report."""
+        self.rumoured = np.zeros(n, dtype=bool)
+        """Robots some report has been about."""
 
     # -- the step ---------------------------------------------------------
 
@@ -221,6 +235,8 @@ class ExogenousDetector:
 
     def _confirm(self, t: int, time: float, inbox: Any, packets: Packets) -> list[Event]:
         """Step 2: resolve standing suspicions with the verdicts of third robots heard this step."""
+        if self.config.confirmation == "relayed":
+            self._relay_reports(t, packets)
         if not len(self.pairs):
             return []
         origin = inbox.origin
@@ -234,19 +250,64 @@ class ExogenousDetector:
         asked = direct[a] & (witness != b[:, None])
         aa, bb = a[:, None], b[:, None]
         confirms = asked & self._agrees(t - 1, witness, aa) & self._agrees(t - 1, aa, witness)
-        if self.config.confirmation == "witness":
+        if self.config.confirmation != "clearing":
             confirms &= self._doubts(t - 1, witness, bb)
-        convicted = np.flatnonzero(confirms.sum(axis=1) >= self.config.confirmations)
+        support = confirms.sum(axis=1)
+        reporter = self.report_by[a, b]
+        if self.config.confirmation == "relayed":
+            support += self._reported(t, a, b) & ~(confirms & (witness == reporter[:, None])).any(axis=1)
+        convicted = np.flatnonzero(support >= self.config.confirmations)
         events: list[Event] = []
         for i in convicted:
             accused, accuser = int(b[i]), int(a[i])
             if self.announced[accused]:
                 continue
-            first_witness = int(witness[i, np.argmax(confirms[i])])
+            first_witness = int(witness[i, np.argmax(confirms[i])]) if confirms[i].any() else int(reporter[i])
             forged = bool(self._agrees(t - 1, np.array([accused]), np.array([accuser]))[0])
             events.append(Event(time, "confirmation", accused, first_witness))
             events += self._announce(time, accused, accuser, "radio" if forged else "gps")
         return events
+
+    def _reported(self, t: int, holder: np.ndarray, subject: np.ndarray) -> np.ndarray:
+        """The holders' reports of the subjects that still count: dated within ``suspicion_memory`` of the
+        previous step, by an accuser the swarm has not announced."""
+        reporter = self.report_by[holder, subject]
+        return (reporter >= 0) & (self.report_step[holder, subject] >= t - 1 - self.suspicion_memory) & ~(
+            self.announced[reporter] & (reporter >= 0)
+        )
+
+    def _relay_reports(self, t: int, packets: Packets) -> None:
+        """Hearsay: every receiver takes from each sender it trusts (both ways) the sender's own standing
+        doubts, or else its reports, about every robot under suspicion, when they are newer than the report
+        it holds; and drops a report whose accuser it hears no longer doubt the robot. The senders' tables
+        are read as they stood before this step, as their packets were sent."""
+        subjects = np.union1d(self.pairs[:, 1], np.flatnonzero(self.rumoured))
+        subjects = subjects[~self.announced[subjects]]
+        if not len(subjects) or not len(packets.rx):
+            return
+        rx, tx = packets.rx, packets.tx
+        trusted = self._agrees(t - 1, rx, tx) & self._agrees(t - 1, tx, rx)
+        if not trusted.any():
+            return
+        rx, tx, s = rx[trusted, None], tx[trusted, None], subjects[None, :]
+        own = self._doubts(t - 1, tx, s)
+        offered = self._reported(t, tx, s)
+        accuser = np.where(own, tx, np.where(offered, self.report_by[tx, s], -1))
+        dated = np.where(own, self.doubted[tx, s], self.report_step[tx, s])
+        newer = (accuser >= 0) & (accuser != rx) & (s != rx) & (dated > self.report_step[rx, s])
+        revoked = (self.report_by[rx, s] == tx) & ~own
+        write = newer | revoked
+        if not write.any():
+            return
+        cell = (rx * self.n_robots + s)[write]
+        step = np.where(newer, dated, _NEVER)[write]
+        by = np.where(newer, accuser, -1)[write]
+        order = np.lexsort((step, cell))
+        cell, step, by = cell[order], step[order], by[order]
+        last = np.append(cell[1:] != cell[:-1], True)
+        self.report_by.flat[cell[last]] = by[last]
+        self.report_step.flat[cell[last]] = step[last]
+        self.rumoured[np.broadcast_to(s, newer.shape)[newer]] = True
 
     def _announce(self, time: float, robot: int, by: int, device: str) -> list[Event]:
         self.announced[robot] = True

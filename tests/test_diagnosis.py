@@ -118,7 +118,8 @@ def test_faults_and_detection_are_deterministic():
 
 
 class _ThreeRobots:
-    """An exogenous detector fed hand-made direct packets among three robots (no simulator)."""
+    """An exogenous detector fed hand-made direct packets among three (or ``len(true_pos)``) robots (no
+    simulator)."""
 
     DT = 0.064
 
@@ -129,9 +130,10 @@ class _ThreeRobots:
 
         self.radio = RadioConfig()
         self.detector = ExogenousDetector(DetectorConfig(**detector), self.DT, RobotConfig(), self.radio.range)
-        self.detector.reset(3)
+        self.n = len(true_pos)
+        self.detector.reset(self.n)
         self.width = content_width(self.radio.payload_size)
-        self.inbox = Inbox(3, self.radio.inbox_capacity, self.width)
+        self.inbox = Inbox(self.n, self.radio.inbox_capacity, self.width)
         self.true_pos = true_pos
         self.events = []
 
@@ -152,8 +154,8 @@ class _ThreeRobots:
             slot[row] = sum(1 for other, _ in pairs[:row] if other == rx)
         self.inbox.fill(header, body, slot, self.radio.reference_strength)
         sim = SimpleNamespace(steps=t, time=t * self.DT, radio=SimpleNamespace(inbox=self.inbox), gps=gps,
-                              powered=np.ones(3, dtype=bool))
-        self.events += self.detector.step(sim, np.zeros((3, self.width)) if content is None else content)
+                              powered=np.ones(self.n, dtype=bool))
+        self.events += self.detector.step(sim, np.zeros((self.n, self.width)) if content is None else content)
 
 
 @pytest.mark.parametrize("suspicion_memory, announced", [(3600.0, True), (0.5, False)])
@@ -205,3 +207,50 @@ def test_clearing_convicts_without_a_witness_who_met_the_suspect(confirmation, a
             rig.step(t, pairs, gps)
     assert bool(rig.detector.announced[1]) is announced
     assert not rig.detector.announced[[0, 2]].any()
+
+
+def _meet(rig: _ThreeRobots, start: int, pairs: list[tuple[int, int]], gps: np.ndarray, steps: int = 10) -> int:
+    """``steps`` steps in which each listed pair hears each other, then 90 steps of silence; the next step."""
+    both_ways = pairs + [(tx, rx) for rx, tx in pairs]
+    for t in range(start, start + steps):
+        rig.step(t, both_ways, gps)
+    for t in range(start + steps, start + steps + 90):
+        rig.step(t, [], gps)
+    return start + steps + 90
+
+
+_SQUARE = np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3], [0.3, 0.3]])
+"""A (0), faulty B (1), C (2) and D (3), each within radio range of the others."""
+
+
+@pytest.mark.parametrize("confirmation, announced", [("witness", False), ("relayed", True)])
+def test_relayed_reports_join_accusers_that_never_meet(confirmation, announced):
+    """A doubts B and parts; A meets C, C meets D; then D doubts B. A and D never meet and C never heard
+    B, so only hearsay (A's doubt passed on by C) convicts B."""
+    rig = _ThreeRobots(_SQUARE, confirmation=confirmation)
+    gps = rig.true_pos + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    t = 0
+    for pairs in ([(0, 1)], [(0, 2)], [(2, 3)], [(3, 1)]):
+        t = _meet(rig, t, pairs, gps)
+    assert bool(rig.detector.announced[1]) is announced
+    assert not rig.detector.announced[[0, 2, 3]].any()
+    if announced:
+        confirmation_event = next(e for e in rig.events if e.kind == "confirmation")
+        assert (confirmation_event.robot, confirmation_event.by) == (1, 0), "A's doubt, relayed by C"
+        assert rig.detector.announcer[1] == 3
+
+
+@pytest.mark.parametrize("cleared, announced", [(False, True), (True, False)])
+def test_a_relayed_report_is_dropped_when_its_accuser_no_longer_doubts(cleared, announced):
+    """B's GPS glitches while A hears it, so A doubts B, and C takes the report. If A then hears B agree
+    again and tells C so, C drops the report, and D's doubt during a second glitch stands alone."""
+    rig = _ThreeRobots(_SQUARE, confirmation="relayed")
+    glitch = rig.true_pos + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    t = _meet(rig, 0, [(0, 1)], glitch)
+    t = _meet(rig, t, [(0, 2)], glitch)
+    if cleared:
+        t = _meet(rig, t, [(0, 1)], rig.true_pos)
+        t = _meet(rig, t, [(0, 2)], rig.true_pos)
+    t = _meet(rig, t, [(2, 3)], rig.true_pos)
+    _meet(rig, t, [(3, 1)], glitch)
+    assert bool(rig.detector.announced[1]) is announced

@@ -20,6 +20,10 @@
   conditions, with the thesis's looser confirmation rule
   (``detector.confirmation = "clearing"``: an accuser whose check with a
   third robot passes is cleared, and its suspect announced).
+* ``detection_relayed`` and ``chapter7_relayed``: the same runs with
+  relayed suspicion reports (``detector.confirmation = "relayed"``: robots
+  that trust each other pass on who doubts whom, so two accusers that
+  never meet can convict).
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
   robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
   strength noise, 5 % packet loss): one robot with a GPS bias of each size,
@@ -157,13 +161,15 @@ PRESETS: dict[str, Experiment] = {
 }
 
 CHAPTER7_FAULTS = ("gps4_shut_down", "gps6_shut_down", "gps4_pushed_aside", "gps6_pushed_aside")
-CLEARING_DETECTION = ("healthy", "gps_bias_0.1", "gps_bias_0.3", "gps_noise_1")
+CONFIRMATION_DETECTION = ("healthy", "gps_bias_0.1", "gps_bias_0.3", "gps_noise_1")
 VARIANTS = {
     "braked": {"robot": {"unpowered_hold": 1.0}},
     "clearing": {"detector": {"confirmation": "clearing"}},
+    "relayed": {"detector": {"confirmation": "relayed"}},
 }
-"""Sensitivity variants of thesis presets: shut-down robots held with the full motor force, and the
-thesis's looser confirmation rule. Each override merges into the condition's own config section."""
+"""Sensitivity variants of thesis presets: shut-down robots held with the full motor force, the
+thesis's looser confirmation rule, and confirmation with relayed suspicion reports. Each override
+merges into the condition's own config section."""
 
 
 def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -> Experiment:
@@ -178,8 +184,10 @@ def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -
 
 
 PRESETS["chapter7_braked"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "braked")
-PRESETS["detection_clearing"] = _variant(PRESETS["detection"], CLEARING_DETECTION, "clearing")
+PRESETS["detection_clearing"] = _variant(PRESETS["detection"], CONFIRMATION_DETECTION, "clearing")
 PRESETS["chapter7_clearing"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "clearing")
+PRESETS["detection_relayed"] = _variant(PRESETS["detection"], CONFIRMATION_DETECTION, "relayed")
+PRESETS["chapter7_relayed"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "relayed")
 
 THESIS_TABLES = {"chapter4": "4.1", "chapter6": "6.1"}
 """The thesis's per-robot mean table for each fault-free preset."""
@@ -203,7 +211,7 @@ THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
 """For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""
 THESIS_CONDITIONS.update({
     f"chapter7_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS["chapter7"][name] for name in CHAPTER7_FAULTS}
-    for suffix in ("braked", "clearing")
+    for suffix in ("braked", "clearing", "relayed")
 })
 
 THESIS_ORDERINGS: dict[str, list[Ordering]] = {
