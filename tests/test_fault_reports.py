@@ -25,6 +25,18 @@ def test_fault_presets_are_valid_and_sized_as_the_thesis():
         assert set(conditions) == set(PRESETS[name].conditions)
 
 
+def test_every_thesis_ordering_compares_runs_its_presets_make():
+    from train.presets import THESIS_ORDERINGS
+
+    for orderings in THESIS_ORDERINGS.values():
+        for ordering in orderings:
+            for experiment, condition, n in (ordering.faster, ordering.slower):
+                assert (condition, n) in {(t.condition, t.n_robots) for t in PRESETS[experiment].tasks()}
+    relayed = PRESETS["chapter7_relayed"].conditions
+    assert {c["detector"]["confirmation"] for c in relayed.values()} == {"relayed"}
+    assert {c["detector"]["recovery"] for c in relayed.values()} == {"shutdown", "push"}
+
+
 def test_condition_sizes_must_name_conditions():
     with pytest.raises(ConfigError, match="condition_sizes"):
         Experiment("x", "Wander-v0", sizes=(2,), seeds=(0,), condition_sizes={"nope": (3,)})

@@ -249,15 +249,18 @@ size). The chapter-8 claims compare with the chapter-7 runs, and the chapter-7 f
 in a healthy swarm only watches)."""
 
 
-def _braked(run: tuple[str, str, int]) -> tuple[str, str, int]:
-    """The braked variant's run for a chapter-7 run; the healthy chapter-6 baseline stays as it is."""
+def _in_variant(run: tuple[str, str, int], suffix: str) -> tuple[str, str, int]:
+    """The variant's run for a chapter-7 run; the healthy chapter-6 baseline stays as it is."""
     experiment, condition, n = run
-    return (f"{experiment}_braked", f"{condition}_braked", n) if experiment == "chapter7" else run
+    return (f"{experiment}_{suffix}", f"{condition}_{suffix}", n) if experiment == "chapter7" else run
 
 
-THESIS_ORDERINGS["chapter7_braked"] = [
-    Ordering(f"{o.claim}, braked", _braked(o.faster), _braked(o.slower), o.similar)
-    for o in THESIS_ORDERINGS["chapter7"]
-]
+THESIS_ORDERINGS.update({
+    f"chapter7_{suffix}": [
+        Ordering(f"{o.claim}, {suffix}", _in_variant(o.faster, suffix), _in_variant(o.slower, suffix), o.similar)
+        for o in THESIS_ORDERINGS["chapter7"]
+    ]
+    for suffix in ("braked", "relayed")
+})
 ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
 """Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""
