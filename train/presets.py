@@ -20,7 +20,8 @@
   conditions, with the thesis's looser confirmation rule
   (``detector.confirmation = "clearing"``: an accuser whose check with a
   third robot passes is cleared, and its suspect announced).
-* ``detection_relayed`` and ``chapter7_relayed``: the same runs with
+* ``chapter5_relayed``, ``chapter7_relayed``, ``detection_relayed`` and
+  ``diagnosis_relayed``: the fault conditions of those presets with
   relayed suspicion reports (``detector.confirmation = "relayed"``: robots
   that trust each other pass on who doubts whom, so two accusers that
   never meet can convict).
@@ -160,8 +161,9 @@ PRESETS: dict[str, Experiment] = {
     ),
 }
 
+CHAPTER5_FAULTS = ("faulty_not_shut_down", "shut_down", "pushed_aside")
 CHAPTER7_FAULTS = ("gps4_shut_down", "gps6_shut_down", "gps4_pushed_aside", "gps6_pushed_aside")
-CONFIRMATION_DETECTION = ("healthy", "gps_bias_0.1", "gps_bias_0.3", "gps_noise_1")
+CLEARING_DETECTION = ("healthy", "gps_bias_0.1", "gps_bias_0.3", "gps_noise_1")
 VARIANTS = {
     "braked": {"robot": {"unpowered_hold": 1.0}},
     "clearing": {"detector": {"confirmation": "clearing"}},
@@ -184,10 +186,14 @@ def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -
 
 
 PRESETS["chapter7_braked"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "braked")
-PRESETS["detection_clearing"] = _variant(PRESETS["detection"], CONFIRMATION_DETECTION, "clearing")
+PRESETS["detection_clearing"] = _variant(PRESETS["detection"], CLEARING_DETECTION, "clearing")
 PRESETS["chapter7_clearing"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "clearing")
-PRESETS["detection_relayed"] = _variant(PRESETS["detection"], CONFIRMATION_DETECTION, "relayed")
-PRESETS["chapter7_relayed"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "relayed")
+PRESETS.update({
+    f"{name}_relayed": _variant(PRESETS[name], conditions, "relayed")
+    for name, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter7", CHAPTER7_FAULTS),
+                             ("detection", tuple(PRESETS["detection"].conditions)),
+                             ("diagnosis", tuple(PRESETS["diagnosis"].conditions)))
+})
 
 THESIS_TABLES = {"chapter4": "4.1", "chapter6": "6.1"}
 """The thesis's per-robot mean table for each fault-free preset."""
