@@ -184,7 +184,7 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
         if len(missed):
             typer.echo("faults not announced:")
             typer.echo(markdown(missed))
-    if name == "diagnosis":
+    if name.removesuffix("_relayed") == "diagnosis":
         matrix, macro_f1 = confusion(robots[robots["key"].isin(keys)])
         typer.echo(markdown(matrix.reset_index()))
         typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")

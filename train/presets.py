@@ -219,6 +219,9 @@ THESIS_CONDITIONS.update({
     f"chapter7_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS["chapter7"][name] for name in CHAPTER7_FAULTS}
     for suffix in ("braked", "clearing", "relayed")
 })
+THESIS_CONDITIONS["chapter5_relayed"] = {
+    f"{name}_relayed": THESIS_CONDITIONS["chapter5"][name] for name in CHAPTER5_FAULTS
+}
 
 THESIS_ORDERINGS: dict[str, list[Ordering]] = {
     "chapter5": [
