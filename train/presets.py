@@ -21,8 +21,8 @@
   (``detector.confirmation = "clearing"``: an accuser whose check with a
   third robot passes is cleared, and its suspect announced).
 * ``chapter5_relayed``, ``chapter7_relayed``, ``detection_relayed`` and
-  ``diagnosis_relayed``: the fault conditions of those presets with
-  relayed suspicion reports (``detector.confirmation = "relayed"``: robots
+  ``diagnosis_relayed``: the fault conditions of chapters 5 and 7, and
+  every detection and diagnosis condition, with relayed suspicion reports (``detector.confirmation = "relayed"``: robots
   that trust each other pass on who doubts whom, so two accusers that
   never meet can convict).
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
