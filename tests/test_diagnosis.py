@@ -117,9 +117,8 @@ def test_faults_and_detection_are_deterministic():
     assert [r["distance_m"] for r in first.robots] == [r["distance_m"] for r in second.robots]
 
 
-class _ThreeRobots:
-    """An exogenous detector fed hand-made direct packets among three (or ``len(true_pos)``) robots (no
-    simulator)."""
+class _HandFedRig:
+    """An exogenous detector fed hand-made direct packets among ``len(true_pos)`` robots (no simulator)."""
 
     DT = 0.064
 
@@ -161,7 +160,7 @@ class _ThreeRobots:
 @pytest.mark.parametrize("suspicion_memory, announced", [(3600.0, True), (0.5, False)])
 def test_a_stored_suspicion_is_confirmed_by_a_witness_met_later(suspicion_memory, announced):
     """A meets faulty B, parts; C meets B, parts; then A meets C alone: B is announced (thesis 5.2)."""
-    rig = _ThreeRobots(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), suspicion_memory=suspicion_memory)
+    rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), suspicion_memory=suspicion_memory)
     gps = rig.true_pos + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
     phases = [(range(0, 10), [(0, 1), (1, 0)]), (range(10, 100), []), (range(100, 110), [(1, 2), (2, 1)]),
               (range(110, 200), []), (range(200, 240), [(0, 2), (2, 0)])]
@@ -181,7 +180,7 @@ def test_a_gps_fault_nobody_can_confirm_is_not_blamed_on_the_compass():
     both hear it but cannot confirm. The compass and motor checks must not judge a suspected sender (9.2)."""
     from swarm_env.radio import GPS, HEADING, WHEELS
 
-    rig = _ThreeRobots(np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]))
+    rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]))
     rng = np.random.default_rng(0)
     for t in range(400):
         gps = rig.true_pos + np.array([[0.0, 0.0], rng.normal(0.0, 1.0, 2), [0.0, 0.0]])
@@ -200,7 +199,7 @@ def test_a_gps_fault_nobody_can_confirm_is_not_blamed_on_the_compass():
 def test_clearing_convicts_without_a_witness_who_met_the_suspect(confirmation, announced):
     """A meets faulty B and parts; later A meets C, who never heard B. Only the thesis's looser rule
     (A cleared by its passing check with C, so B is faulty) announces B."""
-    rig = _ThreeRobots(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), confirmation=confirmation)
+    rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), confirmation=confirmation)
     gps = rig.true_pos + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
     for steps, pairs in [(range(0, 10), [(0, 1), (1, 0)]), (range(10, 100), []), (range(100, 140), [(0, 2), (2, 0)])]:
         for t in steps:
@@ -209,7 +208,7 @@ def test_clearing_convicts_without_a_witness_who_met_the_suspect(confirmation, a
     assert not rig.detector.announced[[0, 2]].any()
 
 
-def _meet(rig: _ThreeRobots, start: int, pairs: list[tuple[int, int]], gps: np.ndarray, steps: int = 10) -> int:
+def _meet(rig: _HandFedRig, start: int, pairs: list[tuple[int, int]], gps: np.ndarray, steps: int = 10) -> int:
     """``steps`` steps in which each listed pair hears each other, then 90 steps of silence; the next step."""
     both_ways = pairs + [(tx, rx) for rx, tx in pairs]
     for t in range(start, start + steps):
@@ -227,7 +226,7 @@ _SQUARE = np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3], [0.3, 0.3]])
 def test_relayed_reports_join_accusers_that_never_meet(confirmation, announced):
     """A doubts B and parts; A meets C, C meets D; then D doubts B. A and D never meet and C never heard
     B, so only hearsay (A's doubt passed on by C) convicts B."""
-    rig = _ThreeRobots(_SQUARE, confirmation=confirmation)
+    rig = _HandFedRig(_SQUARE, confirmation=confirmation)
     gps = rig.true_pos + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
     t = 0
     for pairs in ([(0, 1)], [(0, 2)], [(2, 3)], [(3, 1)]):
@@ -244,7 +243,7 @@ def test_relayed_reports_join_accusers_that_never_meet(confirmation, announced):
 def test_a_relayed_report_is_dropped_when_its_accuser_no_longer_doubts(cleared, announced):
     """B's GPS glitches while A hears it, so A doubts B, and C takes the report. If A then hears B agree
     again and tells C so, C drops the report, and D's doubt during a second glitch stands alone."""
-    rig = _ThreeRobots(_SQUARE, confirmation="relayed")
+    rig = _HandFedRig(_SQUARE, confirmation="relayed")
     glitch = rig.true_pos + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
     t = _meet(rig, 0, [(0, 1)], glitch)
     t = _meet(rig, t, [(0, 2)], glitch)
