@@ -253,8 +253,8 @@ class ExogenousDetector:
         if self.config.confirmation != "clearing":
             confirms &= self._doubts(t - 1, witness, bb)
         support = confirms.sum(axis=1)
-        reporter = self.report_by[a, b]
         if self.config.confirmation == "relayed":
+            reporter = self.report_by[a, b]
             support += self._reported(t, a, b) & ~(confirms & (witness == reporter[:, None])).any(axis=1)
         convicted = np.flatnonzero(support >= self.config.confirmations)
         events: list[Event] = []
@@ -262,7 +262,9 @@ class ExogenousDetector:
             accused, accuser = int(b[i]), int(a[i])
             if self.announced[accused]:
                 continue
-            first_witness = int(witness[i, np.argmax(confirms[i])]) if confirms[i].any() else int(reporter[i])
+            first_witness = (
+                int(witness[i, np.argmax(confirms[i])]) if confirms[i].any() else int(self.report_by[accuser, accused])
+            )
             forged = bool(self._agrees(t - 1, np.array([accused]), np.array([accuser]))[0])
             events.append(Event(time, "confirmation", accused, first_witness))
             events += self._announce(time, accused, accuser, "radio" if forged else "gps")
