@@ -90,6 +90,47 @@ def test_rerunning_a_finished_sweep_adds_nothing(tmp_path: Path):
     assert len(ResultStore(tmp_path / "tiny").runs()) == 2
 
 
+def test_a_resume_refuses_runs_made_under_other_defaults(tmp_path: Path, monkeypatch):
+    """A changed default leaves the keys alone; the stored config digest is what tells the runs apart."""
+    import dataclasses
+
+    from train import experiment as ex
+
+    tiny = Experiment(name="tiny", scenario="Wander-v0", sizes=(2,), seeds=(0, 1), conditions={"c": {"max_time": 1}})
+    store = run_experiment(tiny, tmp_path, workers=1, progress=False)
+    assert store.runs()["config_digest"].nunique() == 1
+    assert ex.stale_runs(tiny, store) == ([], 0)
+
+    original = ex.scenario_config
+
+    def cheaper_cpu(*args, **kwargs):
+        config = original(*args, **kwargs)
+        return dataclasses.replace(config, energy=dataclasses.replace(config.energy, cpu_w=1.0))
+
+    monkeypatch.setattr(ex, "scenario_config", cheaper_cpu)
+    assert sorted(ex.stale_runs(tiny, store)[0]) == sorted(task.key for task in tiny.tasks())
+    with pytest.raises(swarm_env.ConfigError, match=r"out=.*2 .*made with other settings"):
+        run_experiment(tiny, tmp_path, workers=1, progress=False)
+
+    from train import presets
+
+    monkeypatch.setitem(presets.PRESETS, "tiny", tiny)
+    result = CliRunner().invoke(app, ["report", "tiny", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert "warning: 2 of them" in result.output
+
+
+def test_runs_stored_without_a_digest_are_kept_and_counted_unchecked(tmp_path: Path):
+    tiny = Experiment(name="old", scenario="Wander-v0", sizes=(2,), seeds=(0,), conditions={"c": {"max_time": 1}})
+    store = run_experiment(tiny, tmp_path, workers=1, progress=False)
+    (path,) = (tmp_path / "old" / "runs").glob("*.parquet")
+    pd.read_parquet(path).drop(columns="config_digest").to_parquet(path, index=False)
+    from train.experiment import stale_runs
+
+    assert stale_runs(tiny, store) == ([], 1)
+    assert len(run_experiment(tiny, tmp_path, workers=1, progress=False).runs()) == 1
+
+
 def test_parallel_processes_give_the_same_rows_as_serial(tmp_path: Path):
     tiny = Experiment(name="par", scenario="Wander-v0", sizes=(2, 3), seeds=(0, 1), conditions={"c": {"max_time": 1}})
     serial = run_experiment(tiny, tmp_path / "a", workers=1, progress=False).runs()

@@ -162,7 +162,7 @@ def _preset(name: str, seeds: int | None) -> Experiment:
 def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -> None:
     """Our tables beside the thesis's, for the preset's runs found in ``store`` (other experiments'
     runs for the thesis's orderings are read from ``out``)."""
-    from train.experiment import stored_runs
+    from train.experiment import stale_runs, stored_runs
     from train.presets import ORDERING_CONDITIONS, THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
     from train.report import compare, compare_faults, confusion, detection_table, markdown, misses, orderings
 
@@ -172,6 +172,12 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
     typer.echo(f"{len(runs)} of {len(keys)} runs on disk")
     if not len(runs):
         return
+    stale, unchecked = stale_runs(preset, store)
+    if stale:
+        typer.echo(f"warning: {len(stale)} of them (e.g. {stale[0]}) were made with other settings than the "
+                   "preset gives now (a default or the preset changed since); rerun them into another --out")
+    if unchecked:
+        typer.echo(f"{unchecked} of them predate config digests, so their settings could not be checked")
     if name in THESIS_TABLES:
         typer.echo(markdown(compare(runs, THESIS_TABLES[name])))
     task = "foraging" if preset.scenario == "Foraging-v0" else "transport"

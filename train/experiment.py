@@ -8,10 +8,19 @@ Parquet files (``runs/`` and ``robots/``) under the output folder, named
 by the task's key and renamed into place only when complete. Rerunning an
 interrupted experiment skips the keys already on disk, so every row is
 there exactly once whatever happened before.
+
+A key names only a task's overrides, so a changed default (a new
+confirmation rule for the detector, say) would leave the keys as they were
+and let old runs pass for new ones. Each run row therefore carries the
+digest of its fully resolved config, and a resume that finds a stored run
+whose digest differs from what its task resolves to now stops with an
+error instead of mixing the two. Code changes that leave the config alone
+are not caught this way; ``bench/fingerprint.py`` is for those.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
@@ -22,8 +31,10 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import pyarrow.parquet as pq
 from tqdm import tqdm
 
+from swarm_env.config import ScenarioConfig
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
 from train.episode import run_episode
@@ -48,6 +59,16 @@ class Task:
         spec = json.dumps([self.scenario, self.condition, self.overrides, self.n_robots, self.seed], sort_keys=True)
         digest = hashlib.sha1(spec.encode()).hexdigest()[:10]
         return f"{self.condition}-n{self.n_robots:03d}-s{self.seed:04d}-{digest}"
+
+    def config(self) -> ScenarioConfig:
+        """The scenario config this task runs, its overrides applied to the scenario's defaults."""
+        return scenario_config(self.scenario, n_robots=self.n_robots, **self.overrides)
+
+
+def config_digest(config: ScenarioConfig) -> str:
+    """A short hash of every setting of a resolved config, defaults included (the seed is not in it)."""
+    spec = json.dumps(dataclasses.asdict(config), sort_keys=True)
+    return hashlib.sha1(spec.encode()).hexdigest()[:12]
 
 
 @dataclass(frozen=True)
@@ -92,8 +113,9 @@ class Experiment:
 
 def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """Run one task; returns its run row and robot rows (picklable, for any backend)."""
-    config = scenario_config(task.scenario, n_robots=task.n_robots, **task.overrides)
-    labels = {"experiment": task.experiment, "condition": task.condition, "key": task.key}
+    config = task.config()
+    labels = {"experiment": task.experiment, "condition": task.condition, "key": task.key,
+              "config_digest": config_digest(config)}
     result = run_episode(config, task.seed, labels=labels)
     return result.run, result.robots
 
@@ -109,6 +131,14 @@ class ResultStore:
     def done(self) -> set[str]:
         """Keys whose results are complete on disk."""
         return {p.stem for p in (self.folder / "runs").glob("*.parquet")}
+
+    def digests(self) -> dict[str, str | None]:
+        """Each stored run's config digest by key; ``None`` for runs written before runs carried one."""
+        digests: dict[str, str | None] = {}
+        for path in (self.folder / "runs").glob("*.parquet"):
+            has_digest = "config_digest" in pq.read_schema(path).names
+            digests[path.stem] = pq.read_table(path, columns=["config_digest"])[0][0].as_py() if has_digest else None
+        return digests
 
     def write(self, key: str, run: dict[str, Any], robots: list[dict[str, Any]]) -> None:
         """Write one task's rows; the run file goes last, so its presence means the task is complete."""
@@ -153,6 +183,7 @@ def run_experiment(
     if backend not in BACKENDS:
         raise ConfigError("backend", backend, f"one of {BACKENDS}")
     store = ResultStore(Path(out) / experiment.name)
+    check_stored_configs(experiment, store)
     done = store.done()
     todo = [task for task in experiment.tasks() if task.key not in done]
     bar = tqdm(total=len(todo), desc=experiment.name, unit="run", disable=not progress)
@@ -170,6 +201,37 @@ def run_experiment(
                 bar.update()
     bar.close()
     return store
+
+
+def stale_runs(experiment: Experiment, store: ResultStore) -> tuple[list[str], int]:
+    """The experiment's stored runs made with another config than their tasks resolve to now, and how
+    many stored runs carry no digest to check."""
+    stored = store.digests()
+    now: dict[tuple[str, int], str] = {}
+    stale, unchecked = [], 0
+    for task in experiment.tasks():
+        if task.key not in stored:
+            continue
+        if stored[task.key] is None:
+            unchecked += 1
+            continue
+        if (task.condition, task.n_robots) not in now:
+            now[task.condition, task.n_robots] = config_digest(task.config())
+        if stored[task.key] != now[task.condition, task.n_robots]:
+            stale.append(task.key)
+    return stale, unchecked
+
+
+def check_stored_configs(experiment: Experiment, store: ResultStore) -> None:
+    """Refuse to resume into a folder whose runs were made with another config than the tasks give now."""
+    stale, _ = stale_runs(experiment, store)
+    if stale:
+        raise ConfigError(
+            "out", str(store.folder),
+            f"a folder whose stored runs match the configs the tasks resolve to now; {len(stale)} "
+            f"(e.g. {stale[0]}) were made with other settings (a default or the preset changed since): "
+            "move them aside or pass another --out",
+        )
 
 
 def _run_on_ray(
