@@ -35,6 +35,11 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
     relayed = PRESETS["chapter7_relayed"].conditions
     assert {c["detector"]["confirmation"] for c in relayed.values()} == {"relayed"}
     assert {c["detector"]["recovery"] for c in relayed.values()} == {"shutdown", "push"}
+    bridged = PRESETS["chapter8_relayed"].conditions
+    assert {(c["detector"]["confirmation"], c["detector"]["recovery"]) for c in bridged.values()} == {
+        ("relayed", "bridge")
+    }
+    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_relayed"]} == {"chapter7_relayed", "chapter8_relayed"}
 
 
 def test_condition_sizes_must_name_conditions():

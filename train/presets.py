@@ -20,9 +20,10 @@
   conditions, with the thesis's looser confirmation rule
   (``detector.confirmation = "clearing"``: an accuser whose check with a
   third robot passes is cleared, and its suspect announced).
-* ``chapter5_relayed``, ``chapter7_relayed``, ``detection_relayed`` and
-  ``diagnosis_relayed``: the fault conditions of chapters 5 and 7, and
-  every detection and diagnosis condition, with relayed suspicion reports (``detector.confirmation = "relayed"``: robots
+* ``chapter5_relayed``, ``chapter7_relayed``, ``chapter8_relayed``,
+  ``detection_relayed`` and ``diagnosis_relayed``: the fault conditions of
+  chapters 5, 7 and 8, and every detection and diagnosis condition, with
+  relayed suspicion reports (``detector.confirmation = "relayed"``: robots
   that trust each other pass on who doubts whom, so two accusers that
   never meet can convict).
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
@@ -191,6 +192,7 @@ PRESETS["chapter7_clearing"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "c
 PRESETS.update({
     f"{name}_relayed": _variant(PRESETS[name], conditions, "relayed")
     for name, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter7", CHAPTER7_FAULTS),
+                             ("chapter8", tuple(PRESETS["chapter8"].conditions)),
                              ("detection", tuple(PRESETS["detection"].conditions)),
                              ("diagnosis", tuple(PRESETS["diagnosis"].conditions)))
 })
@@ -219,9 +221,10 @@ THESIS_CONDITIONS.update({
     f"chapter7_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS["chapter7"][name] for name in CHAPTER7_FAULTS}
     for suffix in ("braked", "clearing", "relayed")
 })
-THESIS_CONDITIONS["chapter5_relayed"] = {
-    f"{name}_relayed": THESIS_CONDITIONS["chapter5"][name] for name in CHAPTER5_FAULTS
-}
+THESIS_CONDITIONS.update({
+    f"{experiment}_relayed": {f"{name}_relayed": THESIS_CONDITIONS[experiment][name] for name in conditions}
+    for experiment, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter8", tuple(PRESETS["chapter8"].conditions)))
+})
 
 THESIS_ORDERINGS: dict[str, list[Ordering]] = {
     "chapter5": [
@@ -259,9 +262,9 @@ in a healthy swarm only watches)."""
 
 
 def _in_variant(run: tuple[str, str, int], suffix: str) -> tuple[str, str, int]:
-    """The variant's run for a chapter-7 run; the healthy chapter-6 baseline stays as it is."""
+    """The variant's run for a chapter-7 or chapter-8 run; the healthy chapter-6 baseline stays as it is."""
     experiment, condition, n = run
-    return (f"{experiment}_{suffix}", f"{condition}_{suffix}", n) if experiment == "chapter7" else run
+    return (f"{experiment}_{suffix}", f"{condition}_{suffix}", n) if experiment in ("chapter7", "chapter8") else run
 
 
 THESIS_ORDERINGS.update({
@@ -271,5 +274,9 @@ THESIS_ORDERINGS.update({
     ]
     for suffix in ("braked", "relayed")
 })
+THESIS_ORDERINGS["chapter8_relayed"] = [
+    Ordering(f"{o.claim}, relayed", _in_variant(o.faster, "relayed"), _in_variant(o.slower, "relayed"), o.similar)
+    for o in THESIS_ORDERINGS["chapter8"]
+]
 ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
 """Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""
