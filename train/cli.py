@@ -12,6 +12,8 @@ if TYPE_CHECKING:
     from train.experiment import Experiment, ResultStore
 
 app = typer.Typer(add_completion=False, help="Simulate the thesis's e-puck swarms.")
+PRESET_HELP = ("a preset: chapter4 to chapter8, detection or diagnosis, or a variant such as chapter7_braked "
+               "or chapter8_relayed (train/presets.py lists them)")
 
 SCENARIOS = {"wander": "Wander-v0", "foraging": "Foraging-v0", "transport": "Transport-v0"}
 
@@ -115,7 +117,7 @@ def _print_detection(result: object) -> None:
 
 @app.command()
 def experiment(
-    name: Annotated[str, typer.Argument(help="a preset: chapter4 to chapter8, detection or diagnosis")],
+    name: Annotated[str, typer.Argument(help=PRESET_HELP)],
     out: Annotated[Path, typer.Option(help="folder for the Parquet results")] = Path("results"),
     backend: Annotated[str, typer.Option(help="local (worker processes) or ray")] = "local",
     workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
@@ -132,7 +134,7 @@ def experiment(
 
 @app.command()
 def report(
-    name: Annotated[str, typer.Argument(help="a preset: chapter4 to chapter8, detection or diagnosis")],
+    name: Annotated[str, typer.Argument(help=PRESET_HELP)],
     out: Annotated[Path, typer.Option(help="folder for the Parquet results")] = Path("results"),
     seeds: Annotated[int | None, typer.Option(help="only the first N seeds")] = None,
 ) -> None:
