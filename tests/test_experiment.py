@@ -99,7 +99,7 @@ def test_a_resume_refuses_runs_made_under_other_defaults(tmp_path: Path, monkeyp
     tiny = Experiment(name="tiny", scenario="Wander-v0", sizes=(2,), seeds=(0, 1), conditions={"c": {"max_time": 1}})
     store = run_experiment(tiny, tmp_path, workers=1, progress=False)
     assert store.runs()["config_digest"].nunique() == 1
-    assert ex.stale_runs(tiny, store) == ([], 0)
+    assert ex.stale_runs(tiny, store) == []
 
     original = ex.scenario_config
 
@@ -108,7 +108,7 @@ def test_a_resume_refuses_runs_made_under_other_defaults(tmp_path: Path, monkeyp
         return dataclasses.replace(config, energy=dataclasses.replace(config.energy, cpu_w=1.0))
 
     monkeypatch.setattr(ex, "scenario_config", cheaper_cpu)
-    assert sorted(ex.stale_runs(tiny, store)[0]) == sorted(task.key for task in tiny.tasks())
+    assert sorted(ex.stale_runs(tiny, store)) == sorted(task.key for task in tiny.tasks())
     with pytest.raises(swarm_env.ConfigError, match=r"out=.*2 .*made with other settings"):
         run_experiment(tiny, tmp_path, workers=1, progress=False)
 
@@ -120,15 +120,16 @@ def test_a_resume_refuses_runs_made_under_other_defaults(tmp_path: Path, monkeyp
     assert "warning: 2 of them" in result.output
 
 
-def test_runs_stored_without_a_digest_are_kept_and_counted_unchecked(tmp_path: Path):
+def test_a_resume_refuses_runs_stored_without_a_digest(tmp_path: Path):
     tiny = Experiment(name="old", scenario="Wander-v0", sizes=(2,), seeds=(0,), conditions={"c": {"max_time": 1}})
     store = run_experiment(tiny, tmp_path, workers=1, progress=False)
     (path,) = (tmp_path / "old" / "runs").glob("*.parquet")
     pd.read_parquet(path).drop(columns="config_digest").to_parquet(path, index=False)
     from train.experiment import stale_runs
 
-    assert stale_runs(tiny, store) == ([], 1)
-    assert len(run_experiment(tiny, tmp_path, workers=1, progress=False).runs()) == 1
+    assert stale_runs(tiny, store) == [path.stem]
+    with pytest.raises(swarm_env.ConfigError, match="no config digest"):
+        run_experiment(tiny, tmp_path, workers=1, progress=False)
 
 
 def test_parallel_processes_give_the_same_rows_as_serial(tmp_path: Path):

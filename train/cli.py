@@ -174,12 +174,10 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
     typer.echo(f"{len(runs)} of {len(keys)} runs on disk")
     if not len(runs):
         return
-    stale, unchecked = stale_runs(preset, store)
+    stale = stale_runs(preset, store)
     if stale:
         typer.echo(f"warning: {len(stale)} of them (e.g. {stale[0]}) were made with other settings than the "
-                   "preset gives now (a default or the preset changed since); rerun them into another --out")
-    if unchecked:
-        typer.echo(f"{unchecked} of them predate config digests, so their settings could not be checked")
+                   "preset gives now, or carry no config digest; rerun them into another --out to be sure")
     if name in THESIS_TABLES:
         typer.echo(markdown(compare(runs, THESIS_TABLES[name])))
     task = "foraging" if preset.scenario == "Foraging-v0" else "transport"

@@ -13,8 +13,8 @@ A key names only a task's overrides, so a changed default (a new
 confirmation rule for the detector, say) would leave the keys as they were
 and let old runs pass for new ones. Each run row therefore carries the
 digest of its fully resolved config, and a resume that finds a stored run
-whose digest differs from what its task resolves to now stops with an
-error instead of mixing the two. Code changes that leave the config alone
+whose digest differs from what its task resolves to now (or that has no
+digest) stops with an error instead of mixing the two. Code changes that leave the config alone
 are not caught this way; ``bench/fingerprint.py`` is for those.
 """
 
@@ -203,34 +203,31 @@ def run_experiment(
     return store
 
 
-def stale_runs(experiment: Experiment, store: ResultStore) -> tuple[list[str], int]:
-    """The experiment's stored runs made with another config than their tasks resolve to now, and how
-    many stored runs carry no digest to check."""
+def stale_runs(experiment: Experiment, store: ResultStore) -> list[str]:
+    """Keys of the experiment's stored runs that cannot be shown to match the config their tasks resolve
+    to now: made with other settings, or written before runs carried a digest."""
     stored = store.digests()
     now: dict[tuple[str, int], str] = {}
-    stale, unchecked = [], 0
+    stale = []
     for task in experiment.tasks():
         if task.key not in stored:
-            continue
-        if stored[task.key] is None:
-            unchecked += 1
             continue
         if (task.condition, task.n_robots) not in now:
             now[task.condition, task.n_robots] = config_digest(task.config())
         if stored[task.key] != now[task.condition, task.n_robots]:
             stale.append(task.key)
-    return stale, unchecked
+    return stale
 
 
 def check_stored_configs(experiment: Experiment, store: ResultStore) -> None:
-    """Refuse to resume into a folder whose runs were made with another config than the tasks give now."""
-    stale, _ = stale_runs(experiment, store)
+    """Refuse to resume into a folder whose runs cannot be shown to match the configs the tasks give now."""
+    stale = stale_runs(experiment, store)
     if stale:
         raise ConfigError(
             "out", str(store.folder),
             f"a folder whose stored runs match the configs the tasks resolve to now; {len(stale)} "
-            f"(e.g. {stale[0]}) were made with other settings (a default or the preset changed since): "
-            "move them aside or pass another --out",
+            f"(e.g. {stale[0]}) were made with other settings (a default or the preset changed since) or "
+            "carry no config digest: move them aside or pass another --out",
         )
 
 
