@@ -14,8 +14,9 @@ confirmation rule for the detector, say) would leave the keys as they were
 and let old runs pass for new ones. Each run row therefore carries the
 digest of its fully resolved config, and a resume that finds a stored run
 whose digest differs from what its task resolves to now (or that has no
-digest) stops with an error instead of mixing the two. Code changes that leave the config alone
-are not caught this way; ``bench/fingerprint.py`` is for those.
+digest) stops with an error instead of mixing the two. Code changes that
+leave the config alone are not caught this way; ``bench/fingerprint.py``
+is for those.
 """
 
 from __future__ import annotations

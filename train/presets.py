@@ -267,16 +267,17 @@ def _in_variant(run: tuple[str, str, int], suffix: str) -> tuple[str, str, int]:
     return (f"{experiment}_{suffix}", f"{condition}_{suffix}", n) if experiment in ("chapter7", "chapter8") else run
 
 
-THESIS_ORDERINGS.update({
-    f"chapter7_{suffix}": [
+def _variant_orderings(experiment: str, suffix: str) -> list[Ordering]:
+    """``THESIS_ORDERINGS[experiment]`` with every chapter-7 and chapter-8 side taken from the variant."""
+    return [
         Ordering(f"{o.claim}, {suffix}", _in_variant(o.faster, suffix), _in_variant(o.slower, suffix), o.similar)
-        for o in THESIS_ORDERINGS["chapter7"]
+        for o in THESIS_ORDERINGS[experiment]
     ]
-    for suffix in ("braked", "relayed")
+
+
+THESIS_ORDERINGS.update({
+    f"{experiment}_{suffix}": _variant_orderings(experiment, suffix)
+    for experiment, suffix in (("chapter7", "braked"), ("chapter7", "relayed"), ("chapter8", "relayed"))
 })
-THESIS_ORDERINGS["chapter8_relayed"] = [
-    Ordering(f"{o.claim}, relayed", _in_variant(o.faster, "relayed"), _in_variant(o.slower, "relayed"), o.similar)
-    for o in THESIS_ORDERINGS["chapter8"]
-]
 ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
 """Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""
