@@ -182,18 +182,19 @@ class DetectorConfig:
     and in the 5 m arena that third robot may come by minutes later.
     ``confirmations`` third robots must confirm before the suspect is
     announced. ``confirmation`` says what a third robot C must show when A
-    suspects B: ``witness`` (the default) needs A and C to trust each other
-    and C to doubt B too; ``clearing`` needs only the trust, which clears A
-    and so convicts B, as the thesis words it (5.2, 9.2). ``clearing``
-    confirms sooner where robots meet rarely, but a robot with a biased GPS
-    can be cleared by a neighbour across its offset and so convict a healthy
-    one, and a suspicion that noise raised between two healthy robots
-    becomes an announcement as soon as either meets a third
-    (docs/faults.md has the measured rates). ``relayed`` is ``witness``
-    plus hearsay: robots that trust each other pass on who doubts whom
-    (the thesis's broadcast suspicion reports, 5.2), so two accusers of B
-    that never meet each other can still convict it, once the report of
-    one reaches the other through robots in between.
+    suspects B: ``witness`` needs A and C to trust each other and C to
+    doubt B too; ``relayed`` (the default) is ``witness`` plus hearsay:
+    robots that trust each other pass on who doubts whom (the thesis's
+    broadcast suspicion reports, 5.2), so two accusers of B that never meet
+    each other can still convict it, once the report of one reaches the
+    other through robots in between. It caught more of the sparse 5 m
+    arena's faults than ``witness``, and as few healthy robots (none).
+    ``clearing`` needs only the trust, which clears A and so convicts B, as
+    the thesis words it (5.2, 9.2). It confirms sooner where robots meet
+    rarely, but a robot with a biased GPS can be cleared by a neighbour
+    across its offset and so convict a healthy one, and a suspicion that
+    noise raised between two healthy robots becomes an announcement as soon
+    as either meets a third (docs/faults.md has the measured rates).
 
     Motion checks (9.2), on each sender's broadcast stream over ``window``
     seconds, when the commanded displacement is at least ``min_displacement``
@@ -220,7 +221,7 @@ class DetectorConfig:
     memory: float = 0.5
     suspicion_memory: float = 3600.0
     confirmations: int = 1
-    confirmation: str = "witness"
+    confirmation: str = "relayed"
     window: float = 2.0
     min_displacement: float = 0.1
     heading_tolerance: float = 0.7

@@ -32,14 +32,14 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
         for ordering in orderings:
             for experiment, condition, n in (ordering.faster, ordering.slower):
                 assert (condition, n) in {(t.condition, t.n_robots) for t in PRESETS[experiment].tasks()}
-    relayed = PRESETS["chapter7_relayed"].conditions
-    assert {c["detector"]["confirmation"] for c in relayed.values()} == {"relayed"}
-    assert {c["detector"]["recovery"] for c in relayed.values()} == {"shutdown", "push"}
-    bridged = PRESETS["chapter8_relayed"].conditions
+    witness = PRESETS["chapter7_witness"].conditions
+    assert {c["detector"]["confirmation"] for c in witness.values()} == {"witness"}
+    assert {c["detector"]["recovery"] for c in witness.values()} == {"shutdown", "push"}
+    bridged = PRESETS["chapter8_witness"].conditions
     assert {(c["detector"]["confirmation"], c["detector"]["recovery"]) for c in bridged.values()} == {
-        ("relayed", "bridge")
+        ("witness", "bridge")
     }
-    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_relayed"]} == {"chapter7_relayed", "chapter8_relayed"}
+    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_witness"]} == {"chapter7_witness", "chapter8_witness"}
 
 
 def test_condition_sizes_must_name_conditions():

@@ -13,7 +13,7 @@ if TYPE_CHECKING:
 
 app = typer.Typer(add_completion=False, help="Simulate the thesis's e-puck swarms.")
 PRESET_HELP = ("a preset: chapter4 to chapter8, detection or diagnosis, or a variant such as chapter7_braked "
-               "or chapter8_relayed (train/presets.py lists them)")
+               "or chapter8_witness (train/presets.py lists them)")
 
 SCENARIOS = {"wander": "Wander-v0", "foraging": "Foraging-v0", "transport": "Transport-v0"}
 
@@ -190,7 +190,7 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
         if len(missed):
             typer.echo("faults not announced:")
             typer.echo(markdown(missed))
-    if name.removesuffix("_relayed") == "diagnosis":
+    if name.removesuffix("_witness") == "diagnosis":
         matrix, macro_f1 = confusion(robots[robots["key"].isin(keys)])
         typer.echo(markdown(matrix.reset_index()))
         typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")

@@ -20,12 +20,12 @@
   conditions, with the thesis's looser confirmation rule
   (``detector.confirmation = "clearing"``: an accuser whose check with a
   third robot passes is cleared, and its suspect announced).
-* ``chapter5_relayed``, ``chapter7_relayed``, ``chapter8_relayed``,
-  ``detection_relayed`` and ``diagnosis_relayed``: the fault conditions of
+* ``chapter5_witness``, ``chapter7_witness``, ``chapter8_witness``,
+  ``detection_witness`` and ``diagnosis_witness``: the fault conditions of
   chapters 5, 7 and 8, and every detection and diagnosis condition, with
-  relayed suspicion reports (``detector.confirmation = "relayed"``: robots
-  that trust each other pass on who doubts whom, so two accusers that
-  never meet can convict).
+  the stricter confirmation rule that was the default until 2026-12-16
+  (``detector.confirmation = "witness"``: the third robot must doubt the
+  suspect itself, with no relayed suspicion reports).
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
   robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
   strength noise, 5 % packet loss): one robot with a GPS bias of each size,
@@ -168,11 +168,11 @@ CLEARING_DETECTION = ("healthy", "gps_bias_0.1", "gps_bias_0.3", "gps_noise_1")
 VARIANTS = {
     "braked": {"robot": {"unpowered_hold": 1.0}},
     "clearing": {"detector": {"confirmation": "clearing"}},
-    "relayed": {"detector": {"confirmation": "relayed"}},
+    "witness": {"detector": {"confirmation": "witness"}},
 }
 """Sensitivity variants of thesis presets: shut-down robots held with the full motor force, the
-thesis's looser confirmation rule, and confirmation with relayed suspicion reports. Each override
-merges into the condition's own config section."""
+thesis's looser confirmation rule, and confirmation by witnesses alone, without relayed suspicion
+reports. Each override merges into the condition's own config section."""
 
 
 def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -> Experiment:
@@ -190,7 +190,7 @@ PRESETS["chapter7_braked"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "bra
 PRESETS["detection_clearing"] = _variant(PRESETS["detection"], CLEARING_DETECTION, "clearing")
 PRESETS["chapter7_clearing"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "clearing")
 PRESETS.update({
-    f"{name}_relayed": _variant(PRESETS[name], conditions, "relayed")
+    f"{name}_witness": _variant(PRESETS[name], conditions, "witness")
     for name, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter7", CHAPTER7_FAULTS),
                              ("chapter8", tuple(PRESETS["chapter8"].conditions)),
                              ("detection", tuple(PRESETS["detection"].conditions)),
@@ -219,10 +219,10 @@ THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
 """For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""
 THESIS_CONDITIONS.update({
     f"chapter7_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS["chapter7"][name] for name in CHAPTER7_FAULTS}
-    for suffix in ("braked", "clearing", "relayed")
+    for suffix in ("braked", "clearing", "witness")
 })
 THESIS_CONDITIONS.update({
-    f"{experiment}_relayed": {f"{name}_relayed": THESIS_CONDITIONS[experiment][name] for name in conditions}
+    f"{experiment}_witness": {f"{name}_witness": THESIS_CONDITIONS[experiment][name] for name in conditions}
     for experiment, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter8", tuple(PRESETS["chapter8"].conditions)))
 })
 
@@ -277,7 +277,7 @@ def _variant_orderings(experiment: str, suffix: str) -> list[Ordering]:
 
 THESIS_ORDERINGS.update({
     f"{experiment}_{suffix}": _variant_orderings(experiment, suffix)
-    for experiment, suffix in (("chapter7", "braked"), ("chapter7", "relayed"), ("chapter8", "relayed"))
+    for experiment, suffix in (("chapter7", "braked"), ("chapter7", "witness"), ("chapter8", "witness"))
 })
 ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
 """Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""

@@ -196,9 +196,9 @@ def _why_missed(suspicion_s: float, met_s: float, meetings_recorded: bool) -> st
 
 def _healthy_accusers(robots: pd.DataFrame, runs: pd.DataFrame, missed: pd.DataFrame) -> list[int | str]:
     """For each missed fault, how many distinct robots, healthy at the time, suspected it after its
-    onset (from the run's event log; '-' where none was stored). A suspicion needs a witness that
-    doubts the same robot to meet the accuser, so one accuser alone cannot convict; two that never
-    met cannot either."""
+    onset (from the run's event log; '-' where none was stored). A suspicion needs a second accuser
+    whose doubt reaches the first (by meeting, or under the relayed rule through robots that trust
+    both), so one accuser alone cannot convict."""
     if "events" not in runs:
         return ["-"] * len(missed)
     logs = runs.set_index("key")["events"]
