@@ -283,7 +283,10 @@ class ExogenousDetector:
         """Hearsay: every receiver takes from each sender it trusts (both ways) the sender's own standing
         doubts, or else its reports, about every robot under suspicion, when they are newer than the report
         it holds; and drops a report whose accuser it hears no longer doubt the robot. The senders' tables
-        are read as they stood before this step, as their packets were sent."""
+        are read as they stood before this step, as their packets were sent. A swarm with no suspicion and
+        no report costs one check here."""
+        if not len(self.pairs) and not self.rumoured.any():
+            return
         subjects = np.union1d(self.pairs[:, 1], np.flatnonzero(self.rumoured))
         subjects = subjects[~self.announced[subjects]]
         if not len(subjects) or not len(packets.rx):
