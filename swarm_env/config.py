@@ -187,8 +187,9 @@ class DetectorConfig:
     robots that trust each other pass on who doubts whom (the thesis's
     broadcast suspicion reports, 5.2), so two accusers of B that never meet
     each other can still convict it, once the report of one reaches the
-    other through robots in between. It caught more of the sparse 5 m
-    arena's faults than ``witness``, and as few healthy robots (none).
+    other through robots in between. In the sparse 5 m arena it caught
+    more faults than ``witness``, and neither rule announced a healthy
+    robot.
     ``clearing`` needs only the trust, which clears A and so convicts B, as
     the thesis words it (5.2, 9.2). It confirms sooner where robots meet
     rarely, but a robot with a biased GPS can be cleared by a neighbour
