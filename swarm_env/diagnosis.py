@@ -27,9 +27,9 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    With ``confirmation="relayed"`` (the default) the exchange also carries
    hearsay, the thesis's broadcast suspicion reports (5.2): a robot holds
    one report per suspect, "D doubted B at step k", learned from a robot it
-   trusts, who doubted B itself or held the report. A's standing suspicion of B and a
-   fresh report of another accuser convict B, so two accusers that never
-   meet each other can still agree. A report is dropped when its holder
+   trusts, who doubted B itself or held the report. A's standing
+   suspicion of B and a fresh report of another accuser convict B, so two
+   accusers that never meet each other can still agree. A report is dropped when its holder
    hears the accuser itself no longer doubt B, and lapses with
    ``suspicion_memory``. ``confirmation="witness"`` goes without the
    hearsay.

@@ -183,3 +183,20 @@ def test_a_similar_claim_holds_only_without_a_difference(bridge_times, holds):
     row = table.set_index("thesis ordering").loc["the bridge is about as fast as pushing aside, 6 faults (8.3)"]
     assert row["test"] == "two-sided (similar)"
     assert row["holds"] == holds
+
+
+def test_report_prints_the_confusion_matrix_only_for_sweeps_with_compass_or_motor_faults(tmp_path: Path, monkeypatch):
+    from train import presets
+
+    def sweep(name: str, device: str, mode: str) -> str:
+        experiment = Experiment(name, "Wander-v0", sizes=(4,), seeds=(0,), conditions={"c": {
+            "radio": {"range": 2.2}, "faults": [{"device": device, "mode": mode, "count": 1}],
+            "detector": {}, "max_time": 2.0}})
+        run_experiment(experiment, tmp_path, workers=1, progress=False)
+        monkeypatch.setitem(presets.PRESETS, name, experiment)
+        result = CliRunner().invoke(app, ["report", name, "--out", str(tmp_path)])
+        assert result.exit_code == 0, result.output
+        return result.output
+
+    assert "macro-F1" in sweep("compass_sweep", "compass", "stuck")
+    assert "macro-F1" not in sweep("gps_sweep", "gps", "noise")

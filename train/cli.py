@@ -186,14 +186,15 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
     if "faults_active" in runs:
         typer.echo(markdown(detection_table(runs)))
         robots = store.robots()
-        missed = misses(robots[robots["key"].isin(keys)], runs)
+        robots = robots[robots["key"].isin(keys)]
+        missed = misses(robots, runs)
         if len(missed):
             typer.echo("faults not announced:")
             typer.echo(markdown(missed))
-    if name.removesuffix("_witness") == "diagnosis":
-        matrix, macro_f1 = confusion(robots[robots["key"].isin(keys)])
-        typer.echo(markdown(matrix.reset_index()))
-        typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")
+        if robots["fault_device"].isin(("compass", "motors")).any():
+            matrix, macro_f1 = confusion(robots)
+            typer.echo(markdown(matrix.reset_index()))
+            typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")
     if name in THESIS_ORDERINGS:
         table = orderings(THESIS_ORDERINGS[name], lambda experiment: stored_runs(out, experiment),
                           ORDERING_CONDITIONS, task)
