@@ -212,8 +212,13 @@ class DetectorConfig:
     declared faulty.
 
     ``recovery``: ``none`` (announce only), ``shutdown``, ``push`` (shut down,
-    then a healthy robot pushes it to the nearest wall) or ``bridge`` (the
+    then a healthy robot pushes it to a wall) or ``bridge`` (the
     faulty robot stops moving and relays packets while its battery lasts).
+    ``push_clearance``: the wall spot a faulty robot is pushed to must lie at
+    least this far (m) from every task zone, so that it does not sit where
+    the task's objects go; 0 takes the nearest wall, whatever lies there.
+    The default leaves room for a container and a pushing robot (0.1 m and
+    0.075 m across) between the pushed robot and a zone's edge.
     """
 
     contrast: float = 0.8
@@ -232,6 +237,7 @@ class DetectorConfig:
     obstacle_ir: float = 0.2
     silence: float = 1.0
     recovery: str = "shutdown"
+    push_clearance: float = 0.3
 
     def __post_init__(self) -> None:
         if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):
@@ -240,6 +246,7 @@ class DetectorConfig:
                      "motor_tolerance", "turn_tolerance", "motion_streak", "silence"):
             _check_positive(f"detector.{name}", getattr(self, name))
         _check_non_negative("detector.obstacle_ir", self.obstacle_ir)
+        _check_non_negative("detector.push_clearance", self.push_clearance)
         _check_int("detector.suspicion_streak", self.suspicion_streak, 1)
         _check_int("detector.confirmations", self.confirmations, 1)
         if self.recovery not in RECOVERIES:

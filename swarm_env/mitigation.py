@@ -9,10 +9,15 @@ task controller gets the robot back.
 :class:`PushAside` is the thesis's behaviour. The mitigator estimates where
 the faulty robot is from the last packet it had from it: the receiver's
 emitter direction (the bearing) and the signal-strength distance. It picks
-the arena wall nearest that estimate, drives round to the far side of the
-faulty robot, and pushes it at the wall, keeping it centred on its front IR
-sensors; then it backs off. A
-learned policy can take the slot by implementing :class:`Mitigation`.
+the nearest spot on the arena's walls that lies ``clearance`` metres clear of
+every task zone, drives round to the far side of the faulty robot, and pushes
+it at that spot, keeping it centred on its front IR sensors; then it backs
+off. The thesis pushes to "the nearest side of the arena" (5.4), so that the
+faulty robot no longer blocks the others; in the 5 m arena the nearest side
+of a robot at the loading or collection circle is the strip of wall beside
+the circle, where pushed robots pinned a swept container against the wall
+(chapter 7, 6 faults, seed 5), hence the clearance. A learned policy can take
+the slot by implementing :class:`Mitigation`.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
+from swarm_env.physics.zones import ZoneMap
 from swarm_env.robot.navigation import wrap_angle
 
 if TYPE_CHECKING:
@@ -30,6 +36,10 @@ APPROACH, ALIGN, PUSH, BACK_OFF, DONE = range(5)
 BEARING_SIGMA = 0.05
 """Radians: noise on the receiver's emitter direction."""
 _TURN_GAIN = 0.8
+WALL_SPACING = 0.05
+"""Metres between the candidate wall spots a mitigator weighs, besides the feet of the perpendiculars."""
+MAX_SLANT = 0.5
+"""The least cosine between a push and its wall's outward normal: a shallower push slides along the wall."""
 CENTRING_GAIN = 0.6
 """While pushing, turn towards the side whose front IR sensors (ps0-ps1 right, ps6-ps7 left) see more,
 so the faulty robot stays centred ahead although its position was only estimated."""
@@ -53,15 +63,34 @@ def _wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:
 
 
 class PushAside:
-    """Push the faulty robot to the nearest wall, one job per mitigator."""
+    """Push the faulty robot to the nearest wall spot clear of the task zones, one job per mitigator.
 
-    def __init__(self, arena_size: float, robot_radius: float, timeout: float = 90.0) -> None:
+    ``zones`` and ``clearance`` (``DetectorConfig.push_clearance``) say
+    which spots are clear; with no zones, or a clearance of 0, every spot
+    is, and the push goes straight at the nearest wall.
+    """
+
+    def __init__(
+        self,
+        arena_size: float,
+        robot_radius: float,
+        zones: ZoneMap | None = None,
+        clearance: float = 0.0,
+        timeout: float = 90.0,
+    ) -> None:
         self.arena_size = arena_size
         self.radius = robot_radius
+        self.zones = zones
+        self.clearance = clearance
         self.timeout = timeout
         self.robot = np.zeros(0, dtype=np.intp)
         self.target = np.zeros((0, 2))
-        self.normal = np.zeros((0, 2))
+        self.direction = np.zeros((0, 2))
+        """Each job's push direction (a unit vector)."""
+        self.wall = np.zeros((0, 2))
+        """The outward normal of the wall each job pushes at."""
+        self.slant = np.zeros(0)
+        """The cosine between each job's push direction and its wall's normal."""
         self.phase = np.zeros(0, dtype=np.intp)
         self.since = np.zeros(0)
         self.started = np.zeros(0)
@@ -74,42 +103,79 @@ class PushAside:
         distance = float(np.hypot(*offset) * strength_error)
         bearing = float(np.arctan2(offset[1], offset[0])) + BEARING_SIGMA * float(sim.rng.standard_normal())
         estimate = sim.gps[mitigator] + distance * np.array([np.cos(bearing), np.sin(bearing)])
-        size = self.arena_size
-        gaps = np.array([estimate[0], size - estimate[0], estimate[1], size - estimate[1]])
-        normals = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]])
+        direction, wall = self.push_towards(estimate)
         self.robot = np.append(self.robot, mitigator)
         self.target = np.vstack((self.target, estimate))
-        self.normal = np.vstack((self.normal, normals[int(np.argmin(gaps))]))
+        self.direction = np.vstack((self.direction, direction))
+        self.wall = np.vstack((self.wall, wall))
+        self.slant = np.append(self.slant, float(direction @ wall))
         self.phase = np.append(self.phase, APPROACH)
         self.since = np.append(self.since, sim.time)
         self.started = np.append(self.started, sim.time)
         self.best = np.append(self.best, np.inf)
+
+    def push_towards(self, estimate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The push direction and the wall's outward normal for a faulty robot estimated at ``estimate``.
+
+        Candidates are the feet of the perpendiculars from the estimate to
+        the four walls (pushed straight at), then spots every
+        ``WALL_SPACING`` along each wall that a push reaches within 60
+        degrees of the wall's normal (``MAX_SLANT``). The nearest candidate
+        clear of the zones wins; if none is clear, the nearest wall.
+        """
+        size, r = self.arena_size, self.radius
+        x, y = estimate
+        normals = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]])
+        feet = np.array([[r, y], [size - r, y], [x, r], [x, size - r]])
+        gaps = np.array([x, size - x, y, size - y]) - r
+        along = np.arange(r, size - r, WALL_SPACING)
+        fixed = np.array([r, size - r])
+        spots = np.concatenate((
+            np.column_stack((np.repeat(fixed, len(along)), np.tile(along, 2))),
+            np.column_stack((np.tile(along, 2), np.repeat(fixed, len(along)))),
+        ))
+        spot_normals = np.repeat(normals, len(along), axis=0)
+        offset = spots - estimate
+        length = np.hypot(offset[:, 0], offset[:, 1])
+        direction = offset / np.maximum(length, 1e-9)[:, None]
+        steep = np.sum(direction * spot_normals, axis=1) >= MAX_SLANT
+        candidates = np.concatenate((feet, spots[steep]))
+        distances = np.concatenate((gaps, length[steep]))
+        directions = np.concatenate((normals, direction[steep]))
+        walls = np.concatenate((normals, spot_normals[steep]))
+        if self.zones is not None and self.zones.zones and self.clearance > 0.0:
+            clear = self.zones.distance(candidates).min(axis=1) >= self.clearance
+            if not clear.any():
+                clear = np.arange(len(distances)) < len(feet)
+            distances = np.where(clear, distances, np.inf)
+        best = int(np.argmin(distances))
+        return directions[best], walls[best]
 
     def busy(self) -> np.ndarray:
         return self.robot[self.phase != DONE]
 
     def act(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
         keep = (self.phase != DONE) & sim.powered[self.robot] & ~sim.halted[self.robot]
-        for name in ("robot", "target", "normal", "phase", "since", "started", "best"):
+        for name in ("robot", "target", "direction", "wall", "slant", "phase", "since", "started", "best"):
             setattr(self, name, getattr(self, name)[keep])
         if not len(self.robot):
             return self.robot, np.zeros((0, 2))
         r = self.radius
         gps, heading = sim.gps[self.robot], sim.compass[self.robot]
-        behind = self.target - self.normal * (2 * r + 0.04)
+        behind = self.target - self.direction * (2 * r + 0.04)
         to_behind = behind - gps
         # Go round the faulty robot when it lies between the mitigator and the point behind it.
-        side = np.column_stack((-self.normal[:, 1], self.normal[:, 0]))
+        side = np.column_stack((-self.direction[:, 1], self.direction[:, 0]))
         side *= np.sign(np.sum((gps - self.target) * side, axis=1) + 1e-9)[:, None]
-        ahead = np.sum((self.target - gps) * self.normal, axis=1) < 0
-        waypoint = np.where(ahead[:, None], self.target + side * (3 * r) - self.normal * r, behind)
+        ahead = np.sum((self.target - gps) * self.direction, axis=1) < 0
+        waypoint = np.where(ahead[:, None], self.target + side * (3 * r) - self.direction * r, behind)
         wall_gap = self._wall_gap(gps)
         arrived = np.hypot(to_behind[:, 0], to_behind[:, 1]) < 0.03
-        facing = np.abs(wrap_angle(np.arctan2(self.normal[:, 1], self.normal[:, 0]) - heading)) < 0.15
+        facing = np.abs(wrap_angle(np.arctan2(self.direction[:, 1], self.direction[:, 0]) - heading)) < 0.15
         now = sim.time
         self._advance(APPROACH, ALIGN, arrived, now)
         self._advance(ALIGN, PUSH, facing & (self.phase == ALIGN), now)
-        pushed = wall_gap <= 3 * r + 0.015
+        pushed = wall_gap <= (1.0 + 2.0 * self.slant) * r + 0.015
         improved = wall_gap < self.best - 0.005
         self.best = np.where((self.phase == PUSH) & improved, wall_gap, self.best)
         self.since = np.where((self.phase == PUSH) & improved, now, self.since)
@@ -123,7 +189,7 @@ class PushAside:
         offset = goal - gps
         error = wrap_angle(np.arctan2(offset[:, 1], offset[:, 0]) - heading)
         approach = _wheels(0.8 * np.cos(error).clip(0.0, 1.0) ** 2, _TURN_GAIN * error)
-        wall_error = wrap_angle(np.arctan2(self.normal[:, 1], self.normal[:, 0]) - heading)
+        wall_error = wrap_angle(np.arctan2(self.direction[:, 1], self.direction[:, 0]) - heading)
         align = _wheels(np.zeros(len(self.robot)), _TURN_GAIN * wall_error)
         ir = sim.ir[self.robot]
         centring = CENTRING_GAIN * (ir[:, 0] + ir[:, 1] - ir[:, 6] - ir[:, 7])
@@ -140,5 +206,5 @@ class PushAside:
 
     def _wall_gap(self, gps: np.ndarray) -> np.ndarray:
         """Each mitigator's distance to the wall it pushes towards, along the wall's normal."""
-        along = np.sum(gps * self.normal, axis=1)
-        return np.where(self.normal.sum(axis=1) > 0, self.arena_size - along, -along)
+        along = np.sum(gps * self.wall, axis=1)
+        return np.where(self.wall.sum(axis=1) > 0, self.arena_size - along, -along)

@@ -125,7 +125,9 @@ class Simulator:
             self._start_faults(0.0)
         if self.detector is not None:
             self.detector.reset(n)
-            self.mitigation = self._mitigation or PushAside(cfg.arena_size, cfg.robot.radius)
+            self.mitigation = self._mitigation or PushAside(
+                cfg.arena_size, cfg.robot.radius, self.zones, cfg.detector.push_clearance
+            )
         self._update_powered()
         self._sense()
         self._diagnose()

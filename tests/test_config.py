@@ -26,6 +26,7 @@ from swarm_env.config import DetectorConfig, ObjectConfig, RadioConfig, RobotCon
         (lambda: RobotConfig(unpowered_hold=1.5), "robot.unpowered_hold", "1.5"),
         (lambda: DetectorConfig(suspicion_memory=0.0), "detector.suspicion_memory", "0.0"),
         (lambda: DetectorConfig(confirmation="vote"), "detector.confirmation", "'vote'"),
+        (lambda: DetectorConfig(push_clearance=-0.1), "detector.push_clearance", "-0.1"),
     ],
 )
 def test_bad_config_names_field_value_and_allowed(build, field, value):

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from swarm_env.mitigation import PushAside
+from swarm_env.physics.zones import ZoneMap
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
 from train.episode import run_episode
@@ -74,6 +77,66 @@ def test_push_aside_moves_faulty_robots_to_the_walls():
         gaps[recovery] = np.median([gap for seed in (0, 2, 4) for gap in _final_wall_gaps(config, seed)])
     assert gaps["push"] < 0.06
     assert gaps["shutdown"] > 2 * gaps["push"]
+
+
+def _transport_push_aside(clearance):
+    config = scenario_config("Transport-v0")
+    return config, PushAside(config.arena_size, config.robot.radius, ZoneMap(config.zones, 0.5), clearance)
+
+
+def test_push_aside_without_clearance_pushes_straight_at_the_nearest_wall():
+    _, push = _transport_push_aside(0.0)
+    for estimate, wall in (((4.6, 1.0), (1.0, 0.0)), ((0.3, 2.0), (-1.0, 0.0)), ((2.0, 4.8), (0.0, 1.0))):
+        direction, normal = push.push_towards(np.array(estimate))
+        assert direction.tolist() == list(wall) and normal.tolist() == list(wall)
+
+
+def test_push_aside_keeps_the_pushed_robot_clear_of_the_task_zones():
+    config, push = _transport_push_aside(0.3)
+    zones = ZoneMap(config.zones, 0.5)
+    r = config.robot.radius
+    for estimate in ((4.6, 1.0), (4.9, 0.4), (3.9, 4.7), (4.5, 2.5)):
+        estimate = np.array(estimate)
+        direction, normal = push.push_towards(estimate)
+        assert direction @ normal >= 0.5 - 1e-9, "a push reaches its wall within 60 degrees of the normal"
+        # Where the pushed robot comes to rest: on the push line, one radius off the wall.
+        gap = (config.arena_size - estimate @ normal if normal.sum() > 0 else -(estimate @ normal)) - r
+        rest = estimate + direction * gap / (direction @ normal)
+        assert zones.distance(rest[None, :]).min() >= 0.3 - 0.01
+    direction, normal = push.push_towards(np.array((4.5, 2.5)))
+    assert direction.tolist() == [1.0, 0.0], "a wall spot already clear is pushed at straight"
+
+
+@pytest.mark.parametrize(("clearance", "wall"), [(0.3, "south"), (0.0, "east")])
+def test_a_robot_caught_beside_the_loading_circle_is_pushed_clear_of_it(clearance, wall):
+    # Robot 1 sits just east of the loading circle: the east wall beside it is 0.21 m from the circle.
+    config = scenario_config(
+        "Transport-v0", n_robots=3, starts=((4.55, 0.95, 0.0), (4.8, 0.75, 0.0), (4.65, 1.1, 0.0)),
+        faults=[{"device": "gps", "mode": "bias", "magnitude": 1.0, "robots": (1,)}],
+        detector={"recovery": "push", "push_clearance": clearance},
+    )
+    sim = Simulator(config)
+    sim.reset(0)
+    while sim.time < 60.0:
+        sim.step(np.zeros((3, 2)))
+    assert sim.shut_down.tolist() == [False, True, False]
+    x, y = sim.world.robot_pos[1]
+    r = config.robot.radius
+    at_wall = {"south": y - r, "east": config.arena_size - x - r}[wall]
+    assert at_wall < 0.04, f"robot 1 rests at ({x:.3f}, {y:.3f}), not at the {wall} wall"
+    clear = ZoneMap(config.zones, 0.5).distance(sim.world.robot_pos[1:2]).min()
+    assert (clear >= 0.3) == (clearance > 0), f"robot 1 rests {clear:.3f} m from the loading circle"
+
+
+def test_zone_distance_is_zero_inside_and_the_gap_to_the_edge_outside():
+    zones = ZoneMap(scenario_config("Foraging-v0").zones + scenario_config("Transport-v0").zones, 0.5)
+    strip, loading = zones.zones[0], zones.zones[1]
+    points = np.array([strip.center, (strip.center[0], strip.center[1] + 0.5), loading.center,
+                       (loading.center[0] - 1.0, loading.center[1])])
+    distance = zones.distance(points)
+    assert distance[0, 0] == 0.0 and distance[2, 1] == 0.0
+    assert np.isclose(distance[1, 0], 0.5 - strip.size[1] / 2)
+    assert np.isclose(distance[3, 1], 1.0 - loading.radius)
 
 
 def _final_wall_gaps(config, seed):

@@ -43,6 +43,14 @@ class ZoneMap:
         in_rect = np.all(np.abs(delta) <= self._half[None, :, :], axis=2)
         return np.where(self._is_circle[None, :], in_circle, in_rect)
 
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        """(n_points, n_zones): how far each point lies outside each zone's edge (0 inside it)."""
+        delta = points[:, None, :] - self._center[None, :, :]
+        to_circle = np.maximum(np.hypot(delta[..., 0], delta[..., 1]) - self._radius[None, :], 0.0)
+        outside = np.maximum(np.abs(delta) - self._half[None, :, :], 0.0)
+        to_rect = np.hypot(outside[..., 0], outside[..., 1])
+        return np.where(self._is_circle[None, :], to_circle, to_rect)
+
     def first_zone(self, points: np.ndarray) -> np.ndarray:
         """Index of the first zone containing each point, or -1 for plain floor."""
         if not self.zones:
