@@ -216,9 +216,10 @@ class DetectorConfig:
     faulty robot stops moving and relays packets while its battery lasts).
     ``push_clearance``: the wall spot a faulty robot is pushed to must lie at
     least this far (m) from every task zone, so that it does not sit where
-    the task's objects go; 0 takes the nearest wall, whatever lies there.
-    The default leaves room for a container and a pushing robot (0.1 m and
-    0.075 m across) between the pushed robot and a zone's edge.
+    the task's objects go. The default, 0, is the thesis's nearest wall
+    (5.4), whatever lies there; the ``*_zone_clear`` presets use 0.3 m,
+    room for a container and a pushing robot (0.1 m and 0.075 m across)
+    between the pushed robot and a zone's edge.
     """
 
     contrast: float = 0.8
@@ -237,7 +238,7 @@ class DetectorConfig:
     obstacle_ir: float = 0.2
     silence: float = 1.0
     recovery: str = "shutdown"
-    push_clearance: float = 0.3
+    push_clearance: float = 0.0
 
     def __post_init__(self) -> None:
         if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):

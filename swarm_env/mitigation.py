@@ -13,11 +13,12 @@ the nearest spot on the arena's walls that lies ``clearance`` metres clear of
 every task zone, drives round to the far side of the faulty robot, and pushes
 it at that spot, keeping it centred on its front IR sensors; then it backs
 off. The thesis pushes to "the nearest side of the arena" (5.4), so that the
-faulty robot no longer blocks the others; in the 5 m arena the nearest side
-of a robot at the loading or collection circle is the strip of wall beside
-the circle, where pushed robots pinned a swept container against the wall
-(chapter 7, 6 faults, seed 5), hence the clearance. A learned policy can take
-the slot by implementing :class:`Mitigation`.
+faulty robot no longer blocks the others: a clearance of 0, the default. In
+the 5 m arena the nearest side of a robot at the loading or collection
+circle is the strip of wall beside the circle, where pushed robots pinned a
+swept container against the wall (chapter 7, 6 faults, seed 5); a clearance
+keeps them out of it (docs/faults.md has what that changed). A learned
+policy can take the slot by implementing :class:`Mitigation`.
 """
 
 from __future__ import annotations

@@ -40,6 +40,10 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
         ("witness", "bridge")
     }
     assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_witness"]} == {"chapter7_witness", "chapter8_witness"}
+    for name in ("chapter5_zone_clear", "chapter7_zone_clear"):
+        cleared = PRESETS[name].conditions.values()
+        assert {(c["detector"]["recovery"], c["detector"]["push_clearance"]) for c in cleared} == {("push", 0.3)}
+        assert {(o.faster[0], o.slower[0]) for o in THESIS_ORDERINGS[name]} == {(name, name.split("_")[0])}
 
 
 def test_condition_sizes_must_name_conditions():

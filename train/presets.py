@@ -169,10 +169,12 @@ VARIANTS = {
     "braked": {"robot": {"unpowered_hold": 1.0}},
     "clearing": {"detector": {"confirmation": "clearing"}},
     "witness": {"detector": {"confirmation": "witness"}},
+    "zone_clear": {"detector": {"push_clearance": 0.3}},
 }
 """Sensitivity variants of thesis presets: shut-down robots held with the full motor force, the
-thesis's looser confirmation rule, and confirmation by witnesses alone, without relayed suspicion
-reports. Each override merges into the condition's own config section."""
+thesis's looser confirmation rule, confirmation by witnesses alone, without relayed suspicion
+reports, and faulty robots pushed to wall spots 0.3 m clear of the task zones instead of the nearest
+wall. Each override merges into the condition's own config section."""
 
 
 def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -> Experiment:
@@ -189,6 +191,9 @@ def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -
 PRESETS["chapter7_braked"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "braked")
 PRESETS["detection_clearing"] = _variant(PRESETS["detection"], CLEARING_DETECTION, "clearing")
 PRESETS["chapter7_clearing"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "clearing")
+CHAPTER7_PUSHED = ("gps4_pushed_aside", "gps6_pushed_aside")
+PRESETS["chapter5_zone_clear"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "zone_clear")
+PRESETS["chapter7_zone_clear"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "zone_clear")
 PRESETS.update({
     f"{name}_witness": _variant(PRESETS[name], conditions, "witness")
     for name, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter7", CHAPTER7_FAULTS),
@@ -222,8 +227,11 @@ THESIS_CONDITIONS.update({
     for suffix in ("braked", "clearing", "witness")
 })
 THESIS_CONDITIONS.update({
-    f"{experiment}_witness": {f"{name}_witness": THESIS_CONDITIONS[experiment][name] for name in conditions}
-    for experiment, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter8", tuple(PRESETS["chapter8"].conditions)))
+    f"{experiment}_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS[experiment][name] for name in conditions}
+    for experiment, suffix, conditions in (
+        ("chapter5", "witness", CHAPTER5_FAULTS), ("chapter8", "witness", tuple(PRESETS["chapter8"].conditions)),
+        ("chapter5", "zone_clear", ("pushed_aside",)), ("chapter7", "zone_clear", CHAPTER7_PUSHED),
+    )
 })
 
 THESIS_ORDERINGS: dict[str, list[Ordering]] = {
@@ -279,5 +287,15 @@ THESIS_ORDERINGS.update({
     f"{experiment}_{suffix}": _variant_orderings(experiment, suffix)
     for experiment, suffix in (("chapter7", "braked"), ("chapter7", "witness"), ("chapter8", "witness"))
 })
+THESIS_ORDERINGS["chapter5_zone_clear"] = [
+    Ordering("pushing aside beats shutdown (5.3), zone_clear",
+             ("chapter5_zone_clear", "pushed_aside_zone_clear", 10), ("chapter5", "shut_down", 10)),
+]
+THESIS_ORDERINGS["chapter7_zone_clear"] = [
+    Ordering(f"pushing aside beats shutdown, {k} faults (7.3), zone_clear",
+             ("chapter7_zone_clear", f"gps{k}_pushed_aside_zone_clear", 12), ("chapter7", f"gps{k}_shut_down", 12))
+    for k in (4, 6)
+]
+"""The pushing-aside variant has only the pushed-aside conditions: it is compared with the default's shutdown."""
 ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
 """Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""
