@@ -26,6 +26,10 @@
   the stricter confirmation rule that was the default until 2026-12-16
   (``detector.confirmation = "witness"``: the third robot must doubt the
   suspect itself, with no relayed suspicion reports).
+* ``chapter5_zone_clear`` and ``chapter7_zone_clear``: the pushed-aside
+  conditions of chapters 5 and 7 with faulty robots pushed to wall spots
+  0.3 m clear of the task zones (``detector.push_clearance``) instead of
+  the nearest wall, compared with the default's shutdown runs.
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
   robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
   strength noise, 5 % packet loss): one robot with a GPS bias of each size,
