@@ -90,8 +90,6 @@ class PushAside:
         """Each job's push direction (a unit vector)."""
         self.wall = np.zeros((0, 2))
         """The outward normal of the wall each job pushes at."""
-        self.slant = np.zeros(0)
-        """The cosine between each job's push direction and its wall's normal."""
         self.phase = np.zeros(0, dtype=np.intp)
         self.since = np.zeros(0)
         self.started = np.zeros(0)
@@ -109,7 +107,6 @@ class PushAside:
         self.target = np.vstack((self.target, estimate))
         self.direction = np.vstack((self.direction, direction))
         self.wall = np.vstack((self.wall, wall))
-        self.slant = np.append(self.slant, float(direction @ wall))
         self.phase = np.append(self.phase, APPROACH)
         self.since = np.append(self.since, sim.time)
         self.started = np.append(self.started, sim.time)
@@ -157,7 +154,7 @@ class PushAside:
 
     def act(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
         keep = (self.phase != DONE) & sim.powered[self.robot] & ~sim.halted[self.robot]
-        for name in ("robot", "target", "direction", "wall", "slant", "phase", "since", "started", "best"):
+        for name in ("robot", "target", "direction", "wall", "phase", "since", "started", "best"):
             setattr(self, name, getattr(self, name)[keep])
         if not len(self.robot):
             return self.robot, np.zeros((0, 2))
@@ -176,7 +173,8 @@ class PushAside:
         now = sim.time
         self._advance(APPROACH, ALIGN, arrived, now)
         self._advance(ALIGN, PUSH, facing & (self.phase == ALIGN), now)
-        pushed = wall_gap <= (1.0 + 2.0 * self.slant) * r + 0.015
+        slant = np.sum(self.direction * self.wall, axis=1)
+        pushed = wall_gap <= (1.0 + 2.0 * slant) * r + 0.015
         improved = wall_gap < self.best - 0.005
         self.best = np.where((self.phase == PUSH) & improved, wall_gap, self.best)
         self.since = np.where((self.phase == PUSH) & improved, now, self.since)
