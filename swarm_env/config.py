@@ -220,6 +220,11 @@ class DetectorConfig:
     (5.4), whatever lies there; the ``*_zone_clear`` presets use 0.3 m,
     room for a container and a pushing robot (0.1 m and 0.075 m across)
     between the pushed robot and a zone's edge.
+    ``push_retries``: how many times a push that loses its robot (its front
+    IR sensors stop touching it, or it reaches the wall without it) starts
+    again from where it last felt the robot. The default, 0, ends the job
+    at the first stall or arrival (the thesis describes no second try);
+    the ``*_retry`` presets use 2.
     """
 
     contrast: float = 0.8
@@ -239,6 +244,7 @@ class DetectorConfig:
     silence: float = 1.0
     recovery: str = "shutdown"
     push_clearance: float = 0.0
+    push_retries: int = 0
 
     def __post_init__(self) -> None:
         if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):
@@ -248,6 +254,7 @@ class DetectorConfig:
             _check_positive(f"detector.{name}", getattr(self, name))
         _check_non_negative("detector.obstacle_ir", self.obstacle_ir)
         _check_non_negative("detector.push_clearance", self.push_clearance)
+        _check_int("detector.push_retries", self.push_retries, 0)
         _check_int("detector.suspicion_streak", self.suspicion_streak, 1)
         _check_int("detector.confirmations", self.confirmations, 1)
         if self.recovery not in RECOVERIES:

@@ -12,7 +12,13 @@ emitter direction (the bearing) and the signal-strength distance. It picks
 the nearest spot on the arena's walls that lies ``clearance`` metres clear of
 every task zone, drives round to the far side of the faulty robot, and pushes
 it at that spot, keeping it centred on its front IR sensors; then it backs
-off. The thesis pushes to "the nearest side of the arena" (5.4), so that the
+off. While pushing it notes where its front IR sensors last felt the faulty
+robot; with ``retries`` left, a push that loses the robot for
+``LOST_AFTER`` seconds, or reaches the wall without it, starts again from
+that spot instead of ending (a push that slides off the robot and drives
+on to the wall alone would otherwise count as done).
+
+The thesis pushes to "the nearest side of the arena" (5.4), so that the
 faulty robot no longer blocks the others: a clearance of 0, the default. In
 the 5 m arena the nearest side of a robot at the loading or collection
 circle is the strip of wall beside the circle, where pushed robots pinned a
@@ -28,6 +34,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from swarm_env.physics.zones import ZoneMap
+from swarm_env.robot.epuck import IR_BEARING
 from swarm_env.robot.navigation import wrap_angle
 
 if TYPE_CHECKING:
@@ -41,6 +48,17 @@ WALL_SPACING = 0.05
 """Metres between the candidate wall spots a mitigator weighs, besides the feet of the perpendiculars."""
 MAX_SLANT = 0.5
 """The least cosine between a push and its wall's outward normal: a shallower push slides along the wall."""
+FRONT_IR = np.array([0, 1, 6, 7])
+"""ps0, ps1, ps6, ps7: the sensors that touch a robot being pushed."""
+CONTACT = 0.1
+"""Normalised IR reading above which a front sensor counts as touching (about 2 cm). A wall the
+mitigator has reached alone reads below it: the push ends with the mitigator's centre about 9 cm from it."""
+CLOSE_BLOB = 0.5
+"""Apparent width (a fraction of the camera's field) above which a red blob is close enough (within about
+0.2 m, for the 0.1 m foraging objects) that what the front IR sensors touch is the object, not the robot."""
+LOST_AFTER = 1.5
+"""Seconds a push may go on with no front sensor touching anything before the robot counts as lost (the
+mitigator starts about 4 cm behind its estimate, so the first touch comes within about half a second)."""
 CENTRING_GAIN = 0.6
 """While pushing, turn towards the side whose front IR sensors (ps0-ps1 right, ps6-ps7 left) see more,
 so the faulty robot stays centred ahead although its position was only estimated."""
@@ -68,7 +86,10 @@ class PushAside:
 
     ``zones`` and ``clearance`` (``DetectorConfig.push_clearance``) say
     which spots are clear; with no zones, or a clearance of 0, every spot
-    is, and the push goes straight at the nearest wall.
+    is, and the push goes straight at the nearest wall. ``retries``
+    (``DetectorConfig.push_retries``) is how many times a job may start
+    again from where it last felt the robot; with 0 a job ends the first
+    time its mitigator stalls or reaches the wall, robot or no robot.
     """
 
     def __init__(
@@ -78,12 +99,14 @@ class PushAside:
         zones: ZoneMap | None = None,
         clearance: float = 0.0,
         timeout: float = 90.0,
+        retries: int = 0,
     ) -> None:
         self.arena_size = arena_size
         self.radius = robot_radius
         self.zones = zones
         self.clearance = clearance
         self.timeout = timeout
+        self.retries = retries
         self.robot = np.zeros(0, dtype=np.intp)
         self.target = np.zeros((0, 2))
         self.direction = np.zeros((0, 2))
@@ -94,6 +117,14 @@ class PushAside:
         self.since = np.zeros(0)
         self.started = np.zeros(0)
         self.best = np.zeros(0)
+        self.felt = np.zeros((0, 2))
+        """Where each job's front IR sensors last put the faulty robot's centre."""
+        self.felt_at = np.zeros(0)
+        """When they did (or when the push began, before the first touch)."""
+        self.touched = np.zeros(0, dtype=bool)
+        """Whether they have touched anything since this attempt began."""
+        self.tries = np.zeros(0, dtype=np.intp)
+        """Retries each job has left."""
 
     def assign(self, sim: Simulator, mitigator: int, faulty: int) -> None:
         truth = sim.world.robot_pos
@@ -111,6 +142,10 @@ class PushAside:
         self.since = np.append(self.since, sim.time)
         self.started = np.append(self.started, sim.time)
         self.best = np.append(self.best, np.inf)
+        self.felt = np.vstack((self.felt, estimate))
+        self.felt_at = np.append(self.felt_at, sim.time)
+        self.touched = np.append(self.touched, False)
+        self.tries = np.append(self.tries, self.retries)
 
     def push_towards(self, estimate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The push direction and the wall's outward normal for a faulty robot estimated at ``estimate``.
@@ -154,12 +189,18 @@ class PushAside:
 
     def act(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
         keep = (self.phase != DONE) & sim.powered[self.robot] & ~sim.halted[self.robot]
-        for name in ("robot", "target", "direction", "wall", "phase", "since", "started", "best"):
+        for name in ("robot", "target", "direction", "wall", "phase", "since", "started", "best", "felt", "felt_at",
+                     "touched", "tries"):
             setattr(self, name, getattr(self, name)[keep])
         if not len(self.robot):
             return self.robot, np.zeros((0, 2))
         r = self.radius
         gps, heading = sim.gps[self.robot], sim.compass[self.robot]
+        ir = sim.ir[self.robot]
+        now = sim.time
+        wall_gap = self._wall_gap(gps)
+        self._feel(gps, heading, ir, sim.camera[self.robot], now)
+        self._retry(wall_gap, now)
         behind = self.target - self.direction * (2 * r + 0.04)
         to_behind = behind - gps
         # Go round the faulty robot when it lies between the mitigator and the point behind it.
@@ -167,14 +208,14 @@ class PushAside:
         side *= np.sign(np.sum((gps - self.target) * side, axis=1) + 1e-9)[:, None]
         ahead = np.sum((self.target - gps) * self.direction, axis=1) < 0
         waypoint = np.where(ahead[:, None], self.target + side * (3 * r) - self.direction * r, behind)
-        wall_gap = self._wall_gap(gps)
         arrived = np.hypot(to_behind[:, 0], to_behind[:, 1]) < 0.03
         facing = np.abs(wrap_angle(np.arctan2(self.direction[:, 1], self.direction[:, 0]) - heading)) < 0.15
-        now = sim.time
         self._advance(APPROACH, ALIGN, arrived, now)
-        self._advance(ALIGN, PUSH, facing & (self.phase == ALIGN), now)
-        slant = np.sum(self.direction * self.wall, axis=1)
-        pushed = wall_gap <= (1.0 + 2.0 * slant) * r + 0.015
+        starting = facing & (self.phase == ALIGN)
+        self._advance(ALIGN, PUSH, starting, now)
+        self.felt_at[starting] = now
+        self.touched[starting] = False
+        pushed = self._at_wall(wall_gap)
         improved = wall_gap < self.best - 0.005
         self.best = np.where((self.phase == PUSH) & improved, wall_gap, self.best)
         self.since = np.where((self.phase == PUSH) & improved, now, self.since)
@@ -190,7 +231,6 @@ class PushAside:
         approach = _wheels(0.8 * np.cos(error).clip(0.0, 1.0) ** 2, _TURN_GAIN * error)
         wall_error = wrap_angle(np.arctan2(self.direction[:, 1], self.direction[:, 0]) - heading)
         align = _wheels(np.zeros(len(self.robot)), _TURN_GAIN * wall_error)
-        ir = sim.ir[self.robot]
         centring = CENTRING_GAIN * (ir[:, 0] + ir[:, 1] - ir[:, 6] - ir[:, 7])
         push = _wheels(np.full(len(self.robot), 0.7), _TURN_GAIN * wall_error + centring)
         back = np.full((len(self.robot), 2), -0.5)
@@ -202,6 +242,43 @@ class PushAside:
         moving = (self.phase == phase) & condition
         self.phase[moving] = to
         self.since[moving] = now
+
+    def _feel(self, gps: np.ndarray, heading: np.ndarray, ir: np.ndarray, camera: np.ndarray, now: float) -> None:
+        """Note where pushing mitigators' front IR sensors touch the faulty robot: two radii out along
+        the strongest sensor's direction (the rays' own geometry, ``proximity.sensor_rays``). A touch
+        while the camera (columns seen, bearing, width) shows a close red object is the object's."""
+        front = ir[:, FRONT_IR]
+        object_ahead = (camera[:, 0] > 0.5) & (camera[:, 2] > CLOSE_BLOB)
+        feel = (self.phase == PUSH) & (front.max(axis=1) > CONTACT) & ~object_ahead
+        if not feel.any():
+            return
+        angle = heading[feel] + IR_BEARING[FRONT_IR[front[feel].argmax(axis=1)]]
+        self.felt[feel] = gps[feel] + 2 * self.radius * np.column_stack((np.cos(angle), np.sin(angle)))
+        self.felt_at[feel] = now
+        self.touched[feel] = True
+
+    def _retry(self, wall_gap: np.ndarray, now: float) -> None:
+        """Start again, from where it was last felt, each push with retries left that has lost its robot:
+        untouched for ``LOST_AFTER`` seconds, or at the wall with nothing touching. A push that never
+        touched anything had a wrong estimate to begin with, and carries on as before."""
+        untouched = now - self.felt_at
+        lost = untouched > LOST_AFTER
+        alone = self._at_wall(wall_gap) & (untouched > 0.0)
+        again = np.flatnonzero((self.phase == PUSH) & self.touched & (self.tries > 0) & (lost | alone))
+        for job in again:
+            self.direction[job], self.wall[job] = self.push_towards(self.felt[job])
+        self.target[again] = self.felt[again]
+        self.phase[again] = APPROACH
+        self.since[again] = now
+        self.started[again] = now
+        self.best[again] = np.inf
+        self.touched[again] = False
+        self.tries[again] -= 1
+
+    def _at_wall(self, wall_gap: np.ndarray) -> np.ndarray:
+        """Whether each mitigator is as close to its wall as it gets with a robot in front of it."""
+        slant = np.sum(self.direction * self.wall, axis=1)
+        return wall_gap <= (1.0 + 2.0 * slant) * self.radius + 0.015
 
     def _wall_gap(self, gps: np.ndarray) -> np.ndarray:
         """Each mitigator's distance to the wall it pushes towards, along the wall's normal."""

@@ -126,7 +126,8 @@ class Simulator:
         if self.detector is not None:
             self.detector.reset(n)
             self.mitigation = self._mitigation or PushAside(
-                cfg.arena_size, cfg.robot.radius, self.zones, cfg.detector.push_clearance
+                cfg.arena_size, cfg.robot.radius, self.zones, cfg.detector.push_clearance,
+                retries=cfg.detector.push_retries,
             )
         self._update_powered()
         self._sense()

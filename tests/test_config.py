@@ -27,6 +27,8 @@ from swarm_env.config import DetectorConfig, ObjectConfig, RadioConfig, RobotCon
         (lambda: DetectorConfig(suspicion_memory=0.0), "detector.suspicion_memory", "0.0"),
         (lambda: DetectorConfig(confirmation="vote"), "detector.confirmation", "'vote'"),
         (lambda: DetectorConfig(push_clearance=-0.1), "detector.push_clearance", "-0.1"),
+        (lambda: DetectorConfig(push_retries=-1), "detector.push_retries", "-1"),
+        (lambda: DetectorConfig(push_retries=1.5), "detector.push_retries", "1.5"),
     ],
 )
 def test_bad_config_names_field_value_and_allowed(build, field, value):

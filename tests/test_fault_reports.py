@@ -40,10 +40,20 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
         ("witness", "bridge")
     }
     assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_witness"]} == {"chapter7_witness", "chapter8_witness"}
-    for name in ("chapter5_zone_clear", "chapter7_zone_clear"):
-        cleared = PRESETS[name].conditions.values()
-        assert {(c["detector"]["recovery"], c["detector"]["push_clearance"]) for c in cleared} == {("push", 0.3)}
+    for name, setting, value in (("chapter5_zone_clear", "push_clearance", 0.3),
+                                 ("chapter7_zone_clear", "push_clearance", 0.3),
+                                 ("chapter5_retry", "push_retries", 2), ("chapter7_retry", "push_retries", 2)):
+        pushed = PRESETS[name].conditions.values()
+        assert {(c["detector"]["recovery"], c["detector"][setting]) for c in pushed} == {("push", value)}
         assert {(o.faster[0], o.slower[0]) for o in THESIS_ORDERINGS[name]} == {(name, name.split("_")[0])}
+    braked = PRESETS["chapter5_braked"].conditions
+    assert {(c["detector"]["recovery"], c["robot"]["unpowered_hold"]) for c in braked.values()} == {
+        ("shutdown", 1.0), ("push", 1.0)
+    }
+    assert [(o.faster, o.slower) for o in THESIS_ORDERINGS["chapter5_braked"]] == [
+        (("chapter5", "no_faults", 10), ("chapter5_braked", "shut_down_braked", 10)),
+        (("chapter5_braked", "pushed_aside_braked", 10), ("chapter5_braked", "shut_down_braked", 10)),
+    ], "the healthy baseline stays the default's"
 
 
 def test_condition_sizes_must_name_conditions():

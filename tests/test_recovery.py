@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
+from swarm_env import mitigation
 from swarm_env.mitigation import PushAside
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.registry import scenario_config
+from swarm_env.robot import epuck
 from swarm_env.simulator import Simulator
 from train.episode import run_episode
 
@@ -126,6 +130,55 @@ def test_a_robot_caught_beside_the_loading_circle_is_pushed_clear_of_it(clearanc
     assert at_wall < 0.04, f"robot 1 rests at ({x:.3f}, {y:.3f}), not at the {wall} wall"
     clear = ZoneMap(config.zones, 0.5).distance(sim.world.robot_pos[1:2]).min()
     assert (clear >= 0.3) == (clearance > 0), f"robot 1 rests {clear:.3f} m from the loading circle"
+
+
+def _pushing(retries, felt_ago, gps=(1.0, 0.75), ir_front=0.0):
+    """A push-aside job in its push phase on a 1.5 m arena: mitigator 0 pushes east from ``gps``, last
+    touched its robot (felt at (1.3, 0.75)) ``felt_ago`` seconds ago, its ps0 reading ``ir_front``; and
+    the fake simulator state its ``act`` reads."""
+    push = PushAside(1.5, 0.0375, retries=retries)
+    now = 10.0
+    push.robot, push.target = np.array([0]), np.array([[1.1, 0.75]])
+    push.direction, push.wall = np.array([[1.0, 0.0]]), np.array([[1.0, 0.0]])
+    push.phase, push.since, push.started = np.array([mitigation.PUSH]), np.array([now]), np.array([now - 5.0])
+    push.best = np.array([0.4])
+    push.felt, push.felt_at, push.touched = np.array([[1.3, 0.75]]), np.array([now - felt_ago]), np.array([True])
+    push.tries = np.array([retries])
+    ir = np.zeros((1, 8))
+    ir[0, 0] = ir_front
+    sim = SimpleNamespace(time=now, gps=np.array([gps]), compass=np.array([0.0]), ir=ir, camera=np.zeros((1, 3)),
+                          powered=np.array([True]), halted=np.array([False]))
+    return push, sim
+
+
+def test_a_push_that_lost_its_robot_starts_again_from_where_it_last_felt_it():
+    push, sim = _pushing(retries=2, felt_ago=mitigation.LOST_AFTER + 0.1)
+    push.act(sim)
+    assert push.phase.tolist() == [mitigation.APPROACH] and push.tries.tolist() == [1]
+    assert push.target.tolist() == [[1.3, 0.75]] and push.started.tolist() == [10.0]
+    direction, wall = push.push_towards(np.array([1.3, 0.75]))
+    assert push.direction.tolist() == [direction.tolist()] and push.wall.tolist() == [wall.tolist()]
+    for retries, felt_ago in ((0, mitigation.LOST_AFTER + 0.1), (2, mitigation.LOST_AFTER - 0.1)):
+        push, sim = _pushing(retries=retries, felt_ago=felt_ago)
+        push.act(sim)
+        assert push.phase.tolist() == [mitigation.PUSH], "no retries left, or the robot was felt just now"
+
+
+def test_a_push_that_reaches_the_wall_alone_starts_again_but_one_with_its_robot_ends():
+    at_wall = (1.5 - 3 * 0.0375, 0.75)
+    push, sim = _pushing(retries=1, felt_ago=0.5, gps=at_wall)
+    push.act(sim)
+    assert push.phase.tolist() == [mitigation.APPROACH] and push.tries.tolist() == [0]
+    push, sim = _pushing(retries=1, felt_ago=0.5, gps=at_wall, ir_front=0.5)
+    push.act(sim)
+    assert push.phase.tolist() == [mitigation.BACK_OFF], "the robot is in front of it at the wall: done"
+    assert push.felt == pytest.approx(
+        np.array([[at_wall[0] + 0.075 * np.cos(epuck.IR_BEARING[0]), 0.75 + 0.075 * np.sin(epuck.IR_BEARING[0])]])
+    ), "felt two radii out along ps0"
+    push, sim = _pushing(retries=1, felt_ago=0.5, gps=at_wall, ir_front=0.5)
+    sim.camera[0] = (1.0, 0.1, 0.9)
+    push.act(sim)
+    assert push.phase.tolist() == [mitigation.APPROACH], "what it touches under a close red blob is an object"
 
 
 def test_zone_distance_is_zero_inside_and_the_gap_to_the_edge_outside():

@@ -14,7 +14,8 @@
   with shut-down robots braked at their full motor force
   (``robot.unpowered_hold`` 1.0), as a Webots e-puck whose wheels are held at
   zero speed, to test how much the orderings depend on how easily a
-  shut-down robot is shoved.
+  shut-down robot is shoved; ``chapter5_braked``: chapter 5's shut-down
+  and pushed-aside conditions, braked the same way.
 * ``detection_clearing`` and ``chapter7_clearing``: the healthy, 0.1 m and
   0.3 m bias and 1 m noise detection runs, and chapter 7's fault
   conditions, with the thesis's looser confirmation rule
@@ -30,6 +31,9 @@
   conditions of chapters 5 and 7 with faulty robots pushed to wall spots
   0.3 m clear of the task zones (``detector.push_clearance``) instead of
   the nearest wall, compared with the default's shutdown runs.
+  ``chapter5_retry`` and ``chapter7_retry``: the same conditions with
+  pushes that start again, up to twice, from where the mitigator last felt
+  the robot (``detector.push_retries``).
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
   robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
   strength noise, 5 % packet loss): one robot with a GPS bias of each size,
@@ -174,11 +178,13 @@ VARIANTS = {
     "clearing": {"detector": {"confirmation": "clearing"}},
     "witness": {"detector": {"confirmation": "witness"}},
     "zone_clear": {"detector": {"push_clearance": 0.3}},
+    "retry": {"detector": {"push_retries": 2}},
 }
 """Sensitivity variants of thesis presets: shut-down robots held with the full motor force, the
 thesis's looser confirmation rule, confirmation by witnesses alone, without relayed suspicion
-reports, and faulty robots pushed to wall spots 0.3 m clear of the task zones instead of the nearest
-wall. Each override merges into the condition's own config section."""
+reports, faulty robots pushed to wall spots 0.3 m clear of the task zones instead of the nearest
+wall, and pushes that start again, up to twice, from where they lost the robot. Each override merges
+into the condition's own config section."""
 
 
 def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -> Experiment:
@@ -192,12 +198,16 @@ def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -
                       seeds=experiment.seeds, conditions=chosen)
 
 
+CHAPTER5_STOPPED = ("shut_down", "pushed_aside")
+PRESETS["chapter5_braked"] = _variant(PRESETS["chapter5"], CHAPTER5_STOPPED, "braked")
 PRESETS["chapter7_braked"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "braked")
 PRESETS["detection_clearing"] = _variant(PRESETS["detection"], CLEARING_DETECTION, "clearing")
 PRESETS["chapter7_clearing"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "clearing")
 CHAPTER7_PUSHED = ("gps4_pushed_aside", "gps6_pushed_aside")
 PRESETS["chapter5_zone_clear"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "zone_clear")
 PRESETS["chapter7_zone_clear"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "zone_clear")
+PRESETS["chapter5_retry"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "retry")
+PRESETS["chapter7_retry"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "retry")
 PRESETS.update({
     f"{name}_witness": _variant(PRESETS[name], conditions, "witness")
     for name, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter7", CHAPTER7_FAULTS),
@@ -234,7 +244,9 @@ THESIS_CONDITIONS.update({
     f"{experiment}_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS[experiment][name] for name in conditions}
     for experiment, suffix, conditions in (
         ("chapter5", "witness", CHAPTER5_FAULTS), ("chapter8", "witness", tuple(PRESETS["chapter8"].conditions)),
+        ("chapter5", "braked", CHAPTER5_STOPPED),
         ("chapter5", "zone_clear", ("pushed_aside",)), ("chapter7", "zone_clear", CHAPTER7_PUSHED),
+        ("chapter5", "retry", ("pushed_aside",)), ("chapter7", "retry", CHAPTER7_PUSHED),
     )
 })
 
@@ -274,13 +286,17 @@ in a healthy swarm only watches)."""
 
 
 def _in_variant(run: tuple[str, str, int], suffix: str) -> tuple[str, str, int]:
-    """The variant's run for a chapter-7 or chapter-8 run; the healthy chapter-6 baseline stays as it is."""
+    """The variant's run for ``run`` where the variant reruns its condition; otherwise ``run`` itself (the
+    healthy baselines, which a variant of how faulty robots are handled leaves alone)."""
     experiment, condition, n = run
-    return (f"{experiment}_{suffix}", f"{condition}_{suffix}", n) if experiment in ("chapter7", "chapter8") else run
+    variant = PRESETS.get(f"{experiment}_{suffix}")
+    if variant is not None and f"{condition}_{suffix}" in variant.conditions:
+        return (f"{experiment}_{suffix}", f"{condition}_{suffix}", n)
+    return run
 
 
 def _variant_orderings(experiment: str, suffix: str) -> list[Ordering]:
-    """``THESIS_ORDERINGS[experiment]`` with every chapter-7 and chapter-8 side taken from the variant."""
+    """``THESIS_ORDERINGS[experiment]`` with every side the variant reruns taken from the variant."""
     return [
         Ordering(f"{o.claim}, {suffix}", _in_variant(o.faster, suffix), _in_variant(o.slower, suffix), o.similar)
         for o in THESIS_ORDERINGS[experiment]
@@ -289,17 +305,25 @@ def _variant_orderings(experiment: str, suffix: str) -> list[Ordering]:
 
 THESIS_ORDERINGS.update({
     f"{experiment}_{suffix}": _variant_orderings(experiment, suffix)
-    for experiment, suffix in (("chapter7", "braked"), ("chapter7", "witness"), ("chapter8", "witness"))
+    for experiment, suffix in (("chapter5", "braked"), ("chapter7", "braked"), ("chapter7", "witness"),
+                               ("chapter8", "witness"))
 })
-THESIS_ORDERINGS["chapter5_zone_clear"] = [
-    Ordering("pushing aside beats shutdown (5.3), zone_clear",
-             ("chapter5_zone_clear", "pushed_aside_zone_clear", 10), ("chapter5", "shut_down", 10)),
-]
-THESIS_ORDERINGS["chapter7_zone_clear"] = [
-    Ordering(f"pushing aside beats shutdown, {k} faults (7.3), zone_clear",
-             ("chapter7_zone_clear", f"gps{k}_pushed_aside_zone_clear", 12), ("chapter7", f"gps{k}_shut_down", 12))
-    for k in (4, 6)
-]
-"""The pushing-aside variant has only the pushed-aside conditions: it is compared with the default's shutdown."""
+THESIS_ORDERINGS.update({
+    f"chapter5_{suffix}": [
+        Ordering(f"pushing aside beats shutdown (5.3), {suffix}",
+                 ("chapter5_" + suffix, f"pushed_aside_{suffix}", 10), ("chapter5", "shut_down", 10)),
+    ]
+    for suffix in ("zone_clear", "retry")
+})
+THESIS_ORDERINGS.update({
+    f"chapter7_{suffix}": [
+        Ordering(f"pushing aside beats shutdown, {k} faults (7.3), {suffix}",
+                 ("chapter7_" + suffix, f"gps{k}_pushed_aside_{suffix}", 12), ("chapter7", f"gps{k}_shut_down", 12))
+        for k in (4, 6)
+    ]
+    for suffix in ("zone_clear", "retry")
+})
+"""The pushing-aside variants have only the pushed-aside conditions: they are compared with the default's
+shutdown."""
 ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
 """Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""
