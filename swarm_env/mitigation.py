@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from swarm_env.physics.zones import ZoneMap
+from swarm_env.radio import GPS
 from swarm_env.robot.epuck import IR_BEARING
 from swarm_env.robot.navigation import wrap_angle
 
@@ -56,6 +57,9 @@ mitigator has reached alone reads below it: the push ends with the mitigator's c
 CLOSE_BLOB = 0.5
 """Apparent width (a fraction of the camera's field) above which a red blob is close enough (within about
 0.2 m, for the 0.1 m foraging objects) that what the front IR sensors touch is the object, not the robot."""
+HEARD_NEAR = 0.05
+"""Metres: a touch this close to where a packet heard this step puts its sender is that robot, which is
+still broadcasting and so not the shut-down one (GPS noise and the packet's one-step delay stay far below)."""
 LOST_AFTER = 1.5
 """Seconds a push may go on with no front sensor touching anything before the robot counts as lost (the
 mitigator starts about 4 cm behind its estimate, so the first touch comes within about half a second)."""
@@ -199,7 +203,9 @@ class PushAside:
         ir = sim.ir[self.robot]
         now = sim.time
         wall_gap = self._wall_gap(gps)
-        self._feel(gps, heading, ir, sim.camera[self.robot], now)
+        inbox = sim.radio.inbox
+        heard = np.where(inbox.valid[self.robot, :, None], inbox.content[self.robot][:, :, GPS], np.inf)
+        self._feel(gps, heading, ir, sim.camera[self.robot], heard, now)
         self._retry(wall_gap, now)
         behind = self.target - self.direction * (2 * r + 0.04)
         to_behind = behind - gps
@@ -243,17 +249,24 @@ class PushAside:
         self.phase[moving] = to
         self.since[moving] = now
 
-    def _feel(self, gps: np.ndarray, heading: np.ndarray, ir: np.ndarray, camera: np.ndarray, now: float) -> None:
+    def _feel(
+        self, gps: np.ndarray, heading: np.ndarray, ir: np.ndarray, camera: np.ndarray, heard: np.ndarray, now: float
+    ) -> None:
         """Note where pushing mitigators' front IR sensors touch the faulty robot: two radii out along
-        the strongest sensor's direction (the rays' own geometry, ``proximity.sensor_rays``). A touch
-        while the camera (columns seen, bearing, width) shows a close red object is the object's."""
+        the strongest sensor's direction (the rays' own geometry, ``proximity.sensor_rays``).
+
+        What they touch may be something else. A touch while the camera (columns seen, bearing, width)
+        shows a close red object is the object's; one within ``HEARD_NEAR`` of a GPS position in the
+        mitigator's inbox (``heard``, (M, K, 2), ``inf`` in empty slots) is a robot still broadcasting.
+        """
         front = ir[:, FRONT_IR]
         object_ahead = (camera[:, 0] > 0.5) & (camera[:, 2] > CLOSE_BLOB)
-        feel = (self.phase == PUSH) & (front.max(axis=1) > CONTACT) & ~object_ahead
-        if not feel.any():
-            return
-        angle = heading[feel] + IR_BEARING[FRONT_IR[front[feel].argmax(axis=1)]]
-        self.felt[feel] = gps[feel] + 2 * self.radius * np.column_stack((np.cos(angle), np.sin(angle)))
+        angle = heading + IR_BEARING[FRONT_IR[front.argmax(axis=1)]]
+        point = gps + 2 * self.radius * np.column_stack((np.cos(angle), np.sin(angle)))
+        offset = heard - point[:, None, :]
+        talking = (np.hypot(offset[..., 0], offset[..., 1]) < HEARD_NEAR).any(axis=1)
+        feel = (self.phase == PUSH) & (front.max(axis=1) > CONTACT) & ~object_ahead & ~talking
+        self.felt[feel] = point[feel]
         self.felt_at[feel] = now
         self.touched[feel] = True
 

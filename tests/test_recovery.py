@@ -146,8 +146,9 @@ def _pushing(retries, felt_ago, gps=(1.0, 0.75), ir_front=0.0):
     push.tries = np.array([retries])
     ir = np.zeros((1, 8))
     ir[0, 0] = ir_front
+    inbox = SimpleNamespace(valid=np.zeros((1, 4), dtype=bool), content=np.zeros((1, 4, 20)))
     sim = SimpleNamespace(time=now, gps=np.array([gps]), compass=np.array([0.0]), ir=ir, camera=np.zeros((1, 3)),
-                          powered=np.array([True]), halted=np.array([False]))
+                          radio=SimpleNamespace(inbox=inbox), powered=np.array([True]), halted=np.array([False]))
     return push, sim
 
 
@@ -179,6 +180,11 @@ def test_a_push_that_reaches_the_wall_alone_starts_again_but_one_with_its_robot_
     sim.camera[0] = (1.0, 0.1, 0.9)
     push.act(sim)
     assert push.phase.tolist() == [mitigation.APPROACH], "what it touches under a close red blob is an object"
+    push, sim = _pushing(retries=1, felt_ago=0.5, gps=at_wall, ir_front=0.5)
+    sim.radio.inbox.valid[0, 2] = True
+    sim.radio.inbox.content[0, 2, :2] = (at_wall[0] + 0.07, 0.77)
+    push.act(sim)
+    assert push.phase.tolist() == [mitigation.APPROACH], "what it touches where a packet puts its sender is that robot"
 
 
 def test_zone_distance_is_zero_inside_and_the_gap_to_the_edge_outside():
