@@ -54,6 +54,9 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
         (("chapter5", "no_faults", 10), ("chapter5_braked", "shut_down_braked", 10)),
         (("chapter5_braked", "pushed_aside_braked", 10), ("chapter5_braked", "shut_down_braked", 10)),
     ], "the healthy baseline stays the default's"
+    both = PRESETS["chapter7_braked_retry"].conditions.values()
+    assert {(c["robot"]["unpowered_hold"], c["detector"]["push_retries"]) for c in both} == {(1.0, 2)}
+    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter7_braked_retry"]} == {"chapter7_braked"}
 
 
 def test_condition_sizes_must_name_conditions():

@@ -33,7 +33,8 @@
   the nearest wall, compared with the default's shutdown runs.
   ``chapter5_retry`` and ``chapter7_retry``: the same conditions with
   pushes that start again, up to twice, from where the mitigator last felt
-  the robot (``detector.push_retries``).
+  the robot (``detector.push_retries``); ``chapter7_braked_retry``: the
+  braked variant's pushed-aside conditions with those retries.
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
   robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
   strength noise, 5 % packet loss): one robot with a GPS bias of each size,
@@ -208,6 +209,8 @@ PRESETS["chapter5_zone_clear"] = _variant(PRESETS["chapter5"], ("pushed_aside",)
 PRESETS["chapter7_zone_clear"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "zone_clear")
 PRESETS["chapter5_retry"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "retry")
 PRESETS["chapter7_retry"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "retry")
+CHAPTER7_PUSHED_BRAKED = tuple(f"{name}_braked" for name in CHAPTER7_PUSHED)
+PRESETS["chapter7_braked_retry"] = _variant(PRESETS["chapter7_braked"], CHAPTER7_PUSHED_BRAKED, "retry")
 PRESETS.update({
     f"{name}_witness": _variant(PRESETS[name], conditions, "witness")
     for name, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter7", CHAPTER7_FAULTS),
@@ -247,6 +250,7 @@ THESIS_CONDITIONS.update({
         ("chapter5", "braked", CHAPTER5_STOPPED),
         ("chapter5", "zone_clear", ("pushed_aside",)), ("chapter7", "zone_clear", CHAPTER7_PUSHED),
         ("chapter5", "retry", ("pushed_aside",)), ("chapter7", "retry", CHAPTER7_PUSHED),
+        ("chapter7_braked", "retry", CHAPTER7_PUSHED_BRAKED),
     )
 })
 
@@ -323,7 +327,13 @@ THESIS_ORDERINGS.update({
     ]
     for suffix in ("zone_clear", "retry")
 })
-"""The pushing-aside variants have only the pushed-aside conditions: they are compared with the default's
-shutdown."""
+THESIS_ORDERINGS["chapter7_braked_retry"] = [
+    Ordering(f"pushing aside beats shutdown, {k} faults (7.3), braked, retry",
+             ("chapter7_braked_retry", f"gps{k}_pushed_aside_braked_retry", 12),
+             ("chapter7_braked", f"gps{k}_shut_down_braked", 12))
+    for k in (4, 6)
+]
+"""The pushing-aside variants have only the pushed-aside conditions: they are compared with the shutdown
+runs under the same hold."""
 ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
 """Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""
