@@ -315,14 +315,14 @@ THESIS_ORDERINGS.update({
 THESIS_ORDERINGS.update({
     f"chapter5_{suffix}": [
         Ordering(f"pushing aside beats shutdown (5.3), {suffix}",
-                 ("chapter5_" + suffix, f"pushed_aside_{suffix}", 10), ("chapter5", "shut_down", 10)),
+                 (f"chapter5_{suffix}", f"pushed_aside_{suffix}", 10), ("chapter5", "shut_down", 10)),
     ]
     for suffix in ("zone_clear", "retry")
 })
 THESIS_ORDERINGS.update({
     f"chapter7_{suffix}": [
         Ordering(f"pushing aside beats shutdown, {k} faults (7.3), {suffix}",
-                 ("chapter7_" + suffix, f"gps{k}_pushed_aside_{suffix}", 12), ("chapter7", f"gps{k}_shut_down", 12))
+                 (f"chapter7_{suffix}", f"gps{k}_pushed_aside_{suffix}", 12), ("chapter7", f"gps{k}_shut_down", 12))
         for k in (4, 6)
     ]
     for suffix in ("zone_clear", "retry")
