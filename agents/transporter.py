@@ -45,6 +45,7 @@ from agents.base import Command, Knowledge, Policy, state_set
 from agents.perception import Senses, circle_to, column_pair, heading_error, steer_to, wheels
 from agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
+from swarm_env.robot.epuck import IR_FRONT, IR_TOUCH
 
 WANDER, APPROACH, ALIGN, WAIT, JOIN, PUSH, REGROUP, BACK_OFF = range(8)
 STATE_NAMES = ("wander", "approach", "align", "wait", "join", "push", "regroup", "back_off")
@@ -115,12 +116,8 @@ no slot behind it can be reached (20 robots seed 4); slowing the pair while it s
 but packed loaded containers at the circle's edge (10 robots seeds 1 and 4)."""
 LANES = np.array([-0.2, 0.0, 0.2, -0.1, 0.1])
 """Sideways offsets (m) of the goal points; a pair starts in its finder's and moves to the next when stalled."""
-FRONT = np.array([0, 1, 6, 7])
-"""ps0, ps1, ps6, ps7: the sensors that touch a container being pushed."""
 CONTACT_SLACK = 0.025
 """A pusher touching the container sits about this much ahead of its slot (the slot keeps a 1 cm gap)."""
-CONTACT = 0.1
-"""Normalised IR reading above which a front sensor counts as touching (about 2 cm)."""
 
 
 _SAID = [messages.X, messages.Y, messages.TX, messages.TY, messages.PEER, messages.READY, messages.LAG,
@@ -130,7 +127,7 @@ _SAID = [messages.X, messages.Y, messages.TX, messages.TY, messages.PEER, messag
 
 def _front_contact(ir: np.ndarray) -> np.ndarray:
     """Whether each robot's front IR sensors are touching something."""
-    return ir[:, FRONT].max(axis=1) > CONTACT
+    return ir[:, IR_FRONT].max(axis=1) > IR_TOUCH
 
 
 def _next_lane(lanes: np.ndarray) -> np.ndarray:

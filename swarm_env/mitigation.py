@@ -35,7 +35,7 @@ import numpy as np
 
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.radio import GPS
-from swarm_env.robot.epuck import IR_BEARING
+from swarm_env.robot.epuck import IR_BEARING, IR_FRONT, IR_TOUCH
 from swarm_env.robot.navigation import wrap_angle
 
 if TYPE_CHECKING:
@@ -49,11 +49,6 @@ WALL_SPACING = 0.05
 """Metres between the candidate wall spots a mitigator weighs, besides the feet of the perpendiculars."""
 MAX_SLANT = 0.5
 """The least cosine between a push and its wall's outward normal: a shallower push slides along the wall."""
-FRONT_IR = np.array([0, 1, 6, 7])
-"""ps0, ps1, ps6, ps7: the sensors that touch a robot being pushed."""
-CONTACT = 0.1
-"""Normalised IR reading above which a front sensor counts as touching (about 2 cm). A wall the
-mitigator has reached alone reads below it: the push ends with the mitigator's centre about 9 cm from it."""
 CLOSE_BLOB = 0.5
 """Apparent width (a fraction of the camera's field) above which a red blob is close enough (within about
 0.2 m, for the 0.1 m foraging objects) that what the front IR sensors touch is the object, not the robot."""
@@ -203,10 +198,11 @@ class PushAside:
         ir = sim.ir[self.robot]
         now = sim.time
         wall_gap = self._wall_gap(gps)
-        inbox = sim.radio.inbox
-        heard = np.where(inbox.valid[self.robot, :, None], inbox.content[self.robot][:, :, GPS], np.inf)
-        self._feel(gps, heading, ir, sim.camera[self.robot], heard, now)
-        self._retry(wall_gap, now)
+        if self.retries:
+            inbox = sim.radio.inbox
+            heard = np.where(inbox.valid[self.robot, :, None], inbox.content[self.robot][:, :, GPS], np.inf)
+            self._feel(gps, heading, ir, sim.camera[self.robot], heard, now)
+            self._retry(wall_gap, now)
         behind = self.target - self.direction * (2 * r + 0.04)
         to_behind = behind - gps
         # Go round the faulty robot when it lies between the mitigator and the point behind it.
@@ -253,19 +249,20 @@ class PushAside:
         self, gps: np.ndarray, heading: np.ndarray, ir: np.ndarray, camera: np.ndarray, heard: np.ndarray, now: float
     ) -> None:
         """Note where pushing mitigators' front IR sensors touch the faulty robot: two radii out along
-        the strongest sensor's direction (the rays' own geometry, ``proximity.sensor_rays``).
+        the strongest sensor's direction (the rays' own geometry, ``proximity.sensor_rays``). A wall the
+        mitigator reached alone reads below ``IR_TOUCH``: its push ends with its centre about 9 cm away.
 
         What they touch may be something else. A touch while the camera (columns seen, bearing, width)
         shows a close red object is the object's; one within ``HEARD_NEAR`` of a GPS position in the
         mitigator's inbox (``heard``, (M, K, 2), ``inf`` in empty slots) is a robot still broadcasting.
         """
-        front = ir[:, FRONT_IR]
+        front = ir[:, IR_FRONT]
         object_ahead = (camera[:, 0] > 0.5) & (camera[:, 2] > CLOSE_BLOB)
-        angle = heading + IR_BEARING[FRONT_IR[front.argmax(axis=1)]]
+        angle = heading + IR_BEARING[IR_FRONT[front.argmax(axis=1)]]
         point = gps + 2 * self.radius * np.column_stack((np.cos(angle), np.sin(angle)))
         offset = heard - point[:, None, :]
         talking = (np.hypot(offset[..., 0], offset[..., 1]) < HEARD_NEAR).any(axis=1)
-        feel = (self.phase == PUSH) & (front.max(axis=1) > CONTACT) & ~object_ahead & ~talking
+        feel = (self.phase == PUSH) & (front.max(axis=1) > IR_TOUCH) & ~object_ahead & ~talking
         self.felt[feel] = point[feel]
         self.felt_at[feel] = now
         self.touched[feel] = True

@@ -52,6 +52,10 @@ IR_BEARING = np.array([math.remainder(math.radians(90.0 - row[3]), 2 * math.pi) 
 IR_RIGHT_SIDE = np.array([0, 1, 2, 3])
 """ps0-ps3 look to the robot's right, ps4-ps7 to its left."""
 IR_LEFT_SIDE = np.array([4, 5, 6, 7])
+IR_FRONT = np.array([0, 1, 6, 7])
+"""ps0, ps1, ps6, ps7: the sensors that touch what a robot pushes."""
+IR_TOUCH = 0.1
+"""Normalised IR reading above which a sensor counts as touching (about 2 cm, from the table below)."""
 
 # Webots e-puck distance-sensor lookup table: distance (m) -> raw value.
 IR_TABLE_DISTANCE = np.array([0.0, 0.005, 0.01, 0.015, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07])
