@@ -1,6 +1,8 @@
-"""Same seed, same trajectory bit for bit; different seeds differ."""
+"""Same seed, same trajectory bit for bit; different seeds differ; copies of one pickled snapshot agree."""
 
 from __future__ import annotations
+
+import pickle
 
 import numpy as np
 
@@ -29,3 +31,25 @@ def test_different_seeds_differ():
     a = _trajectory(7, 50)
     b = _trajectory(8, 50)
     assert not np.array_equal(a, b)
+
+
+def _run(env, policy: BraitenbergWander, obs: np.ndarray, steps: int) -> np.ndarray:
+    frames = []
+    for _ in range(steps):
+        obs, _, _, _ = env.step_array(policy(obs))
+        frames.append(obs)
+    return np.stack(frames)
+
+
+def test_a_pickled_env_restores_and_its_copies_run_alike():
+    """An env mid-episode pickles (the pymunk space with its contact cache, the generator, the radio);
+    two copies restored from one snapshot then follow the same trajectory bit for bit."""
+    env = swarm_env.make("Foraging-v0", n_robots=10, radio={"loss": 0.05, "strength_noise": 0.1})
+    policy = BraitenbergWander()
+    obs = env.reset_array(seed=3)
+    obs = _run(env, policy, obs, 300)[-1]
+    blob = pickle.dumps((env, obs))
+    (a, obs_a), (b, obs_b) = pickle.loads(blob), pickle.loads(blob)
+    assert np.array_equal(obs_a, obs) and a.sim.time == env.sim.time
+    assert np.array_equal(a.sim.world.robot_pos, env.sim.world.robot_pos)
+    assert _run(a, policy, obs_a, 500).tobytes() == _run(b, policy, obs_b, 500).tobytes()

@@ -43,15 +43,8 @@ class BodyTable:
 
     def __init__(self, space: pymunk.Space, bodies: list[pymunk.Body]) -> None:
         self._space = space
-        ids_buffer = pb.Buffer()
-        pb.get_space_bodies(space, pb.BodyFields.BODY_ID, ids_buffer)
-        space_ids = np.frombuffer(ids_buffer.int_buf(), dtype=np.int64)
-        row_of_id = {int(body_id): row for row, body_id in enumerate(space_ids)}
-        self.rows = np.array([row_of_id[body.id] for body in bodies], dtype=np.intp)
-        self.n_space_bodies = len(space_ids)
-        tracked_ids = np.array([body.id for body in bodies], dtype=np.int64)
-        self._tracked_of_sorted = np.argsort(tracked_ids, kind="stable")
-        self._tracked_ids = tracked_ids[self._tracked_of_sorted]
+        self._bodies = list(bodies)
+        self._index_bodies()
         self._check_layouts()
         state_layout = pb.get_body_layout(_STATE)
         self._state_stride = state_layout.float_stride
@@ -67,11 +60,42 @@ class BodyTable:
         if self._angvel != self._vel.stop or self._motion_angvel != self._motion_vel.stop:
             raise RuntimeError("unexpected pymunk.batch body layout; this pymunk version is not supported")
         self._motion = np.zeros((self.n_space_bodies, motion_layout.float_stride))
+        self._make_buffers()
+        self.state = np.zeros((self.n_space_bodies, self._state_stride))
+
+    def _index_bodies(self) -> None:
+        """Map the tracked bodies to the space's rows and sort their ids (pymunk assigns new ids to
+        unpickled bodies, so this runs again on restore)."""
+        space, bodies = self._space, self._bodies
+        ids_buffer = pb.Buffer()
+        pb.get_space_bodies(space, pb.BodyFields.BODY_ID, ids_buffer)
+        space_ids = np.frombuffer(ids_buffer.int_buf(), dtype=np.int64)
+        row_of_id = {int(body_id): row for row, body_id in enumerate(space_ids)}
+        self.rows = np.array([row_of_id[body.id] for body in bodies], dtype=np.intp)
+        self.n_space_bodies = len(space_ids)
+        tracked_ids = np.array([body.id for body in bodies], dtype=np.int64)
+        self._tracked_of_sorted = np.argsort(tracked_ids, kind="stable")
+        self._tracked_ids = tracked_ids[self._tracked_of_sorted]
+
+    def _make_buffers(self) -> None:
         self._contact_buffer = pb.Buffer()
         self._read_buffer = pb.Buffer()
         self._write_buffer = pb.Buffer()
         self._write_buffer.set_float_buf(self._motion.reshape(-1))
-        self.state = np.zeros((self.n_space_bodies, self._state_stride))
+
+    _BUFFERS = ("_contact_buffer", "_read_buffer", "_write_buffer")
+
+    def __getstate__(self) -> dict[str, object]:
+        """Pickle without the cffi buffers (pymunk pickles the space, its arbiters included)."""
+        return {key: value for key, value in self.__dict__.items() if key not in self._BUFFERS}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        rows = self.rows
+        self._index_bodies()
+        if not np.array_equal(rows, self.rows):
+            raise RuntimeError("the restored space iterates its bodies in another order; cannot restore the table")
+        self._make_buffers()
 
     @staticmethod
     def _check_layouts() -> None:
