@@ -9,6 +9,8 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from train.experiment import Experiment, ResultStore
 
 app = typer.Typer(add_completion=False, help="Simulate the thesis's e-puck swarms.")
@@ -137,15 +139,41 @@ def report(
     name: Annotated[str, typer.Argument(help=PRESET_HELP)],
     out: Annotated[Path, typer.Option(help="folder for the Parquet results")] = Path("results"),
     seeds: Annotated[int | None, typer.Option(help="only the first N seeds")] = None,
+    plot: Annotated[Path | None, typer.Option(
+        help="also write box plots of the completion times beside the thesis's means to this file "
+        "(.png, .svg or .pdf; needs the [plots] extra)")] = None,
 ) -> None:
     """Print the tables of a sweep from the results on disk, running nothing (a sweep may be unfinished)."""
+    from swarm_env.errors import ConfigError
     from train.experiment import ResultStore
+    from train.plots import check_path
 
     preset = _preset(name, seeds)
+    if plot is not None:
+        try:
+            check_path(plot)
+        except ConfigError as error:
+            raise typer.BadParameter(str(error)) from error
     folder = out / preset.name
     if not (folder / "runs").is_dir():
         raise typer.BadParameter(f"out={str(out)!r} is not allowed: it has no results for {name} ({folder})")
-    _print_tables(name, preset, ResultStore(folder), out)
+    runs = _print_tables(name, preset, ResultStore(folder), out)
+    if plot is not None and len(runs):
+        _plot(name, preset, runs, plot)
+
+
+def _plot(name: str, preset: Experiment, runs: pd.DataFrame, path: Path) -> None:
+    """Completion-time box plots of a sweep's runs, one box per size (size sweeps) or condition."""
+    from train.plots import completion_groups, draw
+    from train.presets import THESIS_CONDITIONS, THESIS_TABLES
+
+    table = THESIS_TABLES.get(name)
+    task = "foraging" if preset.scenario == "Foraging-v0" else "transport"
+    groups = completion_groups(runs, table, THESIS_CONDITIONS.get(name), task)
+    where = f" (Table {table})" if table else ""
+    draw(groups, f"{name}: completion time, ours beside the thesis's means{where}",
+         "robots" if table else "condition", path)
+    typer.echo(f"box plots of {len(groups)} groups: {path}")
 
 
 def _preset(name: str, seeds: int | None) -> Experiment:
@@ -161,9 +189,9 @@ def _preset(name: str, seeds: int | None) -> Experiment:
     return preset
 
 
-def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -> None:
+def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -> pd.DataFrame:
     """Our tables beside the thesis's, for the preset's runs found in ``store`` (other experiments'
-    runs for the thesis's orderings are read from ``out``)."""
+    runs for the thesis's orderings are read from ``out``); returns those runs."""
     from train.experiment import stale_runs, stored_runs
     from train.presets import ORDERING_CONDITIONS, THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
     from train.report import compare, compare_faults, confusion, detection_table, markdown, misses, orderings
@@ -173,7 +201,7 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
     runs = runs[runs["key"].isin(keys)] if len(runs) else runs
     typer.echo(f"{len(runs)} of {len(keys)} runs on disk")
     if not len(runs):
-        return
+        return runs
     stale = stale_runs(preset, store)
     if stale:
         typer.echo(f"warning: {len(stale)} of them (e.g. {stale[0]}) were made with other settings than the "
@@ -201,6 +229,7 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
         if len(table):
             typer.echo(markdown(table))
     typer.echo(f"wall time of the runs: {runs['wall_s'].sum():.0f} s of compute")
+    return runs
 
 
 def main() -> None:

@@ -86,7 +86,7 @@ def markdown(frame: pd.DataFrame) -> str:
     return "\n".join([header, rule, *body])
 
 
-def _thesis_row(thesis: pd.DataFrame, task: str, condition: str, robots: int, faulty: int) -> pd.Series | None:
+def thesis_row(thesis: pd.DataFrame, task: str, condition: str, robots: int, faulty: int) -> pd.Series | None:
     match = thesis[
         (thesis["task"] == task)
         & (thesis["condition"] == condition)
@@ -117,7 +117,7 @@ def compare_faults(runs: pd.DataFrame, conditions: dict[str, tuple[str, int]], t
     rows = []
     for (condition, n), group in runs.groupby(["condition", "n_robots"], sort=False):
         thesis_condition, faulty = conditions[condition]
-        reference = _thesis_row(thesis, task, thesis_condition, int(n), faulty)
+        reference = thesis_row(thesis, task, thesis_condition, int(n), faulty)
         has_detector = "faults_active" in group
         rows.append({
             "condition": condition,
@@ -290,7 +290,7 @@ def orderings(
                 runs = runs[(runs["condition"] == condition) & (runs["n_robots"] == n)]
             times.append(runs["time_s"].to_numpy(dtype=float) if len(runs) else np.zeros(0))
             thesis_condition, faulty = thesis_conditions[experiment][condition]
-            reference = _thesis_row(thesis, task, thesis_condition, n, faulty)
+            reference = thesis_row(thesis, task, thesis_condition, n, faulty)
             references.append(float(reference["sim_time_s"]) if reference is not None else float("nan"))
         fast, slow = times
         if not (len(fast) and len(slow)):

@@ -1,0 +1,112 @@
+"""Figures of a sweep: completion times as box plots, beside the thesis's mean times.
+
+One box per group of runs: per swarm size for the thesis's size sweeps
+(Tables 4.1 and 6.1), per condition and size for the fault presets
+(Tables 5.2, 7.1-7.4, 8.2). Over each box: our mean (a blue triangle) and
+the thesis's mean (a red diamond); under it, how many of the group's runs
+hit the time cap. Capped runs count at the cap in the box, as they do in the
+tables' medians and means. The thesis gives means
+only, so a diamond far outside a box is a disagreement worth reading about
+in docs/tasks.md or docs/faults.md, not a plotting error.
+
+matplotlib is an optional extra (``pip install 'swarm-env[plots]'``);
+:func:`completion_groups` needs only pandas, so the data behind a figure can
+be checked without it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from swarm_env.errors import ConfigError
+from train.report import thesis_row, thesis_summary
+
+FORMATS = (".png", ".svg", ".pdf")
+"""File types a figure can be written as (matplotlib picks the format from the suffix)."""
+
+
+@dataclass(frozen=True)
+class Group:
+    """One box: a label, our runs' completion times (capped runs at the cap), how many hit the cap,
+    and the thesis's mean for the same condition and size (NaN where it has none)."""
+
+    label: str
+    times: np.ndarray
+    capped: int
+    thesis_mean: float
+
+
+def completion_groups(
+    runs: pd.DataFrame,
+    table: str | None,
+    conditions: dict[str, tuple[str, int]] | None,
+    task: str,
+) -> list[Group]:
+    """The boxes of a figure: by swarm size, or by condition in the order of ``conditions``, then size.
+
+    ``table`` names a thesis size-sweep table (``"4.1"``, ``"6.1"``): one box per swarm size of the
+    healthy runs. Otherwise ``conditions`` maps each condition to its thesis condition and number of
+    faulty robots (``train.presets.THESIS_CONDITIONS``): one box per condition and size.
+    """
+    thesis = thesis_summary()
+    groups = []
+    if table is not None:
+        means = thesis[(thesis["table"] == table) & (thesis["condition"] == "no_faults")].set_index("robots")
+        for n, group in runs[runs["condition"] == "no_faults"].groupby("n_robots"):
+            groups.append(_group(f"{int(n)}", group, float(means["sim_time_s"].get(n, np.nan))))
+        return groups
+    if conditions is None:
+        raise ValueError("completion_groups needs a thesis table or the preset's thesis conditions")
+    sizes = runs["n_robots"].nunique()
+    order = {condition: k for k, condition in enumerate(conditions)}
+    for (_, condition, n), group in runs.assign(order=runs["condition"].map(order)).groupby(
+        ["order", "condition", "n_robots"]
+    ):
+        thesis_condition, faulty = conditions[condition]
+        reference = thesis_row(thesis, task, thesis_condition, int(n), faulty)
+        label = condition.replace("_", " ") + (f"\n{int(n)} robots" if sizes > 1 else "")
+        groups.append(_group(label, group, float(reference["sim_time_s"]) if reference is not None else np.nan))
+    return groups
+
+
+def _group(label: str, runs: pd.DataFrame, thesis_mean: float) -> Group:
+    return Group(label, runs["time_s"].to_numpy(dtype=float), int((~runs["completed"]).sum()), thesis_mean)
+
+
+def check_path(path: Path) -> Path:
+    """Refuse a figure path matplotlib cannot write, before any work is done."""
+    if path.suffix.lower() not in FORMATS:
+        raise ConfigError("plot", str(path), f"a file ending in one of {', '.join(FORMATS)}")
+    if not path.parent.is_dir():
+        raise ConfigError("plot", str(path), "a file in an existing folder")
+    return path
+
+
+def draw(groups: list[Group], title: str, xlabel: str, path: Path) -> None:
+    """Write the box plots of ``groups`` to ``path`` (PNG, SVG or PDF, from the suffix)."""
+    check_path(path)
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as error:
+        raise ImportError("plots need matplotlib: pip install 'swarm-env[plots]'") from error
+    width = max(6.0, 0.9 * len(groups) + 2.0)
+    figure, axes = plt.subplots(figsize=(width, 4.5), layout="constrained")
+    positions = np.arange(1, len(groups) + 1)
+    axes.boxplot([g.times for g in groups], positions=positions, widths=0.6, showfliers=True)
+    axes.plot(positions, [g.times.mean() for g in groups], "^", color="tab:blue", label="our mean")
+    axes.plot(positions, [g.thesis_mean for g in groups], "D", color="tab:red", label="thesis mean")
+    labels = [g.label + (f"\n{g.capped}/{len(g.times)} capped" if g.capped else "") for g in groups]
+    axes.set_xticks(positions, labels, fontsize=8)
+    axes.set_xlabel(xlabel)
+    axes.set_ylabel("completion time, s")
+    axes.set_title(title)
+    axes.legend(loc="upper left", fontsize=8)
+    figure.savefig(path)
+    plt.close(figure)
