@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from swarm_env.errors import ConfigError
 from train.cli import app
 from train.experiment import Experiment
-from train.plots import Group, check_path, completion_groups, draw
+from train.plots import Group, check_path, completion_groups, detection_groups, draw, draw_detection
 from train.presets import THESIS_CONDITIONS
 
 
@@ -73,3 +73,39 @@ def test_cli_report_writes_the_plot_of_a_stored_sweep(tmp_path: Path, monkeypatc
     assert path.read_text().lstrip().startswith("<?xml") and "2/2 capped" in path.read_text()
     bad = CliRunner().invoke(app, ["report", "tiny_forage", "--out", str(tmp_path), "--plot", str(tmp_path / "x.gif")])
     assert bad.exit_code != 0 and "plot" in bad.output
+
+
+def test_a_sweep_the_thesis_did_not_run_gets_boxes_without_thesis_means():
+    runs = _runs([("bias_0.3", 10, 50.0, True), ("bias_0.1", 10, 70.0, True), ("bias_0.3", 10, 60.0, True)])
+    groups = completion_groups(runs, None, None, "foraging")
+    assert [g.label for g in groups] == ["bias 0.3", "bias 0.1"]
+    assert all(np.isnan(g.thesis_mean) for g in groups)
+
+
+def test_detection_conditions_with_active_faults_get_their_rates_and_latencies(tmp_path: Path):
+    runs = pd.DataFrame({
+        "condition": ["healthy", "gps_bias_0.3", "gps_bias_0.3", "gps_bias_0.05"],
+        "faults_active": [0, 1, 1, 1],
+        "faults_detected": [0, 1, 1, 0],
+        "shutdown_latency_s": [[], [0.4], [0.6, None], []],
+    })
+    groups = detection_groups(runs)
+    assert [(g.label, g.detected, g.active, g.latencies) for g in groups] == [
+        ("gps bias 0.3", 2, 2, [0.4, 0.6]), ("gps bias 0.05", 0, 1, []),
+    ]
+    path = tmp_path / "detection.pdf"
+    draw_detection(groups, "title", path)
+    assert path.read_bytes()[:5] == b"%PDF-"
+
+
+def test_cli_refuses_to_plot_a_sweep_with_neither_times_nor_faults(tmp_path: Path, monkeypatch):
+    from train import presets
+    from train.experiment import run_experiment
+
+    roam = Experiment(name="roam", scenario="Wander-v0", sizes=(2,), seeds=(0,),
+                      conditions={"short": {"max_time": 1.0}})
+    monkeypatch.setitem(presets.PRESETS, "roam", roam)
+    run_experiment(roam, tmp_path, workers=1, progress=False)
+    result = CliRunner().invoke(app, ["report", "roam", "--out", str(tmp_path), "--plot", str(tmp_path / "r.png")])
+    assert result.exit_code != 0 and "never complete" in result.output
+    assert not (tmp_path / "r.png").exists()

@@ -163,10 +163,21 @@ def report(
 
 
 def _plot(name: str, preset: Experiment, runs: pd.DataFrame, path: Path) -> None:
-    """Completion-time box plots of a sweep's runs, one box per size (size sweeps) or condition."""
-    from train.plots import completion_groups, draw
+    """Completion-time box plots of a sweep's runs, one box per size (size sweeps) or condition; for a
+    wander sweep, whose task never completes, its detection rates and latencies instead."""
+    from train.plots import completion_groups, detection_groups, draw, draw_detection
     from train.presets import THESIS_CONDITIONS, THESIS_TABLES
 
+    if preset.scenario == "Wander-v0":
+        groups = detection_groups(runs) if "faults_active" in runs else []
+        if not groups:
+            raise typer.BadParameter(f"plot={str(path)!r} is not allowed: {name}'s wander runs never complete "
+                                     "and have no faults, so there is neither a time nor a detection to plot")
+        false, hours = int(runs["false_announcements"].sum()), float(runs["healthy_robot_hours"].sum())
+        draw_detection(groups, f"{name}: faults announced, and how fast ({false} false announcements in "
+                       f"{hours:.0f} healthy robot-hours)", path)
+        typer.echo(f"detection plot of {len(groups)} conditions: {path}")
+        return
     table = THESIS_TABLES.get(name)
     task = "foraging" if preset.scenario == "Foraging-v0" else "transport"
     groups = completion_groups(runs, table, THESIS_CONDITIONS.get(name), task)

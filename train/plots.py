@@ -9,6 +9,11 @@ tables' medians and means. The thesis gives means
 only, so a diamond far outside a box is a disagreement worth reading about
 in docs/tasks.md or docs/faults.md, not a plotting error.
 
+A wander sweep, whose task never completes (the ``detection`` and
+``diagnosis`` presets), is drawn as a detection figure instead: per condition,
+the share of active faults announced, against lines at 95 % and 99 %,
+and the spread of onset-to-shutdown latencies.
+
 matplotlib is an optional extra (``pip install 'swarm-env[plots]'``);
 :func:`completion_groups` needs only pandas, so the data behind a figure can
 be checked without it.
@@ -18,12 +23,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import pandas as pd
 
 from swarm_env.errors import ConfigError
-from train.report import thesis_row, thesis_summary
+from train.report import run_latencies, thesis_row, thesis_summary
 
 FORMATS = (".png", ".svg", ".pdf")
 """File types a figure can be written as (matplotlib picks the format from the suffix)."""
@@ -49,8 +55,10 @@ def completion_groups(
     """The boxes of a figure: by swarm size, or by condition in the order of ``conditions``, then size.
 
     ``table`` names a thesis size-sweep table (``"4.1"``, ``"6.1"``): one box per swarm size of the
-    healthy runs. Otherwise ``conditions`` maps each condition to its thesis condition and number of
-    faulty robots (``train.presets.THESIS_CONDITIONS``): one box per condition and size.
+    healthy runs. Otherwise one box per condition and size, beside the thesis's mean where
+    ``conditions`` maps the condition to its thesis condition and number of faulty robots
+    (``train.presets.THESIS_CONDITIONS``; ``None`` for a sweep the thesis did not run, whose
+    conditions then keep the order the runs list them in).
     """
     thesis = thesis_summary()
     groups = []
@@ -59,15 +67,16 @@ def completion_groups(
         for n, group in runs[runs["condition"] == "no_faults"].groupby("n_robots"):
             groups.append(_group(f"{int(n)}", group, float(means["sim_time_s"].get(n, np.nan))))
         return groups
-    if conditions is None:
-        raise ValueError("completion_groups needs a thesis table or the preset's thesis conditions")
+    conditions = conditions or {}
     sizes = runs["n_robots"].nunique()
-    order = {condition: k for k, condition in enumerate(conditions)}
+    order = {condition: k for k, condition in enumerate(dict.fromkeys([*conditions, *runs["condition"].unique()]))}
     for (_, condition, n), group in runs.assign(order=runs["condition"].map(order)).groupby(
         ["order", "condition", "n_robots"]
     ):
-        thesis_condition, faulty = conditions[condition]
-        reference = thesis_row(thesis, task, thesis_condition, int(n), faulty)
+        reference = None
+        if condition in conditions:
+            thesis_condition, faulty = conditions[condition]
+            reference = thesis_row(thesis, task, thesis_condition, int(n), faulty)
         label = condition.replace("_", " ") + (f"\n{int(n)} robots" if sizes > 1 else "")
         groups.append(_group(label, group, float(reference["sim_time_s"]) if reference is not None else np.nan))
     return groups
@@ -86,9 +95,30 @@ def check_path(path: Path) -> Path:
     return path
 
 
-def draw(groups: list[Group], title: str, xlabel: str, path: Path) -> None:
-    """Write the box plots of ``groups`` to ``path`` (PNG, SVG or PDF, from the suffix)."""
-    check_path(path)
+@dataclass(frozen=True)
+class Detection:
+    """One condition of a detection sweep: faults announced of those active, and each announced
+    fault's latency from onset to shutdown, seconds."""
+
+    label: str
+    detected: int
+    active: int
+    latencies: list[float]
+
+
+def detection_groups(runs: pd.DataFrame) -> list[Detection]:
+    """One entry per condition with active faults, in the order the runs list them."""
+    groups = []
+    for condition, group in runs.groupby("condition", sort=False):
+        active = int(group["faults_active"].sum())
+        if active:
+            groups.append(Detection(condition.replace("_", " "), int(group["faults_detected"].sum()), active,
+                                    run_latencies(group["shutdown_latency_s"])))
+    return groups
+
+
+def _pyplot() -> ModuleType:
+    """matplotlib.pyplot on the file-only Agg backend, or a clear error when the [plots] extra is missing."""
     try:
         import matplotlib
 
@@ -96,6 +126,42 @@ def draw(groups: list[Group], title: str, xlabel: str, path: Path) -> None:
         import matplotlib.pyplot as plt
     except ImportError as error:
         raise ImportError("plots need matplotlib: pip install 'swarm-env[plots]'") from error
+    return plt
+
+
+def draw_detection(groups: list[Detection], title: str, path: Path) -> None:
+    """Write a detection sweep's rates and latencies to ``path``."""
+    check_path(path)
+    plt = _pyplot()
+    figure, (rates, delays) = plt.subplots(1, 2, figsize=(max(8.0, 1.1 * len(groups) + 3.0), 4.5),
+                                           layout="constrained")
+    positions = np.arange(1, len(groups) + 1)
+    labels = [g.label for g in groups]
+    rates.bar(positions, [g.detected / g.active for g in groups], color="tab:blue")
+    for x, g in zip(positions, groups, strict=True):
+        rates.annotate(f"{g.detected}/{g.active}", (x, g.detected / g.active), xytext=(0, 3),
+                       textcoords="offset points", ha="center", fontsize=7)
+    for mark, style in ((0.95, "--"), (0.99, ":")):
+        rates.axhline(mark, color="tab:red", linestyle=style, linewidth=1, label=f"{mark:.0%}")
+    rates.set_ylim(0.0, 1.08)
+    rates.set_xticks(positions, labels, fontsize=8, rotation=45, ha="right")
+    rates.set_ylabel("faults announced / active")
+    rates.legend(loc="lower right", fontsize=8)
+    timed = [(x, g.latencies) for x, g in zip(positions, groups, strict=True) if g.latencies]
+    if timed:
+        delays.boxplot([t for _, t in timed], positions=[x for x, _ in timed], widths=0.6)
+    delays.set_xticks(positions, labels, fontsize=8, rotation=45, ha="right")
+    delays.set_xlim(0.5, len(groups) + 0.5)
+    delays.set_ylabel("onset to shutdown, s")
+    figure.suptitle(title)
+    figure.savefig(path)
+    plt.close(figure)
+
+
+def draw(groups: list[Group], title: str, xlabel: str, path: Path) -> None:
+    """Write the box plots of ``groups`` to ``path`` (PNG, SVG or PDF, from the suffix)."""
+    check_path(path)
+    plt = _pyplot()
     width = max(6.0, 0.9 * len(groups) + 2.0)
     figure, axes = plt.subplots(figsize=(width, 4.5), layout="constrained")
     positions = np.arange(1, len(groups) + 1)

@@ -97,7 +97,7 @@ def thesis_row(thesis: pd.DataFrame, task: str, condition: str, robots: int, fau
     return match.iloc[0] if len(match) else None
 
 
-def _latencies(series: pd.Series) -> list[float]:
+def run_latencies(series: pd.Series) -> list[float]:
     """All runs' latencies, without the missing ones (a stage that never came: no shutdown, say)."""
     values = [v for run in series for v in run if v is not None]
     return [float(v) for v in values if not np.isnan(v)]
@@ -179,9 +179,9 @@ def detection_table(runs: pd.DataFrame) -> pd.DataFrame:
             "false": false,
             "healthy robot-h": round(hours, 1),
             "false per robot-h": round(false / hours, 4) if hours else float("nan"),
-            "onset->suspicion s (min/med/p95/max)": _spread(_latencies(group["suspicion_latency_s"])),
-            "onset->shutdown s": _spread(_latencies(group["shutdown_latency_s"])),
-            "suspicion->shutdown s": _spread(_latencies(group["suspicion_to_shutdown_s"])),
+            "onset->suspicion s (min/med/p95/max)": _spread(run_latencies(group["suspicion_latency_s"])),
+            "onset->shutdown s": _spread(run_latencies(group["shutdown_latency_s"])),
+            "suspicion->shutdown s": _spread(run_latencies(group["suspicion_to_shutdown_s"])),
         })
     return pd.DataFrame(rows)
 
