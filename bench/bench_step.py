@@ -14,7 +14,10 @@ load on a shared machine drifts over seconds (step times here have varied
 twofold between runs a minute apart), and two runs in the same round see
 much the same load. Also printed: the real-time factor at 12 robots, the
 real-time factor of a 10-robot foraging and a 12-robot transport run
-driven by the thesis controllers, what the exogenous detector adds to the
+driven by the thesis controllers, what pymunk's step costs for the same
+bodies as bare circles against ours with the drive joints (and so the most
+robot-steps/s our physics allows, with nothing else in the step), what the
+exogenous detector adds to the
 step at 12 and 1,000 robots (twin swarms timed in rounds), and what the compiled
 kernels save against their numpy references (``swarm_env/compiled.py``;
 the same swarm timed alternately both ways, which the kernels' bit-for-bit
@@ -31,6 +34,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+import pymunk
 
 from swarm_env.config import ScenarioConfig
 from swarm_env.env import SwarmParallelEnv
@@ -112,6 +116,51 @@ def detector_overhead(n_robots: int, repeats: int) -> tuple[float, float, float]
     return without, with_detector, ratio
 
 
+def bare_bodies_space(world_space: pymunk.Space) -> pymunk.Space:
+    """A copy of a world's dynamic bodies and shapes (same masses, positions, velocities, friction, walls)
+    with no drive joints, no control bodies and no floor friction joints."""
+    space = pymunk.Space()
+    space.collision_slop = world_space.collision_slop
+    space.iterations = world_space.iterations
+    for shape in world_space.shapes:
+        source = shape.body
+        if source.body_type == pymunk.Body.STATIC:
+            copy = pymunk.Segment(space.static_body, shape.a, shape.b, shape.radius)
+        else:
+            body = pymunk.Body(source.mass, source.moment)
+            body.position, body.angle = source.position, source.angle
+            body.velocity, body.angular_velocity = source.velocity, source.angular_velocity
+            copy = pymunk.Circle(body, shape.radius)
+            space.add(body)
+        copy.friction = shape.friction
+        space.add(copy)
+    return space
+
+
+def drive_joint_cost(n_robots: int, repeats: int) -> tuple[float, float, float]:
+    """Median pymunk step time of the same bodies without and with the drive and floor joints, timed in
+    rounds, and the median ratio (the joints give motors a force limit and keep overlaps under 5 mm)."""
+    env = SwarmParallelEnv(scenario(n_robots))
+    env.reset(seed=0)
+    actions = np.random.default_rng(0).uniform(0.2, 1.0, size=(n_robots, 2))
+    steps = max(20, 4000 // n_robots)
+    for _ in range(steps):
+        env.step_array(actions)
+    cfg = env.config
+    ours = env.sim.world.space
+    bare = bare_bodies_space(ours)
+    sub_dt = cfg.dt / cfg.substeps
+
+    def stepping(space: pymunk.Space) -> Callable[[], None]:
+        def step() -> None:
+            for _ in range(cfg.substeps):
+                space.step(sub_dt)
+        return step
+
+    (without, with_joints), (_, ratio) = rounds([stepping(bare), stepping(ours)], steps, repeats)
+    return without, with_joints, ratio
+
+
 def controller_rtf(scenario_id: str, n_robots: int, steps: int, repeats: int) -> tuple[float, float]:
     """Median real-time factor of a scenario run with its thesis controller: (sim + controller, sim alone)."""
     import swarm_env
@@ -184,6 +233,11 @@ def main() -> None:
     if 100 in results and 1000 in results:
         ratio = (results[1000]["array"] / 1000) / (results[100]["array"] / 100)
         print(f"per-robot cost at 1000 robots / at 100 robots: {ratio:.2f}")
+    print("pymunk alone: the same bodies as bare circles / with our drive and floor joints")
+    for n in (12, 1000):
+        without, with_joints, ratio = drive_joint_cost(n, args.repeats)
+        print(f"  {n:>5} robots: {without * 1e6:.0f} us / {with_joints * 1e6:.0f} us, median round {ratio:.2f}x; "
+              f"our pymunk step alone caps the array API at {n / with_joints / 1e3:.0f} k robot-steps/s")
     print("exogenous detector (no faults, every packet checked): step without / with it")
     for n in (12, 1000):
         without, with_detector, ratio = detector_overhead(n, args.repeats)

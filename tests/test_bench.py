@@ -41,3 +41,15 @@ def test_a_fingerprint_repeats_for_a_case_and_changes_with_its_trajectory():
     assert first == fingerprint.fingerprint("wander_noisy", steps=30)
     assert first[2] == 30 and len(first[0]) == 16
     assert fingerprint.fingerprint("wander_noisy", steps=31)[0] != first[0]
+
+
+def test_bare_bodies_copy_every_body_and_wall_without_joints():
+    from swarm_env.env import SwarmParallelEnv
+
+    env = SwarmParallelEnv(bench_step.scenario(12))
+    env.reset(seed=0)
+    ours = env.sim.world.space
+    bare = bench_step.bare_bodies_space(ours)
+    assert len(bare.constraints) == 0 and len(ours.constraints) == 24
+    assert len(bare.shapes) == len(ours.shapes) == 16
+    assert sorted(tuple(b.position) for b in bare.bodies) == sorted(map(tuple, env.sim.world.robot_pos.tolist()))
