@@ -5,9 +5,9 @@ One box per group of runs: per swarm size for the thesis's size sweeps
 (Tables 5.2, 7.1-7.4, 8.2). Over each box: our mean (a blue triangle) and
 the thesis's mean (a red diamond); under it, how many of the group's runs
 hit the time cap. Capped runs count at the cap in the box, as they do in the
-tables' medians and means. The thesis gives means
-only, so a diamond far outside a box is a disagreement worth reading about
-in docs/tasks.md or docs/faults.md, not a plotting error.
+tables' medians and means. The thesis gives means only, so a diamond far
+outside a box is a disagreement worth reading about in docs/tasks.md or
+docs/faults.md, not a plotting error.
 
 A wander sweep, whose task never completes (the ``detection`` and
 ``diagnosis`` presets), is drawn as a detection figure instead: per condition,
@@ -15,15 +15,17 @@ the share of active faults announced, against lines at 95 % and 99 %,
 and the spread of onset-to-shutdown latencies.
 
 matplotlib is an optional extra (``pip install 'swarm-env[plots]'``);
-:func:`completion_groups` needs only pandas, so the data behind a figure can
-be checked without it.
+:func:`completion_groups` and :func:`detection_groups` need only pandas, so
+the data behind a figure can be checked without it. Figures are built with
+matplotlib's ``Figure`` directly, not pyplot, so drawing one leaves the
+caller's matplotlib backend and open figures alone.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from types import ModuleType
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -117,24 +119,20 @@ def detection_groups(runs: pd.DataFrame) -> list[Detection]:
     return groups
 
 
-def _pyplot() -> ModuleType:
-    """matplotlib.pyplot on the file-only Agg backend, or a clear error when the [plots] extra is missing."""
+def _figure(width: float) -> Any:
+    """A matplotlib ``Figure`` (``Any``: matplotlib is optional), or a clear error without the [plots] extra."""
     try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure
     except ImportError as error:
         raise ImportError("plots need matplotlib: pip install 'swarm-env[plots]'") from error
-    return plt
+    return Figure(figsize=(width, 4.5), layout="constrained")
 
 
 def draw_detection(groups: list[Detection], title: str, path: Path) -> None:
     """Write a detection sweep's rates and latencies to ``path``."""
     check_path(path)
-    plt = _pyplot()
-    figure, (rates, delays) = plt.subplots(1, 2, figsize=(max(8.0, 1.1 * len(groups) + 3.0), 4.5),
-                                           layout="constrained")
+    figure = _figure(max(8.0, 1.1 * len(groups) + 3.0))
+    rates, delays = figure.subplots(1, 2)
     positions = np.arange(1, len(groups) + 1)
     labels = [g.label for g in groups]
     rates.bar(positions, [g.detected / g.active for g in groups], color="tab:blue")
@@ -155,15 +153,13 @@ def draw_detection(groups: list[Detection], title: str, path: Path) -> None:
     delays.set_ylabel("onset to shutdown, s")
     figure.suptitle(title)
     figure.savefig(path)
-    plt.close(figure)
 
 
 def draw(groups: list[Group], title: str, xlabel: str, path: Path) -> None:
     """Write the box plots of ``groups`` to ``path`` (PNG, SVG or PDF, from the suffix)."""
     check_path(path)
-    plt = _pyplot()
-    width = max(6.0, 0.9 * len(groups) + 2.0)
-    figure, axes = plt.subplots(figsize=(width, 4.5), layout="constrained")
+    figure = _figure(max(6.0, 0.9 * len(groups) + 2.0))
+    axes = figure.subplots()
     positions = np.arange(1, len(groups) + 1)
     axes.boxplot([g.times for g in groups], positions=positions, widths=0.6, showfliers=True)
     axes.plot(positions, [g.times.mean() for g in groups], "^", color="tab:blue", label="our mean")
@@ -175,4 +171,3 @@ def draw(groups: list[Group], title: str, xlabel: str, path: Path) -> None:
     axes.set_title(title)
     axes.legend(loc="upper left", fontsize=8)
     figure.savefig(path)
-    plt.close(figure)
