@@ -213,9 +213,9 @@ class ExogenousDetector:
         header, body = inbox.packet_header, inbox.packet_body
         rx, origin = header[:, RX], header[:, ORIGIN]
         direct = header[:, HOPS] == 0
-        if self.announced.any():
+        if np.count_nonzero(self.announced):
             direct &= ~self.announced[origin] & ~self.announced[rx]
-        if not direct.all():
+        if np.count_nonzero(direct) < len(direct):
             header, body, rx, origin = header[direct], body[direct], rx[direct], origin[direct]
             slot, d_signal = inbox.packet_slot[direct], inbox.packet_d_signal[direct]
         else:
@@ -285,7 +285,7 @@ class ExogenousDetector:
         it holds; and drops a report whose accuser it hears no longer doubt the robot. The senders' tables
         are read as they stood before this step, as their packets were sent. A swarm with no suspicion and
         no report costs one check here."""
-        if not len(self.pairs) and not self.rumoured.any():
+        if not len(self.pairs) and not np.count_nonzero(self.rumoured):
             return
         subjects = np.union1d(self.pairs[:, 1], np.flatnonzero(self.rumoured))
         subjects = subjects[~self.announced[subjects]]

@@ -159,7 +159,7 @@ class Radio:
         ``content`` is (N, width): each robot's packet content at step ``t``;
         ``radio_on`` says who can send and receive.
         """
-        relaying = bool((self.relay & radio_on).any()) and self.config.hop_limit > 0
+        relaying = bool(np.count_nonzero(self.relay & radio_on)) and self.config.hop_limit > 0
         header, body = self._deliver(radio_on)
         own_header, own_body = self._broadcast(t, content, radio_on, near, rng)
         self._relayed_in_flight = False
@@ -284,7 +284,7 @@ class Radio:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Apply loss, and turn the distance in the strength column into a noisy strength."""
         cfg = self.config
-        extra = self.extra_loss.any()
+        extra = bool(np.count_nonzero(self.extra_loss))
         if cfg.loss > 0.0 or extra:
             loss = 1.0 - (1.0 - cfg.loss) * (1.0 - self.extra_loss[header[:, TX]]) if extra else cfg.loss
             kept = rng.random(len(header)) >= loss

@@ -40,7 +40,7 @@ def _check_payload(payload: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     values = np.asarray(payload, dtype=float)
     if values.shape != shape:
         raise ConfigError("payload.shape", values.shape, f"{shape}: radio.payload_size floats per robot")
-    if not np.isfinite(values).all():
+    if np.count_nonzero(np.isfinite(values)) < values.size:
         robot, slot = np.argwhere(~np.isfinite(values))[0]
         raise ConfigError(f"payload[{robot}, {slot}]", float(values[robot, slot]), "a finite number")
     return values

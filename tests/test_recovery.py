@@ -198,6 +198,17 @@ def test_zone_distance_is_zero_inside_and_the_gap_to_the_edge_outside():
     assert np.isclose(distance[3, 1], 1.0 - loading.radius)
 
 
+def test_zone_containment_is_the_same_for_an_arena_of_one_shape_and_of_both():
+    """``contains`` skips the shape an arena lacks; each zone's column must not depend on its company."""
+    strips, circles = scenario_config("Foraging-v0").zones, scenario_config("Transport-v0").zones
+    both = ZoneMap(strips + circles, 0.5)
+    points = np.random.default_rng(1).uniform(0.0, 5.0, size=(400, 2))
+    mixed = both.contains(points)
+    assert mixed.any(axis=0).all() and not mixed.all(axis=0).any(), "every zone holds some points, not all"
+    assert np.array_equal(ZoneMap(strips, 0.5).contains(points), mixed[:, : len(strips)])
+    assert np.array_equal(ZoneMap(circles, 0.5).contains(points), mixed[:, len(strips) :])
+
+
 def _final_wall_gaps(config, seed):
     from agents.base import Knowledge
     from train.episode import controller_for

@@ -26,6 +26,8 @@ class ZoneMap:
         half = [np.asarray(zone.size, dtype=float) / 2.0 for zone in zones]
         self._half = np.array(half).reshape(-1, 2)
         self._radius = np.array([zone.radius for zone in zones])
+        self._all_circles = bool(self._is_circle.all())
+        self._no_circles = not self._is_circle.any()
 
     @property
     def geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -37,10 +39,15 @@ class ZoneMap:
         return self.names.index(name)
 
     def contains(self, points: np.ndarray) -> np.ndarray:
-        """Boolean (n_points, n_zones): whether each point lies in each zone."""
+        """Boolean (n_points, n_zones): whether each point lies in each zone (a task asks every step, so
+        an arena of one shape skips the other shape's test)."""
         delta = points[:, None, :] - self._center[None, :, :]
-        in_circle = np.einsum("pzk,pzk->pz", delta, delta) <= self._radius**2
+        if self._all_circles:
+            return np.einsum("pzk,pzk->pz", delta, delta) <= self._radius**2
         in_rect = np.all(np.abs(delta) <= self._half[None, :, :], axis=2)
+        if self._no_circles:
+            return in_rect
+        in_circle = np.einsum("pzk,pzk->pz", delta, delta) <= self._radius**2
         return np.where(self._is_circle[None, :], in_circle, in_rect)
 
     def distance(self, points: np.ndarray) -> np.ndarray:

@@ -19,7 +19,7 @@ def check_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
     if commands.shape != (n_robots, 2):
         raise ConfigError("actions.shape", commands.shape, f"({n_robots}, 2): left and right wheel per robot")
     bad = ~(np.abs(commands) <= 1.0)
-    if bad.any():
+    if np.count_nonzero(bad):
         robot, wheel = np.argwhere(bad)[0]
         raise ConfigError(f"actions[{robot}, {wheel}]", float(commands[robot, wheel]), "a wheel command in [-1, 1]")
     return commands

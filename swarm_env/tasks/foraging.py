@@ -68,8 +68,8 @@ class ForagingTask:
         new = inside & ~self.delivered
         self.delivered |= new
         self.delivery_time[new] = sim.time
-        self.completed = bool(self.delivered.all())
-        return np.full(sim.n_robots, float(new.sum()))
+        self.completed = np.count_nonzero(self.delivered) == len(self.delivered)
+        return np.full(sim.n_robots, float(np.count_nonzero(new)))
 
     def info(self) -> dict[str, Any]:
         return {"delivered": int(self.delivered.sum()), "delivery_times": _delivered_at(self.delivery_time)}

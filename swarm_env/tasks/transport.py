@@ -80,8 +80,8 @@ class TransportTask:
         new_collected = inside[:, self._collection] & self.loaded & ~self.collected
         self.collected |= new_collected
         self.delivery_time[new_collected] = sim.time
-        self.completed = bool(self.collected.all())
-        reward = 0.5 * new_loaded.sum() + float(new_collected.sum())
+        self.completed = np.count_nonzero(self.collected) == len(self.collected)
+        reward = 0.5 * np.count_nonzero(new_loaded) + float(np.count_nonzero(new_collected))
         return np.full(sim.n_robots, reward)
 
     def info(self) -> dict[str, Any]:
