@@ -120,17 +120,18 @@ class Forager:
         approach = self.state == APPROACH
         command[approach] = steer_to(s.gps[approach], s.heading[approach], self.target[approach])
         align = self.state == ALIGN
-        if align.any():
+        if np.count_nonzero(align):
             command[align], ready = circle_to(
                 s.gps[align], s.heading[align], self.target[align], line[align], behind[align], self.reach
             )
             self._enter(_scatter(align, ready), PUSH)
         push = self.state == PUSH
-        if push.any():
+        if np.count_nonzero(push):
             turn = np.where(s.blob_seen[push], 1.5 * s.blob_bearing[push], 0.0)
-            command[push] = wheels(np.full(push.sum(), 0.8), turn)
+            command[push] = wheels(np.full(np.count_nonzero(push), 0.8), turn)
         back = self.state == BACK_OFF
-        command[back] = wheels(np.full(back.sum(), -0.5), np.full(back.sum(), 0.3))
+        backing = np.count_nonzero(back)
+        command[back] = wheels(np.full(backing, -0.5), np.full(backing, 0.3))
 
         payload = messages.empty_payload(k.n_robots, k.payload_size)
         claiming = CLAIMING[self.state]

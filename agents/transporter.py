@@ -330,14 +330,14 @@ class PairTransporter:
     def _wanderers(self, s: Senses, heard: messages.Heard, seen_at: np.ndarray) -> None:
         wandering = self.state == WANDER
         requests = heard.of_kind(messages.HELP) & (heard.payload[..., messages.PEER] < 0) & wandering[:, None]
-        if requests.any():
+        if np.count_nonzero(requests):
             avoided = np.hypot(
                 heard.payload[..., messages.X] - self.avoid[:, None, 0],
                 heard.payload[..., messages.Y] - self.avoid[:, None, 1],
             )
             requests &= ~((avoided < SAME_OBJECT) & (self.time < self.avoid_until)[:, None])
         answer = requests.any(axis=1)
-        if answer.any():
+        if np.count_nonzero(answer):
             choice = requests.argmax(axis=1)
             rows = np.flatnonzero(answer)
             msg = heard.payload[rows, choice[rows]]
@@ -378,7 +378,7 @@ class PairTransporter:
             & (heard.payload[..., messages.PEER] == self.ids[:, None])
         )
         waiting = (self.state == WAIT) & (self.peer < 0) & offers.any(axis=1)
-        if waiting.any():
+        if np.count_nonzero(waiting):
             lowest = np.where(offers, heard.origin, np.iinfo(np.int64).max).min(axis=1)
             self.peer[waiting] = lowest[waiting]
             self.peer_silent[waiting] = 0.0
@@ -451,10 +451,10 @@ class PairTransporter:
         self.lag = np.hypot(off_slot, lateral)
 
         approach = self.state == APPROACH
-        if approach.any():
+        if np.count_nonzero(approach):
             command[approach] = steer_to(gps[approach], heading[approach], self.target[approach])
         placing = PLACING[self.state]
-        if placing.any():
+        if np.count_nonzero(placing):
             placed_command, in_place = circle_to(
                 gps[placing],
                 heading[placing],
@@ -474,7 +474,7 @@ class PairTransporter:
         self.ready[self.state == WAIT] = self.lag[self.state == WAIT] < 0.03
 
         pushing = self.state == PUSH
-        if pushing.any():
+        if np.count_nonzero(pushing):
             peer_lag = np.where(peer.heard, peer.payload[:, messages.LAG], 0.0)
             worst = np.maximum(self.lag, peer_lag)
             speed = PUSH_SPEED * (1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW)).clip(0.0, 1.0)
