@@ -66,9 +66,11 @@ and count only while at least ``confirmations + 1`` robots hear it (the
 suspicion and its confirmation). ``motion_streak`` seconds of failing
 windows, judged every ``MOTION_EVERY`` steps, convict. Per-pair verdicts
 are (N, N) arrays updated only where packets arrived, so a step costs
-O(packets). The distance check and the silence bookkeeping run as
-compiled kernels, equal bit for bit to the numpy methods beside them
-(``swarm_env/compiled.py``).
+O(packets). The distance check, the silence bookkeeping and the motion
+checks' fold and judgement run as compiled kernels, equal bit for bit to
+the numpy methods beside them (``swarm_env/compiled.py``); the motion
+checks' ``cos``, ``sin`` and ``angle`` stay in numpy, whose rounding of
+them depends on the CPU.
 """
 
 from __future__ import annotations
@@ -376,13 +378,39 @@ class ExogenousDetector:
         self._fold_block(self._block)
         if self._filled <= self.window:
             return []
-        cfg = self.config
         newest = (self._filled - 1) % self._history_length
         oldest = (self._filled - 1 - self.window) % self._history_length
         delta = self._history[newest] - self._history[oldest]
-        listeners = np.bincount(packets.tx, minlength=self.n_robots)
         moved = delta[_GPS_X] + 1j * delta[_GPS_Y]
         predicted = delta[_PREDICTED_X] + 1j * delta[_PREDICTED_Y]
+        off_course = np.abs(np.angle(moved * np.conj(predicted))) > self.config.heading_tolerance
+        if compiled.ENABLED and _ABS_MATCHES:
+            failing = np.empty(self.n_robots, dtype=bool)
+            cfg = self.config
+            _judge_compiled(
+                delta, moved, predicted, off_course, packets.tx, self.pairs[:, 1], self.announced,
+                cfg.confirmations, cfg.min_displacement, cfg.turn_tolerance, cfg.motor_tolerance, self.motion_streak,
+                self.compass_bad, self.motor_bad, failing,
+            )
+        else:
+            failing = self._judge_numpy(delta, moved, predicted, off_course, packets.tx)
+        convicted = np.flatnonzero(failing & ~self.announced)
+        events: list[Event] = []
+        for robot in convicted:
+            hearers = packets.rx[packets.tx == robot]
+            by = int(hearers.min()) if len(hearers) else -1
+            device = "compass" if self.compass_bad[robot] >= self.motion_streak else "motors"
+            events.append(Event(time, "suspicion", int(robot), by))
+            events += self._announce(time, int(robot), by, device)
+        return events
+
+    def _judge_numpy(
+        self, delta: np.ndarray, moved: np.ndarray, predicted: np.ndarray, off_course: np.ndarray, tx: np.ndarray
+    ) -> np.ndarray:
+        """Judge each sender's window of totals ``delta``: update the compass and motor streaks, and return
+        who fails (the numpy reference of :func:`_judge_compiled`)."""
+        cfg = self.config
+        listeners = np.bincount(tx, minlength=self.n_robots)
         turned, commanded, lag = delta[_TURNED], delta[_COMMANDED], delta[_LAG]
         suspected = np.zeros(self.n_robots, dtype=bool)
         suspected[self.pairs[:, 1]] = True
@@ -395,7 +423,6 @@ class ExogenousDetector:
         frozen = delta[_COMPASS_MOVED] == 0
         jumped = calm & (delta[_COMPASS_JUMPED] > 0)
         still = length < 0.5 * cfg.min_displacement
-        off_course = np.abs(np.angle(moved * np.conj(predicted))) > cfg.heading_tolerance
         told_to_turn = commanded_turn >= cfg.turn_tolerance
         compass_bad = (travelling & ~still & off_course) | (turning & frozen & told_to_turn) | jumped
         short = np.abs(length - predicted_length) > cfg.motor_tolerance * predicted_length
@@ -406,16 +433,7 @@ class ExogenousDetector:
         self.compass_bad = np.where(judged, np.where(compass_bad, self.compass_bad + 1, 0), self.compass_bad)
         self.motor_bad = np.where(judged, np.where(motor_bad, self.motor_bad + 1, 0), self.motor_bad)
         # Sequential diagnosis (9.2): the motors are blamed only while the compass check passes.
-        failing = (self.compass_bad >= self.motion_streak) | ((self.motor_bad >= self.motion_streak) & ~compass_bad)
-        convicted = np.flatnonzero(failing & ~self.announced)
-        events: list[Event] = []
-        for robot in convicted:
-            hearers = packets.rx[packets.tx == robot]
-            by = int(hearers.min()) if len(hearers) else -1
-            device = "compass" if self.compass_bad[robot] >= self.motion_streak else "motors"
-            events.append(Event(time, "suspicion", int(robot), by))
-            events += self._announce(time, int(robot), by, device)
-        return events
+        return (self.compass_bad >= self.motion_streak) | ((self.motor_bad >= self.motion_streak) & ~compass_bad)
 
     def _fold_block(self, block: np.ndarray) -> None:
         """Add the last ``MOTION_EVERY`` broadcasts (rows 1 on of ``block``; row 0 holds the one before)
@@ -428,6 +446,23 @@ class ExogenousDetector:
         The first block's row 0 is zeros: the increments of the very first
         step are never inside a judged window.
         """
+        compass = block[:, :, HEADING]
+        start = (self._filled - MOTION_EVERY) % self._history_length
+        rows = self._history[start : start + MOTION_EVERY]
+        if compiled.ENABLED:
+            _fold_compiled(
+                block, np.cos(compass[1:]), np.sin(compass[1:]), self._totals, rows, self.max_speed / self.axle,
+                0.5 * self.max_speed * self.dt, self.dt, 2.0 * self._angular_acceleration, self._max_turn,
+                self.config.obstacle_ir,
+            )
+        else:
+            rows[:] = self._fold_numpy(block)
+        self._totals = rows[-1].copy()
+        block[0] = block[-1]
+
+    def _fold_numpy(self, block: np.ndarray) -> np.ndarray:
+        """The history rows of one block, (MOTION_EVERY, len(_TOTALS), N): the numpy reference of
+        :func:`_fold_compiled`."""
         compass = block[:, :, HEADING]
         turn = np.remainder(compass[1:] - compass[:-1] + np.pi, 2.0 * np.pi) - np.pi
         left, right = block[:, :, WHEELS.start], block[:, :, WHEELS.start + 1]
@@ -445,10 +480,7 @@ class ExogenousDetector:
         increments[:, _GPS_X:] = 0.0
         totals = self._totals + np.cumsum(increments, axis=0)
         totals[:, _GPS_X:] = block[1:, :, GPS].transpose(0, 2, 1)
-        start = (self._filled - MOTION_EVERY) % self._history_length
-        self._history[start : start + MOTION_EVERY] = totals
-        self._totals = totals[-1]
-        block[0] = block[-1]
+        return totals
 
     def _check_silence(
         self, t: int, time: float, inbox: Any, packets: Packets, powered: np.ndarray
@@ -556,3 +588,119 @@ def _fallen_silent_compiled(
             silent[found] = robot
             found += 1
     return silent[:found]
+
+
+_ABS_MATCHES = compiled.ABS_FORM != "other"
+"""Whether the compiled motion judgement can run: it needs numpy's complex absolute value in a form
+:func:`compiled.cabs` matches."""
+_HEADING, _LEFT, _RIGHT = HEADING, WHEELS.start, WHEELS.start + 1
+_GPS_COLUMN, _IR_START, _IR_STOP = GPS.start, IR.start, IR.stop
+
+
+@numba.njit(cache=True)
+def _remainder(a: float, b: float) -> float:
+    """numpy's float ``remainder`` for ``b > 0``: ``fmod``, moved into [0, b), with +0 for an exact zero."""
+    mod = np.fmod(a, b)
+    if mod != 0.0:
+        if mod < 0.0:
+            mod += b
+    else:
+        mod = 0.0
+    return mod
+
+
+@numba.njit(cache=True)
+def _fold_compiled(
+    block: np.ndarray,
+    cos_heading: np.ndarray,
+    sin_heading: np.ndarray,
+    totals: np.ndarray,
+    rows: np.ndarray,
+    rate_per_command: float,
+    step_per_command: float,
+    dt: float,
+    twice_acceleration: float,
+    max_turn: float,
+    obstacle_ir: float,
+) -> None:
+    """``ExogenousDetector._fold_numpy`` as one loop over senders, writing the history ``rows`` in place;
+    the cumulative sums start from each first increment and add the running totals after, as numpy's
+    ``totals + cumsum`` does."""
+    steps, n = block.shape[0] - 1, block.shape[1]
+    increments = np.empty(_GPS_X)
+    running = np.empty(_GPS_X)
+    for robot in range(n):
+        for k in range(steps):
+            before, now = block[k, robot], block[k + 1, robot]
+            turn = _remainder(now[_HEADING] - before[_HEADING] + np.pi, 2.0 * np.pi) - np.pi
+            rate_before = (before[_LEFT] - before[_RIGHT]) * rate_per_command
+            rate = (now[_LEFT] - now[_RIGHT]) * rate_per_command
+            step = (now[_LEFT] + now[_RIGHT]) * step_per_command
+            spin_up = rate - rate_before
+            increments[_PREDICTED_X] = step * cos_heading[k, robot]
+            increments[_PREDICTED_Y] = step * sin_heading[k, robot]
+            increments[_TURNED] = turn
+            increments[_COMMANDED] = rate * dt
+            increments[_LAG] = spin_up * spin_up / twice_acceleration
+            increments[_COMPASS_MOVED] = 1.0 if turn != 0.0 else 0.0
+            increments[_COMPASS_JUMPED] = 1.0 if abs(turn) > max_turn else 0.0
+            increments[_OBSTACLE] = 1.0 if now[_IR_START:_IR_STOP].max() > obstacle_ir else 0.0
+            for row in range(_GPS_X):
+                running[row] = increments[row] if k == 0 else running[row] + increments[row]
+                rows[k, row, robot] = totals[row, robot] + running[row]
+            rows[k, _GPS_X, robot] = now[_GPS_COLUMN]
+            rows[k, _GPS_Y, robot] = now[_GPS_COLUMN + 1]
+
+
+@numba.njit(cache=True)
+def _judge_compiled(
+    delta: np.ndarray,
+    moved: np.ndarray,
+    predicted: np.ndarray,
+    off_course: np.ndarray,
+    tx: np.ndarray,
+    suspects: np.ndarray,
+    announced: np.ndarray,
+    confirmations: int,
+    min_displacement: float,
+    turn_tolerance: float,
+    motor_tolerance: float,
+    streak: int,
+    compass_bad: np.ndarray,
+    motor_bad: np.ndarray,
+    failing: np.ndarray,
+) -> None:
+    """``ExogenousDetector._judge_numpy`` as one loop over senders: the streaks are updated in place and
+    ``failing`` is filled (``np.maximum`` is ``a if a >= b else b`` for these finite values)."""
+    n = announced.shape[0]
+    listeners = np.zeros(n, dtype=np.int64)
+    for p in range(tx.shape[0]):
+        listeners[tx[p]] += 1
+    suspected = np.zeros(n, dtype=np.bool_)
+    for k in range(suspects.shape[0]):
+        suspected[suspects[k]] = True
+    for robot in range(n):
+        turned, commanded, lag = delta[_TURNED, robot], delta[_COMMANDED, robot], delta[_LAG, robot]
+        calm = (delta[_OBSTACLE, robot] == 0 and listeners[robot] >= confirmations + 1
+                and not announced[robot] and not suspected[robot])
+        length = compiled.cabs(moved[robot].real, moved[robot].imag)
+        predicted_length = compiled.cabs(predicted[robot].real, predicted[robot].imag)
+        commanded_turn = abs(commanded)
+        travelling = calm and predicted_length >= min_displacement
+        spin = abs(turned)
+        turning = calm and (spin if spin >= commanded_turn else commanded_turn) >= turn_tolerance
+        frozen = delta[_COMPASS_MOVED, robot] == 0
+        jumped = calm and delta[_COMPASS_JUMPED, robot] > 0
+        still = length < 0.5 * min_displacement
+        told_to_turn = commanded_turn >= turn_tolerance
+        compass_now = ((travelling and not still and off_course[robot]) or (turning and frozen and told_to_turn)
+                       or jumped)
+        short = abs(length - predicted_length) > motor_tolerance * predicted_length
+        scaled = motor_tolerance * commanded_turn
+        allowed = (turn_tolerance if turn_tolerance >= scaled else scaled) + lag
+        mistimed = abs(turned - commanded) > allowed
+        motor_now = (travelling and short) or (turning and not frozen and mistimed)
+        if travelling or turning or jumped:
+            compass_bad[robot] = compass_bad[robot] + 1 if compass_now else 0
+            motor_bad[robot] = motor_bad[robot] + 1 if motor_now else 0
+        failing[robot] = compass_bad[robot] >= streak or (motor_bad[robot] >= streak and not compass_now)

@@ -254,21 +254,26 @@ FAULTY = [{"device": "gps", "mode": "bias", "magnitude": 0.3, "count": 2, "onset
           {"device": "radio", "mode": "mute", "count": 1, "onset": "fixed", "onset_time": 8.0}]
 
 
-@pytest.mark.parametrize(("scenario", "overrides"), [
-    ("Foraging-v0", {}),
-    ("Transport-v0", {}),
+MOVING_FAULTS = [{"device": "compass", "mode": "bias", "count": 1, "onset": "fixed", "onset_time": 5.0},
+                 {"device": "motors", "mode": "gain", "count": 1, "onset": "fixed", "onset_time": 5.0}]
+
+
+@pytest.mark.parametrize(("scenario", "overrides", "found"), [
+    ("Foraging-v0", {}, set()),
+    ("Transport-v0", {}, set()),
     ("Foraging-v0", {"sensors": NOISY, "radio": {"range": 2.2, "loss": 0.05, "strength_noise": 0.1},
-                     "faults": FAULTY, "detector": {"recovery": "push"}}),
+                     "faults": FAULTY, "detector": {"recovery": "push"}}, {"gps", "radio"}),
+    ("Wander-v0", {"radio": {"range": 2.2}, "faults": MOVING_FAULTS, "detector": {}}, {"compass", "motors"}),
 ])
-def test_trajectories_are_the_same_with_and_without_the_compiled_kernels(monkeypatch, scenario, overrides):
+def test_trajectories_are_the_same_with_and_without_the_compiled_kernels(monkeypatch, scenario, overrides, found):
     config = swarm_env.scenario_config(scenario, **overrides)
-    fast, fast_events = _trajectory(config, 3, 400)
+    fast, fast_events = _trajectory(config, 3, 600)
     monkeypatch.setattr(compiled, "ENABLED", False)
-    reference, reference_events = _trajectory(config, 3, 400)
+    reference, reference_events = _trajectory(config, 3, 600)
     assert all(np.array_equal(a, b) for a, b in zip(fast, reference, strict=True))
     assert fast_events == reference_events
-    if overrides:
-        assert {"announcement", "silence"} <= {e.kind for e in reference_events}, "the detector found faults"
+    announced = {e.device for e in reference_events if e.kind == "diagnosis"}
+    assert announced == found, "the detector named the failed devices"
 
 
 @pytest.mark.parametrize("value", ["yes", "", "2"])
@@ -276,3 +281,13 @@ def test_a_bad_switch_value_is_refused_by_name(monkeypatch, value):
     monkeypatch.setenv("SWARM_ENV_COMPILED", value)
     with pytest.raises(ConfigError, match="SWARM_ENV_COMPILED"):
         compiled._enabled()
+
+
+def test_the_compiled_remainder_equals_numpys_for_the_compass_turns():
+    from swarm_env.diagnosis import _remainder
+
+    rng = np.random.default_rng(5)
+    turns = np.concatenate((rng.uniform(-20.0, 20.0, 20000), np.arange(-6, 7) * np.pi, [0.0, -0.0, 1e-300, -1e-300]))
+    reference = np.remainder(turns + np.pi, 2.0 * np.pi)
+    ours = np.array([_remainder(t + np.pi, 2.0 * np.pi) for t in turns])
+    assert ours.tobytes() == reference.tobytes()
