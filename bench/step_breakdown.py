@@ -3,7 +3,7 @@
 Wraps the simulator's stages (physics, sensors, radio, observations,
 battery) with timers, runs the ``bench_step`` wander scenario, and prints
 each stage's median share of the step. Stages nest (``sense`` holds the
-IR, ground, GPS, camera and radio stages, indented); the last row is what
+IR, ground, GPS and compass, camera and radio stages, indented); the last row is what
 the top-level stages leave of the step (task, detector, and the step's own
 bookkeeping).
 The timers add about half a microsecond per call, which inflates the
@@ -34,13 +34,10 @@ STAGES: tuple[tuple[Any, str, str], ...] = (
     (simulator.Simulator, "_drain_battery", "battery (with contact read)"),
     (simulator.Simulator, "_sense", "sense"),
     (simulator, "Neighbours", "  pair query"),
-    (proximity, "free_distance", "  IR rays"),
-    (proximity, "read", "  IR lookup and noise"),
-    (ground, "floor_under", "  ground points and zones"),
-    (ground, "read", "  ground noise"),
-    (navigation, "read_gps", "  GPS"),
-    (navigation, "read_compass", "  compass"),
-    (camera, "detect", "  camera"),
+    (proximity, "sense", "  IR (rays, lookup, noise)"),
+    (ground, "sense", "  ground (zones, noise)"),
+    (navigation, "read", "  GPS and compass"),
+    (camera, "sense", "  camera"),
     (radio.Radio, "step", "  radio"),
     (simulator.Simulator, "observe", "observe"),
     (observation, "radio_summary", "  radio summary"),

@@ -121,3 +121,16 @@ def cabs(x: float, y: float) -> float:
     if _ABS_FUSED:
         return math.sqrt(_fma(ratio, ratio, 1.0)) * larger
     return math.sqrt(ratio * ratio + 1.0) * larger
+
+
+@numba.njit(inline="always")
+def remainder(a: float, b: float) -> float:
+    """numpy's float ``remainder`` (``np.mod``) for ``b > 0``: ``fmod``, moved into [0, b), with +0 for an
+    exact zero."""
+    mod = np.fmod(a, b)
+    if mod != 0.0:
+        if mod < 0.0:
+            mod += b
+    else:
+        mod = 0.0
+    return mod

@@ -598,18 +598,6 @@ _GPS_COLUMN, _IR_START, _IR_STOP = GPS.start, IR.start, IR.stop
 
 
 @numba.njit(cache=True)
-def _remainder(a: float, b: float) -> float:
-    """numpy's float ``remainder`` for ``b > 0``: ``fmod``, moved into [0, b), with +0 for an exact zero."""
-    mod = np.fmod(a, b)
-    if mod != 0.0:
-        if mod < 0.0:
-            mod += b
-    else:
-        mod = 0.0
-    return mod
-
-
-@numba.njit(cache=True)
 def _fold_compiled(
     block: np.ndarray,
     cos_heading: np.ndarray,
@@ -632,7 +620,7 @@ def _fold_compiled(
     for robot in range(n):
         for k in range(steps):
             before, now = block[k, robot], block[k + 1, robot]
-            turn = _remainder(now[_HEADING] - before[_HEADING] + np.pi, 2.0 * np.pi) - np.pi
+            turn = compiled.remainder(now[_HEADING] - before[_HEADING] + np.pi, 2.0 * np.pi) - np.pi
             rate_before = (before[_LEFT] - before[_RIGHT]) * rate_per_command
             rate = (now[_LEFT] - now[_RIGHT]) * rate_per_command
             step = (now[_LEFT] + now[_RIGHT]) * step_per_command

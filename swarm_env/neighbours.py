@@ -62,13 +62,11 @@ class Neighbours:
         self._tree: cKDTree | None = None
         self._matrix: np.ndarray | None = None
         if USE_KERNELS:
-            self.src, self.dst, self.dist = _pairs_compiled(self.points.real.copy(), self.points.imag.copy(), radius)
+            self.src, self.dst, self.dist = _pairs_compiled(centres[:, 0], centres[:, 1], radius)
         elif self.n_bodies <= DENSE_LIMIT:
             self.src, self.dst, self.dist = self._pairs_dense(radius)
         else:
             self.src, self.dst, self.dist = self._pairs_tree(radius)
-        self.counts = np.bincount(self.src, minlength=self.n_bodies)
-        self.starts = np.cumsum(self.counts) - self.counts
 
     def _pairs_dense(self, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reference pair query: the full distance matrix (also kept for :meth:`around`)."""
@@ -97,7 +95,7 @@ class Neighbours:
         (in ascending ``other`` up to ``DENSE_LIMIT`` bodies)."""
         if self.n_bodies <= DENSE_LIMIT:
             if USE_KERNELS:
-                return _around_compiled(self.points.real.copy(), self.points.imag.copy(), bodies, radius)
+                return _around_compiled(self.centres[:, 0], self.centres[:, 1], bodies, radius)
             k, other = np.nonzero(self._distance_matrix()[bodies] <= radius)
             return k, other
         if self._tree is None:

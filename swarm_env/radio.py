@@ -62,6 +62,45 @@ def content_width(payload_size: int) -> int:
     return PAYLOAD_START + payload_size
 
 
+def pack(gps: np.ndarray, compass: np.ndarray, wheels: np.ndarray, ir: np.ndarray, payload: np.ndarray) -> np.ndarray:
+    """Each robot's packet content, (N, width): GPS (N, 2), compass (N,), wheel commands (N, 2), IR (N, 8)
+    and payload (N, payload_size), in the columns above. A compiled kernel unless ``SWARM_ENV_COMPILED=0``."""
+    if compiled.ENABLED:
+        return _pack_compiled(gps, compass, wheels, ir, payload)
+    return pack_numpy(gps, compass, wheels, ir, payload)
+
+
+def pack_numpy(
+    gps: np.ndarray, compass: np.ndarray, wheels: np.ndarray, ir: np.ndarray, payload: np.ndarray
+) -> np.ndarray:
+    """The numpy reference of :func:`pack`."""
+    content = np.empty((len(compass), PAYLOAD_START + payload.shape[1]))
+    content[:, GPS] = gps
+    content[:, HEADING] = compass
+    content[:, WHEELS] = wheels
+    content[:, IR] = ir
+    content[:, PAYLOAD_START:] = payload
+    return content
+
+
+@numba.njit(cache=True)
+def _pack_compiled(
+    gps: np.ndarray, compass: np.ndarray, wheels: np.ndarray, ir: np.ndarray, payload: np.ndarray
+) -> np.ndarray:
+    """:func:`pack_numpy` as one loop over robots."""
+    n, n_payload = compass.shape[0], payload.shape[1]
+    content = np.empty((n, PAYLOAD_START + n_payload))
+    for i in range(n):
+        content[i, GPS.start], content[i, GPS.start + 1] = gps[i, 0], gps[i, 1]
+        content[i, HEADING] = compass[i]
+        content[i, WHEELS.start], content[i, WHEELS.start + 1] = wheels[i, 0], wheels[i, 1]
+        for s in range(IR.stop - IR.start):
+            content[i, IR.start + s] = ir[i, s]
+        for s in range(n_payload):
+            content[i, PAYLOAD_START + s] = payload[i, s]
+    return content
+
+
 class Inbox:
     """What each robot received this step, as (N, capacity) arrays; ``valid`` marks used slots.
 

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from swarm_env import observation
+from swarm_env import observation, odometry, radio
 from swarm_env.config import ScenarioConfig
 from swarm_env.diagnosis import Detector, Event, ExogenousDetector
 from swarm_env.errors import ConfigError
@@ -29,7 +29,7 @@ from swarm_env.mitigation import Mitigation, PushAside
 from swarm_env.neighbours import Neighbours
 from swarm_env.physics.world import World
 from swarm_env.physics.zones import ZoneMap
-from swarm_env.radio import GPS, HEADING, IR, PAYLOAD_START, WHEELS, Radio
+from swarm_env.radio import GPS, Radio
 from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity
 from swarm_env.tasks import make_task
 
@@ -197,16 +197,15 @@ class Simulator:
         self.world.step(cfg.dt, cfg.substeps)
         self.time = (self.steps + 1) * cfg.dt
         self.steps += 1
-        moved = self.world.robot_pos - before
-        self.distance += np.hypot(moved[:, 0], moved[:, 1])
         gps_before = self.gps
         self._drain_battery(powered)
         if self.faults.any:
             self._start_faults(self.time)
         self._update_powered()
         self._sense()
-        gps_moved = self.gps - gps_before
-        self.gps_distance += np.hypot(gps_moved[:, 0], gps_moved[:, 1]) * self.powered
+        odometry.advance(
+            before, self.world.robot_pos, gps_before, self.gps, self.powered, self.distance, self.gps_distance
+        )
         self._diagnose()
         rewards = self.task.step(self)
         terminated = ~self.powered | self.halted | self.task.completed
@@ -221,7 +220,10 @@ class Simulator:
         self.power = battery.drain(
             cfg.energy, powered, radio_on, self.wheels, load, cfg.dt, self.battery, self.energy_used
         )
-        flat = np.flatnonzero((self.battery <= 0.0) & np.isnan(self.flat_at))
+        empty = self.battery <= 0.0
+        if not np.count_nonzero(empty):
+            return
+        flat = np.flatnonzero(empty & np.isnan(self.flat_at))
         if len(flat):
             self.flat_at[flat] = self.time
             self.world.release(flat)
@@ -272,8 +274,8 @@ class Simulator:
         self.step_events = []
         if self.detector is None:
             return
-        pending = np.flatnonzero(self.detector.announced & ~self.recovered)
-        events = self._recover(pending)
+        announced = self.detector.announced
+        events = self._recover(np.flatnonzero(announced & ~self.recovered)) if np.count_nonzero(announced) else []
         events += self.detector.step(self, self._content)
         self.step_events = events
         self.events += events
@@ -324,41 +326,37 @@ class Simulator:
         sensors = cfg.sensors
         world = self.world
         n = self.n_robots
-        pos, heading = world.robot_pos, world.robot_angle
-        facing = np.exp(1j * heading)
+        pos, heading, facing = world.robot_pos, world.robot_angle, world.robot_facing
         near = Neighbours(np.concatenate((pos, world.object_pos)), self._query_radius)
         position = near.points[:n]
         if sensors.has("proximity"):
-            close = np.flatnonzero((near.src < n) & (near.dist <= self._ir_reach))
-            target = near.dst[close]
-            free = proximity.free_distance(
-                position, facing, cfg.arena_size, near.src[close], near.points[target], self._radius[target]
+            readings = proximity.sense(
+                position, facing, cfg.arena_size, near, self._ir_reach, self._radius, self.ir_gain, sensors.ir_noise,
+                self.rng,
             )
-            self.ir = self.faults.ir(proximity.read(free, self.ir_gain, sensors.ir_noise, self.rng), self.rng)
+            self.ir = self.faults.ir(readings, self.rng)
         else:
             self.ir = np.zeros((n, epuck.N_IR))
         if sensors.has("ground"):
             collars = world.object_pos if self._has_collar else np.zeros((0, 2))
             collar_radius = cfg.objects.radius + cfg.objects.collar_width if self._has_collar else 0.0
-            true_ground = ground.floor_under(position, facing, self.zones, collars, collar_radius)
-            self.ground = ground.read(true_ground, sensors.ground_noise, self.rng)
+            self.ground = ground.sense(
+                position, facing, self.zones, collars, collar_radius, sensors.ground_noise, self.rng
+            )
         else:
             self.ground = np.zeros((n, epuck.N_GROUND))
-        self.gps = navigation.read_gps(pos, sensors.gps_sigma, self.rng, self._gps_bounds)
-        self.compass = navigation.read_compass(heading, sensors.compass_sigma, self.rng)
+        self.gps, self.compass = navigation.read(
+            pos, heading, sensors.gps_sigma, sensors.compass_sigma, self.rng, self._gps_bounds
+        )
         if self.faults.any:
             self.faults.freeze(self.gps, self.compass, self._starting)
             low, high = self._gps_bounds
             self.gps = self.faults.gps(self.gps, self.time, self.rng).clip(low, high)
             self.compass = self.faults.compass(self.compass)
         if sensors.has("camera"):
-            seen, bearing, width = camera.detect(
+            self.camera = camera.sense(
                 n, heading, near, self._radius, self._red, sensors.camera_range, sensors.camera_half_fov
             )
-            self.camera = np.empty((n, 3))
-            self.camera[:, 0] = seen
-            self.camera[:, 1] = bearing / sensors.camera_half_fov
-            self.camera[:, 2] = np.minimum(width / (2 * sensors.camera_half_fov), 1.0)
         else:
             self.camera = np.zeros((n, 3))
         if self._unmet:
@@ -369,13 +367,8 @@ class Simulator:
 
     def _packet_content(self) -> np.ndarray:
         """What each robot broadcasts: its GPS (a forger's lie), compass, commanded wheels, IR, payload."""
-        content = np.empty((self.n_robots, self.radio.width))
-        content[:, GPS] = self.faults.broadcast_gps(self.gps) if self.faults.any else self.gps
-        content[:, HEADING] = self.compass
-        content[:, WHEELS] = self.commands
-        content[:, IR] = self.ir
-        content[:, PAYLOAD_START:] = self.payload
-        return content
+        gps = self.faults.broadcast_gps(self.gps) if self.faults.any else self.gps
+        return radio.pack(gps, self.compass, self.commands, self.ir, self.payload)
 
     def observe(self) -> np.ndarray:
         """The current flat observations, (N, D) float32; zeros for unpowered robots."""
@@ -386,13 +379,13 @@ class Simulator:
         charge = self.battery / self.energy_capacity if sensors.has("battery") else np.zeros(n)
         if sensors.has("radio") and layout.summary_k:
             inbox = self.radio.inbox
-            radio = observation.radio_summary(
+            summary = observation.radio_summary(
                 layout.summary_k, self._far, self.gps, inbox.valid, inbox.hops, inbox.d_signal, inbox.content[:, :, GPS]
             )
         else:
-            radio = np.zeros((n, layout.fields["radio"].size))
+            summary = np.zeros((n, layout.fields["radio"].size))
         gps = self.gps if sensors.has("gps") else np.zeros((n, 2))
-        return observation.flat(layout, self.ir, self.ground, gps, pointing, self.camera, charge, radio, self.powered)
+        return observation.flat(layout, self.ir, self.ground, gps, pointing, self.camera, charge, summary, self.powered)
 
     def ground_truth(self) -> dict[str, Any]:
         """True state, kept apart from what robots sense: arrays over robots."""

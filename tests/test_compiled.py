@@ -8,13 +8,14 @@ import pytest
 
 import swarm_env
 from agents.base import Knowledge
-from swarm_env import compiled, neighbours, observation
+from swarm_env import compiled, neighbours, observation, odometry, radio
 from swarm_env.config import EnergyConfig, RadioConfig, ScenarioConfig, ZoneConfig
 from swarm_env.errors import ConfigError
 from swarm_env.physics import batch_io
 from swarm_env.physics.zones import ZoneMap
-from swarm_env.robot import battery, camera, ground, proximity
+from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity
 from swarm_env.simulator import Simulator
+from swarm_env.tasks import wander
 from train.episode import controller_for
 
 
@@ -83,29 +84,46 @@ def test_the_compiled_pair_query_handles_a_spread_out_swarm():
     assert list(zip(near.src.tolist(), near.dst.tolist(), strict=True)) == [(0, 1), (1, 0), (2, 3), (3, 2)]
 
 
-def _scene(rng: np.random.Generator, n: int, size: float) -> tuple:
-    """Robots, some overlapping each other, one against the west wall facing it, and every pair within
-    0.3 m as candidate circles."""
-    pos = rng.uniform(0.0, size, (n, 2))
-    pos[: n // 4] = rng.uniform(0.0, 0.05, (n // 4, 2)) + pos[n // 4 : n // 2]
+def _ir_scene(rng: np.random.Generator, n: int, size: float) -> tuple:
+    """Robots and cylinders, a quarter of the robots overlapping others, one against the west wall facing
+    it, some facing along the axes, with their pair query at the simulator's radius."""
+    n_objects = max(1, n // 4)
+    centres = rng.uniform(0.0, size, (n + n_objects, 2))
+    centres[: n // 4] = rng.uniform(0.0, 0.05, (n // 4, 2)) + centres[n // 4 : n // 2]
+    centres[n : n + n_objects // 2] = centres[n // 2 : n // 2 + n_objects // 2] + rng.uniform(0.08, 0.1, 2)
     heading = rng.uniform(-np.pi, np.pi, n)
     heading[1:4] = [0.0, np.pi / 2, -np.pi / 2]
-    pos[0], heading[0] = (0.0, size / 2), np.pi
-    position, facing = pos[:, 0] + 1j * pos[:, 1], np.exp(1j * heading)
-    gap = np.abs(position[:, None] - position[None, :])
-    viewer, target = np.nonzero((gap < 0.3) & ~np.eye(n, dtype=bool))
-    radius = rng.uniform(0.03, 0.06, len(viewer))
-    return position, facing, size, viewer, position[target], radius
+    centres[0], heading[0] = (0.0, size / 2), np.pi
+    radius = np.concatenate((np.full(n, 0.0375), rng.uniform(0.03, 0.06, n_objects)))
+    near = neighbours.Neighbours(centres, 0.4)
+    return near.points[:n], np.exp(1j * heading), size, near, proximity.REACH + 0.06, radius
 
 
 @pytest.mark.parametrize(("n", "size"), [(4, 1.5), (12, 1.5), (100, 5.0), (400, 10.0)])
-def test_the_compiled_ray_kernel_equals_the_numpy_reference(n, size):
+@pytest.mark.parametrize("noise", [0.0, 0.05])
+def test_the_compiled_ir_kernel_equals_the_numpy_path(monkeypatch, n, size, noise):
     rng = np.random.default_rng(n)
     for _ in range(5):
-        scene = _scene(rng, n, size)
-        reference = proximity.free_distance_numpy(*scene)
-        assert (reference == 0.0).any() and np.isfinite(reference).all()
-        assert np.array_equal(proximity._free_distance_compiled(*scene), reference)
+        scene = _ir_scene(rng, n, size)
+        gain = 1.0 + 0.05 * rng.standard_normal((n, 8))
+        readings = []
+        for enabled in (True, False):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            readings.append(proximity.sense(*scene, gain, noise, np.random.default_rng(7)))
+        compiled_, reference = readings
+        assert (reference > 0.5).any() and (reference < 0.1).any()
+        assert np.array_equal(compiled_, reference)
+
+
+def test_the_compiled_ir_lookup_equals_numpys_interp():
+    rng = np.random.default_rng(8)
+    table = epuck.IR_TABLE_DISTANCE
+    distances = np.concatenate((
+        rng.uniform(-0.01, 0.1, 20_000), table, np.nextafter(table, 1.0), np.nextafter(table, -1.0),
+        [np.inf, -np.inf, -0.0, np.nan],
+    ))
+    ours = np.array([proximity._raw_value_compiled(d) for d in distances])
+    assert np.array_equal(ours, proximity.raw_value(distances), equal_nan=True)
 
 
 @pytest.mark.parametrize("k", [0, 1, 4, 20])
@@ -126,7 +144,8 @@ def test_the_compiled_radio_summary_equals_the_numpy_reference(k):
     assert np.array_equal(observation._radio_summary_compiled(*args), reference)
 
 
-def test_the_compiled_floor_kernel_equals_the_numpy_reference(monkeypatch):
+@pytest.mark.parametrize("noise", [0.0, 0.2])
+def test_the_compiled_ground_kernel_equals_the_numpy_path(monkeypatch, noise):
     config = swarm_env.scenario_config("Transport-v0")
     zones = ZoneMap((*config.zones, ZoneConfig("strip", "rect", (2.5, 0.3), size=(5.0, 0.6), reflectance=0.2)), 0.9)
     rng = np.random.default_rng(0)
@@ -135,11 +154,68 @@ def test_the_compiled_floor_kernel_equals_the_numpy_reference(monkeypatch):
     position[:100] = 4.25 + 0.75j + 0.5 * np.exp(1j * rng.uniform(0, 2 * np.pi, 100))
     facing = np.exp(1j * rng.uniform(-np.pi, np.pi, n))
     collars = np.column_stack((position[100:110].real, position[100:110].imag)) + rng.normal(0, 0.03, (10, 2))
-    compiled_ = ground.floor_under(position, facing, zones, collars, 0.06)
-    monkeypatch.setattr(compiled, "ENABLED", False)
-    reference = ground.floor_under(position, facing, zones, collars, 0.06)
-    assert len(np.unique(reference)) == 5, "floor, three zones and collars all appear"
+    readings = []
+    for enabled in (True, False):
+        monkeypatch.setattr(compiled, "ENABLED", enabled)
+        readings.append(ground.sense(position, facing, zones, collars, 0.06, noise, np.random.default_rng(1)))
+    compiled_, reference = readings
+    if noise:
+        assert (reference == 0.0).any() and (reference == 1.0).any()
+    else:
+        assert len(np.unique(reference)) == 5, "floor, three zones and collars all appear"
     assert np.array_equal(compiled_, reference)
+
+
+@pytest.mark.parametrize(("gps_sigma", "compass_sigma"), [(0.0, 0.0), (0.02, 0.0), (0.0, 0.05), (0.5, 0.05)])
+def test_the_compiled_gps_and_compass_equal_the_numpy_path(monkeypatch, gps_sigma, compass_sigma):
+    rng = np.random.default_rng(2)
+    pos = rng.uniform(-0.5, 2.0, (300, 2))
+    heading = np.concatenate((rng.uniform(-4 * np.pi, 4 * np.pi, 296), [np.pi, -np.pi, 0.0, 3 * np.pi]))
+    readings = []
+    for enabled in (True, False):
+        monkeypatch.setattr(compiled, "ENABLED", enabled)
+        generator = np.random.default_rng(3)
+        readings.append((*navigation.read(pos, heading, gps_sigma, compass_sigma, generator, (-1.5, 3.0)), generator))
+    (gps, compass, after), (gps_ref, compass_ref, after_ref) = readings
+    assert np.array_equal(gps, gps_ref) and np.array_equal(compass, compass_ref)
+    assert after.random() == after_ref.random(), "both paths take the same number of draws"
+    if gps_sigma == 0.5:
+        assert (gps_ref == -1.5).any() and (gps_ref == 3.0).any()
+
+
+def test_the_compiled_odometry_equals_the_numpy_reference(monkeypatch):
+    rng = np.random.default_rng(4)
+    n = 50
+    pos_before, pos, gps_before, gps = (rng.normal(0.0, 1.0, (n, 2)) for _ in range(4))
+    powered = rng.random(n) < 0.7
+    totals = []
+    for enabled in (True, False):
+        monkeypatch.setattr(compiled, "ENABLED", enabled)
+        distance, gps_distance = np.full(n, 2.0), np.full(n, 3.0)
+        odometry.advance(pos_before, pos, gps_before, gps, powered, distance, gps_distance)
+        totals.append((distance, gps_distance))
+    (distance, gps_distance), (distance_ref, gps_distance_ref) = totals
+    assert (gps_distance_ref == 3.0).sum() == (~powered).sum() and (distance_ref > 2.0).all()
+    assert np.array_equal(distance, distance_ref) and np.array_equal(gps_distance, gps_distance_ref)
+
+
+def test_the_compiled_packing_motion_and_wander_reward_equal_their_numpy_references():
+    rng = np.random.default_rng(6)
+    n = 40
+    gps, compass = rng.uniform(-1.5, 3.0, (n, 2)), rng.uniform(-np.pi, np.pi, n)
+    wheels_, ir, payload = rng.uniform(-1.0, 1.0, (n, 2)), rng.random((n, 8)), rng.normal(0.0, 1.0, (n, 6))
+    wheels_[:5] = [[1.0, 1.0], [-1.0, 1.0], [0.0, -0.0], [-0.3, -0.7], [0.25, 0.25]]
+    powered = rng.random(n) < 0.7
+    powered[3] = False
+    packed = radio.pack_numpy(gps, compass, wheels_, ir, payload)
+    assert np.array_equal(radio._pack_compiled(gps, compass, wheels_, ir, payload), packed)
+    assert np.array_equal(packed[:, radio.IR], ir) and np.array_equal(packed[:, radio.PAYLOAD_START :], payload)
+    motion = actuators.body_motion_numpy(wheels_, 0.13, 0.052)
+    assert all(np.array_equal(a, b) for a, b in zip(actuators._body_motion_compiled(wheels_, 0.13, 0.052), motion,
+                                                     strict=True))
+    reward = wander.fitness_numpy(wheels_, ir, powered)
+    assert np.signbit(reward[3]) and (reward[powered] != 0).all()
+    assert np.array_equal(wander._fitness_compiled(wheels_, ir, powered).view(np.uint64), reward.view(np.uint64))
 
 
 def test_the_compiled_impulse_sums_equal_the_numpy_reference():
@@ -283,11 +359,9 @@ def test_a_bad_switch_value_is_refused_by_name(monkeypatch, value):
         compiled._enabled()
 
 
-def test_the_compiled_remainder_equals_numpys_for_the_compass_turns():
-    from swarm_env.diagnosis import _remainder
-
+def test_the_compiled_remainder_equals_numpys_for_turns_and_headings():
     rng = np.random.default_rng(5)
     turns = np.concatenate((rng.uniform(-20.0, 20.0, 20000), np.arange(-6, 7) * np.pi, [0.0, -0.0, 1e-300, -1e-300]))
     reference = np.remainder(turns + np.pi, 2.0 * np.pi)
-    ours = np.array([_remainder(t + np.pi, 2.0 * np.pi) for t in turns])
+    ours = np.array([compiled.remainder(t + np.pi, 2.0 * np.pi) for t in turns])
     assert ours.tobytes() == reference.tobytes()

@@ -97,7 +97,7 @@ def test_gain_spread_makes_sensors_differ(quiet):
 
 
 def test_each_ray_stops_at_its_nearest_wall_or_circle():
-    """free_distance against a brute-force minimum over every candidate circle, many robots at once."""
+    """free_distance_numpy against a brute-force minimum over every candidate circle, many robots at once."""
     rng = np.random.default_rng(4)
     n, arena = 30, 1.0
     position = rng.uniform(0.05, 0.95, n) + 1j * rng.uniform(0.05, 0.95, n)
@@ -105,7 +105,7 @@ def test_each_ray_stops_at_its_nearest_wall_or_circle():
     viewer = np.sort(rng.integers(0, n, 200))
     centre = rng.uniform(0.0, 1.0, 200) + 1j * rng.uniform(0.0, 1.0, 200)
     radius = rng.uniform(0.01, 0.05, 200)
-    got = proximity.free_distance(position, facing, arena, viewer, centre, radius)
+    got = proximity.free_distance_numpy(position, facing, arena, viewer, centre, radius)
     origin, direction = proximity.sensor_rays(position, facing)
     expected = proximity.wall_distance(origin, direction, arena)
     for p in range(len(viewer)):

@@ -81,7 +81,6 @@ def test_the_pair_query_finds_every_pair_within_range_sorted(n):
     expected = sorted((i, j) for i, j in zip(*np.nonzero(d <= 0.4), strict=True) if i != j)
     assert list(zip(near.src.tolist(), near.dst.tolist(), strict=True)) == expected
     assert near.dist == pytest.approx(d[near.src, near.dst])
-    assert np.array_equal(near.starts + near.counts, np.cumsum(np.bincount(near.src, minlength=n)))
 
 
 def test_presets_use_the_thesis_layouts():

@@ -52,7 +52,7 @@ class World:
         self.robot_rows = rows_index(self.table.rows[: self.n_robots])
         self.control_rows = rows_index(self.table.rows[self.n_robots : 2 * self.n_robots])
         self.object_rows = rows_index(self.table.rows[2 * self.n_robots :])
-        self.table.read()
+        self._read()
 
     def _add_walls(self) -> None:
         size, r = self.arena_size, WALL_RADIUS
@@ -125,9 +125,21 @@ class World:
     def object_pos(self) -> np.ndarray:
         return self.table.positions(self.object_rows)
 
+    @property
+    def robot_facing(self) -> np.ndarray:
+        """``exp(i * heading)`` of each robot, complex (N,): computed once per physics step, since both
+        the drive and the sensors need it."""
+        if self._facing is None:
+            self._facing = np.exp(1j * self.robot_angle)
+        return self._facing
+
+    def _read(self) -> None:
+        self.table.read()
+        self._facing: np.ndarray | None = None
+
     def drive(self, speed: np.ndarray, turn_rate: np.ndarray) -> None:
         """Command every robot's forward speed (m/s) and turn rate (rad/s, positive to the right)."""
-        velocity = speed * np.exp(1j * self.robot_angle)
+        velocity = speed * self.robot_facing
         self.table.write_motion(self.control_rows, velocity.real, velocity.imag, turn_rate)
 
     def release(self, robots: np.ndarray) -> None:
@@ -146,7 +158,7 @@ class World:
         sub_dt = dt / substeps
         for _ in range(substeps):
             self.space.step(sub_dt)
-        self.table.read()
+        self._read()
 
     def contact_force(self, dt: float) -> np.ndarray:
         """Total contact force on each robot over the last pymunk step of length ``dt``, newtons."""

@@ -3,13 +3,16 @@
 A command of 1 drives a wheel forward at the e-puck's top speed (13 cm/s,
 1000 e-puck units). The forward speed is the mean wheel speed and the turn
 rate ``(v_left - v_right) / axle`` (positive turns right, as headings do in
-swarm_env's frame, see ``epuck``).
+swarm_env's frame, see ``epuck``). :func:`body_motion` runs as a compiled
+kernel equal bit for bit to :func:`body_motion_numpy` (``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.errors import ConfigError
 
 
@@ -27,7 +30,26 @@ def check_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
 
 def body_motion(commands: np.ndarray, max_speed: float, axle: float) -> tuple[np.ndarray, np.ndarray]:
     """Forward speed (m/s) and turn rate (rad/s) for wheel commands (N, 2)."""
+    if compiled.ENABLED:
+        return _body_motion_compiled(commands, float(max_speed), float(axle))
+    return body_motion_numpy(commands, max_speed, axle)
+
+
+def body_motion_numpy(commands: np.ndarray, max_speed: float, axle: float) -> tuple[np.ndarray, np.ndarray]:
+    """The numpy reference of :func:`body_motion`."""
     wheel = commands * max_speed
     speed = 0.5 * (wheel[:, 0] + wheel[:, 1])
     turn_rate = (wheel[:, 0] - wheel[:, 1]) / axle
+    return speed, turn_rate
+
+
+@numba.njit(cache=True)
+def _body_motion_compiled(commands: np.ndarray, max_speed: float, axle: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`body_motion_numpy` as one loop over robots."""
+    n = commands.shape[0]
+    speed, turn_rate = np.empty(n), np.empty(n)
+    for i in range(n):
+        left, right = commands[i, 0] * max_speed, commands[i, 1] * max_speed
+        speed[i] = 0.5 * (left + right)
+        turn_rate[i] = (left - right) / axle
     return speed, turn_rate

@@ -27,6 +27,28 @@ from swarm_env.neighbours import Neighbours, ragged_members
 from swarm_env.robot.navigation import wrap_angle
 
 
+def sense(
+    n_robots: int,
+    heading: np.ndarray,
+    near: Neighbours,
+    radius: np.ndarray,
+    red: np.ndarray,
+    view_range: float,
+    half_fov: float,
+) -> np.ndarray:
+    """The camera's observation slots, (N, 3): 1 when a red blob is seen (else 0), its bearing over the
+    half field of view, and its apparent width over the whole field of view, at most 1 (all 0 when
+    nothing is seen, and at once when the arena has no red cylinder)."""
+    if len(red) == 0:
+        return np.zeros((n_robots, 3))
+    seen, bearing, width = detect(n_robots, heading, near, radius, red, view_range, half_fov)
+    readings = np.empty((n_robots, 3))
+    readings[:, 0] = seen
+    readings[:, 1] = bearing / half_fov
+    readings[:, 2] = np.minimum(width / (2 * half_fov), 1.0)
+    return readings
+
+
 def detect(
     n_robots: int,
     heading: np.ndarray,

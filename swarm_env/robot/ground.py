@@ -6,8 +6,8 @@ reflectance, so sensors tell them apart) or the black collar around a
 container's base (thesis 6.1), which is darkest and wins over zones. Additive
 Gaussian noise follows; the reading saturates to [0, 1].
 
-:func:`floor_under` runs a compiled kernel equal bit for bit to its numpy
-reference, :func:`sensor_points` then :func:`reflectance`
+:func:`sense` runs a compiled kernel equal bit for bit to its numpy path,
+:func:`sensor_points`, :func:`reflectance` and :func:`read`
 (``swarm_env/compiled.py``).
 """
 
@@ -25,6 +25,29 @@ SENSOR_OFFSET = epuck.GROUND_FORWARD + 1j * epuck.GROUND_RIGHT
 """Ground-sensor points in the robot frame (forward + i * right)."""
 
 
+def sense(
+    position: np.ndarray,
+    facing: np.ndarray,
+    zones: ZoneMap,
+    collar_centres: np.ndarray,
+    collar_radius: float,
+    noise: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Readings of every robot's ground sensors, (N, 3): :func:`floor_under`, then :func:`read`.
+
+    The compiled kernel, unless ``SWARM_ENV_COMPILED=0``; both draw the same noise.
+    """
+    if compiled.ENABLED:
+        draws = rng.standard_normal((len(position), epuck.N_GROUND)) if noise > 0.0 else np.zeros((0, epuck.N_GROUND))
+        is_circle, centre, half, radius = zones.geometry
+        return _sense_compiled(
+            position, facing, is_circle, centre, half, radius, zones.reflectance, collar_centres, float(collar_radius),
+            draws, float(noise),
+        )
+    return read(floor_under(position, facing, zones, collar_centres, collar_radius), noise, rng)
+
+
 def floor_under(
     position: np.ndarray, facing: np.ndarray, zones: ZoneMap, collar_centres: np.ndarray, collar_radius: float
 ) -> np.ndarray:
@@ -32,16 +55,11 @@ def floor_under(
 
     ``position`` and ``facing`` are complex (N,): centre and ``exp(i heading)``.
     """
-    if compiled.ENABLED:
-        is_circle, centre, half, radius = zones.geometry
-        return _floor_under_compiled(
-            position, facing, is_circle, centre, half, radius, zones.reflectance, collar_centres, float(collar_radius)
-        )
     return reflectance(sensor_points(position, facing), zones, collar_centres, collar_radius)
 
 
 @numba.njit(cache=True)
-def _floor_under_compiled(
+def _sense_compiled(
     position: np.ndarray,
     facing: np.ndarray,
     is_circle: np.ndarray,
@@ -51,8 +69,11 @@ def _floor_under_compiled(
     table: np.ndarray,
     collar_centres: np.ndarray,
     collar_radius: float,
+    draws: np.ndarray,
+    noise: float,
 ) -> np.ndarray:
-    """:func:`sensor_points` and :func:`reflectance` as one loop over sensor points."""
+    """:func:`sensor_points`, :func:`reflectance` and :func:`read` as one loop over sensor points
+    (``draws`` holds the standard normal draws, empty when ``noise`` is 0)."""
     n, n_sensors, n_zones = position.shape[0], SENSOR_OFFSET.shape[0], is_circle.shape[0]
     out = np.empty((n, n_sensors))
     collar_squared = collar_radius**2
@@ -75,7 +96,9 @@ def _floor_under_compiled(
                 if dx * dx + dy * dy <= collar_squared:
                     value = epuck.COLLAR_REFLECTANCE
                     break
-            out[i, s] = value
+            if noise > 0.0:
+                value = value + noise * draws[i, s]
+            out[i, s] = min(max(value, 0.0), 1.0)
     return out
 
 

@@ -11,8 +11,8 @@ observation lies in [0, 1] (1 = touching).
 Rays are cast against circles and the four walls, not with pymunk's own
 ray queries, which are 10-28x slower (DESIGN.md). Points and directions are
 complex numbers ``x + iy``, so a rotation by the heading is one
-multiplication. :func:`free_distance` runs a compiled kernel that repeats
-the numpy reference :func:`free_distance_numpy` operation for operation
+multiplication. :func:`sense` runs a compiled kernel that repeats its numpy
+path (:func:`free_distance_numpy`, then :func:`read`) operation for operation
 (``swarm_env/compiled.py``); at a dozen robots it is some 30 times faster.
 """
 
@@ -23,6 +23,7 @@ import numpy as np
 
 from swarm_env import compiled
 from swarm_env.compiled import cmul
+from swarm_env.neighbours import Neighbours
 from swarm_env.robot import epuck
 
 SENSOR_OFFSET = epuck.IR_FORWARD + 1j * epuck.IR_RIGHT
@@ -73,40 +74,48 @@ def circle_distance(
     return np.where(c <= 0.0, 0.0, np.where((disc >= 0.0) & (t >= 0.0), t, np.inf))
 
 
-def free_distance(
+def sense(
     position: np.ndarray,
     facing: np.ndarray,
     arena_size: float,
-    viewer: np.ndarray,
-    centre: np.ndarray,
+    near: Neighbours,
+    reach: float,
     radius: np.ndarray,
+    gain: np.ndarray,
+    relative_noise: float,
+    rng: np.random.Generator,
 ) -> np.ndarray:
-    """Distance along each of the N x 8 rays to the nearest wall or candidate circle.
+    """Every robot's eight normalised readings, (N, 8): its rays against the walls and against the bodies
+    ``near`` pairs it with within ``reach``, through the lookup table, the gains and the noise.
 
-    ``viewer[p]`` sees the circle ``(centre[p], radius[p])`` (complex
-    centres). The compiled kernel, unless ``SWARM_ENV_COMPILED=0``.
+    ``position`` and ``facing`` are the N robots' complex centres and
+    ``exp(i heading)``; the robots are ``near``'s first N bodies and
+    ``radius`` holds every body's radius. The compiled kernel, unless
+    ``SWARM_ENV_COMPILED=0``; both draw the same noise.
     """
+    n = len(position)
     if compiled.ENABLED:
-        return _free_distance_compiled(position, facing, float(arena_size), viewer, centre, radius)
-    return free_distance_numpy(position, facing, arena_size, viewer, centre, radius)
+        noise = rng.standard_normal((n, epuck.N_IR)) if relative_noise > 0.0 else np.zeros((0, epuck.N_IR))
+        return _sense_compiled(
+            position, facing, float(arena_size), near.src, near.dst, near.dist, float(reach), near.points, radius,
+            gain, noise, float(relative_noise),
+        )
+    close = np.flatnonzero((near.src < n) & (near.dist <= reach))
+    target = near.dst[close]
+    free = free_distance_numpy(position, facing, arena_size, near.src[close], near.points[target], radius[target])
+    return read(free, gain, relative_noise, rng)
 
 
 @numba.njit(cache=True)
-def _free_distance_compiled(
-    position: np.ndarray,
-    facing: np.ndarray,
-    arena_size: float,
-    viewer: np.ndarray,
-    centre: np.ndarray,
-    radius: np.ndarray,
-) -> np.ndarray:
-    """:func:`free_distance_numpy` as one loop over rays and one over candidate circles."""
-    n, n_rays = position.shape[0], SENSOR_OFFSET.shape[0]
-    dist = np.empty((n, n_rays))
-    origins = np.empty((n, n_rays), dtype=np.complex128)
-    directions = np.empty((n, n_rays), dtype=np.complex128)
+def _walls(position: np.ndarray, facing: np.ndarray, arena_size: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`sensor_rays` and :func:`wall_distance` as one loop: the rays' free lengths to the walls, origins
+    and directions."""
+    n = position.shape[0]
+    dist = np.empty((n, epuck.N_IR))
+    origins = np.empty((n, epuck.N_IR), dtype=np.complex128)
+    directions = np.empty((n, epuck.N_IR), dtype=np.complex128)
     for i in range(n):
-        for s in range(n_rays):
+        for s in range(epuck.N_IR):
             origin = origins[i, s] = position[i] + cmul(facing[i], SENSOR_OFFSET[s])
             direction = directions[i, s] = cmul(facing[i], SENSOR_DIRECTION[s])
             along_x = np.inf
@@ -116,19 +125,88 @@ def _free_distance_compiled(
             if direction.imag != 0:
                 along_y = ((arena_size if direction.imag > 0 else 0.0) - origin.imag) / direction.imag
             dist[i, s] = max(min(along_x, along_y), 0.0)
-    for p in range(viewer.shape[0]):
-        i = viewer[p]
-        for s in range(n_rays):
-            w = centre[p] - origins[i, s]
-            b = cmul(w, directions[i, s].conjugate()).real
-            c = w.real * w.real + w.imag * w.imag - radius[p] * radius[p]
-            disc = b * b - c
-            t = b - np.sqrt(max(disc, 0.0))
-            if c <= 0.0:
-                dist[i, s] = 0.0
-            elif disc >= 0.0 and t >= 0.0 and t < dist[i, s]:
-                dist[i, s] = t
+    return dist, origins, directions
+
+
+@numba.njit(inline="always")
+def _shorten(
+    dist: np.ndarray, origins: np.ndarray, directions: np.ndarray, i: int, centre: complex, radius: float
+) -> None:
+    """Cut robot ``i``'s rays at the circle ``(centre, radius)`` (:func:`circle_distance`, then the minimum)."""
+    for s in range(epuck.N_IR):
+        w = centre - origins[i, s]
+        b = cmul(w, directions[i, s].conjugate()).real
+        c = w.real * w.real + w.imag * w.imag - radius * radius
+        disc = b * b - c
+        t = b - np.sqrt(max(disc, 0.0))
+        if c <= 0.0:
+            dist[i, s] = 0.0
+        elif disc >= 0.0 and t >= 0.0 and t < dist[i, s]:
+            dist[i, s] = t
+
+
+@numba.njit(cache=True)
+def _sense_compiled(
+    position: np.ndarray,
+    facing: np.ndarray,
+    arena_size: float,
+    src: np.ndarray,
+    dst: np.ndarray,
+    pair_dist: np.ndarray,
+    reach: float,
+    points: np.ndarray,
+    radius: np.ndarray,
+    gain: np.ndarray,
+    noise: np.ndarray,
+    relative_noise: float,
+) -> np.ndarray:
+    """:func:`sense`'s numpy path as loops: the free lengths over the pairs within ``reach``, then each
+    reading as :func:`read` computes it (``noise`` holds the standard normal draws, empty when
+    ``relative_noise`` is 0)."""
+    n = position.shape[0]
+    dist, origins, directions = _walls(position, facing, arena_size)
+    for p in range(src.shape[0]):
+        i = src[p]
+        if i < n and pair_dist[p] <= reach:
+            _shorten(dist, origins, directions, i, points[dst[p]], radius[dst[p]])
+    for i in range(n):
+        for s in range(epuck.N_IR):
+            value = _raw_value_compiled(dist[i, s]) * gain[i, s]
+            if relative_noise > 0.0:
+                value *= 1.0 + relative_noise * noise[i, s]
+            dist[i, s] = min(max(value, 0.0), epuck.IR_MAX_VALUE) / epuck.IR_MAX_VALUE
     return dist
+
+
+@numba.njit(inline="always")
+def _raw_value_compiled(distance: float) -> float:
+    """:func:`raw_value` of one distance, as numpy's ``interp`` computes it (a binary search for the row,
+    then ``slope * (x - x_j) + y_j``, with its special cases). numba's own ``np.interp`` on a scalar cost
+    about eight times as much, most of the IR kernel's time."""
+    xs, ys = epuck.IR_TABLE_DISTANCE, epuck.IR_TABLE_VALUE
+    last = xs.shape[0] - 1
+    if np.isnan(distance):
+        return distance
+    if distance >= xs[last]:
+        return ys[last]
+    if distance < xs[0]:
+        return ys[0]
+    low, high = 0, last
+    while high - low > 1:
+        middle = (low + high) // 2
+        if xs[middle] <= distance:
+            low = middle
+        else:
+            high = middle
+    if xs[low] == distance:
+        return ys[low]
+    slope = (ys[low + 1] - ys[low]) / (xs[low + 1] - xs[low])
+    value = slope * (distance - xs[low]) + ys[low]
+    if np.isnan(value):
+        value = slope * (distance - xs[low + 1]) + ys[low + 1]
+        if np.isnan(value) and ys[low] == ys[low + 1]:
+            value = ys[low]
+    return value
 
 
 def free_distance_numpy(

@@ -3,15 +3,19 @@
 The reward is the classic obstacle-avoidance fitness of Floreano and Mondada
 (1994), so that learned wander policies have something to climb:
 ``V * (1 - sqrt(dV)) * (1 - i)`` with V the mean wheel command, dV the
-absolute wheel difference over 2, and i the strongest IR reading.
+absolute wheel difference over 2, and i the strongest IR reading. It runs
+as a compiled kernel equal bit for bit to :func:`fitness_numpy`
+(``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.config import ScenarioConfig
 
 if TYPE_CHECKING:
@@ -27,14 +31,33 @@ class WanderTask:
         self.completed = False
 
     def step(self, sim: Simulator) -> np.ndarray:
-        commands = sim.commands
-        speed = 0.5 * (commands[:, 0] + commands[:, 1])
-        turning = 0.5 * np.abs(commands[:, 0] - commands[:, 1])
-        proximity = sim.ir.max(axis=1)
-        return speed * (1.0 - np.sqrt(turning)) * (1.0 - proximity) * sim.powered
+        if compiled.ENABLED:
+            return _fitness_compiled(sim.commands, sim.ir, sim.powered)
+        return fitness_numpy(sim.commands, sim.ir, sim.powered)
 
     def info(self) -> dict[str, Any]:
         return {}
+
+
+def fitness_numpy(commands: np.ndarray, ir: np.ndarray, powered: np.ndarray) -> np.ndarray:
+    """Each robot's reward for wheel commands (N, 2) and IR readings (N, 8); 0 when unpowered."""
+    speed = 0.5 * (commands[:, 0] + commands[:, 1])
+    turning = 0.5 * np.abs(commands[:, 0] - commands[:, 1])
+    proximity = ir.max(axis=1)
+    return speed * (1.0 - np.sqrt(turning)) * (1.0 - proximity) * powered
+
+
+@numba.njit(cache=True)
+def _fitness_compiled(commands: np.ndarray, ir: np.ndarray, powered: np.ndarray) -> np.ndarray:
+    """:func:`fitness_numpy` as one loop over robots."""
+    n = commands.shape[0]
+    reward = np.empty(n)
+    for i in range(n):
+        speed = 0.5 * (commands[i, 0] + commands[i, 1])
+        turning = 0.5 * abs(commands[i, 0] - commands[i, 1])
+        proximity = ir[i].max()
+        reward[i] = speed * (1.0 - np.sqrt(turning)) * (1.0 - proximity) * powered[i]
+    return reward
 
 
 def config(**overrides: Any) -> ScenarioConfig:
