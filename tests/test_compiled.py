@@ -218,6 +218,34 @@ def test_the_compiled_packing_motion_and_wander_reward_equal_their_numpy_referen
     assert np.array_equal(wander._fitness_compiled(wheels_, ir, powered).view(np.uint64), reward.view(np.uint64))
 
 
+def test_the_compiled_command_check_finds_the_same_first_bad_entry():
+    rng = np.random.default_rng(9)
+    found = set()
+    for trial in range(300):
+        commands = rng.uniform(-1.0, 1.0, (12, 2))
+        commands[0] = [1.0, -1.0]
+        for _ in range(trial % 3):
+            commands[rng.integers(12), rng.integers(2)] = rng.choice([np.nan, np.inf, -1.0000001, 3.0])
+        bad = actuators.first_bad_numpy(commands)
+        found.add(bad)
+        assert actuators._first_bad_compiled(commands) == bad
+    assert -1 in found and len(found) > 10
+
+
+def test_the_compiled_motion_write_fills_the_buffer_as_numpy_does(monkeypatch):
+    sim = Simulator(ScenarioConfig(n_robots=5, task="wander", starts=None, arena_size=1.0))
+    sim.reset(0)
+    world, rng = sim.world, np.random.default_rng(10)
+    velocity, spin = rng.normal(0.0, 0.1, 5) + 1j * rng.normal(0.0, 0.1, 5), rng.normal(0.0, 1.0, 5)
+    buffers = []
+    for enabled in (True, False):
+        monkeypatch.setattr(compiled, "ENABLED", enabled)
+        world.table._motion[:] = np.nan
+        world.table.write_motion(world.control_rows, velocity, spin)
+        buffers.append(world.table._motion.copy())
+    assert not np.isnan(buffers[1]).any() and np.array_equal(buffers[0], buffers[1])
+
+
 def test_the_compiled_impulse_sums_equal_the_numpy_reference():
     rng = np.random.default_rng(0)
     tracked = rng.choice(np.arange(1000, 2000), 40, replace=False)

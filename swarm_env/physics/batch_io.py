@@ -118,23 +118,24 @@ class BodyTable:
     def angles(self, rows: np.ndarray | slice) -> np.ndarray:
         return self.state[rows, self._angle]
 
-    def write_motion(
-        self,
-        rows: np.ndarray | slice,
-        velocity_x: np.ndarray,
-        velocity_y: np.ndarray,
-        angular_velocity: np.ndarray,
-    ) -> None:
-        """Set the velocity of the bodies at ``rows``; every other body keeps its own.
+    def write_motion(self, rows: np.ndarray, velocity: np.ndarray, angular_velocity: np.ndarray) -> None:
+        """Set the velocity (complex ``vx + i vy``) and angular velocity of the bodies at ``rows`` (an
+        integer array); every other body keeps its own.
 
         The whole space is written in one call, so the other rows are filled
-        from the last :meth:`read`, which must be current.
+        from the last :meth:`read`, which must be current. The motion buffer
+        is filled by a compiled kernel unless ``SWARM_ENV_COMPILED=0`` (both
+        only copy values).
         """
-        motion = self._motion
-        motion[:, self._motion_vel.start : self._motion_angvel + 1] = self.state[:, self._vel.start : self._angvel + 1]
-        motion[rows, self._motion_vel.start] = velocity_x
-        motion[rows, self._motion_vel.start + 1] = velocity_y
-        motion[rows, self._motion_angvel] = angular_velocity
+        motion, state = self._motion, self.state
+        start, state_start = self._motion_vel.start, self._vel.start
+        if compiled.ENABLED:
+            _fill_motion_compiled(motion, state, start, state_start, rows, velocity, angular_velocity)
+        else:
+            motion[:, start : start + 3] = state[:, state_start : state_start + 3]
+            motion[rows, start] = velocity.real
+            motion[rows, start + 1] = velocity.imag
+            motion[rows, start + 2] = angular_velocity
         pb.set_space_bodies(self._space, _MOTION, self._write_buffer)
 
     def contact_impulses(self) -> np.ndarray:
@@ -157,6 +158,27 @@ class BodyTable:
             return 0.0
         depth = np.where(np.arange(2)[None, :] < ints[:, None], -floats, 0.0)
         return float(depth.max())
+
+
+@numba.njit(cache=True)
+def _fill_motion_compiled(
+    motion: np.ndarray,
+    state: np.ndarray,
+    start: int,
+    state_start: int,
+    rows: np.ndarray,
+    velocity: np.ndarray,
+    angular_velocity: np.ndarray,
+) -> None:
+    """:meth:`BodyTable.write_motion`'s buffer fill: every body's velocity and angular velocity from
+    ``state``, then the commanded ones at ``rows``."""
+    for body in range(motion.shape[0]):
+        for column in range(3):
+            motion[body, start + column] = state[body, state_start + column]
+    for k in range(rows.shape[0]):
+        motion[rows[k], start] = velocity[k].real
+        motion[rows[k], start + 1] = velocity[k].imag
+        motion[rows[k], start + 2] = angular_velocity[k]
 
 
 def impulse_sums_numpy(

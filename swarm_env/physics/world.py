@@ -50,7 +50,7 @@ class World:
         object_bodies = self._add_objects(objects, object_positions)
         self.table = BodyTable(self.space, robot_bodies + control_bodies + object_bodies)
         self.robot_rows = rows_index(self.table.rows[: self.n_robots])
-        self.control_rows = rows_index(self.table.rows[self.n_robots : 2 * self.n_robots])
+        self.control_rows = self.table.rows[self.n_robots : 2 * self.n_robots]
         self.object_rows = rows_index(self.table.rows[2 * self.n_robots :])
         self._read()
 
@@ -140,7 +140,7 @@ class World:
     def drive(self, speed: np.ndarray, turn_rate: np.ndarray) -> None:
         """Command every robot's forward speed (m/s) and turn rate (rad/s, positive to the right)."""
         velocity = speed * self.robot_facing
-        self.table.write_motion(self.control_rows, velocity.real, velocity.imag, turn_rate)
+        self.table.write_motion(self.control_rows, velocity, turn_rate)
 
     def release(self, robots: np.ndarray) -> None:
         """Unpower robots' motors: they stop, and resist pushing with ``robot.unpowered_hold`` of the motor force.
