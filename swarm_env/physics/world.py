@@ -114,18 +114,6 @@ class World:
         return bodies
 
     @property
-    def robot_pos(self) -> np.ndarray:
-        return self.table.positions(self.robot_rows)
-
-    @property
-    def robot_angle(self) -> np.ndarray:
-        return self.table.angles(self.robot_rows)
-
-    @property
-    def object_pos(self) -> np.ndarray:
-        return self.table.positions(self.object_rows)
-
-    @property
     def robot_facing(self) -> np.ndarray:
         """``exp(i * heading)`` of each robot, complex (N,): computed once per physics step, since both
         the drive and the sensors need it."""
@@ -134,7 +122,13 @@ class World:
         return self._facing
 
     def _read(self) -> None:
-        self.table.read()
+        """Read every body from the space: the robots' positions (N, 2) and headings (N,), the objects'
+        positions (M, 2), as views of the table's new rows."""
+        table = self.table
+        table.read()
+        self.robot_pos = table.positions(self.robot_rows)
+        self.robot_angle = table.angles(self.robot_rows)
+        self.object_pos = table.positions(self.object_rows)
         self._facing: np.ndarray | None = None
 
     def drive(self, speed: np.ndarray, turn_rate: np.ndarray) -> None:
