@@ -120,9 +120,8 @@ CONTACT_SLACK = 0.025
 """A pusher touching the container sits about this much ahead of its slot (the slot keeps a 1 cm gap)."""
 
 
-_SAID = [messages.X, messages.Y, messages.TX, messages.TY, messages.PEER, messages.READY, messages.LAG,
-         messages.SEEN, messages.LANE]
-"""The payload columns a finder or partner fills, in the order :meth:`PairTransporter._command` stacks them."""
+_SAID = slice(messages.X, messages.LANE + 1)
+"""The payload columns a finder or partner fills: x, y, tx, ty, peer, ready, lag, seen and lane."""
 
 
 def _front_contact(ir: np.ndarray) -> np.ndarray:
@@ -494,9 +493,14 @@ class PairTransporter:
         talking = np.flatnonzero(finder | partner)
         if len(talking):
             pushing = self.state[talking] == PUSH
-            payload[np.ix_(talking, _SAID)] = np.column_stack((
-                self.target[talking], goal[talking], self.peer[talking], self.ready[talking] | pushing,
-                np.where(pushing, self.lag[talking], 0.0), self.sees[talking], self.lane[talking],
-            ))
+            said = np.empty((len(talking), _SAID.stop - _SAID.start))
+            said[:, 0:2] = self.target[talking]
+            said[:, 2:4] = goal[talking]
+            said[:, 4] = self.peer[talking]
+            said[:, 5] = self.ready[talking] | pushing
+            said[:, 6] = np.where(pushing, self.lag[talking], 0.0)
+            said[:, 7] = self.sees[talking]
+            said[:, 8] = self.lane[talking]
+            payload[talking, _SAID] = said
         return Command(wheels=command, payload=payload)
 
