@@ -37,8 +37,8 @@ def sense(
     half_fov: float,
 ) -> np.ndarray:
     """The camera's observation slots, (N, 3): 1 when a red blob is seen (else 0), its bearing over the
-    half field of view, and its apparent width over the whole field of view, at most 1 (all 0 when
-    nothing is seen, and at once when the arena has no red cylinder)."""
+    half field of view, and its apparent width over the whole field of view, at most 1. All three are 0
+    for a robot that sees nothing; an arena without red cylinders skips the detection."""
     if len(red) == 0:
         return np.zeros((n_robots, 3))
     seen, bearing, width = detect(n_robots, heading, near, radius, red, view_range, half_fov)

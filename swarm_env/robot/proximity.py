@@ -13,7 +13,7 @@ ray queries, which are 10-28x slower (DESIGN.md). Points and directions are
 complex numbers ``x + iy``, so a rotation by the heading is one
 multiplication. :func:`sense` runs a compiled kernel that repeats its numpy
 path (:func:`free_distance_numpy`, then :func:`read`) operation for operation
-(``swarm_env/compiled.py``); at a dozen robots it is some 30 times faster.
+(``swarm_env/compiled.py``); at a dozen robots it is some 20 times faster.
 """
 
 from __future__ import annotations
@@ -181,8 +181,8 @@ def _sense_compiled(
 @numba.njit(inline="always")
 def _raw_value_compiled(distance: float) -> float:
     """:func:`raw_value` of one distance, as numpy's ``interp`` computes it (a binary search for the row,
-    then ``slope * (x - x_j) + y_j``, with its special cases). numba's own ``np.interp`` on a scalar cost
-    about eight times as much, most of the IR kernel's time."""
+    then ``slope * (x - x_j) + y_j``, with its special cases). With numba's own ``np.interp`` on each
+    scalar the kernel took about ten times as long (43 against 4 us at 12 robots)."""
     xs, ys = epuck.IR_TABLE_DISTANCE, epuck.IR_TABLE_VALUE
     last = xs.shape[0] - 1
     if np.isnan(distance):
