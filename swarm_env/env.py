@@ -122,25 +122,38 @@ class SwarmParallelEnv(ParallelEnv):
         return {a: obs[self._index[a]] for a in agents}
 
     def _infos(self, agents: list[str] | None = None) -> dict[str, dict[str, Any]]:
+        """Each agent's info dict: its fault (if any), detection state and events, and ground truth.
+
+        Arrays are turned into Python scalars once per step (``tolist``), not
+        once per agent and field, which made this the dict API's main cost.
+        """
         agents = self.agents if agents is None else agents
         truth = self.sim.ground_truth()
         task = self.sim.task.info()
         faults = {f["robot"]: f for f in truth["faults"]}
-        events = [e.row() for e in self.sim.step_events]
-        announced = self.sim.detector.announced if self.sim.detector is not None else np.zeros(len(self._index), bool)
+        involved: dict[int, list[dict[str, Any]]] = {}
+        for event in self.sim.step_events:
+            row = event.row()
+            for robot in {row["robot"], row["by"]}:
+                involved.setdefault(robot, []).append(row)
+        detector = self.sim.detector
+        announced = (detector.announced if detector is not None else np.zeros(len(self._index), bool)).tolist()
+        distance, energy_used, powered = (truth[key].tolist() for key in ("distance", "energy_used", "powered"))
+        dropped, relayed = truth["inbox_dropped"].tolist(), truth["inbox_relayed"].tolist()
+        pose = truth["pose"]
         out = {}
         for agent in agents:
             i = self._index[agent]
             out[agent] = {
                 "fault": faults.get(i),
-                "announced_faulty": bool(announced[i]),
-                "detection_events": [e for e in events if i in (e["robot"], e["by"])],
-                "true_pose": truth["pose"][i],
-                "true_distance": float(truth["distance"][i]),
-                "energy_used": float(truth["energy_used"][i]),
-                "powered": bool(truth["powered"][i]),
-                "inbox_dropped": int(truth["inbox_dropped"][i]),
-                "inbox_relayed": int(truth["inbox_relayed"][i]),
+                "announced_faulty": announced[i],
+                "detection_events": list(involved.get(i, ())),
+                "true_pose": pose[i],
+                "true_distance": distance[i],
+                "energy_used": energy_used[i],
+                "powered": powered[i],
+                "inbox_dropped": dropped[i],
+                "inbox_relayed": relayed[i],
                 "task": task,
             }
         return out
