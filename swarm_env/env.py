@@ -125,7 +125,7 @@ class SwarmParallelEnv(ParallelEnv):
         """Each agent's info dict: its fault (if any), detection state and events, and ground truth.
 
         Arrays are turned into Python scalars once per step (``tolist``), not
-        once per agent and field, which made this the dict API's main cost.
+        once per agent and field, which was most of this method's cost.
         """
         agents = self.agents if agents is None else agents
         truth = self.sim.ground_truth()
