@@ -164,8 +164,6 @@ class Simulator:
     # -- stepping ---------------------------------------------------------
 
     def _update_powered(self) -> None:
-        """Recompute who is powered: called only when a battery may have emptied (a drain that left one
-        at 0, a power fault's onset) or a robot was shut down, since nothing else changes it."""
         self.powered = (self.battery > 0.0) & ~self.shut_down
 
     def step(
@@ -203,6 +201,7 @@ class Simulator:
         self._drain_battery(powered)
         if self.faults.any:
             self._start_faults(self.time)
+        self._update_powered()
         self._sense()
         odometry.advance(
             before, self.world.robot_pos, gps_before, self.gps, self.powered, self.distance, self.gps_distance
@@ -224,7 +223,6 @@ class Simulator:
         empty = self.battery <= 0.0
         if not np.count_nonzero(empty):
             return
-        self._update_powered()
         flat = np.flatnonzero(empty & np.isnan(self.flat_at))
         if len(flat):
             self.flat_at[flat] = self.time
@@ -267,7 +265,6 @@ class Simulator:
         """Switch on faults whose onset has come; a failing transmitter changes the radio once, at onset."""
         self._starting = self.faults.update(time, self.battery)
         if len(self._starting):
-            self._update_powered()
             self._fail(self.faults.robot[self._starting])
             self.radio.sending &= self.faults.sending
             self.radio.extra_loss = self.faults.extra_loss.copy()
