@@ -274,7 +274,8 @@ class Radio:
         if compiled.ENABLED:
             self.sent += own
             header, body = _broadcast_compiled(
-                t, content, radio_on, own, near.src, near.dst, near.dist, self.n_robots, self.config.range
+                t, content, radio_on, own, near.src, near.dst, near.dist, self.n_robots, self.config.range,
+                self.config.reference_strength,
             )
             return self._through_the_air(header, body, rng)
         links = self._links(near, radio_on)
@@ -290,7 +291,7 @@ class Radio:
         header[:, HOPS] = 0
         body = np.empty((len(links), 1 + self.width))
         body[:, 1:] = content[tx]
-        body[:, STRENGTH] = near.dist[links]
+        body[:, STRENGTH] = self.config.reference_strength / near.dist[links] ** 2
         return self._through_the_air(header, body, rng)
 
     def _relay(
@@ -315,23 +316,21 @@ class Radio:
         out_header[:, RX] = near.dst[link]
         out_header[:, HOPS] += 1
         out_body = body[owner]
-        out_body[:, STRENGTH] = near.dist[link]
+        out_body[:, STRENGTH] = self.config.reference_strength / near.dist[link] ** 2
         return self._through_the_air(out_header, out_body, rng)
 
     def _through_the_air(
         self, header: np.ndarray, body: np.ndarray, rng: np.random.Generator
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Apply loss, and turn the distance in the strength column into a noisy strength."""
+        """Apply loss, then the noise to the noiseless strength (``reference_strength / r**2``) of each copy."""
         cfg = self.config
         extra = bool(np.count_nonzero(self.extra_loss))
         if cfg.loss > 0.0 or extra:
             loss = 1.0 - (1.0 - cfg.loss) * (1.0 - self.extra_loss[header[:, TX]]) if extra else cfg.loss
             kept = rng.random(len(header)) >= loss
             header, body = header[kept], body[kept]
-        strength = cfg.reference_strength / body[:, STRENGTH] ** 2
         if cfg.strength_noise > 0.0:
-            strength *= np.exp(cfg.strength_noise * rng.standard_normal(len(strength)))
-        body[:, STRENGTH] = strength
+            body[:, STRENGTH] *= np.exp(cfg.strength_noise * rng.standard_normal(len(body)))
         return header, body
 
 
@@ -402,9 +401,11 @@ def _broadcast_compiled(
     dist: np.ndarray,
     n_robots: int,
     radio_range: float,
+    reference_strength: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``Radio._broadcast`` before the air: one packet row per link from a sending robot to a listening
-    one in range, in the order of the pairs (so grouped by receiver), strength column holding the distance."""
+    one in range, in the order of the pairs (so grouped by receiver), strength column holding the
+    noiseless strength."""
     n_pairs = src.shape[0]
     link = np.zeros(n_pairs, dtype=np.bool_)
     for p in range(n_pairs):
@@ -424,6 +425,6 @@ def _broadcast_compiled(
         header[q, ORIGIN] = sender
         header[q, SEQ] = t
         header[q, HOPS] = 0
-        body[q, STRENGTH] = dist[p]
+        body[q, STRENGTH] = reference_strength / dist[p] ** 2
         body[q, 1:] = content[sender]
     return header, body

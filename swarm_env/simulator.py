@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from swarm_env import observation, odometry, radio
-from swarm_env.config import ScenarioConfig
+from swarm_env.config import SENSOR_NAMES, ScenarioConfig
 from swarm_env.diagnosis import Detector, Event, ExogenousDetector
 from swarm_env.errors import ConfigError
 from swarm_env.faults import FaultInjector
@@ -86,6 +86,8 @@ class Simulator:
         self.detector = detector
         self.recovery = config.detector.recovery if config.detector is not None else "shutdown"
         self._mitigation = mitigation
+        self._enabled = {name: config.sensors.has(name) for name in SENSOR_NAMES}
+        """Which sensors are on, looked up once: the step asks about ten times."""
 
     # -- episode ----------------------------------------------------------
 
@@ -163,6 +165,10 @@ class Simulator:
 
     # -- stepping ---------------------------------------------------------
 
+    def _radio_on(self, powered: np.ndarray) -> np.ndarray:
+        """Who of ``powered`` has a radio to send and receive with (the array itself when every robot has)."""
+        return powered if self._enabled["radio"] else np.zeros_like(powered)
+
     def _update_powered(self) -> None:
         self.powered = (self.battery > 0.0) & ~self.shut_down
 
@@ -209,14 +215,14 @@ class Simulator:
         self._diagnose()
         rewards = self.task.step(self)
         terminated = ~self.powered | self.halted | self.task.completed
-        truncated = np.full(self.n_robots, self.time >= cfg.max_time - 1e-9)
+        truncated = (np.ones if self.time >= cfg.max_time - 1e-9 else np.zeros)(self.n_robots, dtype=bool)
         return self.observe(), rewards, terminated, truncated
 
     def _drain_battery(self, powered: np.ndarray) -> None:
         """Spend this step's energy; a robot whose battery runs flat loses its motors' hold (World.release)."""
         cfg = self.config
         load = self.world.contact_force(cfg.dt / cfg.substeps) / cfg.robot.motor_force
-        radio_on = powered & self.config.sensors.has("radio")
+        radio_on = self._radio_on(powered)
         self.power = battery.drain(
             cfg.energy, powered, radio_on, self.wheels, load, cfg.dt, self.battery, self.energy_used
         )
@@ -243,7 +249,7 @@ class Simulator:
         healthy robot within radio range (true distance). An exogenous detector cannot catch a
         robot before that, so a miss with no meeting is not the detector's."""
         n = self.n_robots
-        healthy = self.powered & ~self.failed & self.config.sensors.has("radio")
+        healthy = self._radio_on(self.powered) & ~self.failed
         waiting = self.failed & np.isnan(self.met_at)
         pair = np.flatnonzero(near.dist <= self.config.radio.range)
         src, dst = near.src[pair], near.dst[pair]
@@ -323,13 +329,13 @@ class Simulator:
 
     def _sense(self) -> None:
         cfg = self.config
-        sensors = cfg.sensors
+        sensors, enabled = cfg.sensors, self._enabled
         world = self.world
         n = self.n_robots
         pos, heading, facing = world.robot_pos, world.robot_angle, world.robot_facing
         near = Neighbours(np.concatenate((pos, world.object_pos)), self._query_radius)
         position = near.points[:n]
-        if sensors.has("proximity"):
+        if enabled["proximity"]:
             readings = proximity.sense(
                 position, facing, cfg.arena_size, near, self._ir_reach, self._radius, self.ir_gain, sensors.ir_noise,
                 self.rng,
@@ -337,7 +343,7 @@ class Simulator:
             self.ir = self.faults.ir(readings, self.rng)
         else:
             self.ir = np.zeros((n, epuck.N_IR))
-        if sensors.has("ground"):
+        if enabled["ground"]:
             collars = world.object_pos if self._has_collar else np.zeros((0, 2))
             collar_radius = cfg.objects.radius + cfg.objects.collar_width if self._has_collar else 0.0
             self.ground = ground.sense(
@@ -353,7 +359,7 @@ class Simulator:
             low, high = self._gps_bounds
             self.gps = self.faults.gps(self.gps, self.time, self.rng).clip(low, high)
             self.compass = self.faults.compass(self.compass)
-        if sensors.has("camera"):
+        if enabled["camera"]:
             self.camera = camera.sense(
                 n, heading, near, self._radius, self._red, sensors.camera_range, sensors.camera_half_fov
             )
@@ -361,7 +367,7 @@ class Simulator:
             self.camera = np.zeros((n, 3))
         if self._unmet:
             self._note_meetings(near)
-        radio_on = self.powered & sensors.has("radio")
+        radio_on = self._radio_on(self.powered)
         self._content = self._packet_content()
         self.radio.step(self.steps, self._content, radio_on, near, self.rng)
 
@@ -373,18 +379,18 @@ class Simulator:
     def observe(self) -> np.ndarray:
         """The current flat observations, (N, D) float32; zeros for unpowered robots."""
         layout = self.layout
-        sensors = self.config.sensors
+        enabled = self._enabled
         n = self.n_robots
-        pointing = np.exp(1j * self.compass) if sensors.has("compass") else np.zeros(n, dtype=complex)
-        charge = self.battery / self.energy_capacity if sensors.has("battery") else np.zeros(n)
-        if sensors.has("radio") and layout.summary_k:
+        pointing = np.exp(1j * self.compass) if enabled["compass"] else np.zeros(n, dtype=complex)
+        charge = self.battery / self.energy_capacity if enabled["battery"] else np.zeros(n)
+        if enabled["radio"] and layout.summary_k:
             inbox = self.radio.inbox
             summary = observation.radio_summary(
                 layout.summary_k, self._far, self.gps, inbox.valid, inbox.hops, inbox.d_signal, inbox.content[:, :, GPS]
             )
         else:
             summary = np.zeros((n, layout.fields["radio"].size))
-        gps = self.gps if sensors.has("gps") else np.zeros((n, 2))
+        gps = self.gps if enabled["gps"] else np.zeros((n, 2))
         return observation.flat(layout, self.ir, self.ground, gps, pointing, self.camera, charge, summary, self.powered)
 
     def ground_truth(self) -> dict[str, Any]:

@@ -91,3 +91,31 @@ def test_presets_use_the_thesis_layouts():
     assert t.objects.positions[0] == (2.8, 2.8) and t.objects.collar
     # Webots heading 0 faces -Z, i.e. north: -pi/2 in swarm_env's frame.
     assert f.starts[6][2] == pytest.approx(np.arctan2(-np.cos(np.radians(6)), -np.sin(np.radians(6))))
+
+
+def test_disabled_sensors_read_zero_and_a_swarm_without_radio_hears_nothing():
+    """Only GPS and the IR on: the other fields are zeros, no packet is sent or received, and the
+    battery spends no radio power (the same swarm with every sensor on hears its neighbours)."""
+    from dataclasses import replace
+
+    from conftest import quiet_scenario
+
+    starts = [(0.5, 0.5, 0.0), (0.7, 0.5, 0.0), (0.5, 0.7, 1.0)]
+    full = quiet_scenario(starts)
+    sparse = replace(full, sensors=replace(full.sensors, enabled=("proximity", "gps")))
+    sims = {}
+    for name, config in (("full", full), ("sparse", sparse)):
+        sim = Simulator(config)
+        sim.reset(seed=0)
+        for _ in range(5):
+            obs, *_ = sim.step(np.full((3, 2), 0.3))
+        sims[name] = (sim, obs)
+    sim, obs = sims["sparse"]
+    fields = sim.layout.fields
+    for name in ("ground", "compass", "camera", "battery", "radio"):
+        assert not obs[:, fields[name].slice].any(), name
+    assert obs[:, fields["gps"].slice].any() and obs[:, fields["ir"].slice].any()
+    assert not sim.radio.inbox.valid.any() and not sim.radio.delivered.any()
+    full_sim, full_obs = sims["full"]
+    assert full_sim.radio.inbox.valid.any() and full_obs[:, fields["radio"].slice].any()
+    assert sim.power == pytest.approx(full_sim.power - full.energy.radio_w)

@@ -28,8 +28,10 @@ def _columns(layout: pb.Layout) -> dict[pb.BodyFields | pb.ArbiterFields, slice]
 
 
 def rows_index(rows: np.ndarray) -> np.ndarray | slice:
-    """``rows`` as a slice when they are consecutive (much faster to index with), else as they are."""
-    if len(rows) and np.array_equal(rows, np.arange(rows[0], rows[0] + len(rows))):
+    """``rows`` as a slice when they are consecutive or empty (much faster to index with), else as they are."""
+    if not len(rows):
+        return slice(0, 0)
+    if np.array_equal(rows, np.arange(rows[0], rows[0] + len(rows))):
         return slice(int(rows[0]), int(rows[0]) + len(rows))
     return rows
 
