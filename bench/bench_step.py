@@ -41,6 +41,10 @@ from swarm_env.env import SwarmParallelEnv
 from swarm_env.simulator import Simulator
 
 AREA_PER_ROBOT = 1.5**2 / 10
+REPEATS = 15
+MAX_TIME = 24 * 3600.0
+"""Simulated seconds before truncation, far beyond what a benchmark steps: at 600 s (the default) the
+12-robot comparison's last rounds ran with every PettingZoo agent truncated, so its dicts went unbuilt."""
 
 
 def scenario(n_robots: int) -> ScenarioConfig:
@@ -50,7 +54,13 @@ def scenario(n_robots: int) -> ScenarioConfig:
         arena_size=math.sqrt(n_robots * AREA_PER_ROBOT),
         n_robots=n_robots,
         starts=None,
+        max_time=MAX_TIME,
     )
+
+
+def steps_per_round(n_robots: int) -> int:
+    """Steps each side runs per round: about 4,000 robot-steps, at least 20 steps."""
+    return max(20, 4000 // n_robots)
 
 
 def per_step(fn: Callable[[], None], steps: int) -> float:
@@ -79,7 +89,7 @@ def measure(n_robots: int, repeats: int) -> dict[str, float]:
     rng = np.random.default_rng(0)
     actions = rng.uniform(0.2, 1.0, size=(n_robots, 2))
     action_dict = {agent: actions[i] for i, agent in enumerate(env.possible_agents)}
-    steps = max(20, 4000 // n_robots)
+    steps = steps_per_round(n_robots)
     cfg = env.config
     space = env.sim.world.space
     sub_dt = cfg.dt / cfg.substeps
@@ -105,7 +115,7 @@ def detector_overhead(n_robots: int, repeats: int) -> tuple[float, float, float]
     sims = [Simulator(plain), Simulator(plain.with_overrides(detector=DetectorConfig()))]
     rng = np.random.default_rng(0)
     actions = rng.uniform(0.2, 1.0, size=(n_robots, 2))
-    steps = max(20, 4000 // n_robots)
+    steps = steps_per_round(n_robots)
     for sim in sims:
         sim.reset(0)
         for _ in range(steps):
@@ -143,7 +153,7 @@ def drive_joint_cost(n_robots: int, repeats: int) -> tuple[float, float, float]:
     env = SwarmParallelEnv(scenario(n_robots))
     env.reset(seed=0)
     actions = np.random.default_rng(0).uniform(0.2, 1.0, size=(n_robots, 2))
-    steps = max(20, 4000 // n_robots)
+    steps = steps_per_round(n_robots)
     for _ in range(steps):
         env.step_array(actions)
     cfg = env.config
@@ -194,7 +204,7 @@ def compiled_saving(n_robots: int, repeats: int) -> tuple[float, float, float]:
     sim = Simulator(scenario(n_robots))
     sim.reset(0)
     actions = np.random.default_rng(0).uniform(0.2, 1.0, size=(n_robots, 2))
-    steps = max(20, 4000 // n_robots)
+    steps = steps_per_round(n_robots)
     for _ in range(steps):
         sim.step(actions)
     original = compiled.ENABLED
@@ -214,7 +224,7 @@ def compiled_saving(n_robots: int, repeats: int) -> tuple[float, float, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=15)
+    parser.add_argument("--repeats", type=int, default=REPEATS)
     parser.add_argument("--robots", type=int, nargs="+", default=[12, 100, 1000])
     args = parser.parse_args()
     print(f"median of {args.repeats} rounds; robot-steps/s (step time over raw pymunk's, median round)")

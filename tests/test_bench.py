@@ -36,6 +36,14 @@ def test_rounds_take_the_median_of_each_rounds_ratio(monkeypatch):
     assert ratios == [1.0, 3.0]
 
 
+def test_the_step_comparison_never_runs_into_truncation():
+    """The array and dict sides share one swarm; past ``max_time`` every agent would be truncated and the
+    dicts would go unbuilt, flattering them."""
+    steps = (1 + 2 * bench_step.REPEATS) * bench_step.steps_per_round(12)
+    config = bench_step.scenario(12)
+    assert steps * config.dt < config.max_time
+
+
 def test_a_fingerprint_repeats_for_a_case_and_changes_with_its_trajectory():
     first = fingerprint.fingerprint("wander_noisy", steps=30)
     assert first == fingerprint.fingerprint("wander_noisy", steps=30)
