@@ -103,7 +103,7 @@ class SwarmParallelEnv(ParallelEnv):
             commands[self._index[agent]] = actions[agent]
         obs, rewards, terminated, truncated = self.sim.step(commands)
         live = self.agents
-        rows = [self._index[a] for a in live]
+        rows = slice(None) if len(live) == len(self.possible_agents) else [self._index[a] for a in live]
         obs_out = self._split_obs(obs, live)
         rewards_out = dict(zip(live, rewards[rows].tolist(), strict=True))
         term_out = dict(zip(live, terminated[rows].tolist(), strict=True))
@@ -125,10 +125,11 @@ class SwarmParallelEnv(ParallelEnv):
         """Each agent's info dict: its fault (if any), detection state and events, and ground truth.
 
         Arrays are turned into Python scalars once per step (``tolist``), not
-        once per agent and field, which was most of this method's cost.
+        once per agent and field, which was most of this method's cost; the
+        simulator's arrays are read without copying them first.
         """
         agents = self.agents if agents is None else agents
-        truth = self.sim.ground_truth()
+        truth = self.sim.ground_truth(copy=False)
         task = self.sim.task.info()
         faults = {f["robot"]: f for f in truth["faults"]}
         involved: dict[int, list[dict[str, Any]]] = {}

@@ -393,20 +393,25 @@ class Simulator:
         gps = self.gps if enabled["gps"] else np.zeros((n, 2))
         return observation.flat(layout, self.ir, self.ground, gps, pointing, self.camera, charge, summary, self.powered)
 
-    def ground_truth(self) -> dict[str, Any]:
-        """True state, kept apart from what robots sense: arrays over robots."""
+    def ground_truth(self, copy: bool = True) -> dict[str, Any]:
+        """True state, kept apart from what robots sense: arrays over robots.
+
+        ``copy=False`` hands out the simulator's own arrays (the pose is
+        always new), for a caller that only reads them before the next step.
+        """
         world = self.world
+        take = np.copy if copy else np.asarray
         return {
             "pose": np.column_stack((world.robot_pos, world.robot_angle)),
-            "distance": self.distance.copy(),
-            "gps_distance": self.gps_distance.copy(),
-            "energy_used": self.energy_used.copy(),
-            "flat_at": self.flat_at.copy(),
-            "met_at": self.met_at.copy(),
-            "battery": self.battery.copy(),
-            "powered": self.powered.copy(),
-            "halted": self.halted.copy(),
-            "inbox_dropped": self.radio.dropped.copy(),
-            "inbox_relayed": self.radio.relayed.copy(),
+            "distance": take(self.distance),
+            "gps_distance": take(self.gps_distance),
+            "energy_used": take(self.energy_used),
+            "flat_at": take(self.flat_at),
+            "met_at": take(self.met_at),
+            "battery": take(self.battery),
+            "powered": take(self.powered),
+            "halted": take(self.halted),
+            "inbox_dropped": take(self.radio.dropped),
+            "inbox_relayed": take(self.radio.relayed),
             "faults": self.faults.truth() if self.faults.any else [],
         }
