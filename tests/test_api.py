@@ -86,6 +86,22 @@ def test_infos_carry_ground_truth_apart_from_sensing():
     assert infos["epuck_0"]["true_distance"] == 0.0
 
 
+def test_ground_truth_copies_unless_told_not_to():
+    env = swarm_env.make("Wander-v0", n_robots=3)
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step({a: np.full(2, 0.5) for a in env.agents})
+    sim = env.sim
+    copied, shared = sim.ground_truth(), sim.ground_truth(copy=False)
+    assert copied.keys() == shared.keys()
+    for key, value in copied.items():
+        if key != "faults":
+            assert np.array_equal(value, shared[key], equal_nan=True), key
+    assert shared["distance"] is sim.distance and copied["distance"] is not sim.distance
+    copied["distance"][:] = -1.0
+    assert (sim.distance > 0).all()
+
+
 def test_missing_action_is_an_error():
     env = swarm_env.make("Wander-v0", n_robots=3)
     env.reset(seed=0)
