@@ -15,7 +15,7 @@ from swarm_env.physics import batch_io
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity
 from swarm_env.simulator import Simulator
-from swarm_env.tasks import wander
+from swarm_env.tasks import transport, wander
 from train.episode import controller_for
 
 
@@ -164,6 +164,49 @@ def test_the_compiled_ground_kernel_equals_the_numpy_path(monkeypatch, noise):
     else:
         assert len(np.unique(reference)) == 5, "floor, three zones and collars all appear"
     assert np.array_equal(compiled_, reference)
+
+
+def test_the_compiled_zone_test_equals_the_numpy_reference():
+    """Random points, points on the edges and the transport and foraging zones together."""
+    zones = ZoneMap((*swarm_env.scenario_config("Transport-v0").zones,
+                     *swarm_env.scenario_config("Foraging-v0").zones), 0.9)
+    rng = np.random.default_rng(3)
+    points = rng.uniform(-0.5, 5.5, (20_000, 2))
+    edge = 4.25 + 0.75j + 0.5 * np.exp(1j * rng.uniform(0, 2 * np.pi, 2000))
+    points[:2000] = np.column_stack((edge.real, edge.imag))
+    points[2000:2100, 1] = 1.3
+    compiled_ = zones.contains(points)
+    reference = zones.contains_numpy(points)
+    assert reference.any(axis=0).all() and not reference.all(axis=0).any()
+    assert np.array_equal(compiled_, reference)
+    assert zones.contains(points[:0]).shape == (0, 3)
+    assert ZoneMap((), 0.9).contains(points[:5]).shape == (5, 0)
+
+
+def test_the_compiled_transport_bookkeeping_equals_the_numpy_reference(monkeypatch):
+    """Containers scattered afresh over the arena each step, so they enter the circles in every order:
+    the same loads, collections, times and rewards each step both ways."""
+    sim = Simulator(swarm_env.scenario_config("Transport-v0"))
+    sim.reset(0)
+    rng = np.random.default_rng(5)
+    tasks = [transport.TransportTask(), transport.TransportTask()]
+    for task in tasks:
+        task.reset(sim)
+    partial = False
+    for step in range(400):
+        sim.world.object_pos = rng.uniform(0.0, 5.0, sim.world.object_pos.shape)
+        sim.time = step * 0.064
+        rewards = []
+        for task, enabled in zip(tasks, (True, False), strict=True):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            rewards.append(task.step(sim))
+        assert np.array_equal(*rewards)
+        assert np.array_equal(tasks[0].loaded, tasks[1].loaded)
+        assert np.array_equal(tasks[0].collected, tasks[1].collected)
+        assert np.array_equal(tasks[0].delivery_time, tasks[1].delivery_time, equal_nan=True)
+        assert tasks[0].completed == tasks[1].completed
+        partial |= tasks[1].loaded.sum() > tasks[1].collected.sum() > 0
+    assert partial and tasks[1].completed
 
 
 @pytest.mark.parametrize(("gps_sigma", "compass_sigma"), [(0.0, 0.0), (0.02, 0.0), (0.0, 0.05), (0.5, 0.05)])

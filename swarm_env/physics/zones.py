@@ -1,15 +1,20 @@
 """Static floor zones (destination strip, loading and collection circles).
 
 Zones have no bodies: robots and objects drive over them. Sensors and tasks
-ask which points lie in which zone, for many points at once.
+ask which points lie in which zone, for many points at once. The test of
+one point against one zone, :func:`inside_zone`, is shared by the compiled
+kernels here and in ``robot/ground.py``; :meth:`ZoneMap.contains` runs it as
+a kernel equal bit for bit to its numpy path (``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.config import ZoneConfig
 
 
@@ -39,8 +44,14 @@ class ZoneMap:
         return self.names.index(name)
 
     def contains(self, points: np.ndarray) -> np.ndarray:
-        """Boolean (n_points, n_zones): whether each point lies in each zone (a task asks every step, so
-        an arena of one shape skips the other shape's test)."""
+        """Boolean (n_points, n_zones): whether each point (n_points, 2) lies in each zone. A compiled
+        kernel unless ``SWARM_ENV_COMPILED=0``."""
+        if compiled.ENABLED:
+            return _contains_compiled(points, self._is_circle, self._center, self._half, self._radius)
+        return self.contains_numpy(points)
+
+    def contains_numpy(self, points: np.ndarray) -> np.ndarray:
+        """The numpy reference of :meth:`contains` (an arena of one shape skips the other shape's test)."""
         delta = points[:, None, :] - self._center[None, :, :]
         if self._all_circles:
             return np.einsum("pzk,pzk->pz", delta, delta) <= self._radius**2
@@ -64,3 +75,27 @@ class ZoneMap:
             return np.full(len(points), -1)
         inside = self.contains(points)
         return np.where(inside.any(axis=1), inside.argmax(axis=1), -1)
+
+
+@numba.njit(inline="always")
+def inside_zone(
+    x: float, y: float, zone: int, is_circle: np.ndarray, centre: np.ndarray, half: np.ndarray, radius: np.ndarray
+) -> bool:
+    """Whether the point (x, y) lies in ``zone`` (the arrays of :attr:`ZoneMap.geometry`), rounded as
+    :meth:`ZoneMap.contains_numpy` rounds it."""
+    dx, dy = x - centre[zone, 0], y - centre[zone, 1]
+    if is_circle[zone]:
+        return dx * dx + dy * dy <= radius[zone] ** 2
+    return abs(dx) <= half[zone, 0] and abs(dy) <= half[zone, 1]
+
+
+@numba.njit(cache=True)
+def _contains_compiled(
+    points: np.ndarray, is_circle: np.ndarray, centre: np.ndarray, half: np.ndarray, radius: np.ndarray
+) -> np.ndarray:
+    """:meth:`ZoneMap.contains_numpy` as one loop over points and zones."""
+    out = np.empty((points.shape[0], is_circle.shape[0]), dtype=np.bool_)
+    for p in range(points.shape[0]):
+        for zone in range(is_circle.shape[0]):
+            out[p, zone] = inside_zone(points[p, 0], points[p, 1], zone, is_circle, centre, half, radius)
+    return out

@@ -8,13 +8,14 @@ visible blobs, the one that looks largest is reported: its bearing
 
 Any body that can block the view of a cylinder lies within ``range +
 radius`` of it, so one ball query around each red cylinder yields both its
-possible viewers and its possible occluders. Each viewer's distance,
-bearing and apparent width are computed in numpy: on CPUs with AVX-512,
-numpy's ``arctan2`` and ``arcsin`` take SIMD paths whose last bits differ
-from libm's, which numba calls, so a compiled ``atan2`` would change
-trajectories there. The occlusion test and the choice of blob run as a
-compiled kernel, equal bit for bit to the numpy reference
-:func:`detect_numpy` (``swarm_env/compiled.py``).
+possible viewers and its possible occluders. Each viewer's bearing and
+apparent width are computed in numpy: on CPUs with AVX-512, numpy's
+``arctan2`` and ``arcsin`` take SIMD paths whose last bits differ from
+libm's, which numba calls, so a compiled ``atan2`` would change
+trajectories there. Everything else (the sight lines and their lengths,
+the occlusion test and the choice of blob) runs in two compiled kernels,
+equal bit for bit to the numpy reference :func:`detect_numpy`
+(``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
@@ -63,8 +64,9 @@ def detect(
         return detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
     centres = near.centres
     ball, member = near.around(red, view_range + float(radius.max()))
-    _, _, target, _, dist, angle = _sightlines(n_robots, heading, centres, red, ball, member)
-    apparent = _apparent_width(radius[target], dist)
+    viewer, sight, dist, cover = _sightlines_compiled(n_robots, centres, radius, red, ball, member)
+    angle = wrap_angle(np.arctan2(sight[:, 1], sight[:, 0]) - heading[viewer])
+    apparent = 2.0 * np.arcsin(cover)
     return _detect_compiled(n_robots, centres, radius, red, ball, member, dist, angle, apparent, view_range, half_fov)
 
 
@@ -80,6 +82,33 @@ def _sightlines(
     dist = np.hypot(sight[:, 0], sight[:, 1])
     angle = wrap_angle(np.arctan2(sight[:, 1], sight[:, 0]) - heading[viewer])
     return viewer, ball_of, target, sight, dist, angle
+
+
+@numba.njit(cache=True)
+def _sightlines_compiled(
+    n_robots: int, centres: np.ndarray, radius: np.ndarray, red: np.ndarray, ball: np.ndarray, member: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_sightlines` up to the bearing, in one loop over the ball query: each viewer, its sight
+    vector (P, 2) and length, and the sine of half the angle its cylinder subtends
+    (``min(radius / length, 1)``, the argument of :func:`_apparent_width`'s arcsine)."""
+    n_viewers = 0
+    for p in range(member.shape[0]):
+        n_viewers += member[p] < n_robots
+    viewer = np.empty(n_viewers, dtype=member.dtype)
+    sight = np.empty((n_viewers, 2))
+    dist, cover = np.empty(n_viewers), np.empty(n_viewers)
+    q = 0
+    for p in range(member.shape[0]):
+        if member[p] >= n_robots:
+            continue
+        target = red[ball[p]]
+        viewer[q] = member[p]
+        sight[q, 0] = centres[target, 0] - centres[member[p], 0]
+        sight[q, 1] = centres[target, 1] - centres[member[p], 1]
+        dist[q] = np.hypot(sight[q, 0], sight[q, 1])
+        cover[q] = min(radius[target] / dist[q], 1.0)
+        q += 1
+    return viewer, sight, dist, cover
 
 
 def _apparent_width(radius: np.ndarray, dist: np.ndarray) -> np.ndarray:

@@ -18,7 +18,7 @@ import numpy as np
 
 from swarm_env import compiled
 from swarm_env.compiled import cmul
-from swarm_env.physics.zones import ZoneMap
+from swarm_env.physics.zones import ZoneMap, inside_zone
 from swarm_env.robot import epuck
 
 SENSOR_OFFSET = epuck.GROUND_FORWARD + 1j * epuck.GROUND_RIGHT
@@ -83,12 +83,7 @@ def _sense_compiled(
             x, y = point.real, point.imag
             value = table[n_zones]
             for z in range(n_zones):
-                dx, dy = x - centre[z, 0], y - centre[z, 1]
-                if is_circle[z]:
-                    inside = dx * dx + dy * dy <= radius[z] ** 2
-                else:
-                    inside = abs(dx) <= half[z, 0] and abs(dy) <= half[z, 1]
-                if inside:
+                if inside_zone(x, y, z, is_circle, centre, half, radius):
                     value = table[z]
                     break
             for c in range(collar_centres.shape[0]):

@@ -10,15 +10,21 @@ loaded and +1 for each collected in the step.
 
 The circles' size and exact place were in a lost figure: 0.5 m radius,
 0.75 m from the two walls, is our choice.
+
+The step's bookkeeping runs as a compiled kernel equal to its numpy
+reference (``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.config import ObjectConfig, ScenarioConfig, ZoneConfig
+from swarm_env.physics.zones import inside_zone
 from swarm_env.tasks.base import delivered_at as _delivered_at
 from swarm_env.tasks.layouts import object_positions, robot_starts
 
@@ -74,15 +80,26 @@ class TransportTask:
         self._collection = sim.zones.index("collection")
 
     def step(self, sim: Simulator) -> np.ndarray:
-        inside = sim.zones.contains(sim.world.object_pos)
+        """Mark the containers loaded and collected this step (in place); every robot's reward."""
+        if compiled.ENABLED:
+            n_loaded, n_collected = _progress_compiled(
+                sim.world.object_pos, *sim.zones.geometry, self._loading, self._collection, self.loaded,
+                self.collected, self.delivery_time, sim.time,
+            )
+        else:
+            n_loaded, n_collected = self.progress_numpy(sim.zones.contains(sim.world.object_pos), sim.time)
+        self.completed = np.count_nonzero(self.collected) == len(self.collected)
+        return np.full(sim.n_robots, 0.5 * n_loaded + float(n_collected))
+
+    def progress_numpy(self, inside: np.ndarray, time: float) -> tuple[int, int]:
+        """The numpy reference of the step's kernel: ``inside`` is (containers, zones) from
+        ``ZoneMap.contains``; returns how many were newly loaded and newly collected."""
         new_loaded = inside[:, self._loading] & ~self.loaded
         self.loaded |= new_loaded
         new_collected = inside[:, self._collection] & self.loaded & ~self.collected
         self.collected |= new_collected
-        self.delivery_time[new_collected] = sim.time
-        self.completed = np.count_nonzero(self.collected) == len(self.collected)
-        reward = 0.5 * np.count_nonzero(new_loaded) + float(np.count_nonzero(new_collected))
-        return np.full(sim.n_robots, reward)
+        self.delivery_time[new_collected] = time
+        return int(np.count_nonzero(new_loaded)), int(np.count_nonzero(new_collected))
 
     def info(self) -> dict[str, Any]:
         return {
@@ -90,3 +107,31 @@ class TransportTask:
             "collected": int(self.collected.sum()),
             "delivery_times": _delivered_at(self.delivery_time),
         }
+
+
+@numba.njit(cache=True)
+def _progress_compiled(
+    points: np.ndarray,
+    is_circle: np.ndarray,
+    centre: np.ndarray,
+    half: np.ndarray,
+    radius: np.ndarray,
+    loading: int,
+    collection: int,
+    loaded: np.ndarray,
+    collected: np.ndarray,
+    delivery_time: np.ndarray,
+    time: float,
+) -> tuple[int, int]:
+    """:meth:`TransportTask.progress_numpy` with the zone test, as one loop over containers."""
+    n_loaded = n_collected = 0
+    for c in range(points.shape[0]):
+        x, y = points[c, 0], points[c, 1]
+        if not loaded[c] and inside_zone(x, y, loading, is_circle, centre, half, radius):
+            loaded[c] = True
+            n_loaded += 1
+        if loaded[c] and not collected[c] and inside_zone(x, y, collection, is_circle, centre, half, radius):
+            collected[c] = True
+            delivery_time[c] = time
+            n_collected += 1
+    return n_loaded, n_collected
