@@ -214,14 +214,15 @@ class ExogenousDetector:
         """The packets received straight from their origin (not relayed), none to or from an announced robot."""
         header, body = inbox.packet_header, inbox.packet_body
         rx, origin = header[:, RX], header[:, ORIGIN]
-        direct = header[:, HOPS] == 0
-        if np.count_nonzero(self.announced):
-            direct &= ~self.announced[origin] & ~self.announced[rx]
-        if np.count_nonzero(direct) < len(direct):
-            header, body, rx, origin = header[direct], body[direct], rx[direct], origin[direct]
-            slot, d_signal = inbox.packet_slot[direct], inbox.packet_d_signal[direct]
-        else:
-            slot, d_signal = inbox.packet_slot, inbox.packet_d_signal
+        slot, d_signal = inbox.packet_slot, inbox.packet_d_signal
+        announced = np.count_nonzero(self.announced)
+        if inbox.relayed_any or announced:
+            direct = header[:, HOPS] == 0
+            if announced:
+                direct &= ~self.announced[origin] & ~self.announced[rx]
+            if np.count_nonzero(direct) < len(direct):
+                body, rx, origin = body[direct], rx[direct], origin[direct]
+                slot, d_signal = slot[direct], d_signal[direct]
         return Packets(rx, slot, origin, d_signal, body[:, 1 + GPS.start : 1 + GPS.stop])
 
     def _fresh(self, t: int, observer: np.ndarray, subject: np.ndarray) -> np.ndarray:

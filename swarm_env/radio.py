@@ -119,6 +119,8 @@ class Inbox:
         self.packet_body = np.zeros((0, 1 + width))
         self.packet_slot = np.zeros(0, dtype=np.intp)
         self.packet_d_signal = np.zeros(0)
+        self.relayed_any = False
+        """Whether this step's packets may include relayed copies (``hops`` > 0); when False, none does."""
 
     @property
     def sender(self) -> np.ndarray:
@@ -212,6 +214,7 @@ class Radio:
     def _deliver(self, radio_on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         header, body = self._header, self._body
         relayed = self._relayed_in_flight
+        self.inbox.relayed_any = relayed
         if not relayed and compiled.ENABLED:
             inbox = self.inbox
             header, body, slot, d_signal = _deliver_direct_compiled(

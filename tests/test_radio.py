@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from swarm_env.config import RadioConfig
-from swarm_env.radio import GPS
+from swarm_env.radio import GPS, HOPS
 from swarm_env.simulator import Simulator
 
 
@@ -147,3 +147,24 @@ def test_silenced_robot_neither_sends_nor_receives(quiet):
     assert not _heard(sim, 0, 1).any()
     assert not sim.radio.inbox.valid[1].any()
     assert _heard(sim, 0, 2).any()
+
+
+def test_the_detector_checks_only_packets_heard_from_their_origin(quiet):
+    """With a relay, the inbox says it may hold relayed copies, and the detector's packets leave them out
+    (their strength says nothing about the origin's distance); without one it says none is relayed."""
+    from swarm_env.config import DetectorConfig
+    from swarm_env.diagnosis import ExogenousDetector
+
+    xs = [0.5, 0.85, 1.2]
+    for relays in ((1,), ()):
+        sim = _sim(quiet, xs, relays=relays)
+        detector = ExogenousDetector(DetectorConfig(), sim.config.dt, sim.config.robot, sim.config.radio.range)
+        detector.reset(3)
+        for _ in range(4):
+            sim.step(np.zeros((3, 2)))
+        inbox = sim.radio.inbox
+        packets = detector._direct_packets(inbox)
+        assert inbox.relayed_any == bool(relays)
+        assert (inbox.packet_header[:, HOPS] > 0).any() == bool(relays)
+        assert len(packets.rx) == np.count_nonzero(inbox.packet_header[:, HOPS] == 0)
+        assert not ((packets.rx == 2) & (packets.tx == 0)).any()
