@@ -200,7 +200,11 @@ class Radio:
         ``content`` is (N, width): each robot's packet content at step ``t``;
         ``radio_on`` says who can send and receive.
         """
-        relaying = bool(np.count_nonzero(self.relay & radio_on)) and self.config.hop_limit > 0
+        relaying = (
+            self.config.hop_limit > 0
+            and bool(np.count_nonzero(self.relay))
+            and bool(np.count_nonzero(self.relay & radio_on))
+        )
         header, body = self._deliver(radio_on)
         own_header, own_body = self._broadcast(t, content, radio_on, near, rng)
         self._relayed_in_flight = False
@@ -273,14 +277,13 @@ class Radio:
         self, t: int, content: np.ndarray, radio_on: np.ndarray, near: Neighbours, rng: np.random.Generator
     ) -> tuple[np.ndarray, np.ndarray]:
         """Every powered robot's own packet, one copy per robot in range, grouped by receiver."""
-        own = radio_on & self.sending
         if compiled.ENABLED:
-            self.sent += own
             header, body = _broadcast_compiled(
-                t, content, radio_on, own, near.src, near.dst, near.dist, self.n_robots, self.config.range,
-                self.config.reference_strength,
+                t, content, radio_on, self.sending, self.sent, near.src, near.dst, near.dist, self.n_robots,
+                self.config.range, self.config.reference_strength,
             )
             return self._through_the_air(header, body, rng)
+        own = radio_on & self.sending
         links = self._links(near, radio_on)
         if not own.all():
             links = links[own[near.dst[links]]]
@@ -398,7 +401,8 @@ def _broadcast_compiled(
     t: int,
     content: np.ndarray,
     radio_on: np.ndarray,
-    own: np.ndarray,
+    sending: np.ndarray,
+    sent: np.ndarray,
     src: np.ndarray,
     dst: np.ndarray,
     dist: np.ndarray,
@@ -406,9 +410,13 @@ def _broadcast_compiled(
     radio_range: float,
     reference_strength: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``Radio._broadcast`` before the air: one packet row per link from a sending robot to a listening
-    one in range, in the order of the pairs (so grouped by receiver), strength column holding the
-    noiseless strength."""
+    """``Radio._broadcast`` before the air: counts each robot that sends (on and ``sending``) in ``sent``,
+    and returns one packet row per link from a sending robot to a listening one in range, in the order
+    of the pairs (so grouped by receiver), strength column holding the noiseless strength."""
+    own = np.empty(n_robots, dtype=np.bool_)
+    for i in range(n_robots):
+        own[i] = radio_on[i] and sending[i]
+        sent[i] += own[i]
     n_pairs = src.shape[0]
     link = np.zeros(n_pairs, dtype=np.bool_)
     for p in range(n_pairs):

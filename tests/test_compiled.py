@@ -366,7 +366,7 @@ def _radio_trace(config, steps: int) -> list[np.ndarray]:
         inbox = sim.radio.inbox
         out += [inbox.valid.copy(), inbox.header.copy(), inbox.body.copy(), inbox.d_signal.copy(),
                 inbox.packet_header, inbox.packet_slot, inbox.packet_d_signal, sim.radio.dropped.copy(),
-                sim.radio.delivered.copy(), sim.radio.last_seen.copy()]
+                sim.radio.delivered.copy(), sim.radio.last_seen.copy(), sim.radio.sent.copy()]
     return out
 
 
