@@ -3,7 +3,9 @@
 Wraps the simulator's stages (physics, sensors, radio, observations,
 battery) with timers, runs the ``bench_step`` wander scenario, and prints
 each stage's median share of the step. Stages nest (``sense`` holds the
-IR, ground, GPS and compass, camera and radio stages, indented); the last row is what
+pair query, the one call that reads IR, ground, GPS and compass and packs
+each robot's packet (``robot/sensing.py``; the scenario has no faults), the
+camera and the radio, indented); the last row is what
 the top-level stages leave of the step (task, detector, and the step's own
 bookkeeping).
 The timers add about half a microsecond per call, which inflates the
@@ -26,7 +28,7 @@ from bench_step import scenario
 
 from swarm_env import observation, radio, simulator
 from swarm_env.physics import world
-from swarm_env.robot import camera, ground, navigation, proximity
+from swarm_env.robot import camera, sensing
 
 STAGES: tuple[tuple[Any, str, str], ...] = (
     (world.World, "step", "physics (pymunk + body read)"),
@@ -34,9 +36,7 @@ STAGES: tuple[tuple[Any, str, str], ...] = (
     (simulator.Simulator, "_drain_battery", "battery (with contact read)"),
     (simulator.Simulator, "_sense", "sense"),
     (simulator, "Neighbours", "  pair query"),
-    (proximity, "sense", "  IR (rays, lookup, noise)"),
-    (ground, "sense", "  ground (zones, noise)"),
-    (navigation, "read", "  GPS and compass"),
+    (sensing, "read", "  IR, ground, GPS, compass, packet"),
     (camera, "sense", "  camera"),
     (radio.Radio, "step", "  radio"),
     (simulator.Simulator, "observe", "observe"),

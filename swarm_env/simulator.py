@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from swarm_env import observation, odometry, radio
+from swarm_env import compiled, observation, odometry, radio
 from swarm_env.config import SENSOR_NAMES, ScenarioConfig
 from swarm_env.diagnosis import Detector, Event, ExogenousDetector
 from swarm_env.errors import ConfigError
@@ -30,7 +30,7 @@ from swarm_env.neighbours import Neighbours
 from swarm_env.physics.world import World
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.radio import GPS, Radio
-from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity
+from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity, sensing
 from swarm_env.tasks import make_task
 
 _PLACEMENT_TRIES = 10_000
@@ -88,6 +88,8 @@ class Simulator:
         self._mitigation = mitigation
         self._enabled = {name: config.sensors.has(name) for name in SENSOR_NAMES}
         """Which sensors are on, looked up once: the step asks about ten times."""
+        self._sensed_together = not self.faults.any and self._enabled["proximity"] and self._enabled["ground"]
+        """Whether, with the kernels on, one call reads IR, ground, GPS and compass (``robot/sensing.py``)."""
 
     # -- episode ----------------------------------------------------------
 
@@ -335,30 +337,16 @@ class Simulator:
         pos, heading, facing = world.robot_pos, world.robot_angle, world.robot_facing
         near = Neighbours(np.concatenate((pos, world.object_pos)), self._query_radius)
         position = near.points[:n]
-        if enabled["proximity"]:
-            readings = proximity.sense(
-                position, facing, cfg.arena_size, near, self._ir_reach, self._radius, self.ir_gain, sensors.ir_noise,
-                self.rng,
-            )
-            self.ir = self.faults.ir(readings, self.rng)
-        else:
-            self.ir = np.zeros((n, epuck.N_IR))
-        if enabled["ground"]:
-            collars = world.object_pos if self._has_collar else np.zeros((0, 2))
-            collar_radius = cfg.objects.radius + cfg.objects.collar_width if self._has_collar else 0.0
-            self.ground = ground.sense(
-                position, facing, self.zones, collars, collar_radius, sensors.ground_noise, self.rng
+        collars = world.object_pos if self._has_collar else np.zeros((0, 2))
+        collar_radius = cfg.objects.radius + cfg.objects.collar_width if self._has_collar else 0.0
+        together = compiled.ENABLED and self._sensed_together
+        if together:
+            self.ir, self.ground, self.gps, self.compass, self._content = sensing.read(
+                position, facing, pos, heading, cfg.arena_size, near, self._ir_reach, self._radius, self.ir_gain,
+                self.zones, collars, collar_radius, sensors, self._gps_bounds, self.commands, self.payload, self.rng,
             )
         else:
-            self.ground = np.zeros((n, epuck.N_GROUND))
-        self.gps, self.compass = navigation.read(
-            pos, heading, sensors.gps_sigma, sensors.compass_sigma, self.rng, self._gps_bounds
-        )
-        if self.faults.any:
-            self.faults.freeze(self.gps, self.compass, self._starting)
-            low, high = self._gps_bounds
-            self.gps = self.faults.gps(self.gps, self.time, self.rng).clip(low, high)
-            self.compass = self.faults.compass(self.compass)
+            self._read_devices(position, facing, near, collars, collar_radius)
         if enabled["camera"]:
             self.camera = camera.sense(
                 n, heading, near, self._radius, self._red, sensors.camera_range, sensors.camera_half_fov
@@ -368,8 +356,40 @@ class Simulator:
         if self._unmet:
             self._note_meetings(near)
         radio_on = self._radio_on(self.powered)
-        self._content = self._packet_content()
+        if not together:
+            self._content = self._packet_content()
         self.radio.step(self.steps, self._content, radio_on, near, self.rng)
+
+    def _read_devices(
+        self, position: np.ndarray, facing: np.ndarray, near: Neighbours, collars: np.ndarray, collar_radius: float
+    ) -> None:
+        """IR, ground, GPS and compass read device by device, each with its faults."""
+        cfg = self.config
+        sensors, enabled = cfg.sensors, self._enabled
+        world = self.world
+        n = self.n_robots
+        if enabled["proximity"]:
+            readings = proximity.sense(
+                position, facing, cfg.arena_size, near, self._ir_reach, self._radius, self.ir_gain, sensors.ir_noise,
+                self.rng,
+            )
+            self.ir = self.faults.ir(readings, self.rng)
+        else:
+            self.ir = np.zeros((n, epuck.N_IR))
+        if enabled["ground"]:
+            self.ground = ground.sense(
+                position, facing, self.zones, collars, collar_radius, sensors.ground_noise, self.rng
+            )
+        else:
+            self.ground = np.zeros((n, epuck.N_GROUND))
+        self.gps, self.compass = navigation.read(
+            world.robot_pos, world.robot_angle, sensors.gps_sigma, sensors.compass_sigma, self.rng, self._gps_bounds
+        )
+        if self.faults.any:
+            self.faults.freeze(self.gps, self.compass, self._starting)
+            low, high = self._gps_bounds
+            self.gps = self.faults.gps(self.gps, self.time, self.rng).clip(low, high)
+            self.compass = self.faults.compass(self.compass)
 
     def _packet_content(self) -> np.ndarray:
         """What each robot broadcasts: its GPS (a forger's lie), compass, commanded wheels, IR, payload."""

@@ -13,7 +13,7 @@ from swarm_env.config import EnergyConfig, RadioConfig, ScenarioConfig, ZoneConf
 from swarm_env.errors import ConfigError
 from swarm_env.physics import batch_io
 from swarm_env.physics.zones import ZoneMap
-from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity
+from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity, sensing
 from swarm_env.simulator import Simulator
 from swarm_env.tasks import transport, wander
 from train.episode import controller_for
@@ -224,6 +224,38 @@ def test_the_compiled_gps_and_compass_equal_the_numpy_path(monkeypatch, gps_sigm
     assert after.random() == after_ref.random(), "both paths take the same number of draws"
     if gps_sigma == 0.5:
         assert (gps_ref == -1.5).any() and (gps_ref == 3.0).any()
+
+
+@pytest.mark.parametrize("noise", [True, False])
+def test_one_call_sensing_equals_the_devices_read_one_by_one(noise):
+    """``sensing.read`` against ``proximity.sense``, ``ground.sense``, ``navigation.read`` and ``radio.pack``
+    called in turn, in a transport scene: the same readings, packets and generator state."""
+    overrides = {} if noise else {"sensors": {"ir_noise": 0.0, "ground_noise": 0.0, "gps_sigma": 0.0,
+                                              "compass_sigma": 0.0}}
+    sim = Simulator(swarm_env.scenario_config("Transport-v0", **overrides))
+    sim.reset(2)
+    for _ in range(40):
+        sim.step(np.random.default_rng(0).uniform(-1, 1, (sim.n_robots, 2)))
+    world, cfg = sim.world, sim.config
+    near = neighbours.Neighbours(np.concatenate((world.robot_pos, world.object_pos)), sim._query_radius)
+    position = near.points[: sim.n_robots]
+    collar_radius = cfg.objects.radius + cfg.objects.collar_width
+    commands, payload = sim.commands, np.random.default_rng(1).normal(size=sim.payload.shape)
+    rngs = [np.random.default_rng(7), np.random.default_rng(7)]
+    together = sensing.read(
+        position, world.robot_facing, world.robot_pos, world.robot_angle, cfg.arena_size, near, sim._ir_reach,
+        sim._radius, sim.ir_gain, sim.zones, world.object_pos, collar_radius, cfg.sensors, sim._gps_bounds,
+        commands, payload, rngs[0],
+    )
+    s, rng = cfg.sensors, rngs[1]
+    ir = proximity.sense(position, world.robot_facing, cfg.arena_size, near, sim._ir_reach, sim._radius, sim.ir_gain,
+                         s.ir_noise, rng)
+    floor = ground.sense(position, world.robot_facing, sim.zones, world.object_pos, collar_radius, s.ground_noise, rng)
+    gps, compass = navigation.read(world.robot_pos, world.robot_angle, s.gps_sigma, s.compass_sigma, rng,
+                                   sim._gps_bounds)
+    one_by_one = (ir, floor, gps, compass, radio.pack(gps, compass, commands, ir, payload))
+    assert all(np.array_equal(a, b) for a, b in zip(together, one_by_one, strict=True))
+    assert rngs[0].random() == rngs[1].random()
 
 
 def test_the_compiled_odometry_equals_the_numpy_reference(monkeypatch):

@@ -1,0 +1,111 @@
+"""The IR, ground, GPS and compass readings and each robot's packet content, in one compiled call.
+
+Each device keeps its own module and kernel (``proximity``, ``ground``,
+``navigation``, ``radio.pack``). Called one after another from Python, each
+kernel call costs about as much as the work it does at thesis swarm sizes
+(docs/architecture.md). When nothing comes between the devices, that is
+when the scenario has no fault model (faults change readings between
+devices and draw from the generator in between), :func:`read` runs the four
+kernels from one compiled call, with one draw of the noise for all of them.
+It gives the same numbers, and leaves the generator in the same state, as
+the devices read one by one (tested).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from swarm_env import radio
+from swarm_env.config import SensorConfig
+from swarm_env.neighbours import Neighbours
+from swarm_env.physics.zones import ZoneMap
+from swarm_env.robot import epuck, ground, navigation, proximity
+
+
+def read(
+    position: np.ndarray,
+    facing: np.ndarray,
+    pos: np.ndarray,
+    heading: np.ndarray,
+    arena_size: float,
+    near: Neighbours,
+    reach: float,
+    radius: np.ndarray,
+    gain: np.ndarray,
+    zones: ZoneMap,
+    collars: np.ndarray,
+    collar_radius: float,
+    sensors: SensorConfig,
+    bounds: tuple[float, float],
+    commands: np.ndarray,
+    payload: np.ndarray,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(ir, ground, gps, compass, content)`` as ``proximity.sense``, ``ground.sense``,
+    ``navigation.read`` and ``radio.pack`` give them in that order (the arguments are theirs: ``position``
+    and ``facing`` complex, ``pos`` and ``heading`` the true poses, ``radius`` every body's)."""
+    n = len(heading)
+    n_ir = n * epuck.N_IR if sensors.ir_noise > 0.0 else 0
+    n_ground = n * epuck.N_GROUND if sensors.ground_noise > 0.0 else 0
+    n_navigation = 2 * n * (sensors.gps_sigma > 0.0) + n * (sensors.compass_sigma > 0.0)
+    draws = rng.standard_normal(n_ir + n_ground + n_navigation)
+    is_circle, centre, half, zone_radius = zones.geometry
+    low, high = bounds
+    return _read_compiled(
+        position, facing, pos, heading, float(arena_size), near.src, near.dst, near.dist, float(reach), near.points,
+        radius, gain, float(sensors.ir_noise), is_circle, centre, half, zone_radius, zones.reflectance, collars,
+        float(collar_radius), float(sensors.ground_noise), float(sensors.gps_sigma), float(sensors.compass_sigma),
+        float(low), float(high), commands, payload, draws, n_ir, n_ground,
+    )
+
+
+@numba.njit(cache=True)
+def _read_compiled(
+    position: np.ndarray,
+    facing: np.ndarray,
+    pos: np.ndarray,
+    heading: np.ndarray,
+    arena_size: float,
+    src: np.ndarray,
+    dst: np.ndarray,
+    pair_dist: np.ndarray,
+    reach: float,
+    points: np.ndarray,
+    radius: np.ndarray,
+    gain: np.ndarray,
+    ir_noise: float,
+    is_circle: np.ndarray,
+    centre: np.ndarray,
+    half: np.ndarray,
+    zone_radius: np.ndarray,
+    table: np.ndarray,
+    collars: np.ndarray,
+    collar_radius: float,
+    ground_noise: float,
+    gps_sigma: float,
+    compass_sigma: float,
+    low: float,
+    high: float,
+    commands: np.ndarray,
+    payload: np.ndarray,
+    draws: np.ndarray,
+    n_ir: int,
+    n_ground: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`read`'s four device kernels, each given its share of ``draws`` (IR, ground, then
+    navigation, in the order the devices read one by one draw them)."""
+    n = heading.shape[0]
+    ir_draws = draws[:n_ir].reshape((n if n_ir else 0, epuck.N_IR))
+    ground_draws = draws[n_ir : n_ir + n_ground].reshape((n if n_ground else 0, epuck.N_GROUND))
+    ir = proximity._sense_compiled(
+        position, facing, arena_size, src, dst, pair_dist, reach, points, radius, gain, ir_draws, ir_noise
+    )
+    floor = ground._sense_compiled(
+        position, facing, is_circle, centre, half, zone_radius, table, collars, collar_radius, ground_draws,
+        ground_noise,
+    )
+    gps, compass = navigation._read_compiled(
+        pos, heading, gps_sigma, compass_sigma, draws[n_ir + n_ground :], low, high
+    )
+    return ir, floor, gps, compass, radio._pack_compiled(gps, compass, commands, ir, payload)
