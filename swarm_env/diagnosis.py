@@ -381,18 +381,23 @@ class ExogenousDetector:
             return []
         newest = (self._filled - 1) % self._history_length
         oldest = (self._filled - 1 - self.window) % self._history_length
-        delta = self._history[newest] - self._history[oldest]
-        moved = delta[_GPS_X] + 1j * delta[_GPS_Y]
-        predicted = delta[_PREDICTED_X] + 1j * delta[_PREDICTED_Y]
-        off_course = np.abs(np.angle(moved * np.conj(predicted))) > self.config.heading_tolerance
+        if compiled.ENABLED:
+            delta, moved, predicted, course = _window_compiled(self._history, newest, oldest)
+        else:
+            delta = self._history[newest] - self._history[oldest]
+            moved = delta[_GPS_X] + 1j * delta[_GPS_Y]
+            predicted = delta[_PREDICTED_X] + 1j * delta[_PREDICTED_Y]
+            course = moved * np.conj(predicted)
+        off_course = np.abs(np.angle(course)) > self.config.heading_tolerance
         if compiled.ENABLED and _ABS_MATCHES:
             failing = np.empty(self.n_robots, dtype=bool)
             cfg = self.config
-            _judge_compiled(
+            if not _judge_compiled(
                 delta, moved, predicted, off_course, packets.tx, self.pairs[:, 1], self.announced,
                 cfg.confirmations, cfg.min_displacement, cfg.turn_tolerance, cfg.motor_tolerance, self.motion_streak,
                 self.compass_bad, self.motor_bad, failing,
-            )
+            ):
+                return []
         else:
             failing = self._judge_numpy(delta, moved, predicted, off_course, packets.tx)
         convicted = np.flatnonzero(failing & ~self.announced)
@@ -641,6 +646,34 @@ def _fold_compiled(
             rows[k, _GPS_Y, robot] = now[_GPS_COLUMN + 1]
 
 
+@numba.njit(inline="always")
+def _as_complex(x: float, y: float) -> complex:
+    """``x + 1j * y`` rounded as numpy computes it for arrays (a complex product, then a sum)."""
+    times_i = compiled.cmul(complex(0.0, 1.0), complex(y, 0.0))
+    return complex(x + times_i.real, 0.0 + times_i.imag)
+
+
+@numba.njit(cache=True)
+def _window_compiled(
+    history: np.ndarray, newest: int, oldest: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The motion checks' window as ``ExogenousDetector._check_motion`` computes it in numpy: the totals'
+    difference between two history rows, the GPS and predicted displacements as complex numbers, and
+    the first times the second's conjugate (whose angle says how far off course the robot went)."""
+    rows, n = history.shape[1], history.shape[2]
+    delta = np.empty((rows, n))
+    for row in range(rows):
+        for robot in range(n):
+            delta[row, robot] = history[newest, row, robot] - history[oldest, row, robot]
+    moved, predicted = np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128)
+    course = np.empty(n, dtype=np.complex128)
+    for robot in range(n):
+        moved[robot] = _as_complex(delta[_GPS_X, robot], delta[_GPS_Y, robot])
+        predicted[robot] = _as_complex(delta[_PREDICTED_X, robot], delta[_PREDICTED_Y, robot])
+        course[robot] = compiled.cmul(moved[robot], predicted[robot].conjugate())
+    return delta, moved, predicted, course
+
+
 @numba.njit(cache=True)
 def _judge_compiled(
     delta: np.ndarray,
@@ -658,10 +691,12 @@ def _judge_compiled(
     compass_bad: np.ndarray,
     motor_bad: np.ndarray,
     failing: np.ndarray,
-) -> None:
+) -> int:
     """``ExogenousDetector._judge_numpy`` as one loop over senders: the streaks are updated in place and
-    ``failing`` is filled (``np.maximum`` is ``a if a >= b else b`` for these finite values)."""
+    ``failing`` is filled (``np.maximum`` is ``a if a >= b else b`` for these finite values). Returns
+    how many of the failing are not yet announced, so that the caller can skip the rest when none is."""
     n = announced.shape[0]
+    new_convictions = 0
     listeners = np.zeros(n, dtype=np.int64)
     for p in range(tx.shape[0]):
         listeners[tx[p]] += 1
@@ -693,3 +728,5 @@ def _judge_compiled(
             compass_bad[robot] = compass_bad[robot] + 1 if compass_now else 0
             motor_bad[robot] = motor_bad[robot] + 1 if motor_now else 0
         failing[robot] = compass_bad[robot] >= streak or (motor_bad[robot] >= streak and not compass_now)
+        new_convictions += failing[robot] and not announced[robot]
+    return new_convictions

@@ -258,6 +258,25 @@ def test_one_call_sensing_equals_the_devices_read_one_by_one(noise):
     assert rngs[0].random() == rngs[1].random()
 
 
+def test_the_compiled_motion_window_equals_the_numpy_reference():
+    """Random totals with exact and signed zeros: the same difference rows and complex values, bit for bit."""
+    from swarm_env.diagnosis import _GPS_X, _GPS_Y, _PREDICTED_X, _PREDICTED_Y, _TOTALS, _window_compiled
+
+    rng = np.random.default_rng(8)
+    history = rng.normal(0.0, 1.0, (12, len(_TOTALS), 500))
+    history[:, :, :50] = 0.0
+    history[3, :, 50:100] = -0.0
+    history[7, :, 100:150] = history[2, :, 100:150]
+    for newest, oldest in ((7, 2), (3, 7), (2, 3), (0, 11)):
+        delta = history[newest] - history[oldest]
+        moved = delta[_GPS_X] + 1j * delta[_GPS_Y]
+        predicted = delta[_PREDICTED_X] + 1j * delta[_PREDICTED_Y]
+        reference = (delta, moved, predicted, moved * np.conj(predicted))
+        got = _window_compiled(history, newest, oldest)
+        for a, b in zip(got, reference, strict=True):
+            assert a.tobytes() == b.tobytes()
+
+
 def test_the_compiled_odometry_equals_the_numpy_reference(monkeypatch):
     rng = np.random.default_rng(4)
     n = 50
