@@ -36,7 +36,7 @@ STAGES: tuple[tuple[Any, str, str], ...] = (
     (simulator.Simulator, "_drain_battery", "battery (with contact read)"),
     (simulator.Simulator, "_sense", "sense"),
     (simulator, "Neighbours", "  pair query"),
-    (sensing, "read", "  IR, ground, GPS, compass, packet"),
+    (sensing, "read", "  IR, ground, GPS, compass"),
     (camera, "sense", "  camera"),
     (radio.Radio, "step", "  radio"),
     (simulator.Simulator, "observe", "observe"),
