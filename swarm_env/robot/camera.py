@@ -65,7 +65,7 @@ def detect(
     centres = near.centres
     ball, member = near.around(red, view_range + float(radius.max()))
     viewer, sight, dist, cover = _sightlines_compiled(n_robots, centres, radius, red, ball, member)
-    angle = wrap_angle(np.arctan2(sight[:, 1], sight[:, 0]) - heading[viewer])
+    angle = _bearing(sight, heading[viewer])
     apparent = 2.0 * np.arcsin(cover)
     return _detect_compiled(n_robots, centres, radius, red, ball, member, dist, angle, apparent, view_range, half_fov)
 
@@ -80,8 +80,12 @@ def _sightlines(
     target = red[ball_of]
     sight = centres[target] - centres[viewer]
     dist = np.hypot(sight[:, 0], sight[:, 1])
-    angle = wrap_angle(np.arctan2(sight[:, 1], sight[:, 0]) - heading[viewer])
-    return viewer, ball_of, target, sight, dist, angle
+    return viewer, ball_of, target, sight, dist, _bearing(sight, heading[viewer])
+
+
+def _bearing(sight: np.ndarray, heading: np.ndarray) -> np.ndarray:
+    """Each sight vector's (P, 2) angle from its viewer's heading, in numpy (see the module's note)."""
+    return wrap_angle(np.arctan2(sight[:, 1], sight[:, 0]) - heading)
 
 
 @numba.njit(cache=True)
