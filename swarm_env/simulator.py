@@ -88,8 +88,9 @@ class Simulator:
         self._mitigation = mitigation
         self._enabled = {name: config.sensors.has(name) for name in SENSOR_NAMES}
         """Which sensors are on, looked up once: the step asks about ten times."""
-        self._sensed_together = not self.faults.any and self._enabled["proximity"] and self._enabled["ground"]
-        """Whether, with the kernels on, one call reads IR, ground, GPS and compass (``robot/sensing.py``)."""
+        self._body_sensors_on = self._enabled["proximity"] and self._enabled["ground"]
+        """With the kernels on and no fault model, one call then reads IR, ground, GPS and compass
+        (``robot/sensing.py``)."""
 
     # -- episode ----------------------------------------------------------
 
@@ -339,7 +340,7 @@ class Simulator:
         position = near.points[:n]
         collars = world.object_pos if self._has_collar else np.zeros((0, 2))
         collar_radius = cfg.objects.radius + cfg.objects.collar_width if self._has_collar else 0.0
-        together = compiled.ENABLED and self._sensed_together
+        together = compiled.ENABLED and self._body_sensors_on and not self.faults.any
         if together:
             self.ir, self.ground, self.gps, self.compass, self._content = sensing.read(
                 position, facing, pos, heading, cfg.arena_size, near, self._ir_reach, self._radius, self.ir_gain,
