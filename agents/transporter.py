@@ -41,84 +41,58 @@ from __future__ import annotations
 import numpy as np
 
 from agents import messages
-from agents.base import Command, Knowledge, Policy, state_set
+from agents import transporter_kernels as kernels
+from agents.base import Command, Knowledge, Policy
 from agents.perception import Senses, circle_to, column_pair, heading_error, steer_to, wheels
+from agents.transporter_rules import (
+    ALIGN,
+    ALIGN_TIMEOUT,
+    APPROACH,
+    ARRIVE_DEPTH,
+    AVOID_FOR,
+    BACK_OFF,
+    BACK_OFF_TIME,
+    CARRY_UNSEEN,
+    CARRYING,
+    COLLECTED_WITHIN,
+    CONTACT_SLACK,
+    FAR_SIDE,
+    FINDING,
+    INSIDE_DEPTH,
+    JOIN,
+    JOIN_TIMEOUT,
+    LAG_REGROUP,
+    LAG_SLOW,
+    LANES,
+    LATERAL_GAIN,
+    LEFT_NEAR_COLLECTION,
+    LINE_TURN_RATE,
+    LOST_AFTER,
+    PAIRING,
+    PARTNERED,
+    PEER_SILENT,
+    PLACING,
+    PUSH,
+    PUSH_BLIND,
+    PUSH_SPEED,
+    REGROUP,
+    REGROUP_TIMEOUT,
+    REROUTE_AFTER,
+    SAME_OBJECT,
+    SIGHTING,
+    STALL_PROGRESS,
+    STALL_TIME,
+    STARTING,
+    TO_COLLECTION,
+    TO_LOADING,
+    WAIT,
+    WAIT_TIMEOUT,
+    WANDER,
+)
 from agents.wander import BraitenbergWander
+from swarm_env import compiled
 from swarm_env.radio import Inbox
 from swarm_env.robot.epuck import IR_FRONT, IR_TOUCH
-
-WANDER, APPROACH, ALIGN, WAIT, JOIN, PUSH, REGROUP, BACK_OFF = range(8)
-STATE_NAMES = ("wander", "approach", "align", "wait", "join", "push", "regroup", "back_off")
-SIGHTING = state_set(len(STATE_NAMES), APPROACH, ALIGN, WAIT, PUSH, REGROUP)
-"""States that track the container with the camera."""
-PARTNERED = state_set(len(STATE_NAMES), JOIN, PUSH, REGROUP)
-"""States that can follow a partner's view of the container."""
-FINDING = state_set(len(STATE_NAMES), APPROACH, ALIGN, WAIT)
-"""A finder's states before the pair moves."""
-PAIRING = state_set(len(STATE_NAMES), WAIT, JOIN, PUSH, REGROUP)
-"""States in which a robot has, or waits for, a partner."""
-STARTING = state_set(len(STATE_NAMES), WAIT, JOIN, REGROUP)
-"""States that start (or restart) pushing once both robots are ready."""
-CARRYING = state_set(len(STATE_NAMES), PUSH, REGROUP)
-"""States that move the container."""
-PLACING = state_set(len(STATE_NAMES), ALIGN, WAIT, JOIN, REGROUP)
-"""States that hold a slot beside the container."""
-TO_LOADING, TO_COLLECTION = 0, 1
-
-SAME_OBJECT = 0.15
-LOST_AFTER = 4.0
-PUSH_BLIND = 2.0
-CARRY_UNSEEN = 15.0
-"""Seconds a pushing pair may go on with neither camera seeing the container, even while touching something:
-pushers that lose the container and push each other (or a wall) would otherwise carry a phantom. Normal
-pushing leaves both cameras blind for at most about 5 s."""
-PEER_SILENT = 3.0
-WAIT_TIMEOUT = 240.0
-JOIN_TIMEOUT = 90.0
-ALIGN_TIMEOUT = 90.0
-"""Seconds a finder may circle for its slot; a slot it cannot reach (against a wall, or behind a touching
-container) makes it give up and leave that container alone for a while."""
-REGROUP_TIMEOUT = 60.0
-BACK_OFF_TIME = 2.0
-AVOID_FOR = 60.0
-LAG_SLOW = 0.03
-LAG_REGROUP = 0.08
-PUSH_SPEED = 0.8
-ARRIVE_DEPTH = 0.03
-"""How far inside the loading circle (its true edge, not the pair's lane-shifted goal) a container must be
-before the pair turns for the collection circle. A container found that far inside has been loaded, so its
-finder takes it straight to collection: pushed towards the loading circle's centre first, it needed a
-half-turn among the containers left there, and four loaded ones packed at the circle's edge (12 robots
-seed 4)."""
-INSIDE_DEPTH = 0.05
-"""A stalled container within the collection circle's radius less this of the pair's goal point (on the
-circle's far side) counts as delivered: measuring from the goal, not the circle's centre, keeps containers
-stalled at the near edge, where they would wall the circle off, from counting."""
-COLLECTED_WITHIN = 0.1
-"""How close to its goal point in the collection circle a pair takes a container (deep, to leave room)."""
-FAR_SIDE = 0.25
-"""How far past the collection circle's centre (m, in +y, away from the loading circle) pairs aim."""
-STALL_PROGRESS = 0.01
-STALL_TIME = 3.0
-"""A pair whose container has come no closer to the goal by STALL_PROGRESS metres in STALL_TIME seconds is
-stalled; in the collection circle (behind earlier containers, say) that counts as delivered."""
-LEFT_NEAR_COLLECTION = 0.4
-"""A container found this close outside the collection circle was most likely left there by an earlier pair
-after loading (robots cannot see whether it was), so it goes straight to collection."""
-REROUTE_AFTER = 10.0
-"""Seconds a pair may stay stalled short of its goal before the finder moves the pair to the next lane."""
-LATERAL_GAIN = 4.0
-LINE_TURN_RATE = 0.3
-"""Radians per second: how fast a pushing pair turns its push line. At full push speed (about 0.1 m/s) the
-sweep round at the loading circle then has a radius near 0.35 m, inside the 0.5 m circle. At 0.15 rad/s it
-was about 0.7 m, and a pair turning north at the circle carried its container on into the east wall, where
-no slot behind it can be reached (20 robots seed 4); slowing the pair while it swept kept the turn inside
-but packed loaded containers at the circle's edge (10 robots seeds 1 and 4)."""
-LANES = np.array([-0.2, 0.0, 0.2, -0.1, 0.1])
-"""Sideways offsets (m) of the goal points; a pair starts in its finder's and moves to the next when stalled."""
-CONTACT_SLACK = 0.025
-"""A pusher touching the container sits about this much ahead of its slot (the slot keeps a 1 cm gap)."""
-
 
 _SAID = slice(messages.X, messages.LANE + 1)
 """The payload columns a finder or partner fills: x, y, tx, ty, peer, ready, lag, seen and lane."""
@@ -270,8 +244,10 @@ class PairTransporter:
         k = self.k
         self.time += k.dt
         s = Senses.read(obs, k)
-        heard = messages.Heard.read(inbox)
         seen_at = s.blob_position(k.object_radius)
+        if compiled.ENABLED:
+            return self._act_compiled(obs, inbox, s, seen_at)
+        heard = messages.Heard.read(inbox)
         self.clock += k.dt
         self.unseen = np.where(s.blob_seen, 0.0, self.unseen + k.dt)
         near_target = s.blob_seen & (np.hypot(*(seen_at - self.target).T) < SAME_OBJECT)
@@ -287,6 +263,46 @@ class PairTransporter:
         self._partners(peer_msg, peer_heard, heard)
         self._pairs(peer_msg, peer_heard)
         return self._command(obs, s, peer)
+
+    def _act_compiled(self, obs: np.ndarray, inbox: Inbox, s: Senses, seen_at: np.ndarray) -> Command:
+        """:meth:`act` through the kernels of ``agents/transporter_kernels.py``, with its angles and their
+        cosines taken in numpy between them."""
+        k = self.k
+        n = k.n_robots
+        peer_slot = np.empty(n, dtype=np.intp)
+        peer_heard = np.empty(n, dtype=bool)
+        goal, towards, aim = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+        content = inbox.content
+        self.relayed_answers += kernels.decide(
+            s.ir, s.gps, s.blob_seen, seen_at, inbox.valid, inbox.header, content,
+            self.state, self.clock, self.unseen, self.peer_silent, self.target, self.last_gps, self.sees,
+            self.pair_blind, self.pair_unseen, self.phase, self.peer, self.side, self.ready, self.lag,
+            self.lane, self.best_distance, self.stalled, self.avoid, self.avoid_until,
+            self.goals, self.collection, self.loading_radius, self.collection_radius, self.reach,
+            self.time, k.dt, peer_slot, peer_heard, goal, towards, aim,
+        )  # fmt: skip
+        aim_error = np.empty(n)
+        kernels.turn_lines(
+            np.arctan2(towards[:, 1], towards[:, 0]), np.arctan2(aim[:, 1], aim[:, 0]), s.heading,
+            self.state, self.line_angle, k.dt, aim_error,
+        )  # fmt: skip
+        cos_line, sin_line = np.cos(self.line_angle), np.sin(self.line_angle)
+        command = self.wander(obs)
+        slot, lateral, to_waypoint = np.empty((n, 2)), np.empty(n), np.empty((n, 2))
+        at_point = np.empty(n, dtype=bool)
+        kernels.place(
+            s.gps, self.state, self.target, self.side, self.lag, cos_line, sin_line, aim_error,
+            np.cos(aim_error), peer_slot, peer_heard, content, self.behind, self.side_offset, self.reach,
+            command, slot, lateral, to_waypoint, at_point,
+        )  # fmt: skip
+        waypoint_error = heading_error(s.heading, np.arctan2(to_waypoint[:, 1], to_waypoint[:, 0]))
+        payload = messages.empty_payload(n, k.payload_size)
+        kernels.finish(
+            s.heading, self.state, self.clock, self.ready, self.lag, lateral, np.arctan2(sin_line, cos_line),
+            waypoint_error, np.cos(waypoint_error), at_point, peer_slot, peer_heard, content, self.target, goal,
+            self.peer, self.side, self.sees, self.lane, command, payload,
+        )  # fmt: skip
+        return Command(wheels=command, payload=payload)
 
     def _update_target(
         self,

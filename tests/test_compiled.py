@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import swarm_env
+from agents import messages, transporter, transporter_rules
 from agents.base import Knowledge
 from swarm_env import compiled, neighbours, observation, odometry, radio
 from swarm_env.config import EnergyConfig, RadioConfig, ScenarioConfig, ZoneConfig
@@ -487,3 +488,64 @@ def test_the_compiled_remainder_equals_numpys_for_turns_and_headings():
     reference = np.remainder(turns + np.pi, 2.0 * np.pi)
     ours = np.array([compiled.remainder(t + np.pi, 2.0 * np.pi) for t in turns])
     assert ours.tobytes() == reference.tobytes()
+
+
+_TRANSPORTER_MEMORY = (
+    "state", "clock", "unseen", "peer_silent", "target", "last_gps", "sees", "pair_blind", "pair_unseen", "phase",
+    "peer", "side", "ready", "lag", "line_angle", "lane", "best_distance", "stalled", "avoid", "avoid_until",
+)
+
+
+def _same_transporters(a: transporter.PairTransporter, b: transporter.PairTransporter) -> list[str]:
+    """The memory fields in which two transporters differ, bit for bit."""
+    differ = [name for name in _TRANSPORTER_MEMORY if getattr(a, name).tobytes() != getattr(b, name).tobytes()]
+    return differ + [name for name in ("time", "relayed_answers") if getattr(a, name) != getattr(b, name)]
+
+
+def test_the_compiled_transporter_equals_the_numpy_reference_step_by_step(monkeypatch):
+    """Two transporters, one on the kernels and one on numpy, read the same observations and inboxes of a
+    run with relay bridges; their commands, payloads and memories match bit for bit at every step, and
+    the run takes robots through every state of the pair protocol."""
+    faults = [{"device": "gps", "mode": "noise", "onset": "uniform", "onset_time": 60.0, "count": 6}]
+    config = swarm_env.scenario_config("Transport-v0", n_robots=12, faults=faults, detector={"recovery": "bridge"})
+    sim = Simulator(config)
+    obs = sim.reset(2)
+    fast, reference = transporter.PairTransporter(), transporter.PairTransporter()
+    for controller in (fast, reference):
+        controller.reset(Knowledge.from_config(config), sim.rng)
+    visited = set()
+    for step in range(3300):
+        monkeypatch.setattr(compiled, "ENABLED", True)
+        command = fast.act(obs, sim.radio.inbox)
+        monkeypatch.setattr(compiled, "ENABLED", False)
+        expected = reference.act(obs, sim.radio.inbox)
+        assert command.wheels.tobytes() == expected.wheels.tobytes(), step
+        assert command.payload.tobytes() == expected.payload.tobytes(), step
+        assert _same_transporters(fast, reference) == [], step
+        visited.update(fast.state.tolist())
+        obs, *_ = sim.step(command.wheels, command.payload)
+    assert visited == set(range(len(transporter_rules.STATE_NAMES)))
+
+
+@pytest.mark.parametrize("hops", [0, 1])
+def test_the_compiled_transporter_answers_a_help_request_as_the_numpy_reference_does(monkeypatch, hops):
+    """Robot 1 hears robot 0's help request (through a relay when ``hops`` is 1) and joins it, on both
+    paths alike, counting the relayed answer."""
+    config = swarm_env.scenario_config("Transport-v0", n_robots=2)
+    sim = Simulator(config)
+    obs = sim.reset(0)
+    inbox = radio.Inbox(2, 1, radio.content_width(config.radio.payload_size))
+    inbox.valid[1, 0] = True
+    inbox.header[1, 0, [radio.TX, radio.RX, radio.ORIGIN, radio.HOPS]] = (1 - hops, 1, 0, hops)
+    columns = radio.PAYLOAD_START + np.array([messages.KIND, messages.X, messages.Y, messages.PEER])
+    inbox.content[1, 0, columns] = messages.HELP, 2.5, 2.5, -1
+    controllers = []
+    for enabled in (True, False):
+        monkeypatch.setattr(compiled, "ENABLED", enabled)
+        controller = transporter.PairTransporter()
+        controller.reset(Knowledge.from_config(config), sim.rng)
+        controller.act(obs, inbox)
+        assert controller.state[1] == transporter.JOIN and controller.peer[1] == 0
+        assert controller.stats() == {"relayed_help_answered": hops}
+        controllers.append(controller)
+    assert _same_transporters(*controllers) == []

@@ -1,0 +1,575 @@
+"""Compiled kernels of the pair transporter's step, equal bit for bit to its numpy methods.
+
+The numpy step of :class:`agents.transporter.PairTransporter` is some two
+hundred array calls on a dozen robots, and it cost about 1.7 ms at 12
+robots, nearly twice the simulator's own step (docs/architecture.md,
+"Speed"). Every rule of the state machine reads only the robot's own
+memory, observation and inbox, so the step is a loop over robots, rule by
+rule in the numpy order.
+
+``arctan2``, ``cos`` and ``sin`` stay in numpy: its ``arctan2`` uses SIMD
+code on AVX-512 machines that rounds differently from the C library's that
+numba calls. So the step runs as four kernels, split where the next rule
+needs an angle or its cosine:
+
+1. :func:`decide`: camera tracking, wandering, finding, partnering and the
+   pair's bookkeeping (``_update_target`` to ``_pairs``); it leaves each
+   robot's goal point and the vectors whose angles the next kernel needs;
+2. :func:`turn_lines`: the push line's turn (``_slots``) and the heading
+   error towards the container;
+3. :func:`place`: slots, lags and the approach command; for robots taking a
+   slot, the waypoint of ``circle_to``;
+4. :func:`finish`: the slot-taking, pushing and backing-off commands, the
+   readiness and the payload.
+
+Each kernel repeats its numpy reference operation for operation, in the
+same order, so IEEE rounding gives the same bits (tests/test_compiled.py
+checks the whole controller step by step).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from agents import messages
+from agents.perception import TURN_GAIN
+from agents.transporter_rules import (
+    ALIGN,
+    ALIGN_TIMEOUT,
+    APPROACH,
+    ARRIVE_DEPTH,
+    AVOID_FOR,
+    BACK_OFF,
+    BACK_OFF_TIME,
+    CARRY_UNSEEN,
+    CARRYING,
+    COLLECTED_WITHIN,
+    CONTACT_SLACK,
+    FAR_SIDE,
+    FINDING,
+    INSIDE_DEPTH,
+    JOIN,
+    JOIN_TIMEOUT,
+    LAG_REGROUP,
+    LAG_SLOW,
+    LANES,
+    LATERAL_GAIN,
+    LEFT_NEAR_COLLECTION,
+    LINE_TURN_RATE,
+    LOST_AFTER,
+    PAIRING,
+    PARTNERED,
+    PEER_SILENT,
+    PLACING,
+    PUSH,
+    PUSH_BLIND,
+    PUSH_SPEED,
+    REGROUP,
+    REGROUP_TIMEOUT,
+    REROUTE_AFTER,
+    SAME_OBJECT,
+    SIGHTING,
+    STALL_PROGRESS,
+    STALL_TIME,
+    STARTING,
+    TO_COLLECTION,
+    TO_LOADING,
+    WAIT,
+    WAIT_TIMEOUT,
+    WANDER,
+)
+from swarm_env.compiled import remainder
+from swarm_env.radio import GPS, HOPS, IR, ORIGIN, PAYLOAD_START
+from swarm_env.robot.epuck import IR_FRONT, IR_TOUCH
+
+_KIND = PAYLOAD_START + messages.KIND
+_X = PAYLOAD_START + messages.X
+_Y = PAYLOAD_START + messages.Y
+_TX = PAYLOAD_START + messages.TX
+_TY = PAYLOAD_START + messages.TY
+_PEER = PAYLOAD_START + messages.PEER
+_READY = PAYLOAD_START + messages.READY
+_LAG = PAYLOAD_START + messages.LAG
+_SEEN = PAYLOAD_START + messages.SEEN
+_LANE = PAYLOAD_START + messages.LANE
+"""Columns of the inbox content (``Inbox.content``) holding the payload fields of ``agents/messages.py``."""
+_GPS_X, _GPS_Y = GPS.start, GPS.start + 1
+_OWN_FRONT = tuple(int(j) for j in IR_FRONT)
+_IR_FRONT = tuple(IR.start + j for j in _OWN_FRONT)
+"""The front IR sensors, in an observation's IR block and in a packet's content."""
+_NO_ORIGIN = np.iinfo(np.int64).max
+_PLACED_FACING = math.radians(8)
+"""``circle_to``'s facing tolerance, 8 degrees."""
+_SAME_OBJECT_SQUARED = SAME_OBJECT * SAME_OBJECT
+
+
+@numba.njit(inline="always")
+def _wrap(angle: float) -> float:
+    """``swarm_env.robot.navigation.wrap_angle`` of one angle."""
+    return np.pi - remainder(np.pi - angle, 2.0 * np.pi)
+
+
+@numba.njit(inline="always")
+def _clip(value: float, low: float, high: float) -> float:
+    """numpy's ``clip`` of one value: the larger of it and ``low``, then the smaller of that and ``high``."""
+    value = value if value > low else low
+    return value if value < high else high
+
+
+@numba.njit(inline="always")
+def _enter(i: int, to: int, state: np.ndarray, clock: np.ndarray, ready: np.ndarray) -> None:
+    """``PairTransporter._enter`` for robot ``i``."""
+    state[i] = to
+    clock[i] = 0.0
+    ready[i] = False
+
+
+@numba.njit(inline="always")
+def _phase_towards(tx: float, ty: float, goals: np.ndarray) -> int:
+    """``PairTransporter._phase_towards`` of one broadcast goal point."""
+    to_loading = np.hypot(tx - goals[TO_LOADING, 0], ty - goals[TO_LOADING, 1])
+    to_collection = np.hypot(tx - goals[TO_COLLECTION, 0], ty - goals[TO_COLLECTION, 1])
+    return TO_COLLECTION if to_collection < to_loading else TO_LOADING
+
+
+@numba.njit(inline="always")
+def _next_lane(lane: float) -> float:
+    """``agents.transporter._next_lane`` of one lane."""
+    current = 0
+    for j in range(1, len(LANES)):
+        if abs(LANES[j] - lane) < abs(LANES[current] - lane):
+            current = j
+    return LANES[(current + 1) % len(LANES)]
+
+
+@numba.njit(inline="always")
+def _near(content: np.ndarray, i: int, k: int, x: float, y: float) -> bool:
+    """Whether packet ``k`` of robot ``i`` is about an object within ``SAME_OBJECT`` of (x, y)
+    (``messages.Heard.near``)."""
+    dx = content[i, k, _X] - x
+    dy = content[i, k, _Y] - y
+    return dx * dx + dy * dy <= _SAME_OBJECT_SQUARED
+
+
+@numba.njit(cache=True)
+def decide(
+    ir: np.ndarray,
+    gps: np.ndarray,
+    blob_seen: np.ndarray,
+    seen_at: np.ndarray,
+    valid: np.ndarray,
+    header: np.ndarray,
+    content: np.ndarray,
+    state: np.ndarray,
+    clock: np.ndarray,
+    unseen: np.ndarray,
+    peer_silent: np.ndarray,
+    target: np.ndarray,
+    last_gps: np.ndarray,
+    sees: np.ndarray,
+    pair_blind: np.ndarray,
+    pair_unseen: np.ndarray,
+    phase: np.ndarray,
+    peer: np.ndarray,
+    side: np.ndarray,
+    ready: np.ndarray,
+    lag: np.ndarray,
+    lane: np.ndarray,
+    best_distance: np.ndarray,
+    stalled: np.ndarray,
+    avoid: np.ndarray,
+    avoid_until: np.ndarray,
+    goals: np.ndarray,
+    collection: np.ndarray,
+    loading_radius: float,
+    collection_radius: float,
+    reach: float,
+    time: float,
+    dt: float,
+    peer_slot: np.ndarray,
+    peer_heard: np.ndarray,
+    goal: np.ndarray,
+    towards: np.ndarray,
+    aim: np.ndarray,
+) -> int:
+    """``act`` from its start to ``_pairs``, for every robot; returns the help requests answered through a
+    relay.
+
+    Fills ``peer_slot`` and ``peer_heard`` (``Heard.latest_from`` of the peer the step began with), the
+    goal point ``goal`` (N, 2), ``towards`` = goal - target and ``aim`` = target - GPS.
+    """
+    n, capacity = valid.shape
+    relayed = 0
+    for i in range(n):
+        clock[i] += dt
+        unseen[i] = 0.0 if blob_seen[i] else unseen[i] + dt
+        near_target = blob_seen[i] and (
+            np.hypot(seen_at[i, 0] - target[i, 0], seen_at[i, 1] - target[i, 1]) < SAME_OBJECT
+        )
+        slot = 0
+        heard = False
+        if peer[i] >= 0:
+            for k in range(capacity):
+                if valid[i, k] and header[i, k, ORIGIN] == peer[i]:
+                    slot = k
+                    heard = True
+                    break
+        peer_slot[i] = slot
+        peer_heard[i] = heard
+        peer_silent[i] = 0.0 if heard else peer_silent[i] + dt
+        front = False
+        for j in _OWN_FRONT:
+            front |= ir[i, j] > IR_TOUCH
+        peer_front = False
+        if heard:
+            for j in _IR_FRONT:
+                peer_front |= content[i, slot, j] > IR_TOUCH
+        touching = front or peer_front
+
+        # _update_target
+        if state[i] == PUSH and not near_target and front:
+            target[i, 0] += gps[i, 0] - last_gps[i, 0]
+            target[i, 1] += gps[i, 1] - last_gps[i, 1]
+        last_gps[i, 0] = gps[i, 0]
+        last_gps[i, 1] = gps[i, 1]
+        tracking = SIGHTING[state[i]] and near_target
+        if tracking:
+            target[i, 0] = seen_at[i, 0]
+            target[i, 1] = seen_at[i, 1]
+        peer_sees = heard and content[i, slot, _SEEN] > 0.5
+        if PARTNERED[state[i]] and peer_sees:
+            if tracking:
+                target[i, 0] = 0.5 * (target[i, 0] + content[i, slot, _X])
+                target[i, 1] = 0.5 * (target[i, 1] + content[i, slot, _Y])
+            else:
+                target[i, 0] = content[i, slot, _X]
+                target[i, 1] = content[i, slot, _Y]
+        sees[i] = tracking
+        not_pushing = state[i] != PUSH
+        pair_blind[i] = 0.0 if near_target or touching or peer_sees or not_pushing else pair_blind[i] + dt
+        pair_unseen[i] = 0.0 if near_target or peer_sees or not_pushing else pair_unseen[i] + dt
+
+        # _wanderers
+        if state[i] == WANDER:
+            choice = -1
+            for k in range(capacity):
+                if valid[i, k] and content[i, k, _KIND] == messages.HELP and content[i, k, _PEER] < 0:
+                    avoided = np.hypot(content[i, k, _X] - avoid[i, 0], content[i, k, _Y] - avoid[i, 1])
+                    if not (avoided < SAME_OBJECT and time < avoid_until[i]):
+                        choice = k
+                        break
+            if choice >= 0:
+                if header[i, choice, HOPS] != 0:
+                    relayed += 1
+                peer[i] = header[i, choice, ORIGIN]
+                peer_silent[i] = 0.0
+                target[i, 0] = content[i, choice, _X]
+                target[i, 1] = content[i, choice, _Y]
+                lane[i] = content[i, choice, _LANE]
+                phase[i] = _phase_towards(content[i, choice, _TX], content[i, choice, _TY], goals)
+                side[i] = 1.0
+                _enter(i, JOIN, state, clock, ready)
+        claimed = False
+        for k in range(capacity):
+            kind = content[i, k, _KIND]
+            if valid[i, k] and (kind == messages.HELP or kind == messages.PARTNER):
+                claimed |= _near(content, i, k, seen_at[i, 0], seen_at[i, 1])
+        from_collection = np.hypot(seen_at[i, 0] - collection[0], seen_at[i, 1] - collection[1])
+        collected = from_collection < collection_radius
+        near_collection = from_collection < collection_radius + LEFT_NEAR_COLLECTION
+        loaded = (
+            np.hypot(seen_at[i, 0] - goals[TO_LOADING, 0], seen_at[i, 1] - goals[TO_LOADING, 1])
+            < loading_radius - ARRIVE_DEPTH
+        )
+        avoided_blob = (
+            np.hypot(seen_at[i, 0] - avoid[i, 0], seen_at[i, 1] - avoid[i, 1]) < SAME_OBJECT
+        ) and time < avoid_until[i]
+        if state[i] == WANDER and blob_seen[i] and not claimed and not collected and not avoided_blob:
+            target[i, 0] = seen_at[i, 0]
+            target[i, 1] = seen_at[i, 1]
+            phase[i] = TO_COLLECTION if near_collection or loaded else TO_LOADING
+            lane[i] = LANES[i % len(LANES)]
+            side[i] = -1.0
+            peer[i] = -1
+            _enter(i, APPROACH, state, clock, ready)
+
+        # _finders
+        if FINDING[state[i]]:
+            rival = False
+            for k in range(capacity):
+                if valid[i, k] and content[i, k, _KIND] == messages.HELP and header[i, k, ORIGIN] < i:
+                    rival |= _near(content, i, k, target[i, 0], target[i, 1])
+            if rival:
+                peer[i] = -1
+                _enter(i, WANDER, state, clock, ready)
+            if unseen[i] > LOST_AFTER and state[i] != WAIT:
+                peer[i] = -1
+                _enter(i, WANDER, state, clock, ready)
+        close = np.hypot(target[i, 0] - gps[i, 0], target[i, 1] - gps[i, 1]) < reach + 0.08
+        if state[i] == APPROACH and close:
+            _enter(i, ALIGN, state, clock, ready)
+        if (state[i] == ALIGN and clock[i] > ALIGN_TIMEOUT) or (
+            state[i] == WAIT and peer[i] < 0 and clock[i] > WAIT_TIMEOUT
+        ):
+            avoid[i, 0] = target[i, 0]
+            avoid[i, 1] = target[i, 1]
+            avoid_until[i] = time + AVOID_FOR
+            peer[i] = -1
+            _enter(i, WANDER, state, clock, ready)
+        if state[i] == WAIT and peer[i] < 0:
+            lowest = _NO_ORIGIN
+            for k in range(capacity):
+                if valid[i, k] and content[i, k, _KIND] == messages.PARTNER and content[i, k, _PEER] == i:
+                    lowest = min(lowest, header[i, k, ORIGIN])
+            if lowest != _NO_ORIGIN:
+                peer[i] = lowest
+                peer_silent[i] = 0.0
+
+        # _partners
+        if state[i] == JOIN:
+            finder_says = content[i, slot, _PEER]
+            taken = heard and finder_says >= 0 and finder_says != i
+            rival = False
+            for k in range(capacity):
+                rival |= (
+                    valid[i, k]
+                    and content[i, k, _KIND] == messages.PARTNER
+                    and content[i, k, _PEER] == peer[i]
+                    and header[i, k, ORIGIN] < i
+                )
+            if taken or rival or peer_silent[i] > PEER_SILENT or clock[i] > JOIN_TIMEOUT:
+                avoid[i, 0] = target[i, 0]
+                avoid[i, 1] = target[i, 1]
+                avoid_until[i] = time + AVOID_FOR
+                peer[i] = -1
+                _enter(i, WANDER, state, clock, ready)
+
+        # _pairs
+        if PAIRING[state[i]] and peer[i] >= 0 and peer_silent[i] > PEER_SILENT:
+            peer[i] = -1
+            _enter(i, WANDER, state, clock, ready)
+        peer_ready = heard and content[i, slot, _READY] > 0.5
+        if STARTING[state[i]] and peer[i] >= 0 and ready[i] and peer_ready:
+            _enter(i, PUSH, state, clock, ready)
+        if state[i] == PUSH and (pair_blind[i] > PUSH_BLIND or pair_unseen[i] > CARRY_UNSEEN):
+            peer[i] = -1
+            _enter(i, WANDER, state, clock, ready)
+        if state[i] == PUSH:
+            peer_lag = content[i, slot, _LAG] if heard else 0.0
+            if max(lag[i], peer_lag) > LAG_REGROUP:
+                _enter(i, REGROUP, state, clock, ready)
+        carrying = CARRYING[state[i]]
+        if PARTNERED[state[i]] and side[i] > 0 and heard and content[i, slot, _KIND] == messages.HELP:
+            if content[i, slot, _LANE] != lane[i]:
+                lane[i] = content[i, slot, _LANE]
+                best_distance[i] = np.inf
+                stalled[i] = 0.0
+            phase[i] = _phase_towards(content[i, slot, _TX], content[i, slot, _TY], goals)
+        to_loading = np.hypot(
+            target[i, 0] - (goals[TO_LOADING, 0] + lane[i]), target[i, 1] - goals[TO_LOADING, 1]
+        )
+        to_collection = np.hypot(
+            target[i, 0] - (goals[TO_COLLECTION, 0] + lane[i]),
+            target[i, 1] - (goals[TO_COLLECTION, 1] + FAR_SIDE),
+        )
+        to_goal = to_collection if phase[i] == TO_COLLECTION else to_loading
+        if to_goal < best_distance[i] - STALL_PROGRESS or not carrying:
+            best_distance[i] = to_goal
+            stalled[i] = 0.0
+        else:
+            stalled[i] = stalled[i] + dt
+        blocked_inside = to_collection < collection_radius - INSIDE_DEPTH and stalled[i] > STALL_TIME
+        delivered = (
+            carrying
+            and phase[i] == TO_COLLECTION
+            and (to_collection < COLLECTED_WITHIN or blocked_inside)
+        )
+        from_loading = np.hypot(target[i, 0] - goals[TO_LOADING, 0], target[i, 1] - goals[TO_LOADING, 1])
+        if carrying and phase[i] == TO_LOADING and from_loading < loading_radius - ARRIVE_DEPTH:
+            phase[i] = TO_COLLECTION
+        if carrying and side[i] < 0 and not delivered and stalled[i] > REROUTE_AFTER:
+            lane[i] = _next_lane(lane[i])
+            best_distance[i] = np.inf
+            stalled[i] = 0.0
+        if delivered:
+            avoid[i, 0] = target[i, 0]
+            avoid[i, 1] = target[i, 1]
+            avoid_until[i] = time + AVOID_FOR
+            peer[i] = -1
+            _enter(i, BACK_OFF, state, clock, ready)
+        if state[i] == BACK_OFF and clock[i] > BACK_OFF_TIME:
+            _enter(i, WANDER, state, clock, ready)
+        if state[i] == REGROUP and clock[i] > REGROUP_TIMEOUT:
+            peer[i] = -1
+            _enter(i, WANDER, state, clock, ready)
+
+        # the goal point of _slots, and the vectors whose angles turn_lines needs
+        goal[i, 0] = goals[phase[i], 0] + lane[i]
+        goal[i, 1] = goals[phase[i], 1] + FAR_SIDE if phase[i] == TO_COLLECTION else goals[phase[i], 1]
+        towards[i, 0] = goal[i, 0] - target[i, 0]
+        towards[i, 1] = goal[i, 1] - target[i, 1]
+        aim[i, 0] = target[i, 0] - gps[i, 0]
+        aim[i, 1] = target[i, 1] - gps[i, 1]
+    return relayed
+
+
+@numba.njit(cache=True)
+def turn_lines(
+    wanted: np.ndarray,
+    aim_angle: np.ndarray,
+    heading: np.ndarray,
+    state: np.ndarray,
+    line_angle: np.ndarray,
+    dt: float,
+    aim_error: np.ndarray,
+) -> None:
+    """The push line's turn of ``_slots`` (in place in ``line_angle``), and each robot's heading error
+    towards its container (``steer_to``'s, in ``aim_error``)."""
+    limit = LINE_TURN_RATE * dt
+    for i in range(len(state)):
+        step = _clip(_wrap(wanted[i] - line_angle[i]), -LINE_TURN_RATE * dt, limit)
+        if state[i] == PUSH:
+            line_angle[i] = line_angle[i] + step
+        elif state[i] != REGROUP:
+            line_angle[i] = wanted[i]
+        aim_error[i] = _wrap(aim_angle[i] - heading[i])
+
+
+@numba.njit(inline="always")
+def _wheels(forward: float, turn: float, command: np.ndarray, i: int) -> None:
+    """``agents.perception.wheels`` for robot ``i``, written into its command row."""
+    command[i, 0] = _clip(forward + turn, -1.0, 1.0)
+    command[i, 1] = _clip(forward - turn, -1.0, 1.0)
+
+
+@numba.njit(cache=True)
+def place(
+    gps: np.ndarray,
+    state: np.ndarray,
+    target: np.ndarray,
+    side: np.ndarray,
+    lag: np.ndarray,
+    cos_line: np.ndarray,
+    sin_line: np.ndarray,
+    aim_error: np.ndarray,
+    cos_aim_error: np.ndarray,
+    peer_slot: np.ndarray,
+    peer_heard: np.ndarray,
+    content: np.ndarray,
+    behind: float,
+    side_offset: float,
+    reach: float,
+    command: np.ndarray,
+    slot: np.ndarray,
+    lateral: np.ndarray,
+    to_waypoint: np.ndarray,
+    at_point: np.ndarray,
+) -> None:
+    """``_command`` up to ``circle_to``'s turn: each robot's slot, lateral offset and lag, the approach
+    command, and for robots taking a slot the vector to their waypoint and whether they are at the slot."""
+    for i in range(len(state)):
+        cl, sl = cos_line[i], sin_line[i]
+        shift = side[i] * side_offset
+        slot[i, 0] = (target[i, 0] - cl * behind) + sl * shift
+        slot[i, 1] = (target[i, 1] - sl * behind) + -cl * shift
+        offset_x = gps[i, 0] - slot[i, 0]
+        offset_y = gps[i, 1] - slot[i, 1]
+        across = offset_x * sl + offset_y * -cl
+        if peer_heard[i]:
+            k = peer_slot[i]
+            spread = (
+                (gps[i, 0] - content[i, k, _GPS_X]) * sl + (gps[i, 1] - content[i, k, _GPS_Y]) * -cl
+            ) - 2.0 * side[i] * side_offset
+            across = 0.5 * (across + spread)
+        lateral[i] = across
+        along = offset_x * cl + offset_y * sl
+        off_slot = max(-along, 0.0) + max(along - CONTACT_SLACK, 0.0)
+        lag[i] = np.hypot(off_slot, across)
+        if state[i] == APPROACH:
+            forward = _clip(cos_aim_error[i], 0.0, 1.0)
+            _wheels(1.0 * (forward * forward), TURN_GAIN * aim_error[i], command, i)
+        at_point[i] = False
+        to_waypoint[i, 0] = 0.0
+        to_waypoint[i, 1] = 0.0
+        if PLACING[state[i]]:
+            rel_x = gps[i, 0] - target[i, 0]
+            rel_y = gps[i, 1] - target[i, 1]
+            if rel_x * cl + rel_y * sl > -0.5 * reach:
+                back = 0.5 * reach + 0.03
+                to_waypoint[i, 0] = ((target[i, 0] + sl * side[i] * (reach + 0.05)) - cl * back) - gps[i, 0]
+                to_waypoint[i, 1] = ((target[i, 1] + -cl * side[i] * (reach + 0.05)) - sl * back) - gps[i, 1]
+            else:
+                to_waypoint[i, 0] = slot[i, 0] - gps[i, 0]
+                to_waypoint[i, 1] = slot[i, 1] - gps[i, 1]
+                at_point[i] = np.hypot(gps[i, 0] - slot[i, 0], gps[i, 1] - slot[i, 1]) < 0.02
+
+
+@numba.njit(cache=True)
+def finish(
+    heading: np.ndarray,
+    state: np.ndarray,
+    clock: np.ndarray,
+    ready: np.ndarray,
+    lag: np.ndarray,
+    lateral: np.ndarray,
+    facing: np.ndarray,
+    waypoint_error: np.ndarray,
+    cos_waypoint_error: np.ndarray,
+    at_point: np.ndarray,
+    peer_slot: np.ndarray,
+    peer_heard: np.ndarray,
+    content: np.ndarray,
+    target: np.ndarray,
+    goal: np.ndarray,
+    peer: np.ndarray,
+    side: np.ndarray,
+    sees: np.ndarray,
+    lane: np.ndarray,
+    command: np.ndarray,
+    payload: np.ndarray,
+) -> None:
+    """The rest of ``_command``: taking the slot (``circle_to``), readiness, pushing, backing off, and the
+    payload each finder or partner broadcasts."""
+    for i in range(len(state)):
+        if PLACING[state[i]]:
+            facing_error = _wrap(facing[i] - heading[i])
+            if at_point[i]:
+                _wheels(0.0, _clip(TURN_GAIN * facing_error, -0.6, 0.6), command, i)
+            else:
+                forward = _clip(cos_waypoint_error[i], 0.0, 1.0)
+                _wheels(0.7 * (forward * forward), TURN_GAIN * waypoint_error[i], command, i)
+            in_place = at_point[i] and abs(facing_error) < _PLACED_FACING
+            ready[i] = in_place
+            if in_place:
+                command[i, 0] = 0.0
+                command[i, 1] = 0.0
+        if state[i] == ALIGN and ready[i]:
+            _enter(i, WAIT, state, clock, ready)
+        if state[i] == WAIT:
+            ready[i] = lag[i] < 0.03
+        pushing = state[i] == PUSH
+        if pushing:
+            peer_lag = content[i, peer_slot[i], _LAG] if peer_heard[i] else 0.0
+            worst = lag[i] if lag[i] >= peer_lag else peer_lag
+            speed = PUSH_SPEED * _clip(1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW), 0.0, 1.0)
+            desired = facing[i] + _clip(LATERAL_GAIN * lateral[i], -0.4, 0.4)
+            _wheels(speed, 0.8 * _wrap(desired - heading[i]), command, i)
+        if state[i] == BACK_OFF:
+            _wheels(-0.5, 0.4, command, i)
+        carrying = CARRYING[state[i]]
+        finder = FINDING[state[i]] or (carrying and side[i] < 0)
+        partner = state[i] == JOIN or (carrying and side[i] > 0)
+        if finder or partner:
+            payload[i, messages.KIND] = messages.HELP if finder else messages.PARTNER
+            payload[i, messages.X] = target[i, 0]
+            payload[i, messages.Y] = target[i, 1]
+            payload[i, messages.TX] = goal[i, 0]
+            payload[i, messages.TY] = goal[i, 1]
+            payload[i, messages.PEER] = peer[i]
+            payload[i, messages.READY] = 1.0 if ready[i] or pushing else 0.0
+            payload[i, messages.LAG] = lag[i] if pushing else 0.0
+            payload[i, messages.SEEN] = 1.0 if sees[i] else 0.0
+            payload[i, messages.LANE] = lane[i]
