@@ -243,11 +243,11 @@ class PairTransporter:
     def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
         k = self.k
         self.time += k.dt
-        s = Senses.read(obs, k)
-        seen_at = s.blob_position(k.object_radius)
         if compiled.ENABLED:
-            return self._act_compiled(obs, inbox, s, seen_at)
+            return self._act_compiled(obs, inbox)
+        s = Senses.read(obs, k)
         heard = messages.Heard.read(inbox)
+        seen_at = s.blob_position(k.object_radius)
         self.clock += k.dt
         self.unseen = np.where(s.blob_seen, 0.0, self.unseen + k.dt)
         near_target = s.blob_seen & (np.hypot(*(seen_at - self.target).T) < SAME_OBJECT)
@@ -264,17 +264,25 @@ class PairTransporter:
         self._pairs(peer_msg, peer_heard)
         return self._command(obs, s, peer)
 
-    def _act_compiled(self, obs: np.ndarray, inbox: Inbox, s: Senses, seen_at: np.ndarray) -> Command:
+    def _act_compiled(self, obs: np.ndarray, inbox: Inbox) -> Command:
         """:meth:`act` through the kernels of ``agents/transporter_kernels.py``, with its angles and their
-        cosines taken in numpy between them."""
+        cosines and sines taken in numpy between them."""
         k = self.k
         n = k.n_robots
+        fields = k.layout.fields
+        values = obs.astype(float)
+        ir, gps = values[:, fields["ir"].slice], values[:, fields["gps"].slice]
+        compass, camera = values[:, fields["compass"].slice], values[:, fields["camera"].slice]
+        heading = np.arctan2(compass[:, 1], compass[:, 0])
+        angle, half_width = np.empty(n), np.empty(n)
+        kernels.glance(camera, heading, k.camera_half_fov, angle, half_width)
         peer_slot = np.empty(n, dtype=np.intp)
         peer_heard = np.empty(n, dtype=bool)
         goal, towards, aim = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
         content = inbox.content
         self.relayed_answers += kernels.decide(
-            s.ir, s.gps, s.blob_seen, seen_at, inbox.valid, inbox.header, content,
+            ir, gps, camera, np.sin(half_width), np.cos(angle), np.sin(angle), k.object_radius,
+            inbox.valid, inbox.header, content,
             self.state, self.clock, self.unseen, self.peer_silent, self.target, self.last_gps, self.sees,
             self.pair_blind, self.pair_unseen, self.phase, self.peer, self.side, self.ready, self.lag,
             self.lane, self.best_distance, self.stalled, self.avoid, self.avoid_until,
@@ -283,22 +291,22 @@ class PairTransporter:
         )  # fmt: skip
         aim_error = np.empty(n)
         kernels.turn_lines(
-            np.arctan2(towards[:, 1], towards[:, 0]), np.arctan2(aim[:, 1], aim[:, 0]), s.heading,
+            np.arctan2(towards[:, 1], towards[:, 0]), np.arctan2(aim[:, 1], aim[:, 0]), heading,
             self.state, self.line_angle, k.dt, aim_error,
         )  # fmt: skip
         cos_line, sin_line = np.cos(self.line_angle), np.sin(self.line_angle)
         command = self.wander(obs)
-        slot, lateral, to_waypoint = np.empty((n, 2)), np.empty(n), np.empty((n, 2))
+        lateral, to_waypoint = np.empty(n), np.empty((n, 2))
         at_point = np.empty(n, dtype=bool)
         kernels.place(
-            s.gps, self.state, self.target, self.side, self.lag, cos_line, sin_line, aim_error,
+            gps, self.state, self.target, self.side, self.lag, cos_line, sin_line, aim_error,
             np.cos(aim_error), peer_slot, peer_heard, content, self.behind, self.side_offset, self.reach,
-            command, slot, lateral, to_waypoint, at_point,
+            command, lateral, to_waypoint, at_point,
         )  # fmt: skip
-        waypoint_error = heading_error(s.heading, np.arctan2(to_waypoint[:, 1], to_waypoint[:, 0]))
+        waypoint_error = heading_error(heading, np.arctan2(to_waypoint[:, 1], to_waypoint[:, 0]))
         payload = messages.empty_payload(n, k.payload_size)
         kernels.finish(
-            s.heading, self.state, self.clock, self.ready, self.lag, lateral, np.arctan2(sin_line, cos_line),
+            heading, self.state, self.clock, self.ready, self.lag, lateral, np.arctan2(sin_line, cos_line),
             waypoint_error, np.cos(waypoint_error), at_point, peer_slot, peer_heard, content, self.target, goal,
             self.peer, self.side, self.sees, self.lane, command, payload,
         )  # fmt: skip

@@ -12,6 +12,7 @@ code on AVX-512 machines that rounds differently from the C library's that
 numba calls. So the step runs as four kernels, split where the next rule
 needs an angle or its cosine:
 
+0. :func:`glance`: where the camera's blob lies, as an angle and a width;
 1. :func:`decide`: camera tracking, wandering, finding, partnering and the
    pair's bookkeeping (``_update_target`` to ``_pairs``); it leaves each
    robot's goal point and the vectors whose angles the next kernel needs;
@@ -155,11 +156,25 @@ def _near(content: np.ndarray, i: int, k: int, x: float, y: float) -> bool:
 
 
 @numba.njit(cache=True)
+def glance(
+    camera: np.ndarray, heading: np.ndarray, half_fov: float, angle: np.ndarray, half_width: np.ndarray
+) -> None:
+    """Each robot's bearing to its camera blob (``angle``, world frame) and half the blob's apparent width
+    (at least 0.5 mrad), as ``Senses.read`` and ``Senses.blob_position`` compute them."""
+    for i in range(len(heading)):
+        angle[i] = heading[i] + camera[i, 1] * half_fov
+        half_width[i] = max(camera[i, 2] * 2.0 * half_fov, 1e-3) / 2.0
+
+
+@numba.njit(cache=True)
 def decide(
     ir: np.ndarray,
     gps: np.ndarray,
-    blob_seen: np.ndarray,
-    seen_at: np.ndarray,
+    camera: np.ndarray,
+    sin_half_width: np.ndarray,
+    cos_angle: np.ndarray,
+    sin_angle: np.ndarray,
+    object_radius: float,
     valid: np.ndarray,
     header: np.ndarray,
     content: np.ndarray,
@@ -198,17 +213,21 @@ def decide(
     """``act`` from its start to ``_pairs``, for every robot; returns the help requests answered through a
     relay.
 
-    Fills ``peer_slot`` and ``peer_heard`` (``Heard.latest_from`` of the peer the step began with), the
-    goal point ``goal`` (N, 2), ``towards`` = goal - target and ``aim`` = target - GPS.
+    The camera's blob is placed as ``Senses.blob_position`` places it, from the sine of half its width and
+    the cosine and sine of its bearing (:func:`glance`). Fills ``peer_slot`` and ``peer_heard``
+    (``Heard.latest_from`` of the peer the step began with), the goal point ``goal`` (N, 2), ``towards`` =
+    goal - target and ``aim`` = target - GPS.
     """
     n, capacity = valid.shape
     relayed = 0
     for i in range(n):
+        blob_seen = camera[i, 0] > 0.5
+        distance = object_radius / sin_half_width[i]
+        seen_x = gps[i, 0] + distance * cos_angle[i]
+        seen_y = gps[i, 1] + distance * sin_angle[i]
         clock[i] += dt
-        unseen[i] = 0.0 if blob_seen[i] else unseen[i] + dt
-        near_target = blob_seen[i] and (
-            np.hypot(seen_at[i, 0] - target[i, 0], seen_at[i, 1] - target[i, 1]) < SAME_OBJECT
-        )
+        unseen[i] = 0.0 if blob_seen else unseen[i] + dt
+        near_target = blob_seen and np.hypot(seen_x - target[i, 0], seen_y - target[i, 1]) < SAME_OBJECT
         slot = 0
         heard = False
         if peer[i] >= 0:
@@ -237,8 +256,8 @@ def decide(
         last_gps[i, 1] = gps[i, 1]
         tracking = SIGHTING[state[i]] and near_target
         if tracking:
-            target[i, 0] = seen_at[i, 0]
-            target[i, 1] = seen_at[i, 1]
+            target[i, 0] = seen_x
+            target[i, 1] = seen_y
         peer_sees = heard and content[i, slot, _SEEN] > 0.5
         if PARTNERED[state[i]] and peer_sees:
             if tracking:
@@ -276,20 +295,18 @@ def decide(
         for k in range(capacity):
             kind = content[i, k, _KIND]
             if valid[i, k] and (kind == messages.HELP or kind == messages.PARTNER):
-                claimed |= _near(content, i, k, seen_at[i, 0], seen_at[i, 1])
-        from_collection = np.hypot(seen_at[i, 0] - collection[0], seen_at[i, 1] - collection[1])
+                claimed |= _near(content, i, k, seen_x, seen_y)
+        from_collection = np.hypot(seen_x - collection[0], seen_y - collection[1])
         collected = from_collection < collection_radius
         near_collection = from_collection < collection_radius + LEFT_NEAR_COLLECTION
         loaded = (
-            np.hypot(seen_at[i, 0] - goals[TO_LOADING, 0], seen_at[i, 1] - goals[TO_LOADING, 1])
+            np.hypot(seen_x - goals[TO_LOADING, 0], seen_y - goals[TO_LOADING, 1])
             < loading_radius - ARRIVE_DEPTH
         )
-        avoided_blob = (
-            np.hypot(seen_at[i, 0] - avoid[i, 0], seen_at[i, 1] - avoid[i, 1]) < SAME_OBJECT
-        ) and time < avoid_until[i]
-        if state[i] == WANDER and blob_seen[i] and not claimed and not collected and not avoided_blob:
-            target[i, 0] = seen_at[i, 0]
-            target[i, 1] = seen_at[i, 1]
+        avoided_blob = np.hypot(seen_x - avoid[i, 0], seen_y - avoid[i, 1]) < SAME_OBJECT and time < avoid_until[i]
+        if state[i] == WANDER and blob_seen and not claimed and not collected and not avoided_blob:
+            target[i, 0] = seen_x
+            target[i, 1] = seen_y
             phase[i] = TO_COLLECTION if near_collection or loaded else TO_LOADING
             lane[i] = LANES[i % len(LANES)]
             side[i] = -1.0
@@ -463,7 +480,6 @@ def place(
     side_offset: float,
     reach: float,
     command: np.ndarray,
-    slot: np.ndarray,
     lateral: np.ndarray,
     to_waypoint: np.ndarray,
     at_point: np.ndarray,
@@ -473,10 +489,10 @@ def place(
     for i in range(len(state)):
         cl, sl = cos_line[i], sin_line[i]
         shift = side[i] * side_offset
-        slot[i, 0] = (target[i, 0] - cl * behind) + sl * shift
-        slot[i, 1] = (target[i, 1] - sl * behind) + -cl * shift
-        offset_x = gps[i, 0] - slot[i, 0]
-        offset_y = gps[i, 1] - slot[i, 1]
+        slot_x = (target[i, 0] - cl * behind) + sl * shift
+        slot_y = (target[i, 1] - sl * behind) + -cl * shift
+        offset_x = gps[i, 0] - slot_x
+        offset_y = gps[i, 1] - slot_y
         across = offset_x * sl + offset_y * -cl
         if peer_heard[i]:
             k = peer_slot[i]
@@ -502,9 +518,9 @@ def place(
                 to_waypoint[i, 0] = ((target[i, 0] + sl * side[i] * (reach + 0.05)) - cl * back) - gps[i, 0]
                 to_waypoint[i, 1] = ((target[i, 1] + -cl * side[i] * (reach + 0.05)) - sl * back) - gps[i, 1]
             else:
-                to_waypoint[i, 0] = slot[i, 0] - gps[i, 0]
-                to_waypoint[i, 1] = slot[i, 1] - gps[i, 1]
-                at_point[i] = np.hypot(gps[i, 0] - slot[i, 0], gps[i, 1] - slot[i, 1]) < 0.02
+                to_waypoint[i, 0] = slot_x - gps[i, 0]
+                to_waypoint[i, 1] = slot_y - gps[i, 1]
+                at_point[i] = np.hypot(offset_x, offset_y) < 0.02
 
 
 @numba.njit(cache=True)

@@ -15,9 +15,11 @@ limit (1000 units).
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from agents.perception import column_pair
+from swarm_env import compiled
 from swarm_env.robot import epuck
 
 OFFSET = 500.0
@@ -25,7 +27,40 @@ MAX_SPEED = 1000.0
 
 
 def braitenberg(ir: np.ndarray, offset: float = OFFSET, max_speed: float = MAX_SPEED) -> np.ndarray:
-    """Wheel commands in [-1, 1], (N, 2), from normalised IR readings (N, 8)."""
+    """Wheel commands in [-1, 1], (N, 2), from normalised IR readings (N, 8), in the readings' float type
+    (float32 for observations)."""
+    if compiled.ENABLED and ir.dtype in (np.float32, np.float64):
+        kind = ir.dtype.type
+        command = np.empty((len(ir), 2), dtype=ir.dtype)
+        _braitenberg_compiled(ir, kind(offset), kind(max_speed), kind(epuck.SPEED_UNITS), command)
+        return command
+    return braitenberg_numpy(ir, offset, max_speed)
+
+
+_RIGHT = tuple(int(j) for j in epuck.IR_RIGHT_SIDE)
+_LEFT = tuple(int(j) for j in epuck.IR_LEFT_SIDE)
+
+
+@numba.njit(cache=True)
+def _braitenberg_compiled(
+    ir: np.ndarray, offset: float, max_speed: float, speed_units: float, command: np.ndarray
+) -> None:
+    """:func:`braitenberg_numpy` as one loop over robots, in the readings' float type (the constants come
+    in that type): each side's readings summed left to right, as numpy's row sums of four add them."""
+    for i in range(ir.shape[0]):
+        right = ir[i, _RIGHT[0]]
+        left = ir[i, _LEFT[0]]
+        for j in range(1, len(_RIGHT)):
+            right += ir[i, _RIGHT[j]]
+            left += ir[i, _LEFT[j]]
+        for wheel, units in enumerate((offset + (left - right) * max_speed, offset + (right - left) * max_speed)):
+            speed = units / speed_units
+            speed = speed if speed > -1.0 else -1.0
+            command[i, wheel] = speed if speed < 1.0 else 1.0
+
+
+def braitenberg_numpy(ir: np.ndarray, offset: float = OFFSET, max_speed: float = MAX_SPEED) -> np.ndarray:
+    """The numpy reference of :func:`braitenberg`."""
     right = ir[:, epuck.IR_RIGHT_SIDE].sum(axis=1)
     left = ir[:, epuck.IR_LEFT_SIDE].sum(axis=1)
     units = column_pair(offset + (left - right) * max_speed, offset + (right - left) * max_speed)

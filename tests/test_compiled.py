@@ -8,6 +8,7 @@ import pytest
 
 import swarm_env
 from agents import messages, transporter, transporter_rules
+from agents import wander as wander_agent
 from agents.base import Knowledge
 from swarm_env import compiled, neighbours, observation, odometry, radio
 from swarm_env.config import EnergyConfig, RadioConfig, ScenarioConfig, ZoneConfig
@@ -549,3 +550,14 @@ def test_the_compiled_transporter_answers_a_help_request_as_the_numpy_reference_
         assert controller.stats() == {"relayed_help_answered": hops}
         controllers.append(controller)
     assert _same_transporters(*controllers) == []
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("n", [1, 2, 12, 1000])
+def test_the_compiled_braitenberg_wander_equals_the_numpy_reference(dtype, n):
+    rng = np.random.default_rng(n)
+    ir = (rng.random((n, epuck.N_IR)) * (rng.random((n, 1)) < 0.7)).astype(dtype)
+    ir[::3, 0] = 1.0
+    command = wander_agent.braitenberg(ir)
+    assert command.dtype == dtype
+    assert command.tobytes() == wander_agent.braitenberg_numpy(ir).tobytes()
