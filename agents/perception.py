@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from agents.base import Knowledge
@@ -54,6 +55,66 @@ class Senses:
         distance = object_radius / np.sin(np.maximum(self.blob_width, 1e-3) / 2.0)
         angle = self.heading + self.blob_bearing
         return self.gps + distance[:, None] * column_pair(np.cos(angle), np.sin(angle))
+
+
+@dataclass(frozen=True)
+class Glimpse:
+    """One step's observation as the compiled controllers take it: the readings as float64 views, the
+    compass heading, and the camera blob's half width and bearing already through ``sin`` and ``cos``
+    (which stay in numpy, see ``agents/transporter_kernels.py``); :func:`blob_at` places the blob."""
+
+    ir: np.ndarray
+    gps: np.ndarray
+    camera: np.ndarray
+    heading: np.ndarray
+    sin_half_width: np.ndarray
+    cos_angle: np.ndarray
+    sin_angle: np.ndarray
+
+    @classmethod
+    def read(cls, obs: np.ndarray, knowledge: Knowledge) -> Glimpse:
+        f = knowledge.layout.fields
+        values = obs.astype(float)
+        compass, camera = values[:, f["compass"].slice], values[:, f["camera"].slice]
+        heading = np.arctan2(compass[:, 1], compass[:, 0])
+        angle, half_width = np.empty(len(values)), np.empty(len(values))
+        glance(camera, heading, knowledge.camera_half_fov, angle, half_width)
+        return cls(
+            ir=values[:, f["ir"].slice],
+            gps=values[:, f["gps"].slice],
+            camera=camera,
+            heading=heading,
+            sin_half_width=np.sin(half_width),
+            cos_angle=np.cos(angle),
+            sin_angle=np.sin(angle),
+        )
+
+
+@numba.njit(cache=True)
+def glance(
+    camera: np.ndarray, heading: np.ndarray, half_fov: float, angle: np.ndarray, half_width: np.ndarray
+) -> None:
+    """Each robot's bearing to its camera blob (``angle``, world frame) and half the blob's apparent width
+    (at least 0.5 mrad), as ``Senses.read`` and ``Senses.blob_position`` compute them."""
+    for i in range(len(heading)):
+        angle[i] = heading[i] + camera[i, 1] * half_fov
+        half_width[i] = max(camera[i, 2] * 2.0 * half_fov, 1e-3) / 2.0
+
+
+@numba.njit(inline="always")
+def blob_at(
+    i: int,
+    camera: np.ndarray,
+    gps: np.ndarray,
+    sin_half_width: np.ndarray,
+    cos_angle: np.ndarray,
+    sin_angle: np.ndarray,
+    object_radius: float,
+) -> tuple[bool, float, float]:
+    """Whether robot ``i``'s camera sees a blob, and where :meth:`Senses.blob_position` places it, from
+    the sine of half the blob's width and the cosine and sine of its bearing (:func:`glance`)."""
+    distance = object_radius / sin_half_width[i]
+    return camera[i, 0] > 0.5, gps[i, 0] + distance * cos_angle[i], gps[i, 1] + distance * sin_angle[i]
 
 
 def column_pair(x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -43,7 +43,7 @@ import numpy as np
 from agents import messages
 from agents import transporter_kernels as kernels
 from agents.base import Command, Knowledge, Policy
-from agents.perception import Senses, circle_to, column_pair, heading_error, steer_to, wheels
+from agents.perception import Glimpse, Senses, circle_to, column_pair, heading_error, steer_to, wheels
 from agents.transporter_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
@@ -269,19 +269,13 @@ class PairTransporter:
         cosines and sines taken in numpy between them."""
         k = self.k
         n = k.n_robots
-        fields = k.layout.fields
-        values = obs.astype(float)
-        ir, gps = values[:, fields["ir"].slice], values[:, fields["gps"].slice]
-        compass, camera = values[:, fields["compass"].slice], values[:, fields["camera"].slice]
-        heading = np.arctan2(compass[:, 1], compass[:, 0])
-        angle, half_width = np.empty(n), np.empty(n)
-        kernels.glance(camera, heading, k.camera_half_fov, angle, half_width)
+        g = Glimpse.read(obs, k)
         peer_slot = np.empty(n, dtype=np.intp)
         peer_heard = np.empty(n, dtype=bool)
         goal, towards, aim = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
         content = inbox.content
         self.relayed_answers += kernels.decide(
-            ir, gps, camera, np.sin(half_width), np.cos(angle), np.sin(angle), k.object_radius,
+            g.ir, g.gps, g.camera, g.sin_half_width, g.cos_angle, g.sin_angle, k.object_radius,
             inbox.valid, inbox.header, content,
             self.state, self.clock, self.unseen, self.peer_silent, self.target, self.last_gps, self.sees,
             self.pair_blind, self.pair_unseen, self.phase, self.peer, self.side, self.ready, self.lag,
@@ -291,7 +285,7 @@ class PairTransporter:
         )  # fmt: skip
         aim_error = np.empty(n)
         kernels.turn_lines(
-            np.arctan2(towards[:, 1], towards[:, 0]), np.arctan2(aim[:, 1], aim[:, 0]), heading,
+            np.arctan2(towards[:, 1], towards[:, 0]), np.arctan2(aim[:, 1], aim[:, 0]), g.heading,
             self.state, self.line_angle, k.dt, aim_error,
         )  # fmt: skip
         cos_line, sin_line = np.cos(self.line_angle), np.sin(self.line_angle)
@@ -299,14 +293,14 @@ class PairTransporter:
         lateral, to_waypoint = np.empty(n), np.empty((n, 2))
         at_point = np.empty(n, dtype=bool)
         kernels.place(
-            gps, self.state, self.target, self.side, self.lag, cos_line, sin_line, aim_error,
+            g.gps, self.state, self.target, self.side, self.lag, cos_line, sin_line, aim_error,
             np.cos(aim_error), peer_slot, peer_heard, content, self.behind, self.side_offset, self.reach,
             command, lateral, to_waypoint, at_point,
         )  # fmt: skip
-        waypoint_error = heading_error(heading, np.arctan2(to_waypoint[:, 1], to_waypoint[:, 0]))
+        waypoint_error = heading_error(g.heading, np.arctan2(to_waypoint[:, 1], to_waypoint[:, 0]))
         payload = messages.empty_payload(n, k.payload_size)
         kernels.finish(
-            heading, self.state, self.clock, self.ready, self.lag, lateral, np.arctan2(sin_line, cos_line),
+            g.heading, self.state, self.clock, self.ready, self.lag, lateral, np.arctan2(sin_line, cos_line),
             waypoint_error, np.cos(waypoint_error), at_point, peer_slot, peer_heard, content, self.target, goal,
             self.peer, self.side, self.sees, self.lane, command, payload,
         )  # fmt: skip

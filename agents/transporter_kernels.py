@@ -12,7 +12,7 @@ code on AVX-512 machines that rounds differently from the C library's that
 numba calls. So the step runs as four kernels, split where the next rule
 needs an angle or its cosine:
 
-0. :func:`glance`: where the camera's blob lies, as an angle and a width;
+0. ``agents.perception.glance``: where the camera's blob lies, as an angle and a width;
 1. :func:`decide`: camera tracking, wandering, finding, partnering and the
    pair's bookkeeping (``_update_target`` to ``_pairs``); it leaves each
    robot's goal point and the vectors whose angles the next kernel needs;
@@ -36,7 +36,7 @@ import numba
 import numpy as np
 
 from agents import messages
-from agents.perception import TURN_GAIN
+from agents.perception import TURN_GAIN, blob_at
 from agents.transporter_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
@@ -156,17 +156,6 @@ def _near(content: np.ndarray, i: int, k: int, x: float, y: float) -> bool:
 
 
 @numba.njit(cache=True)
-def glance(
-    camera: np.ndarray, heading: np.ndarray, half_fov: float, angle: np.ndarray, half_width: np.ndarray
-) -> None:
-    """Each robot's bearing to its camera blob (``angle``, world frame) and half the blob's apparent width
-    (at least 0.5 mrad), as ``Senses.read`` and ``Senses.blob_position`` compute them."""
-    for i in range(len(heading)):
-        angle[i] = heading[i] + camera[i, 1] * half_fov
-        half_width[i] = max(camera[i, 2] * 2.0 * half_fov, 1e-3) / 2.0
-
-
-@numba.njit(cache=True)
 def decide(
     ir: np.ndarray,
     gps: np.ndarray,
@@ -214,17 +203,14 @@ def decide(
     relay.
 
     The camera's blob is placed as ``Senses.blob_position`` places it, from the sine of half its width and
-    the cosine and sine of its bearing (:func:`glance`). Fills ``peer_slot`` and ``peer_heard``
+    the cosine and sine of its bearing (``agents.perception.glance``). Fills ``peer_slot`` and ``peer_heard``
     (``Heard.latest_from`` of the peer the step began with), the goal point ``goal`` (N, 2), ``towards`` =
     goal - target and ``aim`` = target - GPS.
     """
     n, capacity = valid.shape
     relayed = 0
     for i in range(n):
-        blob_seen = camera[i, 0] > 0.5
-        distance = object_radius / sin_half_width[i]
-        seen_x = gps[i, 0] + distance * cos_angle[i]
-        seen_y = gps[i, 1] + distance * sin_angle[i]
+        blob_seen, seen_x, seen_y = blob_at(i, camera, gps, sin_half_width, cos_angle, sin_angle, object_radius)
         clock[i] += dt
         unseen[i] = 0.0 if blob_seen else unseen[i] + dt
         near_target = blob_seen and np.hypot(seen_x - target[i, 0], seen_y - target[i, 1]) < SAME_OBJECT
