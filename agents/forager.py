@@ -24,34 +24,32 @@ from __future__ import annotations
 
 import numpy as np
 
+from agents import forager_kernels as kernels
 from agents import messages
-from agents.base import Command, Knowledge, Policy, state_set
-from agents.perception import Senses, circle_to, heading_error, steer_to, wheels
+from agents.base import Command, Knowledge, Policy
+from agents.forager_rules import (
+    ALIGN,
+    ALIGN_TIMEOUT,
+    APPROACH,
+    BACK_OFF,
+    BACK_OFF_TIME,
+    CLAIMING,
+    CLEARANCE,
+    DETOUR,
+    LINED_UP,
+    LOST_AFTER,
+    OFF_LINE,
+    PUSH,
+    SAME_OBJECT,
+    STALL_PROGRESS,
+    STALL_TIME,
+    TURNS,
+    WANDER,
+)
+from agents.perception import Glimpse, Senses, circle_to, heading_error, steer_to, wheels
 from agents.wander import BraitenbergWander
+from swarm_env import compiled
 from swarm_env.radio import Inbox
-
-WANDER, APPROACH, ALIGN, PUSH, BACK_OFF = range(5)
-STATE_NAMES = ("wander", "approach", "align", "push", "back_off")
-LINED_UP = state_set(len(STATE_NAMES), ALIGN, PUSH)
-"""States that keep their detour round the object."""
-CLAIMING = state_set(len(STATE_NAMES), APPROACH, ALIGN, PUSH)
-"""States that claim an object over the radio."""
-
-SAME_OBJECT = 0.12
-"""Two position estimates closer than this (m) are taken to be the same object."""
-CLEARANCE = 0.015
-"""Gap between robot and object at the pushing point, metres."""
-LOST_AFTER = 3.0
-"""Seconds without seeing the object before giving it up."""
-ALIGN_TIMEOUT = 25.0
-BACK_OFF_TIME = 1.5
-OFF_LINE = np.radians(35.0)
-TURNS = np.radians([0, 10, -10, 20, -20, 30, -30, 40, -40, 50, -50, 60, -60, 70, -70, 80, -80, 85, -85])
-"""Candidate turns of the push line away from straight down, smallest first, towards the centre first."""
-STALL_PROGRESS = 0.01
-STALL_TIME = 3.0
-DETOUR = np.radians(35.0)
-"""Push direction error beyond which the robot aligns again."""
 
 
 class Forager:
@@ -80,6 +78,8 @@ class Forager:
 
     def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
         k = self.k
+        if compiled.ENABLED:
+            return self._act_compiled(obs, inbox)
         s = Senses.read(obs, k)
         heard = messages.Heard.read(inbox)
         seen_at = s.blob_position(k.object_radius)
@@ -138,6 +138,40 @@ class Forager:
         payload[claiming, messages.KIND] = messages.CLAIM
         payload[claiming, messages.X] = self.target[claiming, 0]
         payload[claiming, messages.Y] = self.target[claiming, 1]
+        return Command(wheels=command, payload=payload)
+
+    def _act_compiled(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        """:meth:`act` through the kernels of ``agents/forager_kernels.py``, with its angles and their
+        cosines and sines taken in numpy between them."""
+        k = self.k
+        n = k.n_robots
+        g = Glimpse.read(obs, k)
+        content = inbox.content
+        angles = np.empty((n, len(TURNS)))
+        kernels.decide(
+            g.gps, g.camera, g.sin_half_width, g.cos_angle, g.sin_angle, k.object_radius,
+            inbox.valid, inbox.header, content, self.state, self.target, self.clock, self.unseen,
+            self.detour, self.best_depth, self.stalled, self.strip_top, k.arena_size, k.dt, angles,
+        )  # fmt: skip
+        low = k.robot_radius + 0.005
+        line, behind, to_target = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+        kernels.line_up(
+            g.gps, self.state, self.clock, self.target, np.cos(angles), np.sin(angles), self.reach, low,
+            k.arena_size - low, line, behind, to_target,
+        )  # fmt: skip
+        line_angle = np.arctan2(line[:, 1], line[:, 0])
+        aim_error, to_waypoint, at_point = np.empty(n), np.empty((n, 2)), np.empty(n, dtype=bool)
+        kernels.steer(
+            g.gps, g.heading, self.state, self.clock, self.target, line, behind, line_angle,
+            np.arctan2(to_target[:, 1], to_target[:, 0]), self.reach, aim_error, to_waypoint, at_point,
+        )  # fmt: skip
+        command = self.wander(obs)
+        waypoint_error = heading_error(g.heading, np.arctan2(to_waypoint[:, 1], to_waypoint[:, 0]))
+        payload = messages.empty_payload(n, k.payload_size)
+        kernels.finish(
+            g.heading, g.camera, k.camera_half_fov, self.state, self.clock, self.target, line_angle, aim_error,
+            np.cos(aim_error), waypoint_error, np.cos(waypoint_error), at_point, command, payload,
+        )  # fmt: skip
         return Command(wheels=command, payload=payload)
 
     def _enter(self, mask: np.ndarray, state: int) -> None:

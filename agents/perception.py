@@ -11,6 +11,7 @@ import numba
 import numpy as np
 
 from agents.base import Knowledge
+from swarm_env.compiled import remainder
 from swarm_env.robot.navigation import wrap_angle
 
 TURN_GAIN = 0.8
@@ -115,6 +116,26 @@ def blob_at(
     the sine of half the blob's width and the cosine and sine of its bearing (:func:`glance`)."""
     distance = object_radius / sin_half_width[i]
     return camera[i, 0] > 0.5, gps[i, 0] + distance * cos_angle[i], gps[i, 1] + distance * sin_angle[i]
+
+
+@numba.njit(inline="always")
+def wrap_one(angle: float) -> float:
+    """``swarm_env.robot.navigation.wrap_angle`` of one angle, for the compiled controllers."""
+    return np.pi - remainder(np.pi - angle, 2.0 * np.pi)
+
+
+@numba.njit(inline="always")
+def clip_one(value: float, low: float, high: float) -> float:
+    """numpy's ``clip`` of one value: the larger of it and ``low``, then the smaller of that and ``high``."""
+    value = value if value > low else low
+    return value if value < high else high
+
+
+@numba.njit(inline="always")
+def wheels_into(forward: float, turn: float, command: np.ndarray, i: int) -> None:
+    """:func:`wheels` for robot ``i``, written into its row of ``command``."""
+    command[i, 0] = clip_one(forward + turn, -1.0, 1.0)
+    command[i, 1] = clip_one(forward - turn, -1.0, 1.0)
 
 
 def column_pair(x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -36,7 +36,7 @@ import numba
 import numpy as np
 
 from agents import messages
-from agents.perception import TURN_GAIN, blob_at
+from agents.perception import TURN_GAIN, blob_at, clip_one, wheels_into, wrap_one
 from agents.transporter_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
@@ -82,7 +82,6 @@ from agents.transporter_rules import (
     WAIT_TIMEOUT,
     WANDER,
 )
-from swarm_env.compiled import remainder
 from swarm_env.radio import GPS, HOPS, IR, ORIGIN, PAYLOAD_START
 from swarm_env.robot.epuck import IR_FRONT, IR_TOUCH
 
@@ -105,19 +104,6 @@ _NO_ORIGIN = np.iinfo(np.int64).max
 _PLACED_FACING = math.radians(8)
 """``circle_to``'s facing tolerance, 8 degrees."""
 _SAME_OBJECT_SQUARED = SAME_OBJECT * SAME_OBJECT
-
-
-@numba.njit(inline="always")
-def _wrap(angle: float) -> float:
-    """``swarm_env.robot.navigation.wrap_angle`` of one angle."""
-    return np.pi - remainder(np.pi - angle, 2.0 * np.pi)
-
-
-@numba.njit(inline="always")
-def _clip(value: float, low: float, high: float) -> float:
-    """numpy's ``clip`` of one value: the larger of it and ``low``, then the smaller of that and ``high``."""
-    value = value if value > low else low
-    return value if value < high else high
 
 
 @numba.njit(inline="always")
@@ -433,19 +419,12 @@ def turn_lines(
     towards its container (``steer_to``'s, in ``aim_error``)."""
     limit = LINE_TURN_RATE * dt
     for i in range(len(state)):
-        step = _clip(_wrap(wanted[i] - line_angle[i]), -LINE_TURN_RATE * dt, limit)
+        step = clip_one(wrap_one(wanted[i] - line_angle[i]), -LINE_TURN_RATE * dt, limit)
         if state[i] == PUSH:
             line_angle[i] = line_angle[i] + step
         elif state[i] != REGROUP:
             line_angle[i] = wanted[i]
-        aim_error[i] = _wrap(aim_angle[i] - heading[i])
-
-
-@numba.njit(inline="always")
-def _wheels(forward: float, turn: float, command: np.ndarray, i: int) -> None:
-    """``agents.perception.wheels`` for robot ``i``, written into its command row."""
-    command[i, 0] = _clip(forward + turn, -1.0, 1.0)
-    command[i, 1] = _clip(forward - turn, -1.0, 1.0)
+        aim_error[i] = wrap_one(aim_angle[i] - heading[i])
 
 
 @numba.njit(cache=True)
@@ -491,8 +470,8 @@ def place(
         off_slot = max(-along, 0.0) + max(along - CONTACT_SLACK, 0.0)
         lag[i] = np.hypot(off_slot, across)
         if state[i] == APPROACH:
-            forward = _clip(cos_aim_error[i], 0.0, 1.0)
-            _wheels(1.0 * (forward * forward), TURN_GAIN * aim_error[i], command, i)
+            forward = clip_one(cos_aim_error[i], 0.0, 1.0)
+            wheels_into(1.0 * (forward * forward), TURN_GAIN * aim_error[i], command, i)
         at_point[i] = False
         to_waypoint[i, 0] = 0.0
         to_waypoint[i, 1] = 0.0
@@ -537,12 +516,12 @@ def finish(
     payload each finder or partner broadcasts."""
     for i in range(len(state)):
         if PLACING[state[i]]:
-            facing_error = _wrap(facing[i] - heading[i])
+            facing_error = wrap_one(facing[i] - heading[i])
             if at_point[i]:
-                _wheels(0.0, _clip(TURN_GAIN * facing_error, -0.6, 0.6), command, i)
+                wheels_into(0.0, clip_one(TURN_GAIN * facing_error, -0.6, 0.6), command, i)
             else:
-                forward = _clip(cos_waypoint_error[i], 0.0, 1.0)
-                _wheels(0.7 * (forward * forward), TURN_GAIN * waypoint_error[i], command, i)
+                forward = clip_one(cos_waypoint_error[i], 0.0, 1.0)
+                wheels_into(0.7 * (forward * forward), TURN_GAIN * waypoint_error[i], command, i)
             in_place = at_point[i] and abs(facing_error) < _PLACED_FACING
             ready[i] = in_place
             if in_place:
@@ -556,11 +535,11 @@ def finish(
         if pushing:
             peer_lag = content[i, peer_slot[i], _LAG] if peer_heard[i] else 0.0
             worst = lag[i] if lag[i] >= peer_lag else peer_lag
-            speed = PUSH_SPEED * _clip(1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW), 0.0, 1.0)
-            desired = facing[i] + _clip(LATERAL_GAIN * lateral[i], -0.4, 0.4)
-            _wheels(speed, 0.8 * _wrap(desired - heading[i]), command, i)
+            speed = PUSH_SPEED * clip_one(1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW), 0.0, 1.0)
+            desired = facing[i] + clip_one(LATERAL_GAIN * lateral[i], -0.4, 0.4)
+            wheels_into(speed, 0.8 * wrap_one(desired - heading[i]), command, i)
         if state[i] == BACK_OFF:
-            _wheels(-0.5, 0.4, command, i)
+            wheels_into(-0.5, 0.4, command, i)
         carrying = CARRYING[state[i]]
         finder = FINDING[state[i]] or (carrying and side[i] < 0)
         partner = state[i] == JOIN or (carrying and side[i] > 0)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import swarm_env
-from agents import messages, transporter, transporter_rules
+from agents import forager, forager_rules, messages, transporter, transporter_rules
 from agents import wander as wander_agent
 from agents.base import Knowledge
 from swarm_env import compiled, neighbours, observation, odometry, radio
@@ -494,38 +494,63 @@ def test_the_compiled_remainder_equals_numpys_for_turns_and_headings():
 _TRANSPORTER_MEMORY = (
     "state", "clock", "unseen", "peer_silent", "target", "last_gps", "sees", "pair_blind", "pair_unseen", "phase",
     "peer", "side", "ready", "lag", "line_angle", "lane", "best_distance", "stalled", "avoid", "avoid_until",
+    "time", "relayed_answers",
 )
+_FORAGER_MEMORY = ("state", "target", "clock", "unseen", "detour", "best_depth", "stalled")
 
 
-def _same_transporters(a: transporter.PairTransporter, b: transporter.PairTransporter) -> list[str]:
-    """The memory fields in which two transporters differ, bit for bit."""
-    differ = [name for name in _TRANSPORTER_MEMORY if getattr(a, name).tobytes() != getattr(b, name).tobytes()]
-    return differ + [name for name in ("time", "relayed_answers") if getattr(a, name) != getattr(b, name)]
+def _differences(a: object, b: object, memory: tuple[str, ...]) -> list[str]:
+    """The memory fields in which two controllers differ, bit for bit."""
+    return [name for name in memory if np.asarray(getattr(a, name)).tobytes() != np.asarray(getattr(b, name)).tobytes()]
 
 
-def test_the_compiled_transporter_equals_the_numpy_reference_step_by_step(monkeypatch):
-    """Two transporters, one on the kernels and one on numpy, read the same observations and inboxes of a
-    run with relay bridges; their commands, payloads and memories match bit for bit at every step, and
-    the run takes robots through every state of the pair protocol."""
-    faults = [{"device": "gps", "mode": "noise", "onset": "uniform", "onset_time": 60.0, "count": 6}]
-    config = swarm_env.scenario_config("Transport-v0", n_robots=12, faults=faults, detector={"recovery": "bridge"})
+def _lock_step(monkeypatch, config: ScenarioConfig, seed: int, steps: int, controllers: tuple, memory: tuple) -> list:
+    """Step one run with ``controllers[0]`` on the kernels while ``controllers[1]`` reads the same
+    observations and inboxes on numpy; asserts that commands, payloads and memories match at every step and
+    returns the first controller's memories, step by step."""
     sim = Simulator(config)
-    obs = sim.reset(2)
-    fast, reference = transporter.PairTransporter(), transporter.PairTransporter()
-    for controller in (fast, reference):
+    obs = sim.reset(seed)
+    fast, reference = controllers
+    for controller in controllers:
         controller.reset(Knowledge.from_config(config), sim.rng)
-    visited = set()
-    for step in range(3300):
+    history = []
+    for step in range(steps):
         monkeypatch.setattr(compiled, "ENABLED", True)
         command = fast.act(obs, sim.radio.inbox)
         monkeypatch.setattr(compiled, "ENABLED", False)
         expected = reference.act(obs, sim.radio.inbox)
         assert command.wheels.tobytes() == expected.wheels.tobytes(), step
         assert command.payload.tobytes() == expected.payload.tobytes(), step
-        assert _same_transporters(fast, reference) == [], step
-        visited.update(fast.state.tolist())
+        assert _differences(fast, reference, memory) == [], step
+        history.append({name: np.copy(getattr(fast, name)) for name in memory})
         obs, *_ = sim.step(command.wheels, command.payload)
+        if sim.task.completed:
+            break
+    return history
+
+
+def test_the_compiled_transporter_equals_the_numpy_reference_step_by_step(monkeypatch):
+    """The kernels and numpy match on a run with relay bridges, which takes robots through every state of
+    the pair protocol."""
+    faults = [{"device": "gps", "mode": "noise", "onset": "uniform", "onset_time": 60.0, "count": 6}]
+    config = swarm_env.scenario_config("Transport-v0", n_robots=12, faults=faults, detector={"recovery": "bridge"})
+    controllers = (transporter.PairTransporter(), transporter.PairTransporter())
+    history = _lock_step(monkeypatch, config, 2, 3300, controllers, _TRANSPORTER_MEMORY)
+    visited = set(np.concatenate([memory["state"] for memory in history]).tolist())
     assert visited == set(range(len(transporter_rules.STATE_NAMES)))
+
+
+def test_the_compiled_forager_equals_the_numpy_reference_step_by_step(monkeypatch):
+    """The kernels and numpy match on a foraging run with faulty robots pushed aside, to completion, through
+    every state and the stall watch's detours."""
+    faults = [{"device": "gps", "mode": "noise", "count": 3, "onset": "fixed", "onset_time": 0.0}]
+    config = swarm_env.scenario_config(
+        "Foraging-v0", n_robots=10, radio={"range": 2.2}, faults=faults, detector={"recovery": "push"}
+    )
+    history = _lock_step(monkeypatch, config, 4, 3000, (forager.Forager(), forager.Forager()), _FORAGER_MEMORY)
+    visited = set(np.concatenate([memory["state"] for memory in history]).tolist())
+    assert visited == set(range(len(forager_rules.STATE_NAMES)))
+    assert any(np.count_nonzero(memory["detour"]) for memory in history), "a blocked push turned its line"
 
 
 @pytest.mark.parametrize("hops", [0, 1])
@@ -549,7 +574,7 @@ def test_the_compiled_transporter_answers_a_help_request_as_the_numpy_reference_
         assert controller.state[1] == transporter.JOIN and controller.peer[1] == 0
         assert controller.stats() == {"relayed_help_answered": hops}
         controllers.append(controller)
-    assert _same_transporters(*controllers) == []
+    assert _differences(*controllers, _TRANSPORTER_MEMORY) == []
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])

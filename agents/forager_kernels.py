@@ -1,0 +1,248 @@
+"""Compiled kernels of the forager's step (agents/forager.py), equal bit for bit to its numpy method.
+
+As with the transporter (``agents/transporter_kernels.py``), each rule reads
+only the robot's own memory, observation and inbox, so the step is a loop
+over robots; ``arctan2``, ``cos`` and ``sin`` stay in numpy between the
+kernels:
+
+1. :func:`decide`: tracking, claiming, giving up, delivering and the stall
+   watch, up to the candidate angles of ``_push_line``;
+2. :func:`line_up`: the push line that fits, the pushing point and the
+   vector to the object;
+3. :func:`steer`: the off-line check, the heading error towards the object,
+   and for aligning robots the waypoint of ``circle_to``;
+4. :func:`finish`: the wheel commands and the claims.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from agents import messages
+from agents.forager_rules import (
+    ALIGN,
+    ALIGN_TIMEOUT,
+    APPROACH,
+    BACK_OFF,
+    BACK_OFF_TIME,
+    CLAIMING,
+    CLEARANCE,
+    DETOUR,
+    LINED_UP,
+    LOST_AFTER,
+    OFF_LINE,
+    PUSH,
+    SAME_OBJECT,
+    STALL_PROGRESS,
+    STALL_TIME,
+    TURNS,
+    WANDER,
+)
+from agents.perception import TURN_GAIN, blob_at, clip_one, wheels_into, wrap_one
+from swarm_env.radio import ORIGIN, PAYLOAD_START
+
+_KIND = PAYLOAD_START + messages.KIND
+_X = PAYLOAD_START + messages.X
+_Y = PAYLOAD_START + messages.Y
+_SAME_OBJECT_SQUARED = SAME_OBJECT * SAME_OBJECT
+_PLACED_FACING = math.radians(8)
+"""``circle_to``'s facing tolerance, 8 degrees."""
+
+
+@numba.njit(inline="always")
+def _claimed_near(valid: np.ndarray, content: np.ndarray, i: int, x: float, y: float, k: int) -> bool:
+    """Whether packet ``k`` of robot ``i`` is a claim on an object within ``SAME_OBJECT`` of (x, y)."""
+    dx = content[i, k, _X] - x
+    dy = content[i, k, _Y] - y
+    return valid[i, k] and content[i, k, _KIND] == messages.CLAIM and dx * dx + dy * dy <= _SAME_OBJECT_SQUARED
+
+
+@numba.njit(cache=True)
+def decide(
+    gps: np.ndarray,
+    camera: np.ndarray,
+    sin_half_width: np.ndarray,
+    cos_angle: np.ndarray,
+    sin_angle: np.ndarray,
+    object_radius: float,
+    valid: np.ndarray,
+    header: np.ndarray,
+    content: np.ndarray,
+    state: np.ndarray,
+    target: np.ndarray,
+    clock: np.ndarray,
+    unseen: np.ndarray,
+    detour: np.ndarray,
+    best_depth: np.ndarray,
+    stalled: np.ndarray,
+    strip_top: float,
+    arena_size: float,
+    dt: float,
+    angles: np.ndarray,
+) -> None:
+    """``act`` up to ``_push_line``'s candidate angles (N, len(TURNS)), which it writes into ``angles``."""
+    n, capacity = valid.shape
+    for i in range(n):
+        blob_seen, seen_x, seen_y = blob_at(i, camera, gps, sin_half_width, cos_angle, sin_angle, object_radius)
+        clock[i] += dt
+        unseen[i] = 0.0 if blob_seen else unseen[i] + dt
+        busy = state[i] == APPROACH or state[i] == ALIGN or state[i] == PUSH
+        if busy and blob_seen and np.hypot(seen_x - target[i, 0], seen_y - target[i, 1]) < 2 * SAME_OBJECT:
+            target[i, 0] = seen_x
+            target[i, 1] = seen_y
+        claimed_by_other = False
+        for k in range(capacity):
+            claimed_by_other |= _claimed_near(valid, content, i, seen_x, seen_y, k)
+        if blob_seen and not claimed_by_other and seen_y < strip_top and state[i] == WANDER:
+            target[i, 0] = seen_x
+            target[i, 1] = seen_y
+            state[i], clock[i] = APPROACH, 0.0
+        outranked = False
+        for k in range(capacity):
+            outranked |= _claimed_near(valid, content, i, target[i, 0], target[i, 1], k) and header[i, k, ORIGIN] < i
+        if busy and (outranked or unseen[i] > LOST_AFTER):
+            state[i], clock[i] = WANDER, 0.0
+        if state[i] == ALIGN and clock[i] > ALIGN_TIMEOUT:
+            state[i], clock[i] = WANDER, 0.0
+        if state[i] == PUSH and target[i, 1] > strip_top + object_radius:
+            state[i], clock[i] = BACK_OFF, 0.0
+        if not LINED_UP[state[i]]:
+            detour[i] = 0.0
+
+        # _watch_for_stalls
+        pushing = state[i] == PUSH
+        if target[i, 1] > best_depth[i] + STALL_PROGRESS or not pushing:
+            best_depth[i] = target[i, 1]
+            stalled[i] = 0.0
+        else:
+            stalled[i] = stalled[i] + dt
+        if pushing and stalled[i] > STALL_TIME:
+            detour[i] = -DETOUR if detour[i] > 0 else DETOUR
+            state[i], clock[i] = ALIGN, 0.0
+        if state[i] == BACK_OFF and clock[i] > BACK_OFF_TIME:
+            state[i], clock[i] = WANDER, 0.0
+
+        towards_centre = 1.0 if target[i, 0] < arena_size / 2 else -1.0
+        for j in range(len(TURNS)):
+            angles[i, j] = (np.pi / 2 + detour[i]) - towards_centre * TURNS[j]
+
+
+@numba.njit(cache=True)
+def line_up(
+    gps: np.ndarray,
+    state: np.ndarray,
+    clock: np.ndarray,
+    target: np.ndarray,
+    cos_angles: np.ndarray,
+    sin_angles: np.ndarray,
+    reach: float,
+    low: float,
+    high: float,
+    line: np.ndarray,
+    behind: np.ndarray,
+    to_target: np.ndarray,
+) -> None:
+    """``_push_line`` from the candidate lines' cosines and sines, the pushing point ``behind``, the vector
+    ``to_target`` from GPS to the object, and the switch from approach to align."""
+    for i in range(len(state)):
+        choice = 0
+        for j in range(cos_angles.shape[1]):
+            x = target[i, 0] - cos_angles[i, j] * (reach + CLEARANCE)
+            y = target[i, 1] - sin_angles[i, j] * (reach + CLEARANCE)
+            if x >= low and x <= high and y >= low and y <= high:
+                choice = j
+                break
+        line[i, 0] = cos_angles[i, choice]
+        line[i, 1] = sin_angles[i, choice]
+        behind[i, 0] = target[i, 0] - line[i, 0] * (reach + CLEARANCE)
+        behind[i, 1] = target[i, 1] - line[i, 1] * (reach + CLEARANCE)
+        to_target[i, 0] = target[i, 0] - gps[i, 0]
+        to_target[i, 1] = target[i, 1] - gps[i, 1]
+        if state[i] == APPROACH and np.hypot(to_target[i, 0], to_target[i, 1]) < reach + 0.06:
+            state[i], clock[i] = ALIGN, 0.0
+
+
+@numba.njit(cache=True)
+def steer(
+    gps: np.ndarray,
+    heading: np.ndarray,
+    state: np.ndarray,
+    clock: np.ndarray,
+    target: np.ndarray,
+    line: np.ndarray,
+    behind: np.ndarray,
+    line_angle: np.ndarray,
+    target_angle: np.ndarray,
+    reach: float,
+    aim_error: np.ndarray,
+    to_waypoint: np.ndarray,
+    at_point: np.ndarray,
+) -> None:
+    """The off-line check (push to align), each robot's heading error towards its object (``steer_to``'s),
+    and for aligning robots the vector to ``circle_to``'s waypoint and whether they are at the point."""
+    for i in range(len(state)):
+        if state[i] == PUSH and abs(wrap_one(target_angle[i] - line_angle[i])) > OFF_LINE:
+            state[i], clock[i] = ALIGN, 0.0
+        aim_error[i] = wrap_one(target_angle[i] - heading[i])
+        at_point[i] = False
+        to_waypoint[i, 0] = 0.0
+        to_waypoint[i, 1] = 0.0
+        if state[i] == ALIGN:
+            lx, ly = line[i, 0], line[i, 1]
+            rel_x = gps[i, 0] - target[i, 0]
+            rel_y = gps[i, 1] - target[i, 1]
+            if rel_x * lx + rel_y * ly > -0.5 * reach:
+                cross = rel_x * ly - rel_y * lx
+                side = 1.0 if cross >= 0 else -1.0
+                back = 0.5 * reach + 0.03
+                to_waypoint[i, 0] = ((target[i, 0] + ly * side * (reach + 0.05)) - lx * back) - gps[i, 0]
+                to_waypoint[i, 1] = ((target[i, 1] + -lx * side * (reach + 0.05)) - ly * back) - gps[i, 1]
+            else:
+                to_waypoint[i, 0] = behind[i, 0] - gps[i, 0]
+                to_waypoint[i, 1] = behind[i, 1] - gps[i, 1]
+                at_point[i] = np.hypot(gps[i, 0] - behind[i, 0], gps[i, 1] - behind[i, 1]) < 0.025
+
+
+@numba.njit(cache=True)
+def finish(
+    heading: np.ndarray,
+    camera: np.ndarray,
+    half_fov: float,
+    state: np.ndarray,
+    clock: np.ndarray,
+    target: np.ndarray,
+    line_angle: np.ndarray,
+    aim_error: np.ndarray,
+    cos_aim_error: np.ndarray,
+    waypoint_error: np.ndarray,
+    cos_waypoint_error: np.ndarray,
+    at_point: np.ndarray,
+    command: np.ndarray,
+    payload: np.ndarray,
+) -> None:
+    """The wheel commands of approaching, aligning (``circle_to``; a robot in place starts pushing),
+    pushing and backing-off robots, and the claims."""
+    for i in range(len(state)):
+        if state[i] == APPROACH:
+            forward = clip_one(cos_aim_error[i], 0.0, 1.0)
+            wheels_into(1.0 * (forward * forward), TURN_GAIN * aim_error[i], command, i)
+        if state[i] == ALIGN:
+            facing_error = wrap_one(line_angle[i] - heading[i])
+            if at_point[i]:
+                wheels_into(0.0, clip_one(TURN_GAIN * facing_error, -0.6, 0.6), command, i)
+            else:
+                forward = clip_one(cos_waypoint_error[i], 0.0, 1.0)
+                wheels_into(0.7 * (forward * forward), TURN_GAIN * waypoint_error[i], command, i)
+            if at_point[i] and abs(facing_error) < _PLACED_FACING:
+                state[i], clock[i] = PUSH, 0.0
+        if state[i] == PUSH:
+            wheels_into(0.8, 1.5 * (camera[i, 1] * half_fov) if camera[i, 0] > 0.5 else 0.0, command, i)
+        if state[i] == BACK_OFF:
+            wheels_into(-0.5, 0.3, command, i)
+        if CLAIMING[state[i]]:
+            payload[i, messages.KIND] = messages.CLAIM
+            payload[i, messages.X] = target[i, 0]
+            payload[i, messages.Y] = target[i, 1]
