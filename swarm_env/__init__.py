@@ -7,6 +7,7 @@ single-agent view. See docs/architecture.md.
 
 from __future__ import annotations
 
+from swarm_env import kernel_cache as kernel_cache  # first: numba's cache stamps for every kernel below
 from swarm_env.config import ScenarioConfig
 from swarm_env.errors import ConfigError
 from swarm_env.registry import PRESETS, gym_ids, make, register_gym_envs, scenario_config
