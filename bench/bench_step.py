@@ -21,7 +21,8 @@ exogenous detector adds to the
 step at 12 and 1,000 robots (twin swarms timed in rounds), and what the compiled
 kernels save against their numpy references (``swarm_env/compiled.py``;
 the same swarm timed alternately both ways, which the kernels' bit-for-bit
-equality allows). Machines here are shared and noisy: compare the ratios,
+equality allows), and what the two controllers' kernels save against
+their numpy steps (``agents/*_kernels.py``, timed the same way). Machines here are shared and noisy: compare the ratios,
 not the absolute numbers.
 """
 
@@ -222,6 +223,39 @@ def compiled_saving(n_robots: int, repeats: int) -> tuple[float, float, float]:
     return reference, kernels, 1.0 / ratio
 
 
+def controller_saving(scenario_id: str, n_robots: int, repeats: int) -> tuple[float, float, float]:
+    """Median time of a control step (controller and simulator) with the controller's numpy step and with
+    its kernels (``agents/*_kernels.py``), on one run timed in rounds, and the median ratio of the two
+    (numpy over kernels). The simulator uses its kernels throughout."""
+    import swarm_env
+    from agents.base import Knowledge
+    from swarm_env import compiled
+    from train.episode import controller_for
+
+    config = swarm_env.scenario_config(scenario_id, n_robots=n_robots)
+    sim = Simulator(config)
+    run = {"obs": sim.reset(0)}
+    controller = controller_for(config.task)
+    controller.reset(Knowledge.from_config(config), sim.rng)
+    original = compiled.ENABLED
+
+    def stepping(enabled: bool) -> Callable[[], None]:
+        def step() -> None:
+            compiled.ENABLED = enabled
+            command = controller.act(run["obs"], sim.radio.inbox)
+            compiled.ENABLED = original
+            run["obs"], _, _, _ = sim.step(command.wheels, command.payload)
+        return step
+
+    try:
+        for _ in range(200):
+            stepping(True)()
+        (reference, kernels), (_, ratio) = rounds([stepping(False), stepping(True)], 250, repeats)
+    finally:
+        compiled.ENABLED = original
+    return reference, kernels, 1.0 / ratio
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=REPEATS)
@@ -261,6 +295,11 @@ def main() -> None:
     for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
         total, alone = controller_rtf(scenario_id, n, steps=500, repeats=args.repeats)
         print(f"  {scenario_id} {n} robots: {total:.0f}x ({alone:.0f}x)")
+    print("thesis controllers: control step with the controller's numpy step / with its kernels")
+    for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
+        reference, kernels, ratio = controller_saving(scenario_id, n, args.repeats)
+        print(f"  {scenario_id} {n} robots: {reference * 1e6:.0f} us / {kernels * 1e6:.0f} us, "
+              f"median round {ratio:.2f}x")
 
 
 if __name__ == "__main__":

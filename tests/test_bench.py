@@ -1,5 +1,5 @@
 """The bench tools: the step breakdown nests and leaves the simulator as it found it, rounds pair their
-ratios, and fingerprints repeat."""
+ratios, fingerprints repeat, and the controller comparison runs both steps."""
 
 from __future__ import annotations
 
@@ -11,6 +11,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 import bench_step
 import fingerprint
 import step_breakdown
+
+from agents import forager
+from swarm_env import compiled
 
 
 def test_breakdown_shares_nest_and_timers_are_removed():
@@ -61,3 +64,19 @@ def test_bare_bodies_copy_every_body_and_wall_without_joints():
     assert len(bare.constraints) == 0 and len(ours.constraints) == 24
     assert len(bare.shapes) == len(ours.shapes) == 16
     assert sorted(tuple(b.position) for b in bare.bodies) == sorted(map(tuple, env.sim.world.robot_pos.tolist()))
+
+
+def test_the_controller_comparison_runs_both_steps_and_restores_the_switch(monkeypatch):
+    calls = {"numpy": 0, "kernels": 0}
+    act = forager.Forager.act
+
+    def counted(self, obs, inbox):
+        calls["kernels" if compiled.ENABLED else "numpy"] += 1
+        return act(self, obs, inbox)
+
+    monkeypatch.setattr(forager.Forager, "act", counted)
+    before = compiled.ENABLED
+    reference, kernels, ratio = bench_step.controller_saving("Foraging-v0", 4, repeats=1)
+    assert compiled.ENABLED == before
+    assert calls == {"numpy": 250, "kernels": 450}
+    assert min(reference, kernels, ratio) > 0
