@@ -77,6 +77,6 @@ def test_the_controller_comparison_runs_both_steps_and_restores_the_switch(monke
     monkeypatch.setattr(forager.Forager, "act", counted)
     before = compiled.ENABLED
     reference, kernels, ratio = bench_step.controller_saving("Foraging-v0", 4, repeats=1)
-    assert compiled.ENABLED == before
+    assert before == compiled.ENABLED
     assert calls == {"numpy": 250, "kernels": 450}
     assert min(reference, kernels, ratio) > 0

@@ -385,8 +385,9 @@ def test_the_compiled_observation_assembly_equals_the_numpy_reference():
     assert np.array_equal(observation._flat_compiled(layout.size, *args).view(np.uint32), reference.view(np.uint32))
 
 
-def test_the_compiled_camera_equals_the_numpy_reference():
-    """Random scenes of robots and red cylinders, some cylinders hiding others, seen from every side."""
+def test_the_compiled_camera_equals_the_numpy_reference(monkeypatch):
+    """Random scenes of robots and red cylinders, some cylinders hiding others, seen from every side: the
+    detections and the observation slots, bit for bit."""
     rng = np.random.default_rng(4)
     seen = 0
     for trial in range(100):
@@ -401,7 +402,11 @@ def test_the_compiled_camera_equals_the_numpy_reference():
         args = (n_robots, heading, near, radius, red, 1.0, np.radians(30))
         reference = camera.detect_numpy(*args)
         seen += int(reference[0].sum())
-        assert all(np.array_equal(a, b) for a, b in zip(camera.detect(*args), reference, strict=True))
+        assert all(a.tobytes() == b.tobytes() for a, b in zip(camera.detect(*args), reference, strict=True))
+        readings = camera.sense(*args)
+        monkeypatch.setattr(compiled, "ENABLED", False)
+        assert readings.tobytes() == camera.sense(*args).tobytes()
+        monkeypatch.setattr(compiled, "ENABLED", True)
     assert seen > 100
 
 

@@ -8,17 +8,20 @@ visible blobs, the one that looks largest is reported: its bearing
 
 Any body that can block the view of a cylinder lies within ``range +
 radius`` of it, so one ball query around each red cylinder yields both its
-possible viewers and its possible occluders. Each viewer's bearing and
-apparent width are computed in numpy: on CPUs with AVX-512, numpy's
-``arctan2`` and ``arcsin`` take SIMD paths whose last bits differ from
-libm's, which numba calls, so a compiled ``atan2`` would change
-trajectories there. Everything else (the sight lines and their lengths,
-the occlusion test and the choice of blob) runs in two compiled kernels,
-equal bit for bit to the numpy reference :func:`detect_numpy`
+possible viewers and its possible occluders. The direction of each sight
+line and the arcsine behind each apparent width are computed in numpy: on
+CPUs with AVX-512, numpy's ``arctan2`` and ``arcsin`` take SIMD paths whose
+last bits differ from libm's, which numba calls, so a compiled ``atan2``
+would change trajectories there. Everything else (the sight lines and
+their lengths, the bearing from the viewer's heading, the occlusion test,
+the choice of blob and the scaled observation slots) runs in two compiled
+kernels, equal bit for bit to the numpy reference :func:`detect_numpy`
 (``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numba
 import numpy as np
@@ -42,7 +45,9 @@ def sense(
     for a robot that sees nothing; an arena without red cylinders skips the detection."""
     if len(red) == 0:
         return np.zeros((n_robots, 3))
-    seen, bearing, width = detect(n_robots, heading, near, radius, red, view_range, half_fov)
+    if compiled.ENABLED:
+        return _readings_compiled(*_sight(n_robots, heading, near, radius, red, view_range), view_range, half_fov)
+    seen, bearing, width = detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
     readings = np.empty((n_robots, 3))
     readings[:, 0] = seen
     readings[:, 1] = bearing / half_fov
@@ -62,12 +67,20 @@ def detect(
     """Largest visible red blob per robot: (seen, bearing rad, apparent width rad)."""
     if not compiled.ENABLED or len(red) == 0:
         return detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
+    return _detect_compiled(*_sight(n_robots, heading, near, radius, red, view_range), view_range, half_fov)
+
+
+def _sight(
+    n_robots: int, heading: np.ndarray, near: Neighbours, radius: np.ndarray, red: np.ndarray, view_range: float
+) -> tuple[Any, ...]:
+    """The compiled kernels' arguments up to the view range: the ball query around each red cylinder, and
+    each viewer's sight line, with its direction and apparent width taken in numpy (see the module's note)."""
     centres = near.centres
     ball, member = near.around(red, view_range + float(radius.max()))
-    viewer, sight, dist, cover = _sightlines_compiled(n_robots, centres, radius, red, ball, member)
-    angle = _bearing(sight, heading[viewer])
+    sight, dist, cover = _sightlines_compiled(n_robots, centres, radius, red, ball, member)
+    direction = np.arctan2(sight[:, 1], sight[:, 0])
     apparent = 2.0 * np.arcsin(cover)
-    return _detect_compiled(n_robots, centres, radius, red, ball, member, dist, angle, apparent, view_range, half_fov)
+    return n_robots, heading, centres, radius, red, ball, member, dist, direction, apparent
 
 
 def _sightlines(
@@ -91,14 +104,13 @@ def _bearing(sight: np.ndarray, heading: np.ndarray) -> np.ndarray:
 @numba.njit(cache=True)
 def _sightlines_compiled(
     n_robots: int, centres: np.ndarray, radius: np.ndarray, red: np.ndarray, ball: np.ndarray, member: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`_sightlines` up to the bearing, in one loop over the ball query: each viewer, its sight
-    vector (P, 2) and length, and the sine of half the angle its cylinder subtends
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_sightlines` up to the bearing, in one loop over the ball query: each viewer's sight
+    vector (P, 2) and its length, and the sine of half the angle its cylinder subtends
     (``min(radius / length, 1)``, the argument of :func:`_apparent_width`'s arcsine)."""
     n_viewers = 0
     for p in range(member.shape[0]):
         n_viewers += member[p] < n_robots
-    viewer = np.empty(n_viewers, dtype=member.dtype)
     sight = np.empty((n_viewers, 2))
     dist, cover = np.empty(n_viewers), np.empty(n_viewers)
     q = 0
@@ -106,13 +118,12 @@ def _sightlines_compiled(
         if member[p] >= n_robots:
             continue
         target = red[ball[p]]
-        viewer[q] = member[p]
         sight[q, 0] = centres[target, 0] - centres[member[p], 0]
         sight[q, 1] = centres[target, 1] - centres[member[p], 1]
         dist[q] = np.hypot(sight[q, 0], sight[q, 1])
         cover[q] = min(radius[target] / dist[q], 1.0)
         q += 1
-    return viewer, sight, dist, cover
+    return sight, dist, cover
 
 
 def _apparent_width(radius: np.ndarray, dist: np.ndarray) -> np.ndarray:
@@ -169,27 +180,29 @@ def detect_numpy(
     return seen, bearing, width
 
 
-@numba.njit(cache=True)
-def _detect_compiled(
+@numba.njit(inline="always")
+def _choose(
     n_robots: int,
+    heading: np.ndarray,
     centres: np.ndarray,
     radius: np.ndarray,
     red: np.ndarray,
     ball: np.ndarray,
     member: np.ndarray,
     dist: np.ndarray,
-    angle: np.ndarray,
+    direction: np.ndarray,
     apparent: np.ndarray,
     view_range: float,
     half_fov: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    seen: np.ndarray,
+    bearing: np.ndarray,
+    width: np.ndarray,
+) -> None:
     """:func:`detect_numpy`'s cone test, occlusion and choice, as loops over the ball query's
-    viewer-cylinder pairs, whose distance, bearing and apparent width numpy computed (in the order of
-    ``member``'s robots). The first of the largest visible blobs (in the query's order) wins a tie, as
-    the reference's stable sort gives."""
-    seen = np.zeros(n_robots, dtype=np.bool_)
-    bearing = np.zeros(n_robots)
-    width = np.zeros(n_robots)
+    viewer-cylinder pairs, whose distance, sight direction and apparent width come in (in the order of
+    ``member``'s robots); the bearing is the direction less the viewer's heading, wrapped as
+    ``wrap_angle`` wraps it. The first of the largest visible blobs (in the query's order) wins a tie, as
+    the reference's stable sort gives. Fills ``seen``, ``bearing`` and ``width``, which come in zeroed."""
     first = np.zeros(red.shape[0] + 1, dtype=np.int64)
     for p in range(ball.shape[0]):
         first[ball[p] + 1] += 1
@@ -201,7 +214,8 @@ def _detect_compiled(
             continue
         pair += 1
         distance = dist[pair]
-        if not (distance <= view_range and abs(angle[pair]) <= half_fov):
+        angle = np.pi - compiled.remainder(np.pi - (direction[pair] - heading[viewer]), 2.0 * np.pi)
+        if not (distance <= view_range and abs(angle) <= half_fov):
             continue
         target = red[ball[p]]
         unit_x = (centres[target, 0] - centres[viewer, 0]) / distance
@@ -220,6 +234,63 @@ def _detect_compiled(
             continue
         if not seen[viewer] or apparent[pair] > width[viewer]:
             seen[viewer] = True
-            bearing[viewer] = angle[pair]
+            bearing[viewer] = angle
             width[viewer] = apparent[pair]
+
+
+@numba.njit(cache=True)
+def _detect_compiled(
+    n_robots: int,
+    heading: np.ndarray,
+    centres: np.ndarray,
+    radius: np.ndarray,
+    red: np.ndarray,
+    ball: np.ndarray,
+    member: np.ndarray,
+    dist: np.ndarray,
+    direction: np.ndarray,
+    apparent: np.ndarray,
+    view_range: float,
+    half_fov: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`detect`'s (seen, bearing, width) through :func:`_choose`."""
+    seen = np.zeros(n_robots, dtype=np.bool_)
+    bearing = np.zeros(n_robots)
+    width = np.zeros(n_robots)
+    _choose(
+        n_robots, heading, centres, radius, red, ball, member, dist, direction, apparent, view_range, half_fov,
+        seen, bearing, width,
+    )  # fmt: skip
     return seen, bearing, width
+
+
+@numba.njit(cache=True)
+def _readings_compiled(
+    n_robots: int,
+    heading: np.ndarray,
+    centres: np.ndarray,
+    radius: np.ndarray,
+    red: np.ndarray,
+    ball: np.ndarray,
+    member: np.ndarray,
+    dist: np.ndarray,
+    direction: np.ndarray,
+    apparent: np.ndarray,
+    view_range: float,
+    half_fov: float,
+) -> np.ndarray:
+    """:func:`sense`'s readings (N, 3) through :func:`_choose`, scaled as the numpy path scales them."""
+    seen = np.zeros(n_robots, dtype=np.bool_)
+    bearing = np.zeros(n_robots)
+    width = np.zeros(n_robots)
+    _choose(
+        n_robots, heading, centres, radius, red, ball, member, dist, direction, apparent, view_range, half_fov,
+        seen, bearing, width,
+    )  # fmt: skip
+    readings = np.empty((n_robots, 3))
+    for i in range(n_robots):
+        readings[i, 0] = 1.0 if seen[i] else 0.0
+        readings[i, 1] = bearing[i] / half_fov
+        scaled = width[i] / (2 * half_fov)
+        readings[i, 2] = scaled if scaled <= 1.0 else 1.0
+    return readings
