@@ -16,8 +16,6 @@ kernels:
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
@@ -41,23 +39,19 @@ from agents.forager_rules import (
     TURNS,
     WANDER,
 )
-from agents.perception import TURN_GAIN, blob_at, clip_one, wheels_into, wrap_one
-from swarm_env.radio import ORIGIN, PAYLOAD_START
+from agents.messages import IN_KIND, IN_X, IN_Y
+from agents.perception import FACING_TOLERANCE, TURN_GAIN, blob_at, clip_one, wheels_into, wrap_one
+from swarm_env.radio import ORIGIN
 
-_KIND = PAYLOAD_START + messages.KIND
-_X = PAYLOAD_START + messages.X
-_Y = PAYLOAD_START + messages.Y
 _SAME_OBJECT_SQUARED = SAME_OBJECT * SAME_OBJECT
-_PLACED_FACING = math.radians(8)
-"""``circle_to``'s facing tolerance, 8 degrees."""
 
 
 @numba.njit(inline="always")
 def _claimed_near(valid: np.ndarray, content: np.ndarray, i: int, x: float, y: float, k: int) -> bool:
     """Whether packet ``k`` of robot ``i`` is a claim on an object within ``SAME_OBJECT`` of (x, y)."""
-    dx = content[i, k, _X] - x
-    dy = content[i, k, _Y] - y
-    return valid[i, k] and content[i, k, _KIND] == messages.CLAIM and dx * dx + dy * dy <= _SAME_OBJECT_SQUARED
+    dx = content[i, k, IN_X] - x
+    dy = content[i, k, IN_Y] - y
+    return valid[i, k] and content[i, k, IN_KIND] == messages.CLAIM and dx * dx + dy * dy <= _SAME_OBJECT_SQUARED
 
 
 @numba.njit(cache=True)
@@ -236,7 +230,7 @@ def finish(
             else:
                 forward = clip_one(cos_waypoint_error[i], 0.0, 1.0)
                 wheels_into(0.7 * (forward * forward), TURN_GAIN * waypoint_error[i], command, i)
-            if at_point[i] and abs(facing_error) < _PLACED_FACING:
+            if at_point[i] and abs(facing_error) < FACING_TOLERANCE:
                 state[i], clock[i] = PUSH, 0.0
         if state[i] == PUSH:
             wheels_into(0.8, 1.5 * (camera[i, 1] * half_fov) if camera[i, 0] > 0.5 else 0.0, command, i)

@@ -26,6 +26,11 @@ KIND, X, Y, TX, TY, PEER, READY, LAG, SEEN, LANE = range(10)
 ``SEEN``: 1 when the sender's camera sees the object this step; ``LANE``: the pair's sideways goal offset, m."""
 WIDTH = 10
 """Payload floats the scripted behaviours need (``radio.payload_size`` must be at least this)."""
+IN_KIND, IN_X, IN_Y, IN_TX, IN_TY, IN_PEER, IN_READY, IN_LAG, IN_SEEN, IN_LANE = range(
+    PAYLOAD_START, PAYLOAD_START + WIDTH
+)
+"""The same payload columns in a received packet's content (``Inbox.content``), as the compiled controllers
+read them."""
 
 
 def check_payload_size(size: int) -> None:

@@ -16,6 +16,8 @@ from swarm_env.robot.navigation import wrap_angle
 
 TURN_GAIN = 0.8
 """Wheel-command difference per radian of heading error."""
+FACING_TOLERANCE = np.radians(8)
+"""How closely :func:`circle_to` must face along its line to count as in place, radians."""
 
 
 @dataclass(frozen=True)
@@ -211,4 +213,4 @@ def circle_to(
     at_point = ~ahead & (gap < tolerance)
     facing = np.arctan2(line[:, 1], line[:, 0])
     command = np.where(at_point[:, None], turn_to(heading, facing), steer_to(gps, heading, waypoint, speed=0.7))
-    return command, at_point & (np.abs(heading_error(heading, facing)) < np.radians(8))
+    return command, at_point & (np.abs(heading_error(heading, facing)) < FACING_TOLERANCE)

@@ -30,13 +30,12 @@ checks the whole controller step by step).
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
 from agents import messages
-from agents.perception import TURN_GAIN, blob_at, clip_one, wheels_into, wrap_one
+from agents.messages import IN_KIND, IN_LAG, IN_LANE, IN_PEER, IN_READY, IN_SEEN, IN_TX, IN_TY, IN_X, IN_Y
+from agents.perception import FACING_TOLERANCE, TURN_GAIN, blob_at, clip_one, wheels_into, wrap_one
 from agents.transporter_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
@@ -82,27 +81,14 @@ from agents.transporter_rules import (
     WAIT_TIMEOUT,
     WANDER,
 )
-from swarm_env.radio import GPS, HOPS, IR, ORIGIN, PAYLOAD_START
+from swarm_env.radio import GPS, HOPS, IR, ORIGIN
 from swarm_env.robot.epuck import IR_FRONT, IR_TOUCH
 
-_KIND = PAYLOAD_START + messages.KIND
-_X = PAYLOAD_START + messages.X
-_Y = PAYLOAD_START + messages.Y
-_TX = PAYLOAD_START + messages.TX
-_TY = PAYLOAD_START + messages.TY
-_PEER = PAYLOAD_START + messages.PEER
-_READY = PAYLOAD_START + messages.READY
-_LAG = PAYLOAD_START + messages.LAG
-_SEEN = PAYLOAD_START + messages.SEEN
-_LANE = PAYLOAD_START + messages.LANE
-"""Columns of the inbox content (``Inbox.content``) holding the payload fields of ``agents/messages.py``."""
 _GPS_X, _GPS_Y = GPS.start, GPS.start + 1
 _OWN_FRONT = tuple(int(j) for j in IR_FRONT)
 _IR_FRONT = tuple(IR.start + j for j in _OWN_FRONT)
 """The front IR sensors, in an observation's IR block and in a packet's content."""
 _NO_ORIGIN = np.iinfo(np.int64).max
-_PLACED_FACING = math.radians(8)
-"""``circle_to``'s facing tolerance, 8 degrees."""
 _SAME_OBJECT_SQUARED = SAME_OBJECT * SAME_OBJECT
 
 
@@ -136,8 +122,8 @@ def _next_lane(lane: float) -> float:
 def _near(content: np.ndarray, i: int, k: int, x: float, y: float) -> bool:
     """Whether packet ``k`` of robot ``i`` is about an object within ``SAME_OBJECT`` of (x, y)
     (``messages.Heard.near``)."""
-    dx = content[i, k, _X] - x
-    dy = content[i, k, _Y] - y
+    dx = content[i, k, IN_X] - x
+    dy = content[i, k, IN_Y] - y
     return dx * dx + dy * dy <= _SAME_OBJECT_SQUARED
 
 
@@ -230,14 +216,14 @@ def decide(
         if tracking:
             target[i, 0] = seen_x
             target[i, 1] = seen_y
-        peer_sees = heard and content[i, slot, _SEEN] > 0.5
+        peer_sees = heard and content[i, slot, IN_SEEN] > 0.5
         if PARTNERED[state[i]] and peer_sees:
             if tracking:
-                target[i, 0] = 0.5 * (target[i, 0] + content[i, slot, _X])
-                target[i, 1] = 0.5 * (target[i, 1] + content[i, slot, _Y])
+                target[i, 0] = 0.5 * (target[i, 0] + content[i, slot, IN_X])
+                target[i, 1] = 0.5 * (target[i, 1] + content[i, slot, IN_Y])
             else:
-                target[i, 0] = content[i, slot, _X]
-                target[i, 1] = content[i, slot, _Y]
+                target[i, 0] = content[i, slot, IN_X]
+                target[i, 1] = content[i, slot, IN_Y]
         sees[i] = tracking
         not_pushing = state[i] != PUSH
         pair_blind[i] = 0.0 if near_target or touching or peer_sees or not_pushing else pair_blind[i] + dt
@@ -247,8 +233,8 @@ def decide(
         if state[i] == WANDER:
             choice = -1
             for k in range(capacity):
-                if valid[i, k] and content[i, k, _KIND] == messages.HELP and content[i, k, _PEER] < 0:
-                    avoided = np.hypot(content[i, k, _X] - avoid[i, 0], content[i, k, _Y] - avoid[i, 1])
+                if valid[i, k] and content[i, k, IN_KIND] == messages.HELP and content[i, k, IN_PEER] < 0:
+                    avoided = np.hypot(content[i, k, IN_X] - avoid[i, 0], content[i, k, IN_Y] - avoid[i, 1])
                     if not (avoided < SAME_OBJECT and time < avoid_until[i]):
                         choice = k
                         break
@@ -257,15 +243,15 @@ def decide(
                     relayed += 1
                 peer[i] = header[i, choice, ORIGIN]
                 peer_silent[i] = 0.0
-                target[i, 0] = content[i, choice, _X]
-                target[i, 1] = content[i, choice, _Y]
-                lane[i] = content[i, choice, _LANE]
-                phase[i] = _phase_towards(content[i, choice, _TX], content[i, choice, _TY], goals)
+                target[i, 0] = content[i, choice, IN_X]
+                target[i, 1] = content[i, choice, IN_Y]
+                lane[i] = content[i, choice, IN_LANE]
+                phase[i] = _phase_towards(content[i, choice, IN_TX], content[i, choice, IN_TY], goals)
                 side[i] = 1.0
                 _enter(i, JOIN, state, clock, ready)
         claimed = False
         for k in range(capacity):
-            kind = content[i, k, _KIND]
+            kind = content[i, k, IN_KIND]
             if valid[i, k] and (kind == messages.HELP or kind == messages.PARTNER):
                 claimed |= _near(content, i, k, seen_x, seen_y)
         from_collection = np.hypot(seen_x - collection[0], seen_y - collection[1])
@@ -289,7 +275,7 @@ def decide(
         if FINDING[state[i]]:
             rival = False
             for k in range(capacity):
-                if valid[i, k] and content[i, k, _KIND] == messages.HELP and header[i, k, ORIGIN] < i:
+                if valid[i, k] and content[i, k, IN_KIND] == messages.HELP and header[i, k, ORIGIN] < i:
                     rival |= _near(content, i, k, target[i, 0], target[i, 1])
             if rival:
                 peer[i] = -1
@@ -311,7 +297,7 @@ def decide(
         if state[i] == WAIT and peer[i] < 0:
             lowest = _NO_ORIGIN
             for k in range(capacity):
-                if valid[i, k] and content[i, k, _KIND] == messages.PARTNER and content[i, k, _PEER] == i:
+                if valid[i, k] and content[i, k, IN_KIND] == messages.PARTNER and content[i, k, IN_PEER] == i:
                     lowest = min(lowest, header[i, k, ORIGIN])
             if lowest != _NO_ORIGIN:
                 peer[i] = lowest
@@ -319,14 +305,14 @@ def decide(
 
         # _partners
         if state[i] == JOIN:
-            finder_says = content[i, slot, _PEER]
+            finder_says = content[i, slot, IN_PEER]
             taken = heard and finder_says >= 0 and finder_says != i
             rival = False
             for k in range(capacity):
                 rival |= (
                     valid[i, k]
-                    and content[i, k, _KIND] == messages.PARTNER
-                    and content[i, k, _PEER] == peer[i]
+                    and content[i, k, IN_KIND] == messages.PARTNER
+                    and content[i, k, IN_PEER] == peer[i]
                     and header[i, k, ORIGIN] < i
                 )
             if taken or rival or peer_silent[i] > PEER_SILENT or clock[i] > JOIN_TIMEOUT:
@@ -340,23 +326,23 @@ def decide(
         if PAIRING[state[i]] and peer[i] >= 0 and peer_silent[i] > PEER_SILENT:
             peer[i] = -1
             _enter(i, WANDER, state, clock, ready)
-        peer_ready = heard and content[i, slot, _READY] > 0.5
+        peer_ready = heard and content[i, slot, IN_READY] > 0.5
         if STARTING[state[i]] and peer[i] >= 0 and ready[i] and peer_ready:
             _enter(i, PUSH, state, clock, ready)
         if state[i] == PUSH and (pair_blind[i] > PUSH_BLIND or pair_unseen[i] > CARRY_UNSEEN):
             peer[i] = -1
             _enter(i, WANDER, state, clock, ready)
         if state[i] == PUSH:
-            peer_lag = content[i, slot, _LAG] if heard else 0.0
+            peer_lag = content[i, slot, IN_LAG] if heard else 0.0
             if max(lag[i], peer_lag) > LAG_REGROUP:
                 _enter(i, REGROUP, state, clock, ready)
         carrying = CARRYING[state[i]]
-        if PARTNERED[state[i]] and side[i] > 0 and heard and content[i, slot, _KIND] == messages.HELP:
-            if content[i, slot, _LANE] != lane[i]:
-                lane[i] = content[i, slot, _LANE]
+        if PARTNERED[state[i]] and side[i] > 0 and heard and content[i, slot, IN_KIND] == messages.HELP:
+            if content[i, slot, IN_LANE] != lane[i]:
+                lane[i] = content[i, slot, IN_LANE]
                 best_distance[i] = np.inf
                 stalled[i] = 0.0
-            phase[i] = _phase_towards(content[i, slot, _TX], content[i, slot, _TY], goals)
+            phase[i] = _phase_towards(content[i, slot, IN_TX], content[i, slot, IN_TY], goals)
         to_loading = np.hypot(
             target[i, 0] - (goals[TO_LOADING, 0] + lane[i]), target[i, 1] - goals[TO_LOADING, 1]
         )
@@ -522,7 +508,7 @@ def finish(
             else:
                 forward = clip_one(cos_waypoint_error[i], 0.0, 1.0)
                 wheels_into(0.7 * (forward * forward), TURN_GAIN * waypoint_error[i], command, i)
-            in_place = at_point[i] and abs(facing_error) < _PLACED_FACING
+            in_place = at_point[i] and abs(facing_error) < FACING_TOLERANCE
             ready[i] = in_place
             if in_place:
                 command[i, 0] = 0.0
@@ -533,7 +519,7 @@ def finish(
             ready[i] = lag[i] < 0.03
         pushing = state[i] == PUSH
         if pushing:
-            peer_lag = content[i, peer_slot[i], _LAG] if peer_heard[i] else 0.0
+            peer_lag = content[i, peer_slot[i], IN_LAG] if peer_heard[i] else 0.0
             worst = lag[i] if lag[i] >= peer_lag else peer_lag
             speed = PUSH_SPEED * clip_one(1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW), 0.0, 1.0)
             desired = facing[i] + clip_one(LATERAL_GAIN * lateral[i], -0.4, 0.4)

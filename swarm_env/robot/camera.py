@@ -180,8 +180,8 @@ def detect_numpy(
     return seen, bearing, width
 
 
-@numba.njit(inline="always")
-def _choose(
+@numba.njit(cache=True)
+def _detect_compiled(
     n_robots: int,
     heading: np.ndarray,
     centres: np.ndarray,
@@ -194,15 +194,15 @@ def _choose(
     apparent: np.ndarray,
     view_range: float,
     half_fov: float,
-    seen: np.ndarray,
-    bearing: np.ndarray,
-    width: np.ndarray,
-) -> None:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`detect_numpy`'s cone test, occlusion and choice, as loops over the ball query's
     viewer-cylinder pairs, whose distance, sight direction and apparent width come in (in the order of
     ``member``'s robots); the bearing is the direction less the viewer's heading, wrapped as
     ``wrap_angle`` wraps it. The first of the largest visible blobs (in the query's order) wins a tie, as
-    the reference's stable sort gives. Fills ``seen``, ``bearing`` and ``width``, which come in zeroed."""
+    the reference's stable sort gives."""
+    seen = np.zeros(n_robots, dtype=np.bool_)
+    bearing = np.zeros(n_robots)
+    width = np.zeros(n_robots)
     first = np.zeros(red.shape[0] + 1, dtype=np.int64)
     for p in range(ball.shape[0]):
         first[ball[p] + 1] += 1
@@ -236,31 +236,6 @@ def _choose(
             seen[viewer] = True
             bearing[viewer] = angle
             width[viewer] = apparent[pair]
-
-
-@numba.njit(cache=True)
-def _detect_compiled(
-    n_robots: int,
-    heading: np.ndarray,
-    centres: np.ndarray,
-    radius: np.ndarray,
-    red: np.ndarray,
-    ball: np.ndarray,
-    member: np.ndarray,
-    dist: np.ndarray,
-    direction: np.ndarray,
-    apparent: np.ndarray,
-    view_range: float,
-    half_fov: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`detect`'s (seen, bearing, width) through :func:`_choose`."""
-    seen = np.zeros(n_robots, dtype=np.bool_)
-    bearing = np.zeros(n_robots)
-    width = np.zeros(n_robots)
-    _choose(
-        n_robots, heading, centres, radius, red, ball, member, dist, direction, apparent, view_range, half_fov,
-        seen, bearing, width,
-    )  # fmt: skip
     return seen, bearing, width
 
 
@@ -279,14 +254,10 @@ def _readings_compiled(
     view_range: float,
     half_fov: float,
 ) -> np.ndarray:
-    """:func:`sense`'s readings (N, 3) through :func:`_choose`, scaled as the numpy path scales them."""
-    seen = np.zeros(n_robots, dtype=np.bool_)
-    bearing = np.zeros(n_robots)
-    width = np.zeros(n_robots)
-    _choose(
-        n_robots, heading, centres, radius, red, ball, member, dist, direction, apparent, view_range, half_fov,
-        seen, bearing, width,
-    )  # fmt: skip
+    """:func:`sense`'s readings (N, 3) from :func:`_detect_compiled`'s, scaled as the numpy path scales them."""
+    seen, bearing, width = _detect_compiled(
+        n_robots, heading, centres, radius, red, ball, member, dist, direction, apparent, view_range, half_fov
+    )
     readings = np.empty((n_robots, 3))
     for i in range(n_robots):
         readings[i, 0] = 1.0 if seen[i] else 0.0
