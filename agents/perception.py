@@ -1,6 +1,10 @@
 """Reading observations and steering: the shared vocabulary of the scripted behaviours.
 
-Everything here is a function of arrays over robots.
+The numpy functions here work on arrays over robots. The compiled
+controllers (``agents/*_kernels.py``) read the observation through
+:class:`Glimpse`, and use the scalar forms ``blob_at``, ``wrap_one``,
+``clip_one`` and ``wheels_into``, which inline into their loops and round
+as the numpy forms do.
 """
 
 from __future__ import annotations

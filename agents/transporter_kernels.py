@@ -10,9 +10,10 @@ rule in the numpy order.
 ``arctan2``, ``cos`` and ``sin`` stay in numpy: its ``arctan2`` uses SIMD
 code on AVX-512 machines that rounds differently from the C library's that
 numba calls. So the step runs as four kernels, split where the next rule
-needs an angle or its cosine:
+needs an angle or its cosine, after ``agents.perception.Glimpse`` has read
+the observation (with its own small kernel for the camera blob's angle and
+width):
 
-0. ``agents.perception.glance``: where the camera's blob lies, as an angle and a width;
 1. :func:`decide`: camera tracking, wandering, finding, partnering and the
    pair's bookkeeping (``_update_target`` to ``_pairs``); it leaves each
    robot's goal point and the vectors whose angles the next kernel needs;
