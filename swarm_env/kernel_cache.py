@@ -118,6 +118,12 @@ class InTreeLocator(_ProjectStamp, caching.InTreeCacheLocator):
     """numba's locator for the package's ``__pycache__`` folders, with the project stamp."""
 
 
-LOCATORS = (UserDirLocator, InTreeLocator)
+class UserWideLocator(_ProjectStamp, caching.UserWideCacheLocator):
+    """numba's locator for the user's cache folder (where ``__pycache__`` is not writable, as in a
+    read-only install), with the project stamp."""
+
+
+LOCATORS = (UserDirLocator, InTreeLocator, UserWideLocator)
+"""In numba's order of preference; numba's own locators follow for files outside the project."""
 if caching.CacheImpl._locator_classes[: len(LOCATORS)] != list(LOCATORS):
     caching.CacheImpl._locator_classes[:0] = LOCATORS

@@ -62,3 +62,16 @@ def test_the_stamp_changes_with_an_imported_module_and_not_with_others(tmp_path)
     assert after != before
     (package / "rules.py").write_text("LIMIT = 1.75\n")
     assert kernel_cache.stamp(kernel, tmp_path) != after
+
+
+def test_a_read_only_install_falls_back_to_the_user_cache_with_the_same_stamp(monkeypatch, tmp_path):
+    """Where ``__pycache__`` cannot be written, numba caches in the user's folder: that locator stamps a
+    project kernel the same way, and none of ours claims a file outside the project."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    kernel = _cached_kernels()[0]
+    source = kernel.py_func.__code__.co_filename
+    locator = kernel_cache.UserWideLocator.from_function(kernel.py_func, source)
+    assert str(tmp_path) in locator.get_cache_path()
+    assert locator.get_source_stamp() == kernel_cache.stamp(Path(source))
+    outside = importlib.import_module("numba.np.npyfuncs")
+    assert all(cls.from_function(_cached_kernels, outside.__file__) is None for cls in kernel_cache.LOCATORS)
