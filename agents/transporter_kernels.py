@@ -406,7 +406,7 @@ def turn_lines(
     towards its container (``steer_to``'s, in ``aim_error``)."""
     limit = LINE_TURN_RATE * dt
     for i in range(len(state)):
-        step = clip_one(wrap_one(wanted[i] - line_angle[i]), -LINE_TURN_RATE * dt, limit)
+        step = clip_one(wrap_one(wanted[i] - line_angle[i]), -limit, limit)
         if state[i] == PUSH:
             line_angle[i] = line_angle[i] + step
         elif state[i] != REGROUP:
