@@ -46,7 +46,7 @@ from agents.forager_rules import (
     TURNS,
     WANDER,
 )
-from agents.perception import Glimpse, Senses, circle_to, heading_error, steer_to, wheels
+from agents.perception import Glimpse, Senses, circle_to, heading_error, heading_error_into, steer_to, wheels
 from agents.wander import BraitenbergWander
 from swarm_env import compiled
 from swarm_env.radio import Inbox
@@ -75,6 +75,13 @@ class Forager:
         self.best_depth = np.zeros(n)
         self.stalled = np.zeros(n)
         self.ids = np.arange(n)
+        self._scratch = (
+            np.empty((n, len(TURNS))), np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2)), np.empty(n),
+            np.empty((n, 2)), np.empty(n, dtype=bool), np.empty(n),
+        )  # fmt: skip
+        """What the kernels hand each other within one step (the line angles, the line, behind and
+        to-target vectors, the aim error, the waypoint vector, whether at the point, the waypoint error):
+        allocated once, since every act overwrites them."""
 
     def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
         k = self.k
@@ -147,26 +154,24 @@ class Forager:
         n = k.n_robots
         g = Glimpse.read(obs, k)
         content = inbox.content
-        angles = np.empty((n, len(TURNS)))
+        angles, line, behind, to_target, aim_error, to_waypoint, at_point, waypoint_error = self._scratch
         kernels.decide(
             g.gps, g.camera, g.sin_half_width, g.cos_angle, g.sin_angle, k.object_radius,
             inbox.valid, inbox.header, content, self.state, self.target, self.clock, self.unseen,
             self.detour, self.best_depth, self.stalled, self.strip_top, k.arena_size, k.dt, angles,
         )  # fmt: skip
         low = k.robot_radius + 0.005
-        line, behind, to_target = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
         kernels.line_up(
             g.gps, self.state, self.clock, self.target, np.cos(angles), np.sin(angles), self.reach, low,
             k.arena_size - low, line, behind, to_target,
         )  # fmt: skip
         line_angle = np.arctan2(line[:, 1], line[:, 0])
-        aim_error, to_waypoint, at_point = np.empty(n), np.empty((n, 2)), np.empty(n, dtype=bool)
         kernels.steer(
             g.gps, g.heading, self.state, self.clock, self.target, line, behind, line_angle,
             np.arctan2(to_target[:, 1], to_target[:, 0]), self.reach, aim_error, to_waypoint, at_point,
         )  # fmt: skip
         command = self.wander(obs)
-        waypoint_error = heading_error(g.heading, np.arctan2(to_waypoint[:, 1], to_waypoint[:, 0]))
+        heading_error_into(g.heading, np.arctan2(to_waypoint[:, 1], to_waypoint[:, 0]), waypoint_error)
         payload = messages.empty_payload(n, k.payload_size)
         kernels.finish(
             g.heading, g.camera, k.camera_half_fov, self.state, self.clock, self.target, line_angle, aim_error,

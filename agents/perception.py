@@ -10,6 +10,7 @@ as the numpy forms do.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -64,11 +65,13 @@ class Senses:
         return self.gps + distance[:, None] * column_pair(np.cos(angle), np.sin(angle))
 
 
-@dataclass(frozen=True)
-class Glimpse:
+class Glimpse(NamedTuple):
     """One step's observation as the compiled controllers take it: the readings as float64 views, the
     compass heading, and the camera blob's half width and bearing already through ``sin`` and ``cos``
-    (which stay in numpy, see ``agents/transporter_kernels.py``); :func:`blob_at` places the blob."""
+    (which stay in numpy, see ``agents/transporter_kernels.py``); :func:`blob_at` places the blob.
+
+    A named tuple, not a frozen dataclass, because it is built every control step and a frozen
+    dataclass sets each field through ``object.__setattr__``."""
 
     ir: np.ndarray
     gps: np.ndarray
@@ -80,20 +83,14 @@ class Glimpse:
 
     @classmethod
     def read(cls, obs: np.ndarray, knowledge: Knowledge) -> Glimpse:
-        f = knowledge.layout.fields
+        at = knowledge.layout.slices
         values = obs.astype(float)
-        compass, camera = values[:, f["compass"].slice], values[:, f["camera"].slice]
+        compass, camera = values[:, at["compass"]], values[:, at["camera"]]
         heading = np.arctan2(compass[:, 1], compass[:, 0])
-        angle, half_width = np.empty(len(values)), np.empty(len(values))
+        half_width, angle = np.empty((2, len(values)))
         glance(camera, heading, knowledge.camera_half_fov, angle, half_width)
         return cls(
-            ir=values[:, f["ir"].slice],
-            gps=values[:, f["gps"].slice],
-            camera=camera,
-            heading=heading,
-            sin_half_width=np.sin(half_width),
-            cos_angle=np.cos(angle),
-            sin_angle=np.sin(angle),
+            values[:, at["ir"]], values[:, at["gps"]], camera, heading, np.sin(half_width), np.cos(angle), np.sin(angle)
         )
 
 
@@ -171,6 +168,14 @@ def wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:
 def heading_error(heading: np.ndarray, desired: np.ndarray) -> np.ndarray:
     """Signed angle (positive right) from each heading to the desired one."""
     return wrap_angle(desired - heading)
+
+
+@numba.njit(cache=True)
+def heading_error_into(heading: np.ndarray, desired: np.ndarray, error: np.ndarray) -> None:
+    """:func:`heading_error` written into ``error``, for the compiled controllers (one call where numpy
+    takes four)."""
+    for i in range(heading.shape[0]):
+        error[i] = wrap_one(desired[i] - heading[i])
 
 
 def steer_to(gps: np.ndarray, heading: np.ndarray, target: np.ndarray, speed: float = 1.0) -> np.ndarray:

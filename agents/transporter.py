@@ -43,7 +43,16 @@ import numpy as np
 from agents import messages
 from agents import transporter_kernels as kernels
 from agents.base import Command, Knowledge, Policy
-from agents.perception import Glimpse, Senses, circle_to, column_pair, heading_error, steer_to, wheels
+from agents.perception import (
+    Glimpse,
+    Senses,
+    circle_to,
+    column_pair,
+    heading_error,
+    heading_error_into,
+    steer_to,
+    wheels,
+)
 from agents.transporter_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
@@ -151,6 +160,13 @@ class PairTransporter:
         self.avoid = np.full((n, 2), -10.0)
         self.avoid_until = np.zeros(n)
         self.time = 0.0
+        self._scratch = (
+            np.empty(n, dtype=np.intp), np.empty(n, dtype=bool), np.empty((n, 2)), np.empty((n, 2)),
+            np.empty((n, 2)), np.empty(n), np.empty(n), np.empty((n, 2)), np.empty(n, dtype=bool), np.empty(n),
+        )  # fmt: skip
+        """What the kernels hand each other within one step (the peer's inbox slot and whether it was
+        heard, the goal, the towards and aim vectors, the errors, the lateral offset, the waypoint
+        vector, whether at the point): allocated once, since every act overwrites them."""
         self.relayed_answers = 0
         """Help requests answered that the partner heard only through a relay (a bridging robot, 8.1)."""
 
@@ -270,9 +286,9 @@ class PairTransporter:
         k = self.k
         n = k.n_robots
         g = Glimpse.read(obs, k)
-        peer_slot = np.empty(n, dtype=np.intp)
-        peer_heard = np.empty(n, dtype=bool)
-        goal, towards, aim = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+        peer_slot, peer_heard, goal, towards, aim, aim_error, lateral, to_waypoint, at_point, waypoint_error = (
+            self._scratch
+        )
         content = inbox.content
         self.relayed_answers += kernels.decide(
             g.ir, g.gps, g.camera, g.sin_half_width, g.cos_angle, g.sin_angle, k.object_radius,
@@ -283,21 +299,18 @@ class PairTransporter:
             self.goals, self.collection, self.loading_radius, self.collection_radius, self.reach,
             self.time, k.dt, peer_slot, peer_heard, goal, towards, aim,
         )  # fmt: skip
-        aim_error = np.empty(n)
         kernels.turn_lines(
             np.arctan2(towards[:, 1], towards[:, 0]), np.arctan2(aim[:, 1], aim[:, 0]), g.heading,
             self.state, self.line_angle, k.dt, aim_error,
         )  # fmt: skip
         cos_line, sin_line = np.cos(self.line_angle), np.sin(self.line_angle)
         command = self.wander(obs)
-        lateral, to_waypoint = np.empty(n), np.empty((n, 2))
-        at_point = np.empty(n, dtype=bool)
         kernels.place(
             g.gps, self.state, self.target, self.side, self.lag, cos_line, sin_line, aim_error,
             np.cos(aim_error), peer_slot, peer_heard, content, self.behind, self.side_offset, self.reach,
             command, lateral, to_waypoint, at_point,
         )  # fmt: skip
-        waypoint_error = heading_error(g.heading, np.arctan2(to_waypoint[:, 1], to_waypoint[:, 0]))
+        heading_error_into(g.heading, np.arctan2(to_waypoint[:, 1], to_waypoint[:, 0]), waypoint_error)
         payload = messages.empty_payload(n, k.payload_size)
         kernels.finish(
             g.heading, self.state, self.clock, self.ready, self.lag, lateral, np.arctan2(sin_line, cos_line),

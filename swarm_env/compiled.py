@@ -134,3 +134,24 @@ def remainder(a: float, b: float) -> float:
     else:
         mod = 0.0
     return mod
+
+
+
+def first_non_finite(values: np.ndarray) -> int:
+    """The flat index (row by row) of the first entry of a 2-D float array that is not finite, or -1 when
+    all are: one compiled loop unless ``SWARM_ENV_COMPILED=0`` (a check, not arithmetic, so both give
+    the same answer)."""
+    if ENABLED:
+        return _first_non_finite_compiled(values)
+    bad = np.flatnonzero(~np.isfinite(values))
+    return int(bad[0]) if len(bad) else -1
+
+
+@numba.njit(cache=True)
+def _first_non_finite_compiled(values: np.ndarray) -> int:
+    rows, columns = values.shape
+    for row in range(rows):
+        for column in range(columns):
+            if not np.isfinite(values[row, column]):
+                return row * columns + column
+    return -1

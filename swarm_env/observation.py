@@ -89,6 +89,8 @@ class ObservationLayout:
             fields.append(Field(name, start, len(low), low, high))
             start += len(low)
         self.fields = {f.name: f for f in fields}
+        self.slices = {f.name: f.slice for f in fields}
+        """Each field's slice of the flat vector, built once (controllers slice observations every step)."""
         self.size = start
         self.low = np.concatenate([f.low for f in fields]).astype(np.float32)
         self.high = np.concatenate([f.high for f in fields]).astype(np.float32)
@@ -197,6 +199,61 @@ def _flat_compiled(
         for j in range(size):
             obs[i, j] = np.float32(row[j]) * on
     return obs
+
+
+def flat_with_summary(
+    layout: ObservationLayout,
+    ir: np.ndarray,
+    ground: np.ndarray,
+    gps: np.ndarray,
+    pointing: np.ndarray,
+    camera: np.ndarray,
+    battery: np.ndarray,
+    capacity: float,
+    far: float,
+    valid: np.ndarray,
+    hops: np.ndarray,
+    d_signal: np.ndarray,
+    sender_gps: np.ndarray,
+    powered: np.ndarray,
+) -> np.ndarray:
+    """:func:`flat` with the battery field ``battery / capacity`` and the radio field
+    :func:`radio_summary` of the inbox (``layout.summary_k`` packets, seen from ``gps``), when every
+    field is on: one compiled call unless ``SWARM_ENV_COMPILED=0``, equal to the calls one by one."""
+    if compiled.ENABLED:
+        return _flat_with_summary_compiled(
+            layout.size, layout.summary_k, ir, ground, gps, pointing, camera, battery, float(capacity), float(far),
+            valid, hops, d_signal, sender_gps, powered,
+        )  # fmt: skip
+    summary = radio_summary_numpy(layout.summary_k, far, gps, valid, hops, d_signal, sender_gps)
+    return flat_numpy(layout, ir, ground, gps, pointing, camera, battery / capacity, summary, powered)
+
+
+@numba.njit(cache=True)
+def _flat_with_summary_compiled(
+    size: int,
+    k: int,
+    ir: np.ndarray,
+    ground: np.ndarray,
+    gps: np.ndarray,
+    pointing: np.ndarray,
+    camera: np.ndarray,
+    battery: np.ndarray,
+    capacity: float,
+    far: float,
+    valid: np.ndarray,
+    hops: np.ndarray,
+    d_signal: np.ndarray,
+    sender_gps: np.ndarray,
+    powered: np.ndarray,
+) -> np.ndarray:
+    """:func:`flat_with_summary`'s kernels, :func:`_radio_summary_compiled` then :func:`_flat_compiled`,
+    called from compiled code (so their intermediate arrays never go back to Python)."""
+    charge = np.empty(battery.shape[0])
+    for i in range(battery.shape[0]):
+        charge[i] = battery[i] / capacity
+    summary = _radio_summary_compiled(k, far, gps, valid, hops, d_signal, sender_gps)
+    return _flat_compiled(size, ir, ground, gps, pointing, camera, charge, summary, powered)
 
 
 def radio_summary(

@@ -40,8 +40,9 @@ def _check_payload(payload: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     values = np.asarray(payload, dtype=float)
     if values.shape != shape:
         raise ConfigError("payload.shape", values.shape, f"{shape}: radio.payload_size floats per robot")
-    if np.count_nonzero(np.isfinite(values)) < values.size:
-        robot, slot = np.argwhere(~np.isfinite(values))[0]
+    bad = compiled.first_non_finite(values)
+    if bad >= 0:
+        robot, slot = divmod(bad, shape[1])
         raise ConfigError(f"payload[{robot}, {slot}]", float(values[robot, slot]), "a finite number")
     return values
 
@@ -73,8 +74,8 @@ class Simulator:
         red = objects is not None and objects.colour == "red"
         self._red = self.n_robots + np.arange(n_objects) if red else np.zeros(0, dtype=np.intp)
         self._has_collar = objects is not None and objects.collar
-        max_radius = float(self._radius.max())
-        self._ir_reach = proximity.REACH + max_radius
+        self._largest_radius = float(self._radius.max())
+        self._ir_reach = proximity.REACH + self._largest_radius
         self._query_radius = max(config.radio.range, self._ir_reach)
         self._gps_bounds = observation.gps_bounds(config.arena_size)
         self._far = observation.max_distance(config.arena_size)
@@ -88,6 +89,9 @@ class Simulator:
         self._mitigation = mitigation
         self._enabled = {name: config.sensors.has(name) for name in SENSOR_NAMES}
         """Which sensors are on, looked up once: the step asks about ten times."""
+        self._all_fields_on = all(self._enabled.values()) and self.layout.summary_k > 0
+        """Whether every observation field is filled from its sensor (and the radio field holds packets):
+        one call then builds the observations (``observation.flat_with_summary``)."""
         self._body_sensors_on = self._enabled["proximity"] and self._enabled["ground"]
         """With the kernels on and no fault model, one call then reads IR, ground, GPS and compass
         (``robot/sensing.py``)."""
@@ -195,7 +199,7 @@ class Simulator:
             self.payload = _check_payload(payload, self.payload.shape)
         powered = self.powered
         moving = powered & ~self.halted
-        self.commands = actuators.check_commands(actions, self.n_robots) * moving[:, None]
+        self.commands = actuators.moving_commands(actions, self.n_robots, moving)
         if self.detector is not None and self.recovery == "push":
             robots, wheels = self.mitigation.act(self)
             self.commands[robots] = actuators.check_commands(wheels, len(robots))
@@ -224,7 +228,7 @@ class Simulator:
     def _drain_battery(self, powered: np.ndarray) -> None:
         """Spend this step's energy; a robot whose battery runs flat loses its motors' hold (World.release)."""
         cfg = self.config
-        load = self.world.contact_force(cfg.dt / cfg.substeps) / cfg.robot.motor_force
+        load = self.world.contact_load(cfg.dt / cfg.substeps, cfg.robot.motor_force)
         radio_on = self._radio_on(powered)
         self.power = battery.drain(
             cfg.energy, powered, radio_on, self.wheels, load, cfg.dt, self.battery, self.energy_used
@@ -350,7 +354,8 @@ class Simulator:
             self._read_devices(position, facing, near, collars, collar_radius)
         if enabled["camera"]:
             self.camera = camera.sense(
-                n, heading, near, self._radius, self._red, sensors.camera_range, sensors.camera_half_fov
+                n, heading, near, self._radius, self._red, sensors.camera_range, sensors.camera_half_fov,
+                self._largest_radius,
             )
         else:
             self.camera = np.zeros((n, 3))
@@ -403,6 +408,12 @@ class Simulator:
         enabled = self._enabled
         n = self.n_robots
         pointing = np.exp(1j * self.compass) if enabled["compass"] else np.zeros(n, dtype=complex)
+        if self._all_fields_on:
+            inbox = self.radio.inbox
+            return observation.flat_with_summary(
+                layout, self.ir, self.ground, self.gps, pointing, self.camera, self.battery, self.energy_capacity,
+                self._far, inbox.valid, inbox.hops, inbox.d_signal, inbox.content[:, :, GPS], self.powered,
+            )  # fmt: skip
         charge = self.battery / self.energy_capacity if enabled["battery"] else np.zeros(n)
         if enabled["radio"] and layout.summary_k:
             inbox = self.radio.inbox

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import swarm_env
-from agents import forager, forager_rules, messages, transporter, transporter_rules
+from agents import forager, forager_rules, messages, perception, transporter, transporter_rules
 from agents import wander as wander_agent
 from agents.base import Knowledge
 from swarm_env import compiled, neighbours, observation, odometry, radio
@@ -17,7 +17,7 @@ from swarm_env.physics import batch_io
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity, sensing
 from swarm_env.simulator import Simulator
-from swarm_env.tasks import transport, wander
+from swarm_env.tasks import foraging, transport, wander
 from train.episode import controller_for
 
 
@@ -211,6 +211,29 @@ def test_the_compiled_transport_bookkeeping_equals_the_numpy_reference(monkeypat
     assert partial and tasks[1].completed
 
 
+def test_the_compiled_foraging_bookkeeping_equals_the_numpy_reference(monkeypatch):
+    """Cylinders scattered afresh over the arena each step: the same deliveries, times, rewards and
+    completion both ways."""
+    sim = Simulator(swarm_env.scenario_config("Foraging-v0"))
+    sim.reset(0)
+    rng = np.random.default_rng(13)
+    tasks = [foraging.ForagingTask(), foraging.ForagingTask()]
+    for task in tasks:
+        task.reset(sim)
+    for step in range(300):
+        sim.world.object_pos = rng.uniform(0.0, 1.5, sim.world.object_pos.shape)
+        sim.time = step * 0.064
+        rewards = []
+        for task, enabled in zip(tasks, (True, False), strict=True):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            rewards.append(task.step(sim))
+        assert np.array_equal(*rewards)
+        assert np.array_equal(tasks[0].delivered, tasks[1].delivered)
+        assert np.array_equal(tasks[0].delivery_time, tasks[1].delivery_time, equal_nan=True)
+        assert tasks[0].completed == tasks[1].completed == bool(tasks[1].delivered.all())
+    assert tasks[1].completed
+
+
 @pytest.mark.parametrize(("gps_sigma", "compass_sigma"), [(0.0, 0.0), (0.02, 0.0), (0.0, 0.05), (0.5, 0.05)])
 def test_the_compiled_gps_and_compass_equal_the_numpy_path(monkeypatch, gps_sigma, compass_sigma):
     rng = np.random.default_rng(2)
@@ -328,6 +351,47 @@ def test_the_compiled_command_check_finds_the_same_first_bad_entry():
     assert -1 in found and len(found) > 10
 
 
+def test_the_compiled_masked_commands_equal_the_numpy_product_and_refuse_the_same_entry(monkeypatch):
+    """The check and the stopped robots' zeros in one call: the same bits (a stopped robot's negative
+    command reads -0 both ways) and the same error for the same first bad entry."""
+    rng = np.random.default_rng(10)
+    for trial in range(200):
+        commands = rng.uniform(-1.0, 1.0, (12, 2))
+        moving = rng.random(12) < 0.6
+        if trial % 4 == 3:
+            commands[rng.integers(12), rng.integers(2)] = rng.choice([np.nan, 1.5, -np.inf])
+        outcomes = []
+        for enabled in (True, False):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            try:
+                outcomes.append(actuators.moving_commands(commands, 12, moving).tobytes())
+            except ConfigError as error:
+                outcomes.append(str(error))
+        assert outcomes[0] == outcomes[1]
+        if trial % 4 == 3:
+            assert outcomes[0].startswith("actions[")
+    masked = actuators.moving_commands(-np.ones((3, 2)), 3, np.array([True, False, True]))
+    assert np.signbit(masked[1]).all() and (masked[1] == 0.0).all()
+
+
+def test_the_compiled_finite_check_finds_the_same_first_bad_entry(monkeypatch):
+    rng = np.random.default_rng(11)
+    found = set()
+    for trial in range(200):
+        values = rng.normal(size=(int(rng.integers(0, 15)), int(rng.integers(1, 7))))
+        for _ in range(trial % 3):
+            if values.size:
+                values[rng.integers(values.shape[0]), rng.integers(values.shape[1])] = rng.choice([np.nan, np.inf])
+        answers = []
+        for enabled in (True, False):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            answers.append(compiled.first_non_finite(values))
+            answers.append(compiled.first_non_finite(values.T))
+        assert answers[:2] == answers[2:]
+        found.add(answers[0])
+    assert -1 in found and len(found) > 10
+
+
 def test_the_compiled_motion_write_fills_the_buffer_as_numpy_does(monkeypatch):
     sim = Simulator(ScenarioConfig(n_robots=5, task="wander", starts=None, arena_size=1.0))
     sim.reset(0)
@@ -352,6 +416,25 @@ def test_the_compiled_impulse_sums_equal_the_numpy_reference():
     reference = batch_io.impulse_sums_numpy(*args)
     assert (reference > 0).sum() > 30
     assert np.array_equal(batch_io._impulse_sums_compiled(*args), reference)
+
+
+def test_the_compiled_contact_loads_equal_the_impulse_sums_divided_as_numpy_divides(monkeypatch):
+    """Robots driven into the walls, the cylinders and each other in the foraging arena: the load
+    fractions the battery reads, from the one-call kernel and from the numpy path."""
+    sim = Simulator(swarm_env.scenario_config("Foraging-v0", n_robots=12))
+    sim.reset(0)
+    world = sim.world
+    touched = 0
+    for _ in range(250):
+        sim.step(np.ones((12, 2)))
+        loads = []
+        for enabled in (True, False):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            loads.append(world.contact_load(0.032, 0.25))
+        assert np.array_equal(*loads)
+        assert np.array_equal(loads[1], world.contact_force(0.032) / 0.25)
+        touched = max(touched, int(np.count_nonzero(loads[0])))
+    assert touched >= 4
 
 
 def test_the_compiled_battery_drain_equals_the_numpy_reference():
@@ -385,6 +468,25 @@ def test_the_compiled_observation_assembly_equals_the_numpy_reference():
     assert np.array_equal(observation._flat_compiled(layout.size, *args).view(np.uint32), reference.view(np.uint32))
 
 
+def test_the_one_call_observations_equal_the_summary_and_assembly_called_in_turn(monkeypatch):
+    layout = observation.ObservationLayout(ScenarioConfig(n_robots=3, radio=RadioConfig(summary_k=3)))
+    rng = np.random.default_rng(12)
+    n, capacity = 30, 16
+    valid = rng.random((n, capacity)) < 0.6
+    hops = rng.integers(0, 3, (n, capacity)) * (rng.random((n, capacity)) < 0.3)
+    inbox = (valid, hops, rng.uniform(0.0, 0.5, (n, capacity)), rng.uniform(0, 5, (n, capacity, 2)))
+    gps, powered = rng.uniform(-1.5, 3.0, (n, 2)), rng.random(n) < 0.7
+    readings = (rng.random((n, 8)), rng.random((n, 3)), gps, np.exp(1j * rng.uniform(-np.pi, np.pi, n)))
+    camera_, battery_ = rng.uniform(-1.0, 1.0, (n, 3)), rng.uniform(0.0, 18_000.0, n)
+    summary = observation.radio_summary_numpy(3, 0.45, gps, *inbox)
+    reference = observation.flat_numpy(layout, *readings, camera_, battery_ / 18_000.0, summary, powered)
+    for enabled in (True, False):
+        monkeypatch.setattr(compiled, "ENABLED", enabled)
+        obs = observation.flat_with_summary(layout, *readings, camera_, battery_, 18_000.0, 0.45, *inbox, powered)
+        assert np.array_equal(obs.view(np.uint32), reference.view(np.uint32))
+    assert (reference[:, -9:] > 0).any()
+
+
 def test_the_compiled_camera_equals_the_numpy_reference(monkeypatch):
     """Random scenes of robots and red cylinders, some cylinders hiding others, seen from every side: the
     detections and the observation slots, bit for bit."""
@@ -404,6 +506,7 @@ def test_the_compiled_camera_equals_the_numpy_reference(monkeypatch):
         seen += int(reference[0].sum())
         assert all(a.tobytes() == b.tobytes() for a, b in zip(camera.detect(*args), reference, strict=True))
         readings = camera.sense(*args)
+        assert readings.tobytes() == camera.sense(*args, float(radius.max())).tobytes()
         monkeypatch.setattr(compiled, "ENABLED", False)
         assert readings.tobytes() == camera.sense(*args).tobytes()
         monkeypatch.setattr(compiled, "ENABLED", True)
@@ -494,6 +597,15 @@ def test_the_compiled_remainder_equals_numpys_for_turns_and_headings():
     reference = np.remainder(turns + np.pi, 2.0 * np.pi)
     ours = np.array([compiled.remainder(t + np.pi, 2.0 * np.pi) for t in turns])
     assert ours.tobytes() == reference.tobytes()
+
+
+def test_the_compiled_heading_error_equals_the_numpy_one():
+    rng = np.random.default_rng(14)
+    heading = np.concatenate((rng.uniform(-np.pi, np.pi, 20_000), [np.pi, -np.pi, 0.0, 0.0]))
+    desired = np.concatenate((rng.uniform(-np.pi, np.pi, 20_000), [-np.pi, np.pi, np.pi, -0.0]))
+    error = np.empty_like(heading)
+    perception.heading_error_into(heading, desired, error)
+    assert error.tobytes() == perception.heading_error(heading, desired).tobytes()
 
 
 _TRANSPORTER_MEMORY = (

@@ -140,15 +140,32 @@ class BodyTable:
             motion[rows, start + 2] = angular_velocity
         pb.set_space_bodies(self._space, _MOTION, self._write_buffer)
 
-    def contact_impulses(self) -> np.ndarray:
-        """Summed contact impulse magnitude on each tracked body over the last pymunk step, (n_tracked,)."""
+    def _arbiters(self) -> tuple[np.ndarray, np.ndarray]:
+        """The space's arbiters as flat arrays: the two body ids of each, then its total impulse (x, y)."""
         self._contact_buffer.clear()
         pb.get_space_arbiters(self._space, _IMPULSES, self._contact_buffer)
-        ids = np.frombuffer(self._contact_buffer.int_buf(), dtype=np.int64).reshape(-1, 2)
-        impulses = np.frombuffer(self._contact_buffer.float_buf()).reshape(-1, 2)
+        return np.frombuffer(self._contact_buffer.int_buf(), dtype=np.int64), np.frombuffer(
+            self._contact_buffer.float_buf()
+        )
+
+    def contact_impulses(self) -> np.ndarray:
+        """Summed contact impulse magnitude on each tracked body over the last pymunk step, (n_tracked,)."""
+        ids, impulses = self._arbiters()
+        ids, impulses = ids.reshape(-1, 2), impulses.reshape(-1, 2)
         if compiled.ENABLED:
             return _impulse_sums_compiled(ids, impulses, self._tracked_ids, self._tracked_of_sorted, len(self.rows))
         return impulse_sums_numpy(ids, impulses, self._tracked_ids, self._tracked_of_sorted, len(self.rows))
+
+    def contact_loads(self, n_first: int, dt: float, force: float) -> np.ndarray:
+        """The first ``n_first`` tracked bodies' contact force over the last pymunk step of length ``dt``,
+        as a fraction of ``force``: ``contact_impulses()[:n_first] / dt / force``, in one compiled call
+        unless ``SWARM_ENV_COMPILED=0``."""
+        if not compiled.ENABLED:
+            return self.contact_impulses()[:n_first] / dt / force
+        ids, impulses = self._arbiters()
+        return _contact_loads_compiled(
+            ids, impulses, self._tracked_ids, self._tracked_of_sorted, len(self.rows), n_first, dt, force
+        )
 
     def max_penetration(self) -> float:
         """Deepest overlap of any two shapes (or a shape and a wall) in the space, metres."""
@@ -212,3 +229,23 @@ def _impulse_sums_compiled(
             if tracked_ids[where] == body_id:
                 out[tracked_of_sorted[where]] += impulse
     return out
+
+
+@numba.njit(cache=True)
+def _contact_loads_compiled(
+    ids: np.ndarray,
+    impulses: np.ndarray,
+    tracked_ids: np.ndarray,
+    tracked_of_sorted: np.ndarray,
+    n_tracked: int,
+    n_first: int,
+    dt: float,
+    force: float,
+) -> np.ndarray:
+    """:meth:`BodyTable.contact_loads` from the flat arbiter arrays, dividing as its numpy path does."""
+    pairs, totals = ids.reshape((-1, 2)), impulses.reshape((-1, 2))
+    sums = _impulse_sums_compiled(pairs, totals, tracked_ids, tracked_of_sorted, n_tracked)
+    loads = np.empty(n_first)
+    for body in range(n_first):
+        loads[body] = sums[body] / dt / force
+    return loads

@@ -158,6 +158,10 @@ class World:
         """Total contact force on each robot over the last pymunk step of length ``dt``, newtons."""
         return self.table.contact_impulses()[: self.n_robots] / dt
 
+    def contact_load(self, dt: float, force: float) -> np.ndarray:
+        """:meth:`contact_force` as a fraction of ``force`` (the motors' limit), in one call."""
+        return self.table.contact_loads(self.n_robots, dt, force)
+
     def max_penetration(self) -> float:
         """Deepest overlap between any two shapes (or a shape and a wall), metres."""
         return self.table.max_penetration()

@@ -24,9 +24,29 @@ def check_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
         raise ConfigError("actions.shape", commands.shape, f"({n_robots}, 2): left and right wheel per robot")
     bad = _first_bad_compiled(commands) if compiled.ENABLED else first_bad_numpy(commands)
     if bad >= 0:
-        robot, wheel = divmod(bad, 2)
-        raise ConfigError(f"actions[{robot}, {wheel}]", float(commands[robot, wheel]), "a wheel command in [-1, 1]")
+        _raise_bad(commands, bad)
     return commands
+
+
+def _raise_bad(commands: np.ndarray, bad: int) -> None:
+    robot, wheel = divmod(bad, 2)
+    raise ConfigError(f"actions[{robot}, {wheel}]", float(commands[robot, wheel]), "a wheel command in [-1, 1]")
+
+
+def moving_commands(actions: np.ndarray, n_robots: int, moving: np.ndarray) -> np.ndarray:
+    """:func:`check_commands`, with the commands of robots that are not ``moving`` (N,) made zero: a new
+    (N, 2) array, each command multiplied by 1 or 0 (so a stopped robot's negative command reads -0, as
+    numpy's product with the mask gives). One compiled call unless ``SWARM_ENV_COMPILED=0``."""
+    if not compiled.ENABLED:
+        return check_commands(actions, n_robots) * moving[:, None]
+    commands = np.asarray(actions, dtype=float)
+    if commands.shape != (n_robots, 2):
+        raise ConfigError("actions.shape", commands.shape, f"({n_robots}, 2): left and right wheel per robot")
+    masked = np.empty((n_robots, 2))
+    bad = _masked_compiled(commands, moving, masked)
+    if bad >= 0:
+        _raise_bad(commands, bad)
+    return masked
 
 
 def first_bad_numpy(commands: np.ndarray) -> int:
@@ -42,6 +62,20 @@ def _first_bad_compiled(commands: np.ndarray) -> int:
         for wheel in range(2):
             if not abs(commands[i, wheel]) <= 1.0:
                 return 2 * i + wheel
+    return -1
+
+
+@numba.njit(cache=True)
+def _masked_compiled(commands: np.ndarray, moving: np.ndarray, masked: np.ndarray) -> int:
+    """:func:`moving_commands`' check (:func:`_first_bad_compiled`) and product with the mask into
+    ``masked``; returns the first bad entry's flat index, or -1."""
+    bad = _first_bad_compiled(commands)
+    if bad >= 0:
+        return bad
+    for i in range(commands.shape[0]):
+        on = 1.0 if moving[i] else 0.0
+        masked[i, 0] = commands[i, 0] * on
+        masked[i, 1] = commands[i, 1] * on
     return -1
 
 

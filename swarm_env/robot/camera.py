@@ -39,14 +39,19 @@ def sense(
     red: np.ndarray,
     view_range: float,
     half_fov: float,
+    largest_radius: float | None = None,
 ) -> np.ndarray:
     """The camera's observation slots, (N, 3): 1 when a red blob is seen (else 0), its bearing over the
     half field of view, and its apparent width over the whole field of view, at most 1. All three are 0
-    for a robot that sees nothing; an arena without red cylinders skips the detection."""
+    for a robot that sees nothing; an arena without red cylinders skips the detection.
+
+    ``largest_radius`` is ``radius.max()``, which a caller stepping every control step passes once
+    instead of having it taken again on every call."""
     if len(red) == 0:
         return np.zeros((n_robots, 3))
     if compiled.ENABLED:
-        return _readings_compiled(*_sight(n_robots, heading, near, radius, red, view_range), view_range, half_fov)
+        sight = _sight(n_robots, heading, near, radius, red, view_range, largest_radius)
+        return _readings_compiled(*sight, view_range, half_fov)
     seen, bearing, width = detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
     readings = np.empty((n_robots, 3))
     readings[:, 0] = seen
@@ -63,24 +68,35 @@ def detect(
     red: np.ndarray,
     view_range: float,
     half_fov: float,
+    largest_radius: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Largest visible red blob per robot: (seen, bearing rad, apparent width rad)."""
+    """Largest visible red blob per robot: (seen, bearing rad, apparent width rad); ``largest_radius``
+    as for :func:`sense`."""
     if not compiled.ENABLED or len(red) == 0:
         return detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
-    return _detect_compiled(*_sight(n_robots, heading, near, radius, red, view_range), view_range, half_fov)
+    sight = _sight(n_robots, heading, near, radius, red, view_range, largest_radius)
+    return _detect_compiled(*sight, view_range, half_fov)
 
 
 def _sight(
-    n_robots: int, heading: np.ndarray, near: Neighbours, radius: np.ndarray, red: np.ndarray, view_range: float
+    n_robots: int,
+    heading: np.ndarray,
+    near: Neighbours,
+    radius: np.ndarray,
+    red: np.ndarray,
+    view_range: float,
+    largest_radius: float | None,
 ) -> tuple[Any, ...]:
     """The compiled kernels' arguments up to the view range: the ball query around each red cylinder, and
-    each viewer's sight line, with its direction and apparent width taken in numpy (see the module's note)."""
+    each viewer's sight line, with its direction and half its apparent width (the arcsine) taken in numpy
+    (see the module's note); the kernels double the half width, which is exact."""
     centres = near.centres
-    ball, member = near.around(red, view_range + float(radius.max()))
+    largest = float(radius.max()) if largest_radius is None else largest_radius
+    ball, member = near.around(red, view_range + largest)
     sight, dist, cover = _sightlines_compiled(n_robots, centres, radius, red, ball, member)
     direction = np.arctan2(sight[:, 1], sight[:, 0])
-    apparent = 2.0 * np.arcsin(cover)
-    return n_robots, heading, centres, radius, red, ball, member, dist, direction, apparent
+    half_apparent = np.arcsin(cover, out=cover)
+    return n_robots, heading, centres, radius, red, ball, member, dist, direction, half_apparent
 
 
 def _sightlines(
@@ -191,12 +207,12 @@ def _detect_compiled(
     member: np.ndarray,
     dist: np.ndarray,
     direction: np.ndarray,
-    apparent: np.ndarray,
+    half_apparent: np.ndarray,
     view_range: float,
     half_fov: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`detect_numpy`'s cone test, occlusion and choice, as loops over the ball query's
-    viewer-cylinder pairs, whose distance, sight direction and apparent width come in (in the order of
+    viewer-cylinder pairs, whose distance, sight direction and half apparent width come in (in the order of
     ``member``'s robots); the bearing is the direction less the viewer's heading, wrapped as
     ``wrap_angle`` wraps it. The first of the largest visible blobs (in the query's order) wins a tie, as
     the reference's stable sort gives."""
@@ -232,10 +248,11 @@ def _detect_compiled(
                 break
         if covered:
             continue
-        if not seen[viewer] or apparent[pair] > width[viewer]:
+        apparent = 2.0 * half_apparent[pair]
+        if not seen[viewer] or apparent > width[viewer]:
             seen[viewer] = True
             bearing[viewer] = angle
-            width[viewer] = apparent[pair]
+            width[viewer] = apparent
     return seen, bearing, width
 
 
@@ -250,13 +267,13 @@ def _readings_compiled(
     member: np.ndarray,
     dist: np.ndarray,
     direction: np.ndarray,
-    apparent: np.ndarray,
+    half_apparent: np.ndarray,
     view_range: float,
     half_fov: float,
 ) -> np.ndarray:
     """:func:`sense`'s readings (N, 3) from :func:`_detect_compiled`'s, scaled as the numpy path scales them."""
     seen, bearing, width = _detect_compiled(
-        n_robots, heading, centres, radius, red, ball, member, dist, direction, apparent, view_range, half_fov
+        n_robots, heading, centres, radius, red, ball, member, dist, direction, half_apparent, view_range, half_fov
     )
     readings = np.empty((n_robots, 3))
     for i in range(n_robots):

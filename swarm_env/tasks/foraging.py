@@ -13,9 +13,12 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.config import ObjectConfig, ScenarioConfig, ZoneConfig
+from swarm_env.physics.zones import inside_zone
 from swarm_env.tasks.base import delivered_at as _delivered_at
 from swarm_env.tasks.layouts import robot_starts
 
@@ -64,12 +67,46 @@ class ForagingTask:
         self._zone = sim.zones.index("destination")
 
     def step(self, sim: Simulator) -> np.ndarray:
-        inside = sim.zones.contains(sim.world.object_pos)[:, self._zone]
-        new = inside & ~self.delivered
+        """Mark the cylinders delivered this step (in place); every robot's reward, the number delivered."""
+        if compiled.ENABLED:
+            n_new = _deliveries_compiled(
+                sim.world.object_pos, *sim.zones.geometry, self._zone, self.delivered, self.delivery_time, sim.time
+            )
+        else:
+            n_new = self.deliveries_numpy(sim.zones.contains(sim.world.object_pos), sim.time)
+        if n_new or not len(self.delivered):
+            self.completed = np.count_nonzero(self.delivered) == len(self.delivered)
+        return np.full(sim.n_robots, float(n_new))
+
+    def deliveries_numpy(self, inside: np.ndarray, time: float) -> int:
+        """The numpy reference of the step's kernel: ``inside`` is (cylinders, zones) from
+        ``ZoneMap.contains``; returns how many were newly delivered."""
+        new = inside[:, self._zone] & ~self.delivered
         self.delivered |= new
-        self.delivery_time[new] = sim.time
-        self.completed = np.count_nonzero(self.delivered) == len(self.delivered)
-        return np.full(sim.n_robots, float(np.count_nonzero(new)))
+        self.delivery_time[new] = time
+        return int(np.count_nonzero(new))
 
     def info(self) -> dict[str, Any]:
         return {"delivered": int(self.delivered.sum()), "delivery_times": _delivered_at(self.delivery_time)}
+
+
+@numba.njit(cache=True)
+def _deliveries_compiled(
+    points: np.ndarray,
+    is_circle: np.ndarray,
+    centre: np.ndarray,
+    half: np.ndarray,
+    radius: np.ndarray,
+    zone: int,
+    delivered: np.ndarray,
+    delivery_time: np.ndarray,
+    time: float,
+) -> int:
+    """:meth:`ForagingTask.deliveries_numpy` with the zone test, as one loop over cylinders."""
+    n_new = 0
+    for c in range(points.shape[0]):
+        if not delivered[c] and inside_zone(points[c, 0], points[c, 1], zone, is_circle, centre, half, radius):
+            delivered[c] = True
+            delivery_time[c] = time
+            n_new += 1
+    return n_new

@@ -88,7 +88,8 @@ class TransportTask:
             )
         else:
             n_loaded, n_collected = self.progress_numpy(sim.zones.contains(sim.world.object_pos), sim.time)
-        self.completed = np.count_nonzero(self.collected) == len(self.collected)
+        if n_collected or not len(self.collected):
+            self.completed = np.count_nonzero(self.collected) == len(self.collected)
         return np.full(sim.n_robots, 0.5 * n_loaded + float(n_collected))
 
     def progress_numpy(self, inside: np.ndarray, time: float) -> tuple[int, int]:
