@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from bench_step import scenario
 
-from swarm_env import observation, radio, simulator
+from swarm_env import radio, simulator
 from swarm_env.physics import world
 from swarm_env.robot import camera, sensing
 
@@ -40,7 +40,6 @@ STAGES: tuple[tuple[Any, str, str], ...] = (
     (camera, "sense", "  camera"),
     (radio.Radio, "step", "  radio"),
     (simulator.Simulator, "observe", "observe"),
-    (observation, "radio_summary", "  radio summary"),
 )
 
 

@@ -23,9 +23,8 @@ def test_breakdown_shares_nest_and_timers_are_removed():
     assert all(0.0 < shares[label] < 1.0 for label in shares if "camera" not in label)
     top_level = sum(share for label, share in shares.items() if not label.startswith(" "))
     assert top_level <= 1.0
-    sensing = [share for label, share in shares.items() if label.startswith(" ") and "summary" not in label]
+    sensing = [share for label, share in shares.items() if label.startswith(" ")]
     assert sum(sensing) <= shares["sense"]
-    assert shares["  radio summary"] <= shares["observe"]
     assert [getattr(owner, name) for owner, name, _ in step_breakdown.STAGES] == originals
 
 
