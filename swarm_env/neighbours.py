@@ -57,7 +57,7 @@ class Neighbours:
     def __init__(self, centres: np.ndarray, radius: float) -> None:
         self.n_bodies = len(centres)
         self.centres = centres
-        self.points = centres[:, 0] + 1j * centres[:, 1]
+        self.points = _points_compiled(centres) if USE_KERNELS else centres[:, 0] + 1j * centres[:, 1]
         """Centres as complex numbers ``x + iy``."""
         self._tree: cKDTree | None = None
         self._matrix: np.ndarray | None = None
@@ -95,7 +95,7 @@ class Neighbours:
         (in ascending ``other`` up to ``DENSE_LIMIT`` bodies)."""
         if self.n_bodies <= DENSE_LIMIT:
             if USE_KERNELS:
-                return _around_compiled(self.centres[:, 0], self.centres[:, 1], bodies, radius)
+                return around_compiled(self.centres[:, 0], self.centres[:, 1], bodies, radius)
             k, other = np.nonzero(self._distance_matrix()[bodies] <= radius)
             return k, other
         if self._tree is None:
@@ -106,6 +106,17 @@ class Neighbours:
         k = np.repeat(np.arange(len(bodies)), counts)
         keep = others != bodies[k]
         return k[keep], others[keep]
+
+
+@numba.njit(cache=True)
+def _points_compiled(centres: np.ndarray) -> np.ndarray:
+    """``centres[:, 0] + 1j * centres[:, 1]`` as numpy rounds it, signed zeros included: ``1j * y`` is
+    ``(0 * y - 0) + (0 + y) i`` (each product exact, so fused or not), then ``x`` (as ``x + 0i``) is added."""
+    points = np.empty(centres.shape[0], dtype=np.complex128)
+    for i in range(centres.shape[0]):
+        x, y = centres[i, 0], centres[i, 1]
+        points[i] = complex(x + (0.0 * y - 0.0), 0.0 + (0.0 + y))
+    return points
 
 
 @numba.njit(cache=True)
@@ -174,7 +185,7 @@ def _grown(values: np.ndarray, used: int, capacity: int) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _around_compiled(x: np.ndarray, y: np.ndarray, bodies: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+def around_compiled(x: np.ndarray, y: np.ndarray, bodies: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
     """:meth:`Neighbours.around` for small swarms: each body's row of the distance matrix, in order."""
     n = x.shape[0]
     k_out, other_out = np.empty(len(bodies) * n, dtype=np.intp), np.empty(len(bodies) * n, dtype=np.intp)

@@ -80,6 +80,14 @@ def test_the_compiled_pair_query_equals_both_numpy_references(n):
             assert all(np.array_equal(a, b) for a, b in zip(near.around(bodies, 1.0), expected, strict=True))
 
 
+def test_the_compiled_complex_centres_equal_numpys_signed_zeros_and_all():
+    rng = np.random.default_rng(15)
+    centres = rng.normal(size=(20_000, 2)) * 10.0 ** rng.integers(-300, 300, (20_000, 2))
+    centres[:16] = [[x, y] for x in (0.0, -0.0, 1.0, -1.0) for y in (0.0, -0.0, 2.0, -2.0)]
+    centres[16:19] = [[np.inf, 1.0], [1.0, -np.inf], [-np.inf, -0.0]]
+    assert neighbours._points_compiled(centres).tobytes() == (centres[:, 0] + 1j * centres[:, 1]).tobytes()
+
+
 def test_the_compiled_pair_query_handles_a_spread_out_swarm():
     centres = np.array([[0.0, 0.0], [0.3, 0.0], [5000.0, 0.0], [5000.0, 0.2]])
     near = neighbours.Neighbours(centres, 0.4)
@@ -435,6 +443,27 @@ def test_the_compiled_contact_loads_equal_the_impulse_sums_divided_as_numpy_divi
         assert np.array_equal(loads[1], world.contact_force(0.032) / 0.25)
         touched = max(touched, int(np.count_nonzero(loads[0])))
     assert touched >= 4
+
+
+def test_the_native_batch_calls_read_and_write_what_pymunks_public_functions_do(monkeypatch):
+    """Two copies of one run, one through :class:`batch_io._SpaceCall`'s prebuilt C calls and one through
+    ``pymunk.batch``'s public functions: the same body states, contacts and motion buffers, step by step."""
+    if not batch_io._NATIVE:
+        pytest.skip("this pymunk does not expose what the native calls need")
+    runs = []
+    for native in (True, False):
+        monkeypatch.setattr(batch_io, "_NATIVE", native)
+        sim = Simulator(swarm_env.scenario_config("Foraging-v0", n_robots=12))
+        sim.reset(3)
+        actions = np.random.default_rng(3).uniform(-1.0, 1.0, (12, 2))
+        trace = []
+        for _ in range(200):
+            sim.step(actions)
+            table = sim.world.table
+            trace += [table.state.copy(), table.contact_impulses(), table._motion.copy()]
+        runs.append(trace)
+    assert all(a.tobytes() == b.tobytes() for a, b in zip(*runs, strict=True))
+    assert max(np.count_nonzero(impulses) for impulses in runs[0][1::3]) >= 2
 
 
 def test_the_compiled_battery_drain_equals_the_numpy_reference():

@@ -6,9 +6,21 @@ robots, DESIGN.md). Its rows follow the space's own body order, which this
 module maps to ours once, at set-up, from the body ids. Summing the contact
 impulses per body runs as a compiled kernel equal bit for bit to its numpy
 reference (``swarm_env/compiled.py``).
+
+Each of ``pymunk.batch``'s space functions builds its C argument block
+(``ffi.new``, the fields' enum value, the iterator's address) on every
+call, which at a dozen robots costs more than the iteration itself. Where
+pymunk exposes what those functions use (its cffi ``ffi`` and ``lib``, a
+buffer's native arrays, the space's C pointer; pymunk 7.x does),
+:class:`_SpaceCall` builds each block once and makes the same C call; it
+reads and writes exactly what the public functions do (tested), and any
+other pymunk gets the public functions.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
 
 import numba
 import numpy as np
@@ -21,6 +33,53 @@ _STATE = pb.BodyFields.ANGLE | pb.BodyFields.POSITION | pb.BodyFields.VELOCITY |
 _MOTION = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
 _IMPULSES = pb.ArbiterFields.BODY_A_ID | pb.ArbiterFields.BODY_B_ID | pb.ArbiterFields.TOTAL_IMPULSE
 _DEPTHS = pb.ArbiterFields.CONTACT_COUNT | pb.ArbiterFields.DISTANCE_1 | pb.ArbiterFields.DISTANCE_2
+
+
+_NATIVE = hasattr(pb, "ffi") and hasattr(pb, "lib") and hasattr(pb.Buffer(), "_float_arr")
+"""Whether this pymunk exposes what :class:`_SpaceCall` needs (else the public functions run)."""
+_GET_BODIES = (pb.get_space_bodies, "cpSpaceEachBody", "pmSpaceBodyGetIteratorFuncBatched")
+_SET_BODIES = (pb.set_space_bodies, "cpSpaceEachBody", "pmSpaceBodySetIteratorFuncBatched")
+_GET_ARBITERS = (pb.get_space_arbiters, "cpSpaceEachCachedArbiter", "pmSpaceArbiterIteratorFuncBatched")
+"""Each public space function, with the native iteration and iterator it calls (pymunk/batch.py)."""
+
+_Public = Callable[[pymunk.Space, Any, pb.Buffer], None]
+
+
+class _SpaceCall:
+    """One of ``pymunk.batch``'s space functions bound to a space, its fields and a buffer, with the C
+    argument block built once (see the module's note). Calling it appends to the buffer, as the public
+    function does (a write, ``set_space_bodies``, reads the buffer from its start)."""
+
+    def __init__(
+        self,
+        space: pymunk.Space,
+        fields: pb.BodyFields | pb.ArbiterFields,
+        buffer: pb.Buffer,
+        function: tuple[_Public, str, str],
+    ) -> None:
+        self._space, self._fields, self._buffer = space, fields, buffer
+        self._public, each, iterator = function
+        self._writes = function is _SET_BODIES
+        if _NATIVE:
+            self._each = getattr(pb.lib, each)
+            self._iterator = pb.ffi.addressof(pb.lib, iterator)
+            self._data = pb.ffi.new("pmBatchedData *")
+            self._data.fields = fields.value
+            self._data.floatArray = buffer._float_arr
+            self._data.intArray = buffer._int_arr
+
+    def __call__(self) -> None:
+        if not _NATIVE:
+            self._public(self._space, self._fields, self._buffer)
+            return
+        if self._writes:
+            floats = self._buffer._float_arr
+            filled = floats.num
+            floats.num = 0
+            self._each(self._space._space, self._iterator, self._data)
+            floats.num = filled
+            return
+        self._each(self._space._space, self._iterator, self._data)
 
 
 def _columns(layout: pb.Layout) -> dict[pb.BodyFields | pb.ArbiterFields, slice]:
@@ -84,8 +143,12 @@ class BodyTable:
         self._read_buffer = pb.Buffer()
         self._write_buffer = pb.Buffer()
         self._write_buffer.set_float_buf(self._motion.reshape(-1))
+        space = self._space
+        self._get_arbiters = _SpaceCall(space, _IMPULSES, self._contact_buffer, _GET_ARBITERS)
+        self._get_bodies = _SpaceCall(space, _STATE, self._read_buffer, _GET_BODIES)
+        self._set_bodies = _SpaceCall(space, _MOTION, self._write_buffer, _SET_BODIES)
 
-    _BUFFERS = ("_contact_buffer", "_read_buffer", "_write_buffer")
+    _BUFFERS = ("_contact_buffer", "_read_buffer", "_write_buffer", "_get_arbiters", "_get_bodies", "_set_bodies")
 
     def __getstate__(self) -> dict[str, object]:
         """Pickle without the cffi buffers (pymunk pickles the space, its arbiters included)."""
@@ -110,7 +173,7 @@ class BodyTable:
     def read(self) -> None:
         """Refresh :attr:`state` (one row per space body) from the space."""
         self._read_buffer.clear()
-        pb.get_space_bodies(self._space, _STATE, self._read_buffer)
+        self._get_bodies()
         raw = np.frombuffer(self._read_buffer.float_buf())
         self.state = raw.reshape(self.n_space_bodies, self._state_stride).copy()
 
@@ -138,12 +201,12 @@ class BodyTable:
             motion[rows, start] = velocity.real
             motion[rows, start + 1] = velocity.imag
             motion[rows, start + 2] = angular_velocity
-        pb.set_space_bodies(self._space, _MOTION, self._write_buffer)
+        self._set_bodies()
 
     def _arbiters(self) -> tuple[np.ndarray, np.ndarray]:
         """The space's arbiters as flat arrays: the two body ids of each, then its total impulse (x, y)."""
         self._contact_buffer.clear()
-        pb.get_space_arbiters(self._space, _IMPULSES, self._contact_buffer)
+        self._get_arbiters()
         return np.frombuffer(self._contact_buffer.int_buf(), dtype=np.int64), np.frombuffer(
             self._contact_buffer.float_buf()
         )

@@ -27,7 +27,7 @@ import numba
 import numpy as np
 
 from swarm_env import compiled
-from swarm_env.neighbours import Neighbours, ragged_members
+from swarm_env.neighbours import DENSE_LIMIT, USE_KERNELS, Neighbours, around_compiled, ragged_members
 from swarm_env.robot.navigation import wrap_angle
 
 
@@ -92,8 +92,13 @@ def _sight(
     (see the module's note); the kernels double the half width, which is exact."""
     centres = near.centres
     largest = float(radius.max()) if largest_radius is None else largest_radius
-    ball, member = near.around(red, view_range + largest)
-    sight, dist, cover = _sightlines_compiled(n_robots, centres, radius, red, ball, member)
+    if near.n_bodies <= DENSE_LIMIT and USE_KERNELS:
+        ball, member, sight, dist, cover = _around_sightlines_compiled(
+            n_robots, centres, radius, red, view_range + largest
+        )
+    else:
+        ball, member = near.around(red, view_range + largest)
+        sight, dist, cover = _sightlines_compiled(n_robots, centres, radius, red, ball, member)
     direction = np.arctan2(sight[:, 1], sight[:, 0])
     half_apparent = np.arcsin(cover, out=cover)
     return n_robots, heading, centres, radius, red, ball, member, dist, direction, half_apparent
@@ -140,6 +145,17 @@ def _sightlines_compiled(
         cover[q] = min(radius[target] / dist[q], 1.0)
         q += 1
     return sight, dist, cover
+
+
+@numba.njit(cache=True)
+def _around_sightlines_compiled(
+    n_robots: int, centres: np.ndarray, radius: np.ndarray, red: np.ndarray, reach: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``Neighbours.around(red, reach)`` for a small swarm (its compiled form) and
+    :func:`_sightlines_compiled` over it, in one call: ``(ball, member, sight, dist, cover)``."""
+    ball, member = around_compiled(centres[:, 0], centres[:, 1], red, reach)
+    sight, dist, cover = _sightlines_compiled(n_robots, centres, radius, red, ball, member)
+    return ball, member, sight, dist, cover
 
 
 def _apparent_width(radius: np.ndarray, dist: np.ndarray) -> np.ndarray:
