@@ -134,6 +134,26 @@ class Packets(NamedTuple):
     sent_gps: np.ndarray
 
 
+@numba.njit(cache=True)
+def _direct_compiled(
+    header: np.ndarray, body: np.ndarray, slot: np.ndarray, d_signal: np.ndarray, announced: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:meth:`ExogenousDetector._direct_packets`' filter as one pass over the packets, keeping their
+    order: the direct packets neither from nor to an announced robot, as :class:`Packets`' fields."""
+    m = 0
+    for p in range(header.shape[0]):
+        m += header[p, HOPS] == 0 and not announced[header[p, ORIGIN]] and not announced[header[p, RX]]
+    rx, kept_slot, tx = np.empty(m, dtype=np.int64), np.empty(m, dtype=slot.dtype), np.empty(m, dtype=np.int64)
+    kept_d_signal, sent_gps = np.empty(m), np.empty((m, 2))
+    q = 0
+    for p in range(header.shape[0]):
+        if header[p, HOPS] == 0 and not announced[header[p, ORIGIN]] and not announced[header[p, RX]]:
+            rx[q], kept_slot[q], tx[q], kept_d_signal[q] = header[p, RX], slot[p], header[p, ORIGIN], d_signal[p]
+            sent_gps[q, 0], sent_gps[q, 1] = body[p, 1 + GPS.start], body[p, 2 + GPS.start]
+            q += 1
+    return rx, kept_slot, tx, kept_d_signal, sent_gps
+
+
 class Detector(Protocol):
     """What the simulator needs of a fault detector (replace the exogenous one with any of these)."""
 
@@ -213,9 +233,11 @@ class ExogenousDetector:
     def _direct_packets(self, inbox: Any) -> Packets:
         """The packets received straight from their origin (not relayed), none to or from an announced robot."""
         header, body = inbox.packet_header, inbox.packet_body
-        rx, origin = header[:, RX], header[:, ORIGIN]
         slot, d_signal = inbox.packet_slot, inbox.packet_d_signal
         announced = np.count_nonzero(self.announced)
+        if compiled.ENABLED and (inbox.relayed_any or announced):
+            return Packets(*_direct_compiled(header, body, slot, d_signal, self.announced))
+        rx, origin = header[:, RX], header[:, ORIGIN]
         if inbox.relayed_any or announced:
             direct = header[:, HOPS] == 0
             if announced:

@@ -466,6 +466,34 @@ def test_the_native_batch_calls_read_and_write_what_pymunks_public_functions_do(
     assert max(np.count_nonzero(impulses) for impulses in runs[0][1::3]) >= 2
 
 
+def test_the_compiled_direct_packet_filter_equals_the_numpy_one(monkeypatch):
+    """Relayed copies (three relays) and packets from and to announced robots left out, in order, with the
+    same fields as the numpy filter gives."""
+    from swarm_env.config import DetectorConfig
+    from swarm_env.diagnosis import ExogenousDetector
+
+    config = swarm_env.scenario_config("Foraging-v0", n_robots=12).with_overrides(
+        radio=RadioConfig(relays=(0, 4, 8))
+    )
+    sim = Simulator(config)
+    sim.reset(6)
+    detector = ExogenousDetector(DetectorConfig(), config.dt, config.robot, config.radio.range)
+    detector.reset(12)
+    actions = np.random.default_rng(6).uniform(-1.0, 1.0, (12, 2))
+    dropped = 0
+    for step in range(40):
+        sim.step(actions)
+        detector.announced[:] = False
+        detector.announced[[step % 12, (5 * step) % 12]] = True
+        found = []
+        for enabled in (True, False):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            found.append(detector._direct_packets(sim.radio.inbox))
+        assert all(a.tobytes() == b.tobytes() and a.dtype == b.dtype for a, b in zip(*found, strict=True))
+        dropped += len(sim.radio.inbox.packet_header) - len(found[0].rx)
+    assert sim.radio.inbox.relayed_any and dropped > 100
+
+
 def test_the_compiled_battery_drain_equals_the_numpy_reference():
     rng = np.random.default_rng(2)
     n = 50
