@@ -312,8 +312,9 @@ class ExogenousDetector:
         no report costs one check here."""
         if not len(self.pairs) and not np.count_nonzero(self.rumoured):
             return
-        subjects = np.union1d(self.pairs[:, 1], np.flatnonzero(self.rumoured))
-        subjects = subjects[~self.announced[subjects]]
+        under_suspicion = self.rumoured.copy()
+        under_suspicion[self.pairs[:, 1]] = True
+        subjects = np.flatnonzero(under_suspicion & ~self.announced)
         if not len(subjects) or not len(packets.rx):
             return
         rx, tx = packets.rx, packets.tx

@@ -138,10 +138,10 @@ class SwarmParallelEnv(ParallelEnv):
             for robot in {row["robot"], row["by"]}:
                 involved.setdefault(robot, []).append(row)
         detector = self.sim.detector
-        announced = (detector.announced if detector is not None else np.zeros(len(self._index), bool)).tolist()
+        announced = detector.announced.tolist() if detector is not None else [False] * len(self._index)
         distance, energy_used, powered = (truth[key].tolist() for key in ("distance", "energy_used", "powered"))
         dropped, relayed = truth["inbox_dropped"].tolist(), truth["inbox_relayed"].tolist()
-        pose = truth["pose"]
+        pose = list(truth["pose"])
         out = {}
         for agent in agents:
             i = self._index[agent]

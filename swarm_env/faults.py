@@ -122,6 +122,20 @@ def check_faults(faults: tuple[FaultSpec, ...], n_robots: int) -> None:
         raise ConfigError("faults", total, f"at most {n_robots} faulty robots in a swarm of {n_robots}")
 
 
+_NO_ROWS = np.zeros(0, dtype=np.intp)
+_NO_ROWS.flags.writeable = False
+"""The rows of a (device, mode) with no active fault (shared, so read-only)."""
+
+
+def _xy(offset: np.ndarray) -> np.ndarray:
+    """Complex offsets (K,) as (K, 2) columns x and y: what ``np.column_stack((offset.real,
+    offset.imag))`` gives, without its general machinery."""
+    xy = np.empty((len(offset), 2))
+    xy[:, 0] = offset.real
+    xy[:, 1] = offset.imag
+    return xy
+
+
 def gps_fault(count: int, onset: str = "fixed", onset_time: float = 0.0, magnitude: float | None = None) -> FaultSpec:
     """The thesis's navigation fault (1 m radius noise) on ``count`` random robots."""
     return FaultSpec("gps", "noise", magnitude, onset, onset_time, count=count)
@@ -161,6 +175,13 @@ class FaultInjector:
         for row, key in enumerate(zip(self.device, self.mode, strict=True)):
             groups.setdefault(key, []).append(row)
         self._groups = {key: np.array(rows, dtype=np.intp) for key, rows in groups.items()}
+        self._active_rows: dict[tuple[str, str], np.ndarray] = {}
+        """Each (device, mode)'s active rows, kept from one onset to the next (faults switch on only at
+        onsets, and the step asks for these rows about a dozen times)."""
+        self._active_devices: set[str] = set()
+        """The devices with an active fault."""
+        self._next_onset = float(self.onset.min()) if len(self.onset) else math.inf
+        """The earliest onset still to come: before it, no fault can switch on."""
         self.extra_loss = np.zeros(self.n_robots)
         self.sending = np.ones(self.n_robots, dtype=bool)
         self.faulty = np.zeros(self.n_robots, dtype=bool)
@@ -176,18 +197,21 @@ class FaultInjector:
 
     def _rows(self, device: str, mode: str) -> np.ndarray:
         """Fault rows of (device, mode) that are active now."""
-        rows = self._groups.get((device, mode))
-        if rows is None:
-            return np.zeros(0, dtype=np.intp)
-        return rows[self.active[rows]]
+        return self._active_rows.get((device, mode), _NO_ROWS)
 
     def update(self, time: float, battery: np.ndarray) -> np.ndarray:
         """Switch on faults whose onset has come; returns the rows that began now."""
-        if not self.any:
-            return np.zeros(0, dtype=np.intp)
+        if not self.any or time + 1e-9 < self._next_onset:
+            return _NO_ROWS
         starting = np.flatnonzero(~self.active & (self.onset <= time + 1e-9))
         if len(starting):
             self.active[starting] = True
+            waiting = self.onset[~self.active]
+            self._next_onset = float(waiting.min()) if len(waiting) else math.inf
+            self._active_rows = {
+                key: rows[self.active[rows]] for key, rows in self._groups.items() if self.active[rows].any()
+            }
+            self._active_devices = {device for device, _ in self._active_rows}
             for row in starting:
                 robot = self.robot[row]
                 if self.device[row] == "power":
@@ -205,39 +229,42 @@ class FaultInjector:
             self.frozen_compass[row] = compass[self.robot[row]]
 
     def commands(self, commands: np.ndarray) -> np.ndarray:
-        """Wheel commands as the faulty motors carry them out."""
-        if not self.any:
+        """Wheel commands as the faulty motors carry them out (``commands`` itself while no motor fault
+        is active)."""
+        if not self.any or "motors" not in self._active_devices:
             return commands
         commands = commands.copy()
         for mode, wheels in (("left_stuck", [0]), ("right_stuck", [1]), ("both_stuck", [0, 1])):
             rows = self._rows("motors", mode)
-            commands[np.ix_(self.robot[rows], wheels)] = 0.0
+            if len(rows):
+                commands[np.ix_(self.robot[rows], wheels)] = 0.0
         rows = self._rows("motors", "gain")
         commands[self.robot[rows]] *= self.magnitude[rows, None]
         return commands
 
     def gps(self, gps: np.ndarray, time: float, rng: np.random.Generator) -> np.ndarray:
-        """GPS readings with navigation faults applied."""
-        if not self.any:
+        """GPS readings with navigation faults applied (``gps`` itself while none is active)."""
+        if not self.any or "gps" not in self._active_devices:
             return gps
         gps = gps.copy()
         rows = self._rows("gps", "noise")
         if len(rows):
             radius = self.magnitude[rows] * np.sqrt(rng.random(len(rows)))
             offset = radius * np.exp(1j * rng.uniform(-np.pi, np.pi, size=len(rows)))
-            gps[self.robot[rows]] += np.column_stack((offset.real, offset.imag))
+            gps[self.robot[rows]] += _xy(offset)
         for mode in ("bias", "drift"):
             rows = self._rows("gps", mode)
-            scale = self.magnitude[rows] * ((time - self.onset[rows]) if mode == "drift" else 1.0)
-            offset = scale * self.direction[rows]
-            gps[self.robot[rows]] += np.column_stack((offset.real, offset.imag))
+            if len(rows):
+                scale = self.magnitude[rows] * ((time - self.onset[rows]) if mode == "drift" else 1.0)
+                gps[self.robot[rows]] += _xy(scale * self.direction[rows])
         rows = self._rows("gps", "freeze")
         gps[self.robot[rows]] = self.frozen_gps[rows]
         return gps
 
     def compass(self, compass: np.ndarray) -> np.ndarray:
-        """Compass readings with compass faults applied (wrapped to (-pi, pi])."""
-        if not self.any:
+        """Compass readings with compass faults applied (wrapped to (-pi, pi]); ``compass`` itself while
+        none is active."""
+        if not self.any or "compass" not in self._active_devices:
             return compass
         compass = compass.copy()
         rows = self._rows("compass", "bias")
@@ -247,8 +274,8 @@ class FaultInjector:
         return compass
 
     def ir(self, ir: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """IR readings with proximity faults applied."""
-        if not self.any:
+        """IR readings with proximity faults applied (``ir`` itself while none is active)."""
+        if not self.any or "proximity" not in self._active_devices:
             return ir
         ir = ir.copy()
         ir[self.robot[self._rows("proximity", "stuck_low")]] = 0.0
@@ -264,8 +291,7 @@ class FaultInjector:
         if not len(rows):
             return gps
         gps = gps.copy()
-        offset = self.magnitude[rows] * self.direction[rows]
-        gps[self.robot[rows]] += np.column_stack((offset.real, offset.imag))
+        gps[self.robot[rows]] += _xy(self.magnitude[rows] * self.direction[rows])
         return gps
 
     def truth(self) -> list[dict[str, Any]]:

@@ -433,8 +433,11 @@ class Simulator:
         """
         world = self.world
         take = np.copy if copy else np.asarray
+        pose = np.empty((self.n_robots, 3))
+        pose[:, :2] = world.robot_pos
+        pose[:, 2] = world.robot_angle
         return {
-            "pose": np.column_stack((world.robot_pos, world.robot_angle)),
+            "pose": pose,
             "distance": take(self.distance),
             "gps_distance": take(self.gps_distance),
             "energy_used": take(self.energy_used),

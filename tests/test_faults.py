@@ -172,3 +172,31 @@ def test_a_failed_robot_meets_only_healthy_powered_robots_in_radio_range():
     assert sim.met_at[1] == pytest.approx(sim.time) and gap <= sim.config.radio.range < gap_before
     assert np.isnan(sim.met_at[0]) and np.isnan(sim.met_at[2]), "robot 0 is still out of range; robot 2 is healthy"
     assert np.isnan(sim.ground_truth()["met_at"][0]) and sim.ground_truth()["met_at"][1] == sim.met_at[1]
+
+
+def test_the_active_rows_follow_every_onset_and_only_onsets():
+    """Specs of every device with staggered and random onsets: at each step the injector's active rows
+    of each (device, mode) are exactly the rows whose onset has come, and ``update`` returns each row once,
+    at the step its onset comes."""
+    from swarm_env.faults import FaultInjector
+
+    specs = (
+        FaultSpec("gps", "noise", onset="uniform", onset_time=2.0, count=2),
+        FaultSpec("gps", "bias", onset="fixed", onset_time=0.5, robots=(0,)),
+        FaultSpec("compass", "stuck", onset="exponential", onset_time=1.0, count=2),
+        FaultSpec("motors", "gain", onset="fixed", onset_time=1.3, robots=(1,)),
+        FaultSpec("proximity", "random", onset="uniform", onset_time=3.0, count=1),
+    )
+    injector = FaultInjector(specs, 10)
+    injector.reset(np.random.default_rng(7))
+    battery = np.ones(10)
+    started = []
+    for step in range(80):
+        time = step * 0.064
+        started += injector.update(time, battery).tolist()
+        due = injector.onset <= time + 1e-9
+        assert np.array_equal(injector.active, due)
+        for (device, mode), rows in injector._groups.items():
+            assert np.array_equal(injector._rows(device, mode), rows[due[rows]])
+    assert sorted(started) == list(range(len(injector.robot))) and len(started) == len(set(started))
+    assert injector._rows("radio", "mute").size == 0
