@@ -228,10 +228,14 @@ class FaultInjector:
             self.frozen_gps[row] = gps[self.robot[row]]
             self.frozen_compass[row] = compass[self.robot[row]]
 
+    def alters(self, device: str) -> bool:
+        """Whether a fault of ``device`` is active now."""
+        return self.any and device in self._active_devices
+
     def commands(self, commands: np.ndarray) -> np.ndarray:
         """Wheel commands as the faulty motors carry them out (``commands`` itself while no motor fault
         is active)."""
-        if not self.any or "motors" not in self._active_devices:
+        if not self.alters("motors"):
             return commands
         commands = commands.copy()
         for mode, wheels in (("left_stuck", [0]), ("right_stuck", [1]), ("both_stuck", [0, 1])):
@@ -244,7 +248,7 @@ class FaultInjector:
 
     def gps(self, gps: np.ndarray, time: float, rng: np.random.Generator) -> np.ndarray:
         """GPS readings with navigation faults applied (``gps`` itself while none is active)."""
-        if not self.any or "gps" not in self._active_devices:
+        if not self.alters("gps"):
             return gps
         gps = gps.copy()
         rows = self._rows("gps", "noise")
@@ -264,7 +268,7 @@ class FaultInjector:
     def compass(self, compass: np.ndarray) -> np.ndarray:
         """Compass readings with compass faults applied (wrapped to (-pi, pi]); ``compass`` itself while
         none is active."""
-        if not self.any or "compass" not in self._active_devices:
+        if not self.alters("compass"):
             return compass
         compass = compass.copy()
         rows = self._rows("compass", "bias")
@@ -275,7 +279,7 @@ class FaultInjector:
 
     def ir(self, ir: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """IR readings with proximity faults applied (``ir`` itself while none is active)."""
-        if not self.any or "proximity" not in self._active_devices:
+        if not self.alters("proximity"):
             return ir
         ir = ir.copy()
         ir[self.robot[self._rows("proximity", "stuck_low")]] = 0.0

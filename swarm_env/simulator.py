@@ -93,8 +93,9 @@ class Simulator:
         """Whether every observation field is filled from its sensor (and the radio field holds packets):
         one call then builds the observations (``observation.flat_with_summary``)."""
         self._body_sensors_on = self._enabled["proximity"] and self._enabled["ground"]
-        """With the kernels on and no fault model, one call then reads IR, ground, GPS and compass
-        (``robot/sensing.py``)."""
+        """With the kernels on, one call then reads IR, ground, GPS and compass (``robot/sensing.py``),
+        unless a proximity fault is active (its draws come between the IR and ground readings'); GPS and
+        compass faults apply after it, as after the devices read one by one."""
 
     # -- episode ----------------------------------------------------------
 
@@ -344,12 +345,15 @@ class Simulator:
         position = near.points[:n]
         collars = world.object_pos if self._has_collar else np.zeros((0, 2))
         collar_radius = cfg.objects.radius + cfg.objects.collar_width if self._has_collar else 0.0
-        together = compiled.ENABLED and self._body_sensors_on and not self.faults.any
+        together = compiled.ENABLED and self._body_sensors_on and not self.faults.alters("proximity")
         if together:
             self.ir, self.ground, self.gps, self.compass, self._content = sensing.read(
                 position, facing, pos, heading, cfg.arena_size, near, self._ir_reach, self._radius, self.ir_gain,
                 self.zones, collars, collar_radius, sensors, self._gps_bounds, self.commands, self.payload, self.rng,
             )
+            if self.faults.any:
+                self._navigation_faults()
+                self._content = self._packet_content()
         else:
             self._read_devices(position, facing, near, collars, collar_radius)
         if enabled["camera"]:
@@ -392,10 +396,14 @@ class Simulator:
             world.robot_pos, world.robot_angle, sensors.gps_sigma, sensors.compass_sigma, self.rng, self._gps_bounds
         )
         if self.faults.any:
-            self.faults.freeze(self.gps, self.compass, self._starting)
-            low, high = self._gps_bounds
-            self.gps = self.faults.gps(self.gps, self.time, self.rng).clip(low, high)
-            self.compass = self.faults.compass(self.compass)
+            self._navigation_faults()
+
+    def _navigation_faults(self) -> None:
+        """The GPS and compass faults on this step's readings (frozen devices keep their onset's)."""
+        self.faults.freeze(self.gps, self.compass, self._starting)
+        low, high = self._gps_bounds
+        self.gps = self.faults.gps(self.gps, self.time, self.rng).clip(low, high)
+        self.compass = self.faults.compass(self.compass)
 
     def _packet_content(self) -> np.ndarray:
         """What each robot broadcasts: its GPS (a forger's lie), compass, commanded wheels, IR, payload."""

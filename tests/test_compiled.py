@@ -242,6 +242,38 @@ def test_the_compiled_foraging_bookkeeping_equals_the_numpy_reference(monkeypatc
     assert tasks[1].completed
 
 
+def test_one_call_sensing_under_faults_equals_the_devices_read_one_by_one():
+    """A swarm with a fault of every kind, their onsets spread over the run: sensing in one call (with the
+    GPS and compass faults after it, and the devices one by one while a proximity fault is active) gives
+    the trajectory that reading every device one by one gives, bit for bit."""
+    faults = [
+        {"device": "gps", "mode": mode, "count": 1, "onset": "uniform", "onset_time": 8.0}
+        for mode in ("noise", "bias", "drift", "freeze")
+    ] + [
+        {"device": "compass", "mode": "bias", "count": 1, "onset": "fixed", "onset_time": 3.0},
+        {"device": "compass", "mode": "stuck", "count": 1, "onset": "fixed", "onset_time": 5.0},
+        {"device": "motors", "mode": "gain", "count": 1, "onset": "fixed", "onset_time": 2.0},
+        {"device": "radio", "mode": "forge", "count": 1, "onset": "fixed", "onset_time": 4.0},
+        {"device": "proximity", "mode": "random", "count": 1, "onset": "fixed", "onset_time": 12.0},
+    ]
+    config = swarm_env.scenario_config("Foraging-v0", n_robots=12, faults=faults, detector={})
+    traces = []
+    for one_call in (True, False):
+        sim = Simulator(config)
+        sim._body_sensors_on = one_call
+        obs = sim.reset(8)
+        actions = np.random.default_rng(8).uniform(-1.0, 1.0, (12, 2))
+        trace = [obs]
+        for _ in range(260):
+            obs, *_ = sim.step(actions)
+            trace += [obs, sim._content.copy()]
+        traces.append((trace, [(e.kind, e.robot, e.time) for e in sim.events], sim.rng.random()))
+    (fast, fast_events, fast_next), (reference, reference_events, reference_next) = traces
+    assert all(a.tobytes() == b.tobytes() for a, b in zip(fast, reference, strict=True))
+    assert fast_events == reference_events and fast_next == reference_next
+    assert sim.faults.active.all() and len(reference_events) > 0
+
+
 @pytest.mark.parametrize(("gps_sigma", "compass_sigma"), [(0.0, 0.0), (0.02, 0.0), (0.0, 0.05), (0.5, 0.05)])
 def test_the_compiled_gps_and_compass_equal_the_numpy_path(monkeypatch, gps_sigma, compass_sigma):
     rng = np.random.default_rng(2)
