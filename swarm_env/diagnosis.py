@@ -216,7 +216,8 @@ class ExogenousDetector:
         self.report_step = np.full((n, n), _NEVER, dtype=np.int64)
         """The step of that robot's last disagreement with b, which dates the report."""
         self.rumoured = np.zeros(n, dtype=bool)
-        """Robots some report has been about."""
+        """Robots some report has been about, until they are announced (hearsay is only about robots
+        under suspicion, so an announced robot is never a subject again)."""
 
     # -- the step ---------------------------------------------------------
 
@@ -343,6 +344,7 @@ class ExogenousDetector:
 
     def _announce(self, time: float, robot: int, by: int, device: str) -> list[Event]:
         self.announced[robot] = True
+        self.rumoured[robot] = False
         self.announcer[robot] = by
         return [Event(time, "announcement", robot, by), Event(time, "diagnosis", robot, by, device)]
 

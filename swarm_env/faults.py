@@ -40,8 +40,10 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.errors import ConfigError
 
 MODES: dict[str, dict[str, float]] = {
@@ -134,6 +136,24 @@ def _xy(offset: np.ndarray) -> np.ndarray:
     xy[:, 0] = offset.real
     xy[:, 1] = offset.imag
     return xy
+
+
+@numba.njit(cache=True)
+def _add_noise_compiled(
+    gps: np.ndarray,
+    robot: np.ndarray,
+    rows: np.ndarray,
+    magnitude: np.ndarray,
+    depth: np.ndarray,
+    direction: np.ndarray,
+) -> None:
+    """The GPS noise fault's offsets (``magnitude * sqrt(depth)`` along ``direction``, a point uniform in
+    the disc) added to the faulty robots' readings in place, rounded as the numpy path rounds them (each
+    robot has at most one fault, so no reading is offset twice)."""
+    for k in range(rows.shape[0]):
+        offset = compiled.cmul(complex(magnitude[rows[k]] * np.sqrt(depth[k]), 0.0), direction[k])
+        gps[robot[rows[k]], 0] += offset.real
+        gps[robot[rows[k]], 1] += offset.imag
 
 
 def gps_fault(count: int, onset: str = "fixed", onset_time: float = 0.0, magnitude: float | None = None) -> FaultSpec:
@@ -253,9 +273,12 @@ class FaultInjector:
         gps = gps.copy()
         rows = self._rows("gps", "noise")
         if len(rows):
-            radius = self.magnitude[rows] * np.sqrt(rng.random(len(rows)))
-            offset = radius * np.exp(1j * rng.uniform(-np.pi, np.pi, size=len(rows)))
-            gps[self.robot[rows]] += _xy(offset)
+            depth = rng.random(len(rows))
+            direction = np.exp(1j * rng.uniform(-np.pi, np.pi, size=len(rows)))
+            if compiled.ENABLED:
+                _add_noise_compiled(gps, self.robot, rows, self.magnitude, depth, direction)
+            else:
+                gps[self.robot[rows]] += _xy(self.magnitude[rows] * np.sqrt(depth) * direction)
         for mode in ("bias", "drift"):
             rows = self._rows("gps", mode)
             if len(rows):

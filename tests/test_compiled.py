@@ -242,6 +242,30 @@ def test_the_compiled_foraging_bookkeeping_equals_the_numpy_reference(monkeypatc
     assert tasks[1].completed
 
 
+def test_the_compiled_gps_noise_fault_equals_the_numpy_one(monkeypatch):
+    """The thesis's GPS fault on 5 of 30 robots, with bias and drift faults beside it: the same readings
+    and the same draws both ways."""
+    from swarm_env.faults import FaultInjector, FaultSpec
+
+    specs = (
+        FaultSpec("gps", "noise", magnitude=1.3, count=5),
+        FaultSpec("gps", "bias", count=2),
+        FaultSpec("gps", "drift", count=2),
+    )
+    injector = FaultInjector(specs, 30)
+    injector.reset(np.random.default_rng(16))
+    injector.update(0.0, np.ones(30))
+    gps = np.random.default_rng(17).uniform(0.0, 5.0, (30, 2))
+    for step in range(50):
+        readings = []
+        for enabled in (True, False):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            rng = np.random.default_rng(step)
+            readings.append((injector.gps(gps, 0.064 * step, rng).tobytes(), rng.random()))
+        assert readings[0] == readings[1]
+    assert readings[0][0] != gps.tobytes()
+
+
 def test_one_call_sensing_under_faults_equals_the_devices_read_one_by_one():
     """A swarm with a fault of every kind, their onsets spread over the run: sensing in one call (with the
     GPS and compass faults after it, and the devices one by one while a proximity fault is active) gives
