@@ -136,7 +136,6 @@ def remainder(a: float, b: float) -> float:
     return mod
 
 
-
 def first_non_finite(values: np.ndarray) -> int:
     """The flat index (row by row) of the first entry of a 2-D float array that is not finite, or -1 when
     all are: one compiled loop unless ``SWARM_ENV_COMPILED=0`` (a check, not arithmetic, so both give

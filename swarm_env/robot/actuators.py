@@ -10,6 +10,8 @@ commands run as compiled kernels equal to their numpy references
 
 from __future__ import annotations
 
+from typing import NoReturn
+
 import numba
 import numpy as np
 
@@ -28,7 +30,8 @@ def check_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
     return commands
 
 
-def _raise_bad(commands: np.ndarray, bad: int) -> None:
+def _raise_bad(commands: np.ndarray, bad: int) -> NoReturn:
+    """Refuse the command at flat index ``bad``, naming its robot and wheel."""
     robot, wheel = divmod(bad, 2)
     raise ConfigError(f"actions[{robot}, {wheel}]", float(commands[robot, wheel]), "a wheel command in [-1, 1]")
 
