@@ -193,53 +193,45 @@ def test_the_compiled_zone_test_equals_the_numpy_reference():
     assert ZoneMap((), 0.9).contains(points[:5]).shape == (5, 0)
 
 
-def test_the_compiled_transport_bookkeeping_equals_the_numpy_reference(monkeypatch):
-    """Containers scattered afresh over the arena each step, so they enter the circles in every order:
-    the same loads, collections, times and rewards each step both ways."""
-    sim = Simulator(swarm_env.scenario_config("Transport-v0"))
+def _scattered_bookkeeping(monkeypatch, scenario: str, task_class: type, arena: float, seed: int, steps: int):
+    """Step a kernel task and a numpy twin over objects scattered afresh across the arena each step, so
+    they enter the zones in every order; asserts the rewards and completion agree and yields both tasks
+    after each step."""
+    sim = Simulator(swarm_env.scenario_config(scenario))
     sim.reset(0)
-    rng = np.random.default_rng(5)
-    tasks = [transport.TransportTask(), transport.TransportTask()]
+    rng = np.random.default_rng(seed)
+    tasks = [task_class(), task_class()]
     for task in tasks:
         task.reset(sim)
-    partial = False
-    for step in range(400):
-        sim.world.object_pos = rng.uniform(0.0, 5.0, sim.world.object_pos.shape)
+    for step in range(steps):
+        sim.world.object_pos = rng.uniform(0.0, arena, sim.world.object_pos.shape)
         sim.time = step * 0.064
         rewards = []
         for task, enabled in zip(tasks, (True, False), strict=True):
             monkeypatch.setattr(compiled, "ENABLED", enabled)
             rewards.append(task.step(sim))
         assert np.array_equal(*rewards)
-        assert np.array_equal(tasks[0].loaded, tasks[1].loaded)
-        assert np.array_equal(tasks[0].collected, tasks[1].collected)
         assert np.array_equal(tasks[0].delivery_time, tasks[1].delivery_time, equal_nan=True)
         assert tasks[0].completed == tasks[1].completed
-        partial |= tasks[1].loaded.sum() > tasks[1].collected.sum() > 0
-    assert partial and tasks[1].completed
+        yield tasks
+
+
+def test_the_compiled_transport_bookkeeping_equals_the_numpy_reference(monkeypatch):
+    """Containers scattered afresh each step: the same loads, collections, times and rewards both ways."""
+    partial = False
+    for fast, reference in _scattered_bookkeeping(monkeypatch, "Transport-v0", transport.TransportTask, 5.0, 5, 400):
+        assert np.array_equal(fast.loaded, reference.loaded)
+        assert np.array_equal(fast.collected, reference.collected)
+        partial |= reference.loaded.sum() > reference.collected.sum() > 0
+    assert partial and reference.completed
 
 
 def test_the_compiled_foraging_bookkeeping_equals_the_numpy_reference(monkeypatch):
-    """Cylinders scattered afresh over the arena each step: the same deliveries, times, rewards and
-    completion both ways."""
-    sim = Simulator(swarm_env.scenario_config("Foraging-v0"))
-    sim.reset(0)
-    rng = np.random.default_rng(13)
-    tasks = [foraging.ForagingTask(), foraging.ForagingTask()]
-    for task in tasks:
-        task.reset(sim)
-    for step in range(300):
-        sim.world.object_pos = rng.uniform(0.0, 1.5, sim.world.object_pos.shape)
-        sim.time = step * 0.064
-        rewards = []
-        for task, enabled in zip(tasks, (True, False), strict=True):
-            monkeypatch.setattr(compiled, "ENABLED", enabled)
-            rewards.append(task.step(sim))
-        assert np.array_equal(*rewards)
-        assert np.array_equal(tasks[0].delivered, tasks[1].delivered)
-        assert np.array_equal(tasks[0].delivery_time, tasks[1].delivery_time, equal_nan=True)
-        assert tasks[0].completed == tasks[1].completed == bool(tasks[1].delivered.all())
-    assert tasks[1].completed
+    """Cylinders scattered afresh each step: the same deliveries, times, rewards and completion both ways."""
+    for fast, reference in _scattered_bookkeeping(monkeypatch, "Foraging-v0", foraging.ForagingTask, 1.5, 13, 300):
+        assert np.array_equal(fast.delivered, reference.delivered)
+        assert reference.completed == bool(reference.delivered.all())
+    assert reference.completed
 
 
 def test_the_compiled_gps_noise_fault_equals_the_numpy_one(monkeypatch):

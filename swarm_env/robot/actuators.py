@@ -19,11 +19,17 @@ from swarm_env import compiled
 from swarm_env.errors import ConfigError
 
 
-def check_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
-    """Return ``actions`` as float (N, 2), or raise naming the first bad entry."""
+def _as_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
+    """``actions`` as a float array, refused unless it is (N, 2)."""
     commands = np.asarray(actions, dtype=float)
     if commands.shape != (n_robots, 2):
         raise ConfigError("actions.shape", commands.shape, f"({n_robots}, 2): left and right wheel per robot")
+    return commands
+
+
+def check_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
+    """Return ``actions`` as float (N, 2), or raise naming the first bad entry."""
+    commands = _as_commands(actions, n_robots)
     bad = _first_bad_compiled(commands) if compiled.ENABLED else first_bad_numpy(commands)
     if bad >= 0:
         _raise_bad(commands, bad)
@@ -42,9 +48,7 @@ def moving_commands(actions: np.ndarray, n_robots: int, moving: np.ndarray) -> n
     numpy's product with the mask gives). One compiled call unless ``SWARM_ENV_COMPILED=0``."""
     if not compiled.ENABLED:
         return check_commands(actions, n_robots) * moving[:, None]
-    commands = np.asarray(actions, dtype=float)
-    if commands.shape != (n_robots, 2):
-        raise ConfigError("actions.shape", commands.shape, f"({n_robots}, 2): left and right wheel per robot")
+    commands = _as_commands(actions, n_robots)
     masked = np.empty((n_robots, 2))
     bad = _masked_compiled(commands, moving, masked)
     if bad >= 0:
