@@ -205,9 +205,14 @@ class ExogenousDetector:
         self.heard_step = np.full(n, _NEVER, dtype=np.int64)
         self.heard_close_step = np.full(n, _NEVER, dtype=np.int64)
         self.last_listener = np.full(n, -1, dtype=np.intp)
+        self._new = np.empty(0, dtype=np.int64)
+        self._silent = np.empty(n, dtype=np.int64)
         self._block: np.ndarray | None = None
         self._totals = np.zeros((len(_TOTALS), n))
         self._history = np.zeros((self._history_length, len(_TOTALS), n))
+        self._delta = np.empty((len(_TOTALS), n))
+        self._moved, self._predicted, self._course = (np.empty(n, dtype=complex) for _ in range(3))
+        self._failing = np.empty(n, dtype=bool)
         self._filled = 0
         self.compass_bad = np.zeros(n, dtype=np.int64)
         self.motor_bad = np.zeros(n, dtype=np.int64)
@@ -226,9 +231,10 @@ class ExogenousDetector:
         inbox = sim.radio.inbox
         packets = self._direct_packets(inbox)
         events = self._confirm(t, sim.time, inbox, packets)
-        events += self._check_distances(t, sim.time, sim.gps, packets)
+        new, silent = self._check_packets(t, sim.gps, packets)
+        events += self._suspicions(sim.time, packets, new)
         events += self._check_motion(sim.time, content, packets)
-        events += self._check_silence(t, sim.time, inbox, packets, sim.powered)
+        events += self._silence(sim.time, inbox, silent, sim.powered)
         return events
 
     def _direct_packets(self, inbox: Any) -> Packets:
@@ -348,17 +354,27 @@ class ExogenousDetector:
         self.announcer[robot] = by
         return [Event(time, "announcement", robot, by), Event(time, "diagnosis", robot, by, device)]
 
-    def _check_distances(self, t: int, time: float, gps: np.ndarray, packets: Packets) -> list[Event]:
-        """Step 1: the distance check of every direct packet, and the suspicions it raises (a compiled
-        kernel equal bit for bit to :meth:`_new_suspicions_numpy`, unless ``SWARM_ENV_COMPILED=0``)."""
-        if compiled.ENABLED:
-            cfg = self.config
-            new = _new_suspicions_compiled(
-                self._verdicts, self.n_robots, packets.rx, packets.tx, packets.d_signal, packets.sent_gps, gps, t,
-                cfg.tolerance, cfg.contrast, cfg.suspicion_streak, self.suspicion_memory,
-            )
-        else:
-            new = self._new_suspicions_numpy(t, gps, packets)
+    def _check_packets(self, t: int, gps: np.ndarray, packets: Packets) -> tuple[np.ndarray, np.ndarray]:
+        """Steps 1 and 5 over this step's direct packets: the distance check of each, which returns the
+        packets whose pair became suspicious, and the silence record, which returns the robots last heard
+        close ``silence`` steps ago. One compiled call does both (equal bit for bit to
+        :meth:`_new_suspicions_numpy` and :meth:`_fallen_silent_numpy`, unless ``SWARM_ENV_COMPILED=0``);
+        it fills buffers kept from step to step, so the two arrays are only valid until the next step."""
+        if not compiled.ENABLED:
+            return self._new_suspicions_numpy(t, gps, packets), self._fallen_silent_numpy(t, packets)
+        if len(self._new) < len(packets.rx):
+            self._new = np.empty(2 * len(packets.rx), dtype=np.int64)
+        cfg = self.config
+        n_new, n_silent = _check_packets_compiled(
+            self._verdicts, self.n_robots, packets.rx, packets.tx, packets.d_signal, packets.sent_gps, gps, t,
+            cfg.tolerance, cfg.contrast, cfg.suspicion_streak, self.suspicion_memory, self.silence,
+            self.silence_range, self.heard_step, self.heard_close_step, self.last_listener, self.announced,
+            self._new, self._silent,
+        )
+        return self._new[:n_new], self._silent[:n_silent]
+
+    def _suspicions(self, time: float, packets: Packets, new: np.ndarray) -> list[Event]:
+        """Step 1's events: a suspicion for each packet whose pair the distance check made suspicious."""
         if not len(new):
             return []
         rx, tx = packets.rx, packets.tx
@@ -401,21 +417,25 @@ class ExogenousDetector:
         self._filled += 1
         if self._filled % MOTION_EVERY:
             return []
-        self._fold_block(self._block)
-        if self._filled <= self.window:
-            return []
+        judged = self._filled > self.window
         newest = (self._filled - 1) % self._history_length
         oldest = (self._filled - 1 - self.window) % self._history_length
         if compiled.ENABLED:
-            delta, moved, predicted, course = _window_compiled(self._history, newest, oldest)
+            self._fold_and_window(newest, oldest, judged)
+            if not judged:
+                return []
+            delta, moved, predicted, course = self._delta, self._moved, self._predicted, self._course
         else:
+            self._fold_block(self._block)
+            if not judged:
+                return []
             delta = self._history[newest] - self._history[oldest]
             moved = delta[_GPS_X] + 1j * delta[_GPS_Y]
             predicted = delta[_PREDICTED_X] + 1j * delta[_PREDICTED_Y]
             course = moved * np.conj(predicted)
         off_course = np.abs(np.angle(course)) > self.config.heading_tolerance
         if compiled.ENABLED and _ABS_MATCHES:
-            failing = np.empty(self.n_robots, dtype=bool)
+            failing = self._failing
             cfg = self.config
             if not _judge_compiled(
                 delta, moved, predicted, off_course, packets.tx, self.pairs[:, 1], self.announced,
@@ -477,19 +497,24 @@ class ExogenousDetector:
         The first block's row 0 is zeros: the increments of the very first
         step are never inside a judged window.
         """
-        compass = block[:, :, HEADING]
         start = (self._filled - MOTION_EVERY) % self._history_length
         rows = self._history[start : start + MOTION_EVERY]
-        if compiled.ENABLED:
-            _fold_compiled(
-                block, np.cos(compass[1:]), np.sin(compass[1:]), self._totals, rows, self.max_speed / self.axle,
-                0.5 * self.max_speed * self.dt, self.dt, 2.0 * self._angular_acceleration, self._max_turn,
-                self.config.obstacle_ir,
-            )
-        else:
-            rows[:] = self._fold_numpy(block)
+        rows[:] = self._fold_numpy(block)
         self._totals = rows[-1].copy()
         block[0] = block[-1]
+
+    def _fold_and_window(self, newest: int, oldest: int, judged: bool) -> None:
+        """:meth:`_fold_block` and, when ``judged``, the window between history rows ``newest`` and
+        ``oldest``, in one compiled call that fills the window buffers (``_delta``, ``_moved``,
+        ``_predicted``, ``_course``) in place. The block's compass readings go through numpy's ``cos``
+        and ``sin`` first (see the module's note)."""
+        compass = self._block[1:, :, HEADING]
+        _fold_and_window_compiled(
+            self._block, np.cos(compass), np.sin(compass), self._totals, self._history,
+            (self._filled - MOTION_EVERY) % self._history_length, newest, oldest, judged,
+            self.max_speed / self.axle, 0.5 * self.max_speed * self.dt, self.dt, 2.0 * self._angular_acceleration,
+            self._max_turn, self.config.obstacle_ir, self._delta, self._moved, self._predicted, self._course,
+        )
 
     def _fold_numpy(self, block: np.ndarray) -> np.ndarray:
         """The history rows of one block, (MOTION_EVERY, len(_TOTALS), N): the numpy reference of
@@ -513,22 +538,15 @@ class ExogenousDetector:
         totals[:, _GPS_X:] = block[1:, :, GPS].transpose(0, 2, 1)
         return totals
 
-    def _check_silence(
-        self, t: int, time: float, inbox: Any, packets: Packets, powered: np.ndarray
-    ) -> list[Event]:
+    def _silence(self, time: float, inbox: Any, silent: np.ndarray, powered: np.ndarray) -> list[Event]:
         """Step 5: robots that fell silent while too close to their last listener to have left its range.
 
-        Only a listener still listening (powered, not itself announced, its inbox not full) can tell.
+        Only a listener still listening (powered, not itself announced, its inbox not full) can tell. The
+        silence record ran before the motion checks, so the robots those announced are left out here.
         """
-        if compiled.ENABLED:
-            silent = _fallen_silent_compiled(
-                t, self.silence, packets.tx, packets.rx, packets.d_signal, self.silence_range,
-                self.heard_step, self.heard_close_step, self.last_listener, self.announced,
-            )
-        else:
-            silent = self._fallen_silent_numpy(t, packets)
         if not len(silent):
             return []
+        silent = silent[~self.announced[silent]]
         listener = self.last_listener[silent]
         listening = ~self.announced[listener] & powered[listener] & ~inbox.valid[listener].all(axis=1)
         events: list[Event] = []
@@ -550,7 +568,7 @@ class ExogenousDetector:
 
 
 @numba.njit(cache=True)
-def _new_suspicions_compiled(
+def _new_suspicions_into(
     verdicts: np.ndarray,
     n_robots: int,
     rx: np.ndarray,
@@ -563,10 +581,11 @@ def _new_suspicions_compiled(
     contrast: float,
     suspicion_streak: int,
     suspicion_memory: int,
-) -> np.ndarray:
+    new: np.ndarray,
+) -> int:
     """``ExogenousDetector._new_suspicions_numpy`` as one loop over packets (each pair appears at most
-    once a step, so updating in place matches numpy's gather, update and scatter)."""
-    new = np.empty(rx.shape[0], dtype=np.int64)
+    once a step, so updating in place matches numpy's gather, update and scatter); the packets whose
+    pair became suspicious go to the front of ``new``, and their count is returned."""
     found = 0
     spread = 1.0 - contrast
     for p in range(rx.shape[0]):
@@ -588,11 +607,11 @@ def _new_suspicions_compiled(
         if raised and not was:
             new[found] = p
             found += 1
-    return new[:found]
+    return found
 
 
 @numba.njit(cache=True)
-def _fallen_silent_compiled(
+def _fallen_silent_into(
     t: int,
     silence: int,
     tx: np.ndarray,
@@ -603,22 +622,58 @@ def _fallen_silent_compiled(
     heard_close_step: np.ndarray,
     last_listener: np.ndarray,
     announced: np.ndarray,
-) -> np.ndarray:
+    silent: np.ndarray,
+) -> int:
     """``ExogenousDetector._fallen_silent_numpy`` as loops over packets and robots (in packet order, so
-    a sender heard by several listeners keeps the last, as numpy's scatter does)."""
+    a sender heard by several listeners keeps the last, as numpy's scatter does); the silent robots go
+    to the front of ``silent``, and their count is returned."""
     for p in range(tx.shape[0]):
         heard_step[tx[p]] = t
     for p in range(tx.shape[0]):
         if d_signal[p] <= silence_range:
             heard_close_step[tx[p]] = t
             last_listener[tx[p]] = rx[p]
-    silent = np.empty(heard_step.shape[0], dtype=np.int64)
     found = 0
     for robot in range(heard_step.shape[0]):
         if heard_step[robot] == t - silence and heard_close_step[robot] == heard_step[robot] and not announced[robot]:
             silent[found] = robot
             found += 1
-    return silent[:found]
+    return found
+
+
+@numba.njit(cache=True)
+def _check_packets_compiled(
+    verdicts: np.ndarray,
+    n_robots: int,
+    rx: np.ndarray,
+    tx: np.ndarray,
+    d_signal: np.ndarray,
+    sent_gps: np.ndarray,
+    gps: np.ndarray,
+    t: int,
+    tolerance: float,
+    contrast: float,
+    suspicion_streak: int,
+    suspicion_memory: int,
+    silence: int,
+    silence_range: float,
+    heard_step: np.ndarray,
+    heard_close_step: np.ndarray,
+    last_listener: np.ndarray,
+    announced: np.ndarray,
+    new: np.ndarray,
+    silent: np.ndarray,
+) -> tuple[int, int]:
+    """:meth:`ExogenousDetector._check_packets`: the distance check, then the silence record, each
+    filling its buffer; returns the two counts."""
+    found = _new_suspicions_into(
+        verdicts, n_robots, rx, tx, d_signal, sent_gps, gps, t, tolerance, contrast, suspicion_streak,
+        suspicion_memory, new,
+    )
+    quiet = _fallen_silent_into(
+        t, silence, tx, rx, d_signal, silence_range, heard_step, heard_close_step, last_listener, announced, silent
+    )
+    return found, quiet
 
 
 _ABS_MATCHES = compiled.ABS_FORM != "other"
@@ -679,24 +734,63 @@ def _as_complex(x: float, y: float) -> complex:
 
 
 @numba.njit(cache=True)
-def _window_compiled(
-    history: np.ndarray, newest: int, oldest: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _window_into(
+    history: np.ndarray,
+    newest: int,
+    oldest: int,
+    delta: np.ndarray,
+    moved: np.ndarray,
+    predicted: np.ndarray,
+    course: np.ndarray,
+) -> None:
     """The motion checks' window as ``ExogenousDetector._check_motion`` computes it in numpy: the totals'
-    difference between two history rows, the GPS and predicted displacements as complex numbers, and
-    the first times the second's conjugate (whose angle says how far off course the robot went)."""
+    difference ``delta`` between two history rows, the GPS and predicted displacements as complex
+    numbers, and the first times the second's conjugate (whose angle says how far off course the robot
+    went), each written into the array given for it."""
     rows, n = history.shape[1], history.shape[2]
-    delta = np.empty((rows, n))
     for row in range(rows):
         for robot in range(n):
             delta[row, robot] = history[newest, row, robot] - history[oldest, row, robot]
-    moved, predicted = np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128)
-    course = np.empty(n, dtype=np.complex128)
     for robot in range(n):
         moved[robot] = _as_complex(delta[_GPS_X, robot], delta[_GPS_Y, robot])
         predicted[robot] = _as_complex(delta[_PREDICTED_X, robot], delta[_PREDICTED_Y, robot])
         course[robot] = compiled.cmul(moved[robot], predicted[robot].conjugate())
-    return delta, moved, predicted, course
+
+
+@numba.njit(cache=True)
+def _fold_and_window_compiled(
+    block: np.ndarray,
+    cos_heading: np.ndarray,
+    sin_heading: np.ndarray,
+    totals: np.ndarray,
+    history: np.ndarray,
+    start: int,
+    newest: int,
+    oldest: int,
+    judged: bool,
+    rate_per_command: float,
+    step_per_command: float,
+    dt: float,
+    twice_acceleration: float,
+    max_turn: float,
+    obstacle_ir: float,
+    delta: np.ndarray,
+    moved: np.ndarray,
+    predicted: np.ndarray,
+    course: np.ndarray,
+) -> None:
+    """``ExogenousDetector._fold_block`` (the history rows from ``start``, the running totals carried
+    over from the last of them, and the block's last row moved to its first) and, when ``judged``,
+    :func:`_window_into`."""
+    rows = history[start : start + block.shape[0] - 1]
+    _fold_compiled(
+        block, cos_heading, sin_heading, totals, rows, rate_per_command, step_per_command, dt, twice_acceleration,
+        max_turn, obstacle_ir,
+    )
+    totals[:, :] = rows[-1]
+    block[0] = block[-1]
+    if judged:
+        _window_into(history, newest, oldest, delta, moved, predicted, course)
 
 
 @numba.njit(cache=True)

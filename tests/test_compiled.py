@@ -341,7 +341,7 @@ def test_one_call_sensing_equals_the_devices_read_one_by_one(noise):
 
 def test_the_compiled_motion_window_equals_the_numpy_reference():
     """Random totals with exact and signed zeros: the same difference rows and complex values, bit for bit."""
-    from swarm_env.diagnosis import _GPS_X, _GPS_Y, _PREDICTED_X, _PREDICTED_Y, _TOTALS, _window_compiled
+    from swarm_env.diagnosis import _GPS_X, _GPS_Y, _PREDICTED_X, _PREDICTED_Y, _TOTALS, _window_into
 
     rng = np.random.default_rng(8)
     history = rng.normal(0.0, 1.0, (12, len(_TOTALS), 500))
@@ -353,7 +353,8 @@ def test_the_compiled_motion_window_equals_the_numpy_reference():
         moved = delta[_GPS_X] + 1j * delta[_GPS_Y]
         predicted = delta[_PREDICTED_X] + 1j * delta[_PREDICTED_Y]
         reference = (delta, moved, predicted, moved * np.conj(predicted))
-        got = _window_compiled(history, newest, oldest)
+        got = (np.full_like(delta, np.nan), *(np.full_like(moved, np.nan) for _ in range(3)))
+        _window_into(history, newest, oldest, *got)
         for a, b in zip(got, reference, strict=True):
             assert a.tobytes() == b.tobytes()
 
