@@ -219,11 +219,14 @@ class Radio:
         header, body = self._header, self._body
         relayed = self._relayed_in_flight
         self.inbox.relayed_any = relayed
-        if not relayed and compiled.ENABLED:
+        if compiled.ENABLED:
             inbox = self.inbox
-            header, body, slot, d_signal = _deliver_direct_compiled(
-                header, body, radio_on, self.config.inbox_capacity, self.config.reference_strength,
-                self.dropped, self.delivered, self.last_seen, inbox.valid, inbox.header, inbox.body, inbox.d_signal,
+            if relayed:
+                header, body = _fresh_newest_unique_compiled(header, body, radio_on, self.last_seen)
+            header, body, slot, d_signal = _deliver_compiled(
+                header, body, radio_on, relayed, self.config.inbox_capacity, self.config.reference_strength,
+                self.dropped, self.delivered, self.relayed, self.last_seen, inbox.valid, inbox.header, inbox.body,
+                inbox.d_signal,
             )
             inbox.keep_rows(header, body, slot, d_signal)
             return header, body
@@ -309,6 +312,12 @@ class Radio:
         rng: np.random.Generator,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Relays rebroadcast what they just accepted, one hop more."""
+        if compiled.ENABLED:
+            out_header, out_body = _relay_compiled(
+                header, body, self.relay, self.config.hop_limit, self.sent, near.src, near.dst, near.dist, radio_on,
+                self.n_robots, self.config.range, self.config.reference_strength,
+            )
+            return self._through_the_air(out_header, out_body, rng)
         rx = header[:, RX]
         again = self.relay[rx] & (header[:, HOPS] < self.config.hop_limit)
         header, body = header[again], body[again]
@@ -341,23 +350,28 @@ class Radio:
 
 
 @numba.njit(cache=True)
-def _deliver_direct_compiled(
+def _deliver_compiled(
     header: np.ndarray,
     body: np.ndarray,
     radio_on: np.ndarray,
+    relayed: bool,
     capacity: int,
     reference_strength: float,
     dropped: np.ndarray,
     delivered: np.ndarray,
+    relayed_count: np.ndarray,
     last_seen: np.ndarray,
     valid: np.ndarray,
     inbox_header: np.ndarray,
     inbox_body: np.ndarray,
     inbox_d_signal: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``Radio._deliver`` and ``Inbox.fill`` for a batch without relayed copies (grouped by receiver),
-    as two loops over packets: the counters, ``last_seen`` and the inbox arrays are updated in place,
-    and the accepted rows are returned with their slots and signal distances."""
+    """``Radio._deliver`` and ``Inbox.fill`` for a batch grouped by receiver (without relayed copies, or
+    after :func:`_fresh_newest_unique_compiled`), as two loops over packets: the counters, ``last_seen``
+    and the inbox arrays are updated in place, and the accepted rows are returned with their slots and
+    signal distances. With ``relayed``, ``last_seen`` keeps the newest sequence number of each origin
+    (numpy's ``maximum.at``) and the copies that came through a relay are counted in ``relayed_count``;
+    without, every accepted packet is from its origin's last step, so plain assignment does."""
     n_packets, n_robots = header.shape[0], radio_on.shape[0]
     filled = np.zeros(n_robots, dtype=np.int64)
     slot = np.full(n_packets, -1, dtype=np.int64)
@@ -383,17 +397,136 @@ def _deliver_direct_compiled(
         s = slot[p]
         if s < 0:
             continue
-        receiver = header[p, RX]
+        receiver, origin = header[p, RX], header[p, ORIGIN]
         for c in range(header.shape[1]):
             out_header[q, c] = inbox_header[receiver, s, c] = header[p, c]
         for c in range(body.shape[1]):
             out_body[q, c] = inbox_body[receiver, s, c] = body[p, c]
-        last_seen[receiver, header[p, ORIGIN]] = header[p, SEQ]
+        if relayed:
+            last_seen[receiver, origin] = max(last_seen[receiver, origin], header[p, SEQ])
+            relayed_count[receiver] += header[p, HOPS] > 0
+        else:
+            last_seen[receiver, origin] = header[p, SEQ]
         out_slot[q] = s
         d_signal[q] = inbox_d_signal[receiver, s] = np.sqrt(reference_strength / body[p, STRENGTH])
         valid[receiver, s] = True
         q += 1
     return out_header, out_body, out_slot, d_signal
+
+
+@numba.njit(cache=True)
+def _stable_order(keys: np.ndarray) -> np.ndarray:
+    """``np.lexsort(keys)``: the stable order by the last row of ``keys``, then the one before, and so on,
+    as stable sorts from the first row (least significant) on."""
+    order = np.arange(keys.shape[1])
+    for row in range(keys.shape[0]):
+        order = order[np.argsort(keys[row][order], kind="mergesort")]
+    return order
+
+
+@numba.njit(inline="always")
+def _same_packet(header: np.ndarray, p: int, q: int) -> bool:
+    """Whether rows ``p`` and ``q`` are copies of one packet to one receiver (receiver, origin and seq)."""
+    return (
+        header[p, RX] == header[q, RX] and header[p, ORIGIN] == header[q, ORIGIN] and header[p, SEQ] == header[q, SEQ]
+    )
+
+
+@numba.njit(cache=True)
+def _fresh_newest_unique_compiled(
+    header: np.ndarray, body: np.ndarray, radio_on: np.ndarray, last_seen: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``Radio._deliver``'s filter of a batch with relayed copies, then ``Radio._newest_unique``: the copies
+    to a listening robot, not of its own packets, newer than what it accepted last from their origin; of
+    those, one copy (fewest hops, the first of equals) per (receiver, origin, seq), grouped by receiver,
+    newest first, then by fewest hops and by origin."""
+    n = header.shape[0]
+    fresh = np.empty(n, dtype=np.bool_)
+    for p in range(n):
+        rx, origin = header[p, RX], header[p, ORIGIN]
+        fresh[p] = radio_on[rx] and origin != rx and header[p, SEQ] > last_seen[rx, origin]
+    rows = np.flatnonzero(fresh)
+    keys = np.empty((4, rows.shape[0]), dtype=np.int64)
+    for k in range(rows.shape[0]):
+        p = rows[k]
+        keys[0, k], keys[1, k] = header[p, HOPS], -header[p, SEQ]
+        keys[2, k], keys[3, k] = header[p, ORIGIN], header[p, RX]
+    order = rows[_stable_order(keys)]
+    unique = np.empty(order.shape[0], dtype=np.int64)
+    m = 0
+    for k in range(order.shape[0]):
+        p = order[k]
+        if m and _same_packet(header, p, unique[m - 1]):
+            continue
+        unique[m] = p
+        m += 1
+    unique = unique[:m]
+    keys = np.empty((4, m), dtype=np.int64)
+    for k in range(m):
+        p = unique[k]
+        keys[0, k], keys[1, k] = header[p, ORIGIN], header[p, HOPS]
+        keys[2, k], keys[3, k] = -header[p, SEQ], header[p, RX]
+    kept = unique[_stable_order(keys)]
+    out_header = np.empty((m, header.shape[1]), dtype=header.dtype)
+    out_body = np.empty((m, body.shape[1]))
+    for k in range(m):
+        out_header[k] = header[kept[k]]
+        out_body[k] = body[kept[k]]
+    return out_header, out_body
+
+
+@numba.njit(cache=True)
+def _relay_compiled(
+    header: np.ndarray,
+    body: np.ndarray,
+    relay: np.ndarray,
+    hop_limit: int,
+    sent: np.ndarray,
+    src: np.ndarray,
+    dst: np.ndarray,
+    dist: np.ndarray,
+    radio_on: np.ndarray,
+    n_robots: int,
+    radio_range: float,
+    reference_strength: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``Radio._relay`` before the air: each packet a relay just accepted with hops to spare goes out once
+    per link from it (the pairs within range between two robots with their radio on, in pair order, so
+    grouped by relay), one hop more and with the link's noiseless strength; ``sent`` counts each packet
+    a relay rebroadcasts."""
+    n_pairs = src.shape[0]
+    first = np.zeros(n_robots + 1, dtype=np.int64)
+    links = np.empty(n_pairs, dtype=np.int64)
+    n_links = 0
+    for p in range(n_pairs):
+        a, b = src[p], dst[p]
+        if a < n_robots and b < n_robots and dist[p] <= radio_range and radio_on[a] and radio_on[b]:
+            links[n_links] = p
+            n_links += 1
+            first[a + 1] += 1
+    for robot in range(n_robots):
+        first[robot + 1] += first[robot]
+    total = 0
+    for q in range(header.shape[0]):
+        relay_robot = header[q, RX]
+        if relay[relay_robot] and header[q, HOPS] < hop_limit:
+            sent[relay_robot] += 1
+            total += first[relay_robot + 1] - first[relay_robot]
+    out_header = np.empty((total, header.shape[1]), dtype=header.dtype)
+    out_body = np.empty((total, body.shape[1]))
+    k = 0
+    for q in range(header.shape[0]):
+        relay_robot = header[q, RX]
+        if not (relay[relay_robot] and header[q, HOPS] < hop_limit):
+            continue
+        for j in range(first[relay_robot], first[relay_robot + 1]):
+            p = links[j]
+            out_header[k] = header[q]
+            out_header[k, TX], out_header[k, RX], out_header[k, HOPS] = src[p], dst[p], header[q, HOPS] + 1
+            out_body[k] = body[q]
+            out_body[k, STRENGTH] = reference_strength / dist[p] ** 2
+            k += 1
+    return out_header, out_body
 
 
 @numba.njit(cache=True)

@@ -633,20 +633,23 @@ def _radio_trace(config, steps: int) -> list[np.ndarray]:
         inbox = sim.radio.inbox
         out += [inbox.valid.copy(), inbox.header.copy(), inbox.body.copy(), inbox.d_signal.copy(),
                 inbox.packet_header, inbox.packet_slot, inbox.packet_d_signal, sim.radio.dropped.copy(),
-                sim.radio.delivered.copy(), sim.radio.last_seen.copy(), sim.radio.sent.copy()]
+                sim.radio.delivered.copy(), sim.radio.last_seen.copy(), sim.radio.sent.copy(),
+                sim.radio.relayed.copy()]
     return out
 
 
-def test_the_compiled_broadcast_and_delivery_fill_inboxes_as_the_numpy_reference_does(monkeypatch):
+@pytest.mark.parametrize("relays", [(), tuple(range(0, 30, 3))])
+def test_the_compiled_broadcast_relay_and_delivery_fill_inboxes_as_the_numpy_reference_does(monkeypatch, relays):
     """A crowded swarm with a 3-packet inbox (so packets are dropped), loss, and robots that stop
-    listening, or only stop sending, half-way."""
-    config = swarm_env.scenario_config(
-        "Wander-v0", n_robots=30, starts=None, radio={"inbox_capacity": 3, "loss": 0.1, "strength_noise": 0.1}
-    )
+    listening, or only stop sending, half-way; with relays, up to two hops, so that copies of one
+    packet reach a robot by several paths and at several ages."""
+    radio_config = {"inbox_capacity": 3, "loss": 0.1, "strength_noise": 0.1, "relays": relays, "hop_limit": 2}
+    config = swarm_env.scenario_config("Wander-v0", n_robots=30, starts=None, radio=radio_config)
     fast = _radio_trace(config, 40)
     monkeypatch.setattr(compiled, "ENABLED", False)
     reference = _radio_trace(config, 40)
-    assert reference[-3].sum() > 0, "packets were dropped"
+    assert reference[-4].sum() > 0, "packets were dropped"
+    assert (reference[-1].sum() > 0) == bool(relays), "relayed copies were accepted"
     assert all(np.array_equal(a, b) for a, b in zip(fast, reference, strict=True))
 
 
