@@ -136,22 +136,33 @@ class Packets(NamedTuple):
 
 @numba.njit(cache=True)
 def _direct_compiled(
-    header: np.ndarray, body: np.ndarray, slot: np.ndarray, d_signal: np.ndarray, announced: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    header: np.ndarray,
+    body: np.ndarray,
+    slot: np.ndarray,
+    d_signal: np.ndarray,
+    announced: np.ndarray,
+    rx: np.ndarray,
+    kept_slot: np.ndarray,
+    tx: np.ndarray,
+    kept_d_signal: np.ndarray,
+    sent_gps: np.ndarray,
+) -> int:
     """:meth:`ExogenousDetector._direct_packets`' filter as one pass over the packets, keeping their
-    order: the direct packets neither from nor to an announced robot, as :class:`Packets`' fields."""
-    m = 0
-    for p in range(header.shape[0]):
-        m += header[p, HOPS] == 0 and not announced[header[p, ORIGIN]] and not announced[header[p, RX]]
-    rx, kept_slot, tx = np.empty(m, dtype=np.int64), np.empty(m, dtype=slot.dtype), np.empty(m, dtype=np.int64)
-    kept_d_signal, sent_gps = np.empty(m), np.empty((m, 2))
+    order: the direct packets neither from nor to an announced robot, written to the front of the
+    buffers for :class:`Packets`' fields (as long as ``header`` at least); returns how many there are."""
     q = 0
     for p in range(header.shape[0]):
         if header[p, HOPS] == 0 and not announced[header[p, ORIGIN]] and not announced[header[p, RX]]:
             rx[q], kept_slot[q], tx[q], kept_d_signal[q] = header[p, RX], slot[p], header[p, ORIGIN], d_signal[p]
             sent_gps[q, 0], sent_gps[q, 1] = body[p, 1 + GPS.start], body[p, 2 + GPS.start]
             q += 1
-    return rx, kept_slot, tx, kept_d_signal, sent_gps
+    return q
+
+
+def _direct_buffers(size: int) -> tuple[np.ndarray, ...]:
+    """Buffers for :func:`_direct_compiled`: receiver, slot, sender, signal distance, sent position."""
+    ints = (np.empty(size, dtype=np.int64) for _ in range(3))
+    return (*ints, np.empty(size), np.empty((size, 2)))
 
 
 class Detector(Protocol):
@@ -206,6 +217,7 @@ class ExogenousDetector:
         self.heard_close_step = np.full(n, _NEVER, dtype=np.int64)
         self.last_listener = np.full(n, -1, dtype=np.intp)
         self._new = np.empty(0, dtype=np.int64)
+        self._direct = _direct_buffers(0)
         self._silent = np.empty(n, dtype=np.int64)
         self._block: np.ndarray | None = None
         self._totals = np.zeros((len(_TOTALS), n))
@@ -238,12 +250,17 @@ class ExogenousDetector:
         return events
 
     def _direct_packets(self, inbox: Any) -> Packets:
-        """The packets received straight from their origin (not relayed), none to or from an announced robot."""
+        """The packets received straight from their origin (not relayed), none to or from an announced robot
+        (the compiled filter's fields are views of buffers kept from step to step, valid for this step)."""
         header, body = inbox.packet_header, inbox.packet_body
         slot, d_signal = inbox.packet_slot, inbox.packet_d_signal
         announced = np.count_nonzero(self.announced)
         if compiled.ENABLED and (inbox.relayed_any or announced):
-            return Packets(*_direct_compiled(header, body, slot, d_signal, self.announced))
+            if len(self._direct[0]) < len(header):
+                self._direct = _direct_buffers(2 * len(header))
+            rx, kept_slot, tx, kept_d_signal, sent_gps = self._direct
+            m = _direct_compiled(header, body, slot, d_signal, self.announced, *self._direct)
+            return Packets(rx[:m], kept_slot[:m], tx[:m], kept_d_signal[:m], sent_gps[:m])
         rx, origin = header[:, RX], header[:, ORIGIN]
         if inbox.relayed_any or announced:
             direct = header[:, HOPS] == 0

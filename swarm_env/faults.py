@@ -244,6 +244,8 @@ class FaultInjector:
 
     def freeze(self, gps: np.ndarray, compass: np.ndarray, starting: np.ndarray) -> None:
         """Remember the readings that frozen and stuck devices keep from their onset."""
+        if not len(starting):
+            return
         for row in starting:
             self.frozen_gps[row] = gps[self.robot[row]]
             self.frozen_compass[row] = compass[self.robot[row]]
@@ -285,7 +287,8 @@ class FaultInjector:
                 scale = self.magnitude[rows] * ((time - self.onset[rows]) if mode == "drift" else 1.0)
                 gps[self.robot[rows]] += _xy(scale * self.direction[rows])
         rows = self._rows("gps", "freeze")
-        gps[self.robot[rows]] = self.frozen_gps[rows]
+        if len(rows):
+            gps[self.robot[rows]] = self.frozen_gps[rows]
         return gps
 
     def compass(self, compass: np.ndarray) -> np.ndarray:

@@ -34,6 +34,7 @@ from swarm_env.robot import actuators, battery, camera, epuck, ground, navigatio
 from swarm_env.tasks import make_task
 
 _PLACEMENT_TRIES = 10_000
+_NO_ROBOTS = np.zeros(0, dtype=np.intp)
 
 
 def _check_payload(payload: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
@@ -289,7 +290,8 @@ class Simulator:
         if self.detector is None:
             return
         announced = self.detector.announced
-        events = self._recover(np.flatnonzero(announced & ~self.recovered)) if np.count_nonzero(announced) else []
+        pending = np.flatnonzero(announced & ~self.recovered) if np.count_nonzero(announced) else _NO_ROBOTS
+        events = self._recover(pending) if len(pending) else []
         events += self.detector.step(self, self._content)
         self.step_events = events
         self.events += events
@@ -297,7 +299,7 @@ class Simulator:
     def _recover(self, pending: np.ndarray) -> list[Event]:
         """Act on earlier announcements: a faulty robot stops once it hears the swarm after its announcement."""
         detector = self.detector
-        if not len(pending) or self.recovery == "none":
+        if self.recovery == "none":
             self.recovered[pending] = True
             return []
         inbox = self.radio.inbox
