@@ -14,7 +14,9 @@ load on a shared machine drifts over seconds (step times here have varied
 twofold between runs a minute apart), and two runs in the same round see
 much the same load. Also printed: the real-time factor at 12 robots, the
 real-time factor of a 10-robot foraging and a 12-robot transport run
-driven by the thesis controllers, what pymunk's step costs for the same
+driven by the thesis controllers (and of the transport with 4 GPS faults
+shut down and with 6 relay bridges, ``bench/fingerprint.py``'s cases, once
+every fault has begun), what pymunk's step costs for the same
 bodies as bare circles against ours with the drive joints (and so the most
 robot-steps/s our physics allows, with nothing else in the step), what the
 exogenous detector adds to the
@@ -43,6 +45,8 @@ from swarm_env.simulator import Simulator
 
 AREA_PER_ROBOT = 1.5**2 / 10
 REPEATS = 15
+FAULTS_BEGUN_BY = 60.0
+"""Simulated seconds by which every fault of the timed fault cases has begun (``bench/fingerprint.py``)."""
 MAX_TIME = 24 * 3600.0
 """Simulated seconds before truncation, far beyond what a benchmark steps: at 600 s (the default) the
 12-robot comparison's last rounds ran with every PettingZoo agent truncated, so its dicts went unbuilt."""
@@ -172,17 +176,19 @@ def drive_joint_cost(n_robots: int, repeats: int) -> tuple[float, float, float]:
     return without, with_joints, ratio
 
 
-def controller_rtf(scenario_id: str, n_robots: int, steps: int, repeats: int) -> tuple[float, float]:
-    """Median real-time factor of a scenario run with its thesis controller: (sim + controller, sim alone)."""
-    import swarm_env
+def controller_rtf(config: ScenarioConfig, seed: int, steps: int, repeats: int, warmup: int = 0) -> tuple[float, float]:
+    """Median real-time factor of a scenario run with its thesis controller, over ``repeats`` rounds of
+    ``steps`` steps after ``warmup`` untimed ones: (sim + controller, sim alone)."""
     from agents.base import Knowledge
     from train.episode import controller_for
 
-    config = swarm_env.scenario_config(scenario_id, n_robots=n_robots)
     sim = Simulator(config)
-    obs = sim.reset(0)
+    obs = sim.reset(seed)
     controller = controller_for(config.task)
     controller.reset(Knowledge.from_config(config), sim.rng)
+    for _ in range(warmup):
+        command = controller.act(obs, sim.radio.inbox)
+        obs, _, _, _ = sim.step(command.wheels, command.payload)
     times, sim_times = [], []
     for _ in range(repeats):
         sim_time = 0.0
@@ -195,6 +201,18 @@ def controller_rtf(scenario_id: str, n_robots: int, steps: int, repeats: int) ->
         times.append((time.perf_counter() - start) / steps)
         sim_times.append(sim_time / steps)
     return config.dt / statistics.median(times), config.dt / statistics.median(sim_times)
+
+
+def fault_case_rtf(case: str, steps: int, repeats: int) -> tuple[float, float]:
+    """:func:`controller_rtf` of one of ``bench/fingerprint.py``'s fault cases, timed once every fault has
+    begun (the onsets are uniform in the first 60 s)."""
+    from fingerprint import CASES
+
+    from swarm_env.registry import scenario_config
+
+    scenario_id, n_robots, seed, _, overrides = CASES[case]
+    config = scenario_config(scenario_id, n_robots=n_robots, **overrides)
+    return controller_rtf(config, seed, steps, repeats, warmup=round(FAULTS_BEGUN_BY / config.dt))
 
 
 def compiled_saving(n_robots: int, repeats: int) -> tuple[float, float, float]:
@@ -292,9 +310,15 @@ def main() -> None:
         reference, kernels, ratio = compiled_saving(n, args.repeats)
         print(f"  {n:>5} robots: {reference * 1e6:.0f} us / {kernels * 1e6:.0f} us, median round {ratio:.2f}x")
     print("real-time factor with the thesis controllers, one core (controller + simulator; simulator alone):")
+    import swarm_env
+
     for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
-        total, alone = controller_rtf(scenario_id, n, steps=500, repeats=args.repeats)
+        config = swarm_env.scenario_config(scenario_id, n_robots=n)
+        total, alone = controller_rtf(config, 0, steps=500, repeats=args.repeats)
         print(f"  {scenario_id} {n} robots: {total:.0f}x ({alone:.0f}x)")
+    for case, label in (("transport12_shutdown", "4 GPS faults shut down"), ("transport12_bridge", "6 relay bridges")):
+        total, alone = fault_case_rtf(case, steps=200, repeats=args.repeats)
+        print(f"  Transport-v0 12 robots, {label}: {total:.0f}x ({alone:.0f}x)")
     print("thesis controllers: control step with the controller's numpy step / with its kernels")
     for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
         reference, kernels, ratio = controller_saving(scenario_id, n, args.repeats)

@@ -79,3 +79,12 @@ def test_the_controller_comparison_runs_both_steps_and_restores_the_switch(monke
     assert before == compiled.ENABLED
     assert calls == {"numpy": 250, "kernels": 450}
     assert min(reference, kernels, ratio) > 0
+
+
+def test_the_fault_cases_are_timed_after_every_onset():
+    """``make bench`` times the fault cases once every fault has begun: each onset is due by then."""
+    for case in ("transport12_shutdown", "transport12_bridge"):
+        faults = fingerprint.CASES[case][4]["faults"]
+        assert all(f["onset"] in ("fixed", "uniform") and f["onset_time"] <= bench_step.FAULTS_BEGUN_BY for f in faults)
+    total, alone = bench_step.fault_case_rtf("transport12_bridge", steps=3, repeats=1)
+    assert 0.0 < total < alone
