@@ -31,9 +31,12 @@ sequence number, hops) and floats (strength, then the content). Everything
 is vectorised over packet copies; the candidate pairs come from the step's
 single pair query (:class:`~swarm_env.neighbours.Neighbours`). Without
 relays no duplicate can arise and the copies are generated already grouped
-by receiver, so that common case skips the sorting and the filtering; its
-broadcast and delivery run as compiled kernels, equal bit for bit to the
-numpy code beside them (``swarm_env/compiled.py``).
+by receiver, so that common case skips the sorting and the filtering. The
+broadcast, the relays' rebroadcast and the delivery (with the filtering and
+sorting of relayed copies) run as compiled kernels, equal bit for bit to the
+numpy code beside them (``swarm_env/compiled.py``); the loss and the
+strength noise stay in numpy, whose ``exp`` rounds differently from libm's
+on some CPUs.
 """
 
 from __future__ import annotations
