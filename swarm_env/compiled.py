@@ -154,3 +154,14 @@ def _first_non_finite_compiled(values: np.ndarray) -> int:
             if not np.isfinite(values[row, column]):
                 return row * columns + column
     return -1
+
+
+@numba.njit(cache=True)
+def lexsort(keys: np.ndarray) -> np.ndarray:
+    """``np.lexsort(keys)`` for a 2-D integer ``keys``: the stable order by its last row, then the one
+    before, and so on, as one stable merge sort per row from the first (least significant) on."""
+    order = np.arange(keys.shape[1])
+    for row in range(keys.shape[0]):
+        order = order[np.argsort(keys[row][order], kind="mergesort")]
+    return order
+

@@ -289,6 +289,8 @@ class ExogenousDetector:
             self._relay_reports(t, packets)
         if not len(self.pairs):
             return []
+        if compiled.ENABLED:
+            return self._confirm_compiled(t, time, inbox, packets)
         origin = inbox.origin
         direct = np.zeros(inbox.valid.shape, dtype=bool)
         direct[packets.rx, packets.slot] = True
@@ -320,6 +322,23 @@ class ExogenousDetector:
             events += self._announce(time, accused, accuser, "radio" if forged else "gps")
         return events
 
+    def _confirm_compiled(self, t: int, time: float, inbox: Any, packets: Packets) -> list[Event]:
+        """:meth:`_confirm` after the hearsay, through :func:`_confirm_kernel`: it keeps the standing
+        pairs and finds the convicted ones; the announcements are made here, in the same order."""
+        cfg = self.config
+        self.pairs, convicted = _confirm_kernel(
+            t, self.pairs, self.announced, self._verdicts, self.n_robots, self.memory, cfg.suspicion_streak,
+            self.suspicion_memory, inbox.header, packets.rx, packets.slot, _CONFIRMATION_RULES[cfg.confirmation],
+            self.report_by, self.report_step, cfg.confirmations,
+        )
+        events: list[Event] = []
+        for accused, accuser, first_witness, forged in convicted.tolist():
+            if self.announced[accused]:
+                continue
+            events.append(Event(time, "confirmation", accused, first_witness))
+            events += self._announce(time, accused, accuser, "radio" if forged else "gps")
+        return events
+
     def _reported(self, t: int, holder: np.ndarray, subject: np.ndarray) -> np.ndarray:
         """The holders' reports of the subjects that still count: dated within ``suspicion_memory`` of the
         previous step, by an accuser the swarm has not announced."""
@@ -335,6 +354,12 @@ class ExogenousDetector:
         are read as they stood before this step, as their packets were sent. A swarm with no suspicion and
         no report costs one check here."""
         if not len(self.pairs) and not np.count_nonzero(self.rumoured):
+            return
+        if compiled.ENABLED:
+            _relay_reports_kernel(
+                t, packets.rx, packets.tx, self.pairs, self.rumoured, self.announced, self._verdicts, self.n_robots,
+                self.memory, self.config.suspicion_streak, self.suspicion_memory, self.report_by, self.report_step,
+            )
             return
         under_suspicion = self.rumoured.copy()
         under_suspicion[self.pairs[:, 1]] = True
@@ -691,6 +716,161 @@ def _check_packets_compiled(
         t, silence, tx, rx, d_signal, silence_range, heard_step, heard_close_step, last_listener, announced, silent
     )
     return found, quiet
+
+
+_CONFIRMATION_RULES = {"witness": 0, "clearing": 1, "relayed": 2}
+"""``DetectorConfig.confirmation`` as the kernels take it."""
+_CLEARING, _RELAYED = _CONFIRMATION_RULES["clearing"], _CONFIRMATION_RULES["relayed"]
+
+
+@numba.njit(inline="always")
+def _agrees_at(verdicts: np.ndarray, n: int, observer: int, subject: int, since: int, streak: int) -> bool:
+    """``ExogenousDetector._agrees`` of one pair, its checks counted fresh from step ``since`` on."""
+    row = observer * n + subject
+    return verdicts[row, _CHECKED] >= since and verdicts[row, _AGREE] >= streak
+
+
+@numba.njit(inline="always")
+def _doubts_at(verdicts: np.ndarray, n: int, observer: int, subject: int, since: int) -> bool:
+    """``ExogenousDetector._doubts`` of one pair, its disagreements counted from step ``since`` on."""
+    row = observer * n + subject
+    return verdicts[row, _SUSPECT] != 0 and verdicts[row, _DOUBTED] >= since
+
+
+@numba.njit(inline="always")
+def _reported_at(
+    report_by: np.ndarray, report_step: np.ndarray, announced: np.ndarray, holder: int, subject: int, since: int
+) -> bool:
+    """``ExogenousDetector._reported`` of one holder and subject, reports dated from step ``since`` on."""
+    reporter = report_by[holder, subject]
+    return reporter >= 0 and report_step[holder, subject] >= since and not announced[reporter]
+
+
+@numba.njit(cache=True)
+def _relay_reports_kernel(
+    t: int,
+    rx: np.ndarray,
+    tx: np.ndarray,
+    pairs: np.ndarray,
+    rumoured: np.ndarray,
+    announced: np.ndarray,
+    verdicts: np.ndarray,
+    n: int,
+    memory: int,
+    streak: int,
+    suspicion_memory: int,
+    report_by: np.ndarray,
+    report_step: np.ndarray,
+) -> None:
+    """``ExogenousDetector._relay_reports`` past its first check, as loops over the trusted packets and the
+    subjects, in numpy's order. Every table is read as it stood before the step's writes; where several
+    writes fall on one report, the one with the latest date wins, the last of equal dates (numpy's
+    ``lexsort`` then its last row per cell)."""
+    subject_of = rumoured.copy()
+    for k in range(pairs.shape[0]):
+        subject_of[pairs[k, 1]] = True
+    subjects = np.flatnonzero(subject_of & ~announced)
+    if subjects.shape[0] == 0:
+        return
+    since_check, since_doubt = t - 1 - memory, t - 1 - suspicion_memory
+    size = rx.shape[0] * subjects.shape[0]
+    cell_rx, cell_subject = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
+    keys = np.empty((2, size), dtype=np.int64)
+    by = np.empty(size, dtype=np.int64)
+    w = 0
+    for k in range(rx.shape[0]):
+        receiver, sender = rx[k], tx[k]
+        if not (_agrees_at(verdicts, n, receiver, sender, since_check, streak)
+                and _agrees_at(verdicts, n, sender, receiver, since_check, streak)):
+            continue
+        for j in range(subjects.shape[0]):
+            subject = subjects[j]
+            own = _doubts_at(verdicts, n, sender, subject, since_doubt)
+            if own:
+                accuser, dated = sender, np.int64(verdicts[sender * n + subject, _DOUBTED])
+            else:
+                offered = _reported_at(report_by, report_step, announced, sender, subject, since_doubt)
+                accuser, dated = (report_by[sender, subject] if offered else -1), report_step[sender, subject]
+            newer = (
+                accuser >= 0 and accuser != receiver and subject != receiver
+                and dated > report_step[receiver, subject]
+            )
+            revoked = report_by[receiver, subject] == sender and not own
+            if newer:
+                rumoured[subject] = True
+            if newer or revoked:
+                cell_rx[w], cell_subject[w] = receiver, subject
+                keys[0, w] = dated if newer else _NEVER
+                keys[1, w] = receiver * n + subject
+                by[w] = accuser if newer else -1
+                w += 1
+    order = compiled.lexsort(keys[:, :w])
+    for q in range(w):
+        i = order[q]
+        if q + 1 < w and keys[1, order[q + 1]] == keys[1, i]:
+            continue
+        report_by[cell_rx[i], cell_subject[i]] = by[i]
+        report_step[cell_rx[i], cell_subject[i]] = keys[0, i]
+
+
+@numba.njit(cache=True)
+def _confirm_kernel(
+    t: int,
+    pairs: np.ndarray,
+    announced: np.ndarray,
+    verdicts: np.ndarray,
+    n: int,
+    memory: int,
+    streak: int,
+    suspicion_memory: int,
+    inbox_header: np.ndarray,
+    rx: np.ndarray,
+    slot: np.ndarray,
+    rule: int,
+    report_by: np.ndarray,
+    report_step: np.ndarray,
+    confirmations: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``ExogenousDetector._confirm`` after the hearsay, as loops over the suspicion pairs and their
+    accusers' inbox slots: the pairs still standing, and for each convicted one, in order, the accused,
+    the accuser, the first confirming witness (else the reporter) and whether the accused trusts its
+    accuser (a forged position)."""
+    since_check, since_doubt = t - 1 - memory, t - 1 - suspicion_memory
+    direct = np.zeros((inbox_header.shape[0], inbox_header.shape[1]), dtype=np.bool_)
+    for p in range(rx.shape[0]):
+        direct[rx[p], slot[p]] = True
+    standing = np.empty(pairs.shape[0], dtype=np.bool_)
+    for i in range(pairs.shape[0]):
+        a, b = pairs[i, 0], pairs[i, 1]
+        standing[i] = _doubts_at(verdicts, n, a, b, since_doubt) and not announced[a] and not announced[b]
+    kept = pairs[standing]
+    convicted = np.empty((kept.shape[0], 4), dtype=np.int64)
+    m = 0
+    for i in range(kept.shape[0]):
+        a, b = kept[i, 0], kept[i, 1]
+        reporter = report_by[a, b]
+        support, first, counted_reporter = 0, -1, False
+        for c in range(inbox_header.shape[1]):
+            witness = inbox_header[a, c, ORIGIN]
+            if not direct[a, c] or witness == b:
+                continue
+            if not (_agrees_at(verdicts, n, witness, a, since_check, streak)
+                    and _agrees_at(verdicts, n, a, witness, since_check, streak)):
+                continue
+            if rule != _CLEARING and not _doubts_at(verdicts, n, witness, b, since_doubt):
+                continue
+            support += 1
+            if first < 0:
+                first = witness
+            counted_reporter = counted_reporter or witness == reporter
+        if rule == _RELAYED and not counted_reporter:
+            support += _reported_at(report_by, report_step, announced, a, b, since_doubt)
+        if support >= confirmations:
+            convicted[m, 0], convicted[m, 1] = b, a
+            convicted[m, 2] = first if first >= 0 else reporter
+            convicted[m, 3] = _agrees_at(verdicts, n, b, a, since_check, streak)
+            m += 1
+    return kept, convicted[:m]
 
 
 _ABS_MATCHES = compiled.ABS_FORM != "other"

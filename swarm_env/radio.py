@@ -417,16 +417,6 @@ def _deliver_compiled(
     return out_header, out_body, out_slot, d_signal
 
 
-@numba.njit(cache=True)
-def _stable_order(keys: np.ndarray) -> np.ndarray:
-    """``np.lexsort(keys)``: the stable order by the last row of ``keys``, then the one before, and so on,
-    as stable sorts from the first row (least significant) on."""
-    order = np.arange(keys.shape[1])
-    for row in range(keys.shape[0]):
-        order = order[np.argsort(keys[row][order], kind="mergesort")]
-    return order
-
-
 @numba.njit(inline="always")
 def _same_packet(header: np.ndarray, p: int, q: int) -> bool:
     """Whether rows ``p`` and ``q`` are copies of one packet to one receiver (receiver, origin and seq)."""
@@ -454,7 +444,7 @@ def _fresh_newest_unique_compiled(
         p = rows[k]
         keys[0, k], keys[1, k] = header[p, HOPS], -header[p, SEQ]
         keys[2, k], keys[3, k] = header[p, ORIGIN], header[p, RX]
-    order = rows[_stable_order(keys)]
+    order = rows[compiled.lexsort(keys)]
     unique = np.empty(order.shape[0], dtype=np.int64)
     m = 0
     for k in range(order.shape[0]):
@@ -469,7 +459,7 @@ def _fresh_newest_unique_compiled(
         p = unique[k]
         keys[0, k], keys[1, k] = header[p, ORIGIN], header[p, HOPS]
         keys[2, k], keys[3, k] = -header[p, SEQ], header[p, RX]
-    kept = unique[_stable_order(keys)]
+    kept = unique[compiled.lexsort(keys)]
     out_header = np.empty((m, header.shape[1]), dtype=header.dtype)
     out_body = np.empty((m, body.shape[1]))
     for k in range(m):

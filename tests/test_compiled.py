@@ -515,6 +515,43 @@ def test_the_native_batch_calls_read_and_write_what_pymunks_public_functions_do(
     assert max(np.count_nonzero(impulses) for impulses in runs[0][1::3]) >= 2
 
 
+def _detector_trace(config, seed: int, steps: int) -> tuple[list[tuple[np.ndarray, ...]], list]:
+    sim = Simulator(config)
+    sim.reset(seed)
+    detector = sim.detector
+    out = []
+    for step in range(steps):
+        if step % 50 == 0:
+            actions = np.random.default_rng(seed + step).uniform(0.2, 1.0, (config.n_robots, 2))
+        sim.step(actions)
+        out.append((detector.report_by.copy(), detector.report_step.copy(), detector.rumoured.copy(),
+                    detector.pairs.copy(), detector.announced.copy()))
+    return out, list(sim.events)
+
+
+@pytest.mark.parametrize(("rule", "confirmations"), [("relayed", 1), ("relayed", 2), ("witness", 1), ("clearing", 1)])
+def test_the_compiled_hearsay_and_confirmation_equal_the_numpy_ones(monkeypatch, rule, confirmations):
+    """GPS biases near the tolerance with the 0.4 m radio: suspicions stand for a while (briefly under the
+    clearing rule), waiting for a second accuser, and their reports travel between robots that trust each
+    other. Every step's report tables, suspicion pairs and announcements, and every event, match."""
+    faults = [{"device": "gps", "mode": "bias", "magnitude": 0.15, "count": 3, "onset": "uniform",
+               "onset_time": 20.0},
+              {"device": "radio", "mode": "forge", "magnitude": 1.0, "count": 1, "onset": "fixed", "onset_time": 5.0}]
+    detector = {"confirmation": rule, "confirmations": confirmations}
+    config = swarm_env.scenario_config("Wander-v0", n_robots=12, faults=faults, detector=detector)
+    fast, fast_events = _detector_trace(config, 0, 1500)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    reference, reference_events = _detector_trace(config, 0, 1500)
+    assert sum(len(state[3]) > 0 for state in reference) > (5 if rule == "clearing" else 100), "suspicions stood"
+    assert any(e.kind == "confirmation" for e in reference_events)
+    assert any(e.device == "radio" for e in reference_events), "the forger was caught"
+    if rule == "relayed":
+        assert sum(int((a[1] != b[1]).sum()) for a, b in zip(reference[1:], reference[:-1], strict=True)) > 100
+    for got, expected in zip(fast, reference, strict=True):
+        assert all(np.array_equal(a, b) for a, b in zip(got, expected, strict=True))
+    assert fast_events == reference_events
+
+
 def test_the_compiled_direct_packet_filter_equals_the_numpy_one(monkeypatch):
     """Relayed copies (three relays) and packets from and to announced robots left out, in order, with the
     same fields as the numpy filter gives."""
