@@ -66,9 +66,10 @@ and count only while at least ``confirmations + 1`` robots hear it (the
 suspicion and its confirmation). ``motion_streak`` seconds of failing
 windows, judged every ``MOTION_EVERY`` steps, convict. Per-pair verdicts
 are (N, N) arrays updated only where packets arrived, so a step costs
-O(packets). The distance check, the silence bookkeeping and the motion
-checks' fold and judgement run as compiled kernels, equal bit for bit to
-the numpy methods beside them (``swarm_env/compiled.py``); the motion
+O(packets). The distance check, the silence bookkeeping, the hearsay, the
+confirmation of standing suspicions and the motion checks' fold and
+judgement run as compiled kernels, equal bit for bit to the numpy methods
+beside them (``swarm_env/compiled.py``); the motion
 checks' ``cos``, ``sin`` and ``angle`` stay in numpy, whose rounding of
 them depends on the CPU.
 """
