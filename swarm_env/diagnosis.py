@@ -291,7 +291,7 @@ class ExogenousDetector:
         if not len(self.pairs):
             return []
         if compiled.ENABLED:
-            return self._confirm_compiled(t, time, inbox, packets)
+            return self._confirm_standing(t, time, inbox, packets)
         origin = inbox.origin
         direct = np.zeros(inbox.valid.shape, dtype=bool)
         direct[packets.rx, packets.slot] = True
@@ -323,11 +323,11 @@ class ExogenousDetector:
             events += self._announce(time, accused, accuser, "radio" if forged else "gps")
         return events
 
-    def _confirm_compiled(self, t: int, time: float, inbox: Any, packets: Packets) -> list[Event]:
-        """:meth:`_confirm` after the hearsay, through :func:`_confirm_kernel`: it keeps the standing
+    def _confirm_standing(self, t: int, time: float, inbox: Any, packets: Packets) -> list[Event]:
+        """:meth:`_confirm` after the hearsay, through :func:`_confirm_compiled`: it keeps the standing
         pairs and finds the convicted ones; the announcements are made here, in the same order."""
         cfg = self.config
-        self.pairs, convicted = _confirm_kernel(
+        self.pairs, convicted = _confirm_compiled(
             t, self.pairs, self.announced, self._verdicts, self.n_robots, self.memory, cfg.suspicion_streak,
             self.suspicion_memory, inbox.header, packets.rx, packets.slot, _CONFIRMATION_RULES[cfg.confirmation],
             self.report_by, self.report_step, cfg.confirmations,
@@ -357,7 +357,7 @@ class ExogenousDetector:
         if not len(self.pairs) and not np.count_nonzero(self.rumoured):
             return
         if compiled.ENABLED:
-            _relay_reports_kernel(
+            _relay_reports_compiled(
                 t, packets.rx, packets.tx, self.pairs, self.rumoured, self.announced, self._verdicts, self.n_robots,
                 self.memory, self.config.suspicion_streak, self.suspicion_memory, self.report_by, self.report_step,
             )
@@ -748,7 +748,7 @@ def _reported_at(
 
 
 @numba.njit(cache=True)
-def _relay_reports_kernel(
+def _relay_reports_compiled(
     t: int,
     rx: np.ndarray,
     tx: np.ndarray,
@@ -815,7 +815,7 @@ def _relay_reports_kernel(
 
 
 @numba.njit(cache=True)
-def _confirm_kernel(
+def _confirm_compiled(
     t: int,
     pairs: np.ndarray,
     announced: np.ndarray,
