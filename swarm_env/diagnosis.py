@@ -775,7 +775,6 @@ def _relay_reports_compiled(
         return
     since_check, since_doubt = t - 1 - memory, t - 1 - suspicion_memory
     size = rx.shape[0] * subjects.shape[0]
-    cell_rx, cell_subject = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
     keys = np.empty((2, size), dtype=np.int64)
     by = np.empty(size, dtype=np.int64)
     w = 0
@@ -800,7 +799,6 @@ def _relay_reports_compiled(
             if newer:
                 rumoured[subject] = True
             if newer or revoked:
-                cell_rx[w], cell_subject[w] = receiver, subject
                 keys[0, w] = dated if newer else _NEVER
                 keys[1, w] = receiver * n + subject
                 by[w] = accuser if newer else -1
@@ -810,8 +808,9 @@ def _relay_reports_compiled(
         i = order[q]
         if q + 1 < w and keys[1, order[q + 1]] == keys[1, i]:
             continue
-        report_by[cell_rx[i], cell_subject[i]] = by[i]
-        report_step[cell_rx[i], cell_subject[i]] = keys[0, i]
+        receiver, subject = divmod(keys[1, i], n)
+        report_by[receiver, subject] = by[i]
+        report_step[receiver, subject] = keys[0, i]
 
 
 @numba.njit(cache=True)
