@@ -51,22 +51,55 @@ def ragged_members(counts: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray, 
     return owner, starts[groups][owner] + offset
 
 
-class Neighbours:
-    """Directed pairs ``src -> dst`` of bodies closer than ``radius``, grouped by ``src`` in ascending order."""
+class PairBuffers:
+    """The arrays the compiled pair query fills, kept by a simulator from step to step for its fixed
+    number of bodies: a kernel that fills given arrays costs about 1 us less per array than one that
+    returns new ones (numba boxes each returned array through a Python call). A :class:`Neighbours`
+    built on them holds views that the next query overwrites."""
 
-    def __init__(self, centres: np.ndarray, radius: float) -> None:
+    def __init__(self, n_bodies: int) -> None:
+        self.points = np.empty(n_bodies, dtype=np.complex128)
+        self._grow(16 * n_bodies)
+
+    def _grow(self, capacity: int) -> None:
+        self.src = np.empty(capacity, dtype=np.intp)
+        self.dst = np.empty(capacity, dtype=np.intp)
+        self.dist = np.empty(capacity)
+
+    def query(self, centres: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Fill ``points`` and the pairs within ``radius`` (:func:`_pairs_into`; grown and run again when
+        they do not fit); returns views of the pairs."""
+        if len(centres) != len(self.points):
+            raise ValueError(f"centres: {len(centres)} bodies, but the buffers hold {len(self.points)}")
+        _points_into(centres, self.points)
+        x, y = centres[:, 0], centres[:, 1]
+        m = _pairs_into(x, y, radius, self.src, self.dst, self.dist)
+        if m < 0:
+            self._grow(-2 * m)
+            m = _pairs_into(x, y, radius, self.src, self.dst, self.dist)
+        return self.src[:m], self.dst[:m], self.dist[:m]
+
+
+class Neighbours:
+    """Directed pairs ``src -> dst`` of bodies closer than ``radius``, grouped by ``src`` in ascending order,
+    with their distances ``dist``, and the centres as complex numbers ``x + iy`` (``points``).
+
+    With the kernels, ``buffers`` (for as many bodies as ``centres``) receive the points and pairs instead
+    of new arrays, and stay valid only until their next query."""
+
+    def __init__(self, centres: np.ndarray, radius: float, buffers: PairBuffers | None = None) -> None:
         self.n_bodies = len(centres)
         self.centres = centres
-        self.points = _points_compiled(centres) if USE_KERNELS else centres[:, 0] + 1j * centres[:, 1]
-        """Centres as complex numbers ``x + iy``."""
         self._tree: cKDTree | None = None
         self._matrix: np.ndarray | None = None
         if USE_KERNELS:
-            self.src, self.dst, self.dist = _pairs_compiled(centres[:, 0], centres[:, 1], radius)
-        elif self.n_bodies <= DENSE_LIMIT:
-            self.src, self.dst, self.dist = self._pairs_dense(radius)
+            buffers = PairBuffers(self.n_bodies) if buffers is None else buffers
+            self.src, self.dst, self.dist = buffers.query(centres, radius)
+            self.points = buffers.points
         else:
-            self.src, self.dst, self.dist = self._pairs_tree(radius)
+            self.points = centres[:, 0] + 1j * centres[:, 1]
+            pairs = self._pairs_dense if self.n_bodies <= DENSE_LIMIT else self._pairs_tree
+            self.src, self.dst, self.dist = pairs(radius)
 
     def _pairs_dense(self, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reference pair query: the full distance matrix (also kept for :meth:`around`)."""
@@ -109,26 +142,29 @@ class Neighbours:
 
 
 @numba.njit(cache=True)
-def _points_compiled(centres: np.ndarray) -> np.ndarray:
-    """``centres[:, 0] + 1j * centres[:, 1]`` as numpy rounds it, signed zeros included: ``1j * y`` is
-    ``(0 * y - 0) + (0 + y) i`` (each product exact, so fused or not), then ``x`` (as ``x + 0i``) is added."""
-    points = np.empty(centres.shape[0], dtype=np.complex128)
+def _points_into(centres: np.ndarray, points: np.ndarray) -> None:
+    """``centres[:, 0] + 1j * centres[:, 1]`` into ``points``, as numpy rounds it, signed zeros included:
+    ``1j * y`` is ``(0 * y - 0) + (0 + y) i`` (each product exact, so fused or not), then ``x`` (as
+    ``x + 0i``) is added."""
     for i in range(centres.shape[0]):
         x, y = centres[i, 0], centres[i, 1]
         points[i] = complex(x + (0.0 * y - 0.0), 0.0 + (0.0 + y))
-    return points
 
 
 @numba.njit(cache=True)
-def _pairs_compiled(x: np.ndarray, y: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _pairs_into(
+    x: np.ndarray, y: np.ndarray, radius: float, src: np.ndarray, dst: np.ndarray, dist: np.ndarray
+) -> int:
     """The pair query as a cell list: directed pairs within ``radius``, sorted by source then destination,
-    with their distances (:func:`compiled.cabs`, as the references' complex ``abs``).
+    with their distances (:func:`compiled.cabs`, as the references' complex ``abs``), into ``src``,
+    ``dst`` and ``dist``. Returns how many pairs there are, or minus that number when they do not all
+    fit (the arrays then hold the first ones).
 
     A squared-distance test with a margin far above its rounding error skips the candidates that are
     clearly out of range before the exact distance is taken."""
     n = x.shape[0]
     if n == 0:
-        return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp), np.empty(0)
+        return 0
     x0, y0 = x.min(), y.min()
     span = max(x.max() - x0, y.max() - y0)
     size = max(radius * (1.0 + 1e-9), span / MAX_CELLS_PER_SIDE, 1e-12)
@@ -146,8 +182,7 @@ def _pairs_compiled(x: np.ndarray, y: np.ndarray, radius: float) -> tuple[np.nda
         members[filled[cell[i]]] = i
         filled[cell[i]] += 1
     reach = (radius * (1.0 + 1e-9)) ** 2
-    capacity = 16 * n
-    src, dst, dist = np.empty(capacity, dtype=np.intp), np.empty(capacity, dtype=np.intp), np.empty(capacity)
+    capacity = src.shape[0]
     found, found_dist = np.empty(n, dtype=np.intp), np.empty(n)
     m = 0
     for i in range(n):
@@ -168,20 +203,11 @@ def _pairs_compiled(x: np.ndarray, y: np.ndarray, radius: float) -> tuple[np.nda
                                 b -= 1
                             found[b + 1], found_dist[b + 1] = j, d
                             k += 1
-        if m + k > capacity:
-            capacity = 2 * (m + k)
-            src, dst, dist = _grown(src, m, capacity), _grown(dst, m, capacity), _grown(dist, m, capacity)
         for a in range(k):
-            src[m], dst[m], dist[m] = i, found[a], found_dist[a]
+            if m < capacity:
+                src[m], dst[m], dist[m] = i, found[a], found_dist[a]
             m += 1
-    return src[:m].copy(), dst[:m].copy(), dist[:m].copy()
-
-
-@numba.njit(cache=True)
-def _grown(values: np.ndarray, used: int, capacity: int) -> np.ndarray:
-    out = np.empty(capacity, dtype=values.dtype)
-    out[:used] = values[:used]
-    return out
+    return m if m <= capacity else -m
 
 
 @numba.njit(cache=True)
@@ -189,6 +215,17 @@ def around_compiled(x: np.ndarray, y: np.ndarray, bodies: np.ndarray, radius: fl
     """:meth:`Neighbours.around` for small swarms: each body's row of the distance matrix, in order."""
     n = x.shape[0]
     k_out, other_out = np.empty(len(bodies) * n, dtype=np.intp), np.empty(len(bodies) * n, dtype=np.intp)
+    m = around_into(x, y, bodies, radius, k_out, other_out)
+    return k_out[:m].copy(), other_out[:m].copy()
+
+
+@numba.njit(cache=True)
+def around_into(
+    x: np.ndarray, y: np.ndarray, bodies: np.ndarray, radius: float, k_out: np.ndarray, other_out: np.ndarray
+) -> int:
+    """:func:`around_compiled` into ``k_out`` and ``other_out`` (room for ``len(bodies) * len(x)``
+    entries); returns how many it wrote."""
+    n = x.shape[0]
     m = 0
     for k in range(len(bodies)):
         b = bodies[k]
@@ -196,4 +233,4 @@ def around_compiled(x: np.ndarray, y: np.ndarray, bodies: np.ndarray, radius: fl
             if j != b and compiled.cabs(x[j] - x[b], y[j] - y[b]) <= radius:
                 k_out[m], other_out[m] = k, j
                 m += 1
-    return k_out[:m].copy(), other_out[:m].copy()
+    return m

@@ -129,7 +129,9 @@ def flat(
     ``pointing`` is the compass as ``cos + i sin``), zeroed for unpowered robots: a compiled kernel
     unless ``SWARM_ENV_COMPILED=0``."""
     if compiled.ENABLED:
-        return _flat_compiled(layout.size, ir, ground, gps, pointing, camera, charge, radio, powered)
+        obs = np.empty((len(powered), layout.size), dtype=np.float32)
+        _flat_into(ir, ground, gps, pointing, camera, charge, radio, powered, obs)
+        return obs
     return flat_numpy(layout, ir, ground, gps, pointing, camera, charge, radio, powered)
 
 
@@ -160,8 +162,7 @@ def flat_numpy(
 
 
 @numba.njit(cache=True)
-def _flat_compiled(
-    size: int,
+def _flat_into(
     ir: np.ndarray,
     ground: np.ndarray,
     gps: np.ndarray,
@@ -170,11 +171,13 @@ def _flat_compiled(
     charge: np.ndarray,
     radio: np.ndarray,
     powered: np.ndarray,
-) -> np.ndarray:
-    """:func:`flat_numpy` as one loop over robots, in the fields' fixed order (each value rounded to
-    float32, then multiplied by 1 or 0, so an unpowered robot's negative values read -0 there too)."""
-    n = powered.shape[0]
-    obs = np.empty((n, size), dtype=np.float32)
+    obs: np.ndarray,
+) -> None:
+    """:func:`flat_numpy` as one loop over robots into ``obs`` (N, D) float32, in the fields' fixed order
+    (each value rounded to float32, then multiplied by 1 or 0, so an unpowered robot's negative values
+    read -0 there too). The caller allocates ``obs``: a kernel that fills an array costs about 1 us less
+    than one that returns it."""
+    n, size = obs.shape
     row = np.empty(size)
     for i in range(n):
         c = 0
@@ -221,17 +224,18 @@ def flat_with_summary(
     :func:`radio_summary` of the inbox (``layout.summary_k`` packets, seen from ``gps``), when every
     field is on: one compiled call unless ``SWARM_ENV_COMPILED=0``, equal to the calls one by one."""
     if compiled.ENABLED:
-        return _flat_with_summary_compiled(
-            layout.size, layout.summary_k, ir, ground, gps, pointing, camera, battery, float(capacity), float(far),
-            valid, hops, d_signal, sender_gps, powered,
+        obs = np.empty((len(powered), layout.size), dtype=np.float32)
+        _flat_with_summary_into(
+            layout.summary_k, ir, ground, gps, pointing, camera, battery, float(capacity), float(far),
+            valid, hops, d_signal, sender_gps, powered, obs,
         )  # fmt: skip
+        return obs
     summary = radio_summary_numpy(layout.summary_k, far, gps, valid, hops, d_signal, sender_gps)
     return flat_numpy(layout, ir, ground, gps, pointing, camera, battery / capacity, summary, powered)
 
 
 @numba.njit(cache=True)
-def _flat_with_summary_compiled(
-    size: int,
+def _flat_with_summary_into(
     k: int,
     ir: np.ndarray,
     ground: np.ndarray,
@@ -246,14 +250,15 @@ def _flat_with_summary_compiled(
     d_signal: np.ndarray,
     sender_gps: np.ndarray,
     powered: np.ndarray,
-) -> np.ndarray:
-    """:func:`flat_with_summary`'s kernels, :func:`_radio_summary_compiled` then :func:`_flat_compiled`,
-    called from compiled code (so their intermediate arrays never go back to Python)."""
+    obs: np.ndarray,
+) -> None:
+    """:func:`flat_with_summary`'s kernels, :func:`_radio_summary_compiled` then :func:`_flat_into` (into
+    ``obs``), called from compiled code (so their intermediate arrays never go back to Python)."""
     charge = np.empty(battery.shape[0])
     for i in range(battery.shape[0]):
         charge[i] = battery[i] / capacity
     summary = _radio_summary_compiled(k, far, gps, valid, hops, d_signal, sender_gps)
-    return _flat_compiled(size, ir, ground, gps, pointing, camera, charge, summary, powered)
+    _flat_into(ir, ground, gps, pointing, camera, charge, summary, powered, obs)
 
 
 def radio_summary(

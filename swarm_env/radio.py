@@ -110,7 +110,9 @@ class Inbox:
     The same packets are also kept as flat rows, grouped by receiver in slot
     order (the order of ``np.nonzero(valid)``), for layers that go through
     every packet: ``packet_header``, ``packet_body``, ``packet_slot`` and
-    ``packet_d_signal``.
+    ``packet_d_signal``. With the kernels they are views of rows the radio
+    fills again next step (:class:`PacketRows`), so a layer that keeps them
+    past the step copies them.
     """
 
     def __init__(self, n_robots: int, capacity: int, width: int) -> None:
@@ -166,6 +168,23 @@ class Inbox:
         self.packet_header, self.packet_body, self.packet_slot, self.packet_d_signal = header, body, slot, d_signal
 
 
+class PacketRows:
+    """Rows of packets that a compiled kernel fills step after step instead of returning new arrays
+    (which numba boxes through a Python call, about 1 us each): integer and float rows, and for
+    delivered packets their slots and signal distances. Grown when a step needs more rows; what was
+    read from them is valid until their next fill."""
+
+    def __init__(self, rows: int, width: int) -> None:
+        self.width = width
+        self.grow(rows)
+
+    def grow(self, rows: int) -> None:
+        self.header = np.empty((rows, 5), dtype=np.int64)
+        self.body = np.empty((rows, 1 + self.width))
+        self.slot = np.empty(rows, dtype=np.int64)
+        self.d_signal = np.empty(rows)
+
+
 class Radio:
     """The radio of a whole swarm."""
 
@@ -189,6 +208,10 @@ class Radio:
         self._relayed_in_flight = False
         self._header = np.zeros((0, 5), dtype=np.int64)
         self._body = np.zeros((0, 1 + self.width))
+        self._sent_rows = PacketRows(16 * n_robots, self.width)
+        """The compiled broadcast's rows: this step's packets in flight are views of them (or copies, after loss)."""
+        self._kept_rows = PacketRows(4 * n_robots, self.width)
+        """The compiled delivery's rows: the inbox's flat rows are views of them."""
 
     def step(
         self,
@@ -226,12 +249,18 @@ class Radio:
             inbox = self.inbox
             if relayed:
                 header, body = _fresh_newest_unique_compiled(header, body, radio_on, self.last_seen)
-            header, body, slot, d_signal = _deliver_compiled(
-                header, body, radio_on, relayed, self.config.inbox_capacity, self.config.reference_strength,
-                self.dropped, self.delivered, self.relayed, self.last_seen, inbox.valid, inbox.header, inbox.body,
-                inbox.d_signal,
-            )
-            inbox.keep_rows(header, body, slot, d_signal)
+            rows = self._kept_rows
+            while True:
+                n_kept = _deliver_into(
+                    header, body, radio_on, relayed, self.config.inbox_capacity, self.config.reference_strength,
+                    self.dropped, self.delivered, self.relayed, self.last_seen, inbox.valid, inbox.header,
+                    inbox.body, inbox.d_signal, rows.header, rows.body, rows.slot, rows.d_signal,
+                )
+                if n_kept >= 0:
+                    break
+                rows.grow(-2 * n_kept)
+            header, body = rows.header[:n_kept], rows.body[:n_kept]
+            inbox.keep_rows(header, body, rows.slot[:n_kept], rows.d_signal[:n_kept])
             return header, body
         rx = header[:, RX]
         if relayed:
@@ -284,11 +313,16 @@ class Radio:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Every powered robot's own packet, one copy per robot in range, grouped by receiver."""
         if compiled.ENABLED:
-            header, body = _broadcast_compiled(
-                t, content, radio_on, self.sending, self.sent, near.src, near.dst, near.dist, self.n_robots,
-                self.config.range, self.config.reference_strength,
-            )
-            return self._through_the_air(header, body, rng)
+            rows = self._sent_rows
+            while True:
+                n_links = _broadcast_into(
+                    t, content, radio_on, self.sending, self.sent, near.src, near.dst, near.dist, self.n_robots,
+                    self.config.range, self.config.reference_strength, rows.header, rows.body,
+                )
+                if n_links >= 0:
+                    break
+                rows.grow(-2 * n_links)
+            return self._through_the_air(rows.header[:n_links], rows.body[:n_links], rng)
         own = radio_on & self.sending
         links = self._links(near, radio_on)
         if not own.all():
@@ -353,7 +387,7 @@ class Radio:
 
 
 @numba.njit(cache=True)
-def _deliver_compiled(
+def _deliver_into(
     header: np.ndarray,
     body: np.ndarray,
     radio_on: np.ndarray,
@@ -368,13 +402,20 @@ def _deliver_compiled(
     inbox_header: np.ndarray,
     inbox_body: np.ndarray,
     inbox_d_signal: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    out_header: np.ndarray,
+    out_body: np.ndarray,
+    out_slot: np.ndarray,
+    d_signal: np.ndarray,
+) -> int:
     """``Radio._deliver`` and ``Inbox.fill`` for a batch grouped by receiver (without relayed copies, or
     after :func:`_fresh_newest_unique_compiled`), as two loops over packets: the counters, ``last_seen``
-    and the inbox arrays are updated in place, and the accepted rows are returned with their slots and
-    signal distances. With ``relayed``, ``last_seen`` keeps the newest sequence number of each origin
-    (numpy's ``maximum.at``) and the copies that came through a relay are counted in ``relayed_count``;
-    without, every accepted packet is from its origin's last step, so plain assignment does."""
+    and the inbox arrays are updated in place, and the accepted rows, their slots and signal distances
+    are written to the first rows of ``out_header``, ``out_body``, ``out_slot`` and ``d_signal``.
+    Returns how many were accepted; when they do not fit those arrays, minus that number, before
+    anything is changed. With ``relayed``, ``last_seen`` keeps the newest sequence number of each
+    origin (numpy's ``maximum.at``) and the copies that came through a relay are counted in
+    ``relayed_count``; without, every accepted packet is from its origin's last step, so plain
+    assignment does."""
     n_packets, n_robots = header.shape[0], radio_on.shape[0]
     filled = np.zeros(n_robots, dtype=np.int64)
     slot = np.full(n_packets, -1, dtype=np.int64)
@@ -385,15 +426,12 @@ def _deliver_compiled(
             if filled[receiver] < capacity:
                 slot[p] = filled[receiver]
                 n_kept += 1
-            else:
-                dropped[receiver] += 1
             filled[receiver] += 1
+    if n_kept > out_header.shape[0]:
+        return -n_kept
     for receiver in range(n_robots):
         delivered[receiver] += min(filled[receiver], capacity)
-    out_header = np.empty((n_kept, header.shape[1]), dtype=header.dtype)
-    out_body = np.empty((n_kept, body.shape[1]))
-    out_slot = np.empty(n_kept, dtype=np.int64)
-    d_signal = np.empty(n_kept)
+        dropped[receiver] += max(filled[receiver] - capacity, 0)
     valid[:] = False
     q = 0
     for p in range(n_packets):
@@ -414,7 +452,7 @@ def _deliver_compiled(
         d_signal[q] = inbox_d_signal[receiver, s] = np.sqrt(reference_strength / body[p, STRENGTH])
         valid[receiver, s] = True
         q += 1
-    return out_header, out_body, out_slot, d_signal
+    return n_kept
 
 
 @numba.njit(inline="always")
@@ -523,7 +561,7 @@ def _relay_compiled(
 
 
 @numba.njit(cache=True)
-def _broadcast_compiled(
+def _broadcast_into(
     t: int,
     content: np.ndarray,
     radio_on: np.ndarray,
@@ -535,14 +573,17 @@ def _broadcast_compiled(
     n_robots: int,
     radio_range: float,
     reference_strength: float,
-) -> tuple[np.ndarray, np.ndarray]:
+    header: np.ndarray,
+    body: np.ndarray,
+) -> int:
     """``Radio._broadcast`` before the air: counts each robot that sends (on and ``sending``) in ``sent``,
-    and returns one packet row per link from a sending robot to a listening one in range, in the order
-    of the pairs (so grouped by receiver), strength column holding the noiseless strength."""
+    and writes one packet row per link from a sending robot to a listening one in range to the first
+    rows of ``header`` and ``body``, in the order of the pairs (so grouped by receiver), strength column
+    holding the noiseless strength. Returns how many rows it wrote; when they do not fit, minus that
+    number, before anything is changed."""
     own = np.empty(n_robots, dtype=np.bool_)
     for i in range(n_robots):
         own[i] = radio_on[i] and sending[i]
-        sent[i] += own[i]
     n_pairs = src.shape[0]
     link = np.zeros(n_pairs, dtype=np.bool_)
     for p in range(n_pairs):
@@ -552,8 +593,10 @@ def _broadcast_compiled(
             and radio_on[receiver] and radio_on[sender] and own[sender]
         )
     links = np.flatnonzero(link)
-    header = np.empty((links.shape[0], 5), dtype=np.int64)
-    body = np.empty((links.shape[0], content.shape[1] + 1))
+    if links.shape[0] > header.shape[0]:
+        return -links.shape[0]
+    for i in range(n_robots):
+        sent[i] += own[i]
     for q in range(links.shape[0]):
         p = links[q]
         sender = dst[p]
@@ -564,4 +607,4 @@ def _broadcast_compiled(
         header[q, HOPS] = 0
         body[q, STRENGTH] = reference_strength / dist[p] ** 2
         body[q, 1:] = content[sender]
-    return header, body
+    return links.shape[0]

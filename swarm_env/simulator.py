@@ -26,7 +26,7 @@ from swarm_env.diagnosis import Detector, Event, ExogenousDetector
 from swarm_env.errors import ConfigError
 from swarm_env.faults import FaultInjector
 from swarm_env.mitigation import Mitigation, PushAside
-from swarm_env.neighbours import Neighbours
+from swarm_env.neighbours import Neighbours, PairBuffers
 from swarm_env.physics.world import World
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.radio import GPS, Radio
@@ -78,6 +78,10 @@ class Simulator:
         self._largest_radius = float(self._radius.max())
         self._ir_reach = proximity.REACH + self._largest_radius
         self._query_radius = max(config.radio.range, self._ir_reach)
+        self._motion = np.empty(self.n_robots), np.empty(self.n_robots)
+        """The speed and turn rate each step's wheel commands give, filled in place (``actuators.body_motion``)."""
+        self._pair_buffers = PairBuffers(self.n_robots + n_objects)
+        self._camera_buffers = camera.SightBuffers(self.n_robots + n_objects, len(self._red))
         self._gps_bounds = observation.gps_bounds(config.arena_size)
         self._far = observation.max_distance(config.arena_size)
         self.rng = np.random.default_rng()
@@ -206,7 +210,7 @@ class Simulator:
             robots, wheels = self.mitigation.act(self)
             self.commands[robots] = actuators.check_commands(wheels, len(robots))
         self.wheels = self.faults.commands(self.commands)
-        speed, turn_rate = actuators.body_motion(self.wheels, cfg.robot.max_speed, cfg.robot.axle)
+        speed, turn_rate = actuators.body_motion(self.wheels, cfg.robot.max_speed, cfg.robot.axle, self._motion)
         before = self.world.robot_pos.copy()
         self.world.drive(speed, turn_rate)
         self.world.step(cfg.dt, cfg.substeps)
@@ -343,7 +347,7 @@ class Simulator:
         world = self.world
         n = self.n_robots
         pos, heading, facing = world.robot_pos, world.robot_angle, world.robot_facing
-        near = Neighbours(np.concatenate((pos, world.object_pos)), self._query_radius)
+        near = Neighbours(np.concatenate((pos, world.object_pos)), self._query_radius, self._pair_buffers)
         position = near.points[:n]
         collars = world.object_pos if self._has_collar else np.zeros((0, 2))
         collar_radius = cfg.objects.radius + cfg.objects.collar_width if self._has_collar else 0.0
@@ -361,7 +365,7 @@ class Simulator:
         if enabled["camera"]:
             self.camera = camera.sense(
                 n, heading, near, self._radius, self._red, sensors.camera_range, sensors.camera_half_fov,
-                self._largest_radius,
+                self._largest_radius, self._camera_buffers,
             )
         else:
             self.camera = np.zeros((n, 3))

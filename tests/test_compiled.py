@@ -85,7 +85,26 @@ def test_the_compiled_complex_centres_equal_numpys_signed_zeros_and_all():
     centres = rng.normal(size=(20_000, 2)) * 10.0 ** rng.integers(-300, 300, (20_000, 2))
     centres[:16] = [[x, y] for x in (0.0, -0.0, 1.0, -1.0) for y in (0.0, -0.0, 2.0, -2.0)]
     centres[16:19] = [[np.inf, 1.0], [1.0, -np.inf], [-np.inf, -0.0]]
-    assert neighbours._points_compiled(centres).tobytes() == (centres[:, 0] + 1j * centres[:, 1]).tobytes()
+    points = np.empty(len(centres), dtype=complex)
+    neighbours._points_into(centres, points)
+    assert points.tobytes() == (centres[:, 0] + 1j * centres[:, 1]).tobytes()
+
+
+def test_pair_buffers_grow_when_full_and_are_overwritten_by_the_next_query():
+    rng = np.random.default_rng(3)
+    crowded, spread = rng.uniform(0.0, 0.3, size=(40, 2)), rng.uniform(0.0, 6.0, size=(40, 2))
+    fresh = [neighbours.Neighbours(centres, 0.4) for centres in (crowded, spread)]
+    buffers = neighbours.PairBuffers(40)
+    buffers._grow(5)
+    assert len(fresh[0].src) > 5
+    for centres, expected in zip((crowded, spread), fresh, strict=True):
+        near = neighbours.Neighbours(centres, 0.4, buffers)
+        assert all(np.array_equal(a, b) for a, b in zip((near.src, near.dst, near.dist, near.points),
+                                                        (expected.src, expected.dst, expected.dist, expected.points),
+                                                        strict=True))
+    assert len(buffers.src) >= 2 * len(fresh[0].src) and np.shares_memory(near.src, buffers.src)
+    with pytest.raises(ValueError, match="centres: 3 bodies, but the buffers hold 40"):
+        neighbours.Neighbours(crowded[:3], 0.4, buffers)
 
 
 def test_the_compiled_pair_query_handles_a_spread_out_swarm():
@@ -387,8 +406,9 @@ def test_the_compiled_packing_motion_and_wander_reward_equal_their_numpy_referen
     assert np.array_equal(radio._pack_compiled(gps, compass, wheels_, ir, payload), packed)
     assert np.array_equal(packed[:, radio.IR], ir) and np.array_equal(packed[:, radio.PAYLOAD_START :], payload)
     motion = actuators.body_motion_numpy(wheels_, 0.13, 0.052)
-    assert all(np.array_equal(a, b) for a, b in zip(actuators._body_motion_compiled(wheels_, 0.13, 0.052), motion,
-                                                     strict=True))
+    out = np.full(n, np.nan), np.full(n, np.nan)
+    assert actuators.body_motion(wheels_, 0.13, 0.052, out) is out
+    assert all(np.array_equal(a, b) for a, b in zip(out, motion, strict=True))
     reward = wander.fitness_numpy(wheels_, ir, powered)
     assert np.signbit(reward[3]) and (reward[powered] != 0).all()
     assert np.array_equal(wander._fitness_compiled(wheels_, ir, powered).view(np.uint64), reward.view(np.uint64))
@@ -608,7 +628,7 @@ def test_the_compiled_observation_assembly_equals_the_numpy_reference():
     )
     reference = observation.flat_numpy(layout, *args)
     assert reference.dtype == np.float32 and np.signbit(reference[~args[-1]]).any()
-    assert np.array_equal(observation._flat_compiled(layout.size, *args).view(np.uint32), reference.view(np.uint32))
+    assert np.array_equal(observation.flat(layout, *args).view(np.uint32), reference.view(np.uint32))
 
 
 def test_the_one_call_observations_equal_the_summary_and_assembly_called_in_turn(monkeypatch):
@@ -635,6 +655,7 @@ def test_the_compiled_camera_equals_the_numpy_reference(monkeypatch):
     detections and the observation slots, bit for bit."""
     rng = np.random.default_rng(4)
     seen = 0
+    buffers = camera.SightBuffers(24 + 8, 8)
     for trial in range(100):
         n_robots, n_objects = int(rng.integers(1, 25)), int(rng.integers(1, 9))
         centres = rng.uniform(0.0, rng.uniform(0.5, 3.0), (n_robots + n_objects, 2))
@@ -650,15 +671,22 @@ def test_the_compiled_camera_equals_the_numpy_reference(monkeypatch):
         assert all(a.tobytes() == b.tobytes() for a, b in zip(camera.detect(*args), reference, strict=True))
         readings = camera.sense(*args)
         assert readings.tobytes() == camera.sense(*args, float(radius.max())).tobytes()
+        assert readings.tobytes() == camera.sense(*args, float(radius.max()), buffers).tobytes()
+        if len(red) > 1:
+            with pytest.raises(ValueError, match="room for 1 sight lines"):
+                camera.sense(*args, float(radius.max()), camera.SightBuffers(1, 1))
         monkeypatch.setattr(compiled, "ENABLED", False)
         assert readings.tobytes() == camera.sense(*args).tobytes()
         monkeypatch.setattr(compiled, "ENABLED", True)
     assert seen > 100
 
 
-def _radio_trace(config, steps: int) -> list[np.ndarray]:
+def _radio_trace(config, steps: int, packet_rows: int | None = None) -> list[np.ndarray]:
     sim = Simulator(config)
     sim.reset(1)
+    if packet_rows is not None:
+        sim.radio._sent_rows.grow(packet_rows)
+        sim.radio._kept_rows.grow(packet_rows)
     actions = np.random.default_rng(1).uniform(-1.0, 1.0, (config.n_robots, 2))
     out = []
     for step in range(steps):
@@ -669,7 +697,8 @@ def _radio_trace(config, steps: int) -> list[np.ndarray]:
         sim.step(actions)
         inbox = sim.radio.inbox
         out += [inbox.valid.copy(), inbox.header.copy(), inbox.body.copy(), inbox.d_signal.copy(),
-                inbox.packet_header, inbox.packet_slot, inbox.packet_d_signal, sim.radio.dropped.copy(),
+                inbox.packet_header.copy(), inbox.packet_slot.copy(), inbox.packet_d_signal.copy(),
+                sim.radio.dropped.copy(),
                 sim.radio.delivered.copy(), sim.radio.last_seen.copy(), sim.radio.sent.copy(),
                 sim.radio.relayed.copy()]
     return out
@@ -683,11 +712,13 @@ def test_the_compiled_broadcast_relay_and_delivery_fill_inboxes_as_the_numpy_ref
     radio_config = {"inbox_capacity": 3, "loss": 0.1, "strength_noise": 0.1, "relays": relays, "hop_limit": 2}
     config = swarm_env.scenario_config("Wander-v0", n_robots=30, starts=None, radio=radio_config)
     fast = _radio_trace(config, 40)
+    grown = _radio_trace(config, 40, packet_rows=1)
     monkeypatch.setattr(compiled, "ENABLED", False)
     reference = _radio_trace(config, 40)
-    assert reference[-4].sum() > 0, "packets were dropped"
+    assert reference[-5].sum() > 0, "packets were dropped"
     assert (reference[-1].sum() > 0) == bool(relays), "relayed copies were accepted"
     assert all(np.array_equal(a, b) for a, b in zip(fast, reference, strict=True))
+    assert all(np.array_equal(a, b) for a, b in zip(grown, reference, strict=True))
 
 
 def _trajectory(config, seed: int, steps: int) -> tuple[list[np.ndarray], list]:

@@ -226,9 +226,9 @@ class BodyTable:
         if not compiled.ENABLED:
             return self.contact_impulses()[:n_first] / dt / force
         ids, impulses = self._arbiters()
-        return _contact_loads_compiled(
-            ids, impulses, self._tracked_ids, self._tracked_of_sorted, len(self.rows), n_first, dt, force
-        )
+        loads = np.empty(n_first)
+        _contact_loads_into(ids, impulses, self._tracked_ids, self._tracked_of_sorted, len(self.rows), dt, force, loads)
+        return loads
 
     def max_penetration(self) -> float:
         """Deepest overlap of any two shapes (or a shape and a wall) in the space, metres."""
@@ -295,20 +295,20 @@ def _impulse_sums_compiled(
 
 
 @numba.njit(cache=True)
-def _contact_loads_compiled(
+def _contact_loads_into(
     ids: np.ndarray,
     impulses: np.ndarray,
     tracked_ids: np.ndarray,
     tracked_of_sorted: np.ndarray,
     n_tracked: int,
-    n_first: int,
     dt: float,
     force: float,
-) -> np.ndarray:
-    """:meth:`BodyTable.contact_loads` from the flat arbiter arrays, dividing as its numpy path does."""
+    loads: np.ndarray,
+) -> None:
+    """:meth:`BodyTable.contact_loads` from the flat arbiter arrays, dividing as its numpy path does, into
+    ``loads`` (the first tracked bodies'; given by the caller, since a kernel that fills an array costs
+    about 1 us less than one that returns it)."""
     pairs, totals = ids.reshape((-1, 2)), impulses.reshape((-1, 2))
     sums = _impulse_sums_compiled(pairs, totals, tracked_ids, tracked_of_sorted, n_tracked)
-    loads = np.empty(n_first)
-    for body in range(n_first):
+    for body in range(loads.shape[0]):
         loads[body] = sums[body] / dt / force
-    return loads

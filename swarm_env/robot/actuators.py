@@ -86,11 +86,20 @@ def _masked_compiled(commands: np.ndarray, moving: np.ndarray, masked: np.ndarra
     return -1
 
 
-def body_motion(commands: np.ndarray, max_speed: float, axle: float) -> tuple[np.ndarray, np.ndarray]:
-    """Forward speed (m/s) and turn rate (rad/s) for wheel commands (N, 2)."""
+def body_motion(
+    commands: np.ndarray, max_speed: float, axle: float, out: tuple[np.ndarray, np.ndarray] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Forward speed (m/s) and turn rate (rad/s) for wheel commands (N, 2), written into ``out`` (two
+    (N,) arrays, which are returned) when given: the simulator keeps them from step to step, since a
+    compiled kernel that fills arrays costs about 1 us less per array than one that returns them."""
+    if out is None:
+        out = np.empty(len(commands)), np.empty(len(commands))
     if compiled.ENABLED:
-        return _body_motion_compiled(commands, float(max_speed), float(axle))
-    return body_motion_numpy(commands, max_speed, axle)
+        _body_motion_into(commands, float(max_speed), float(axle), *out)
+    else:
+        for target, value in zip(out, body_motion_numpy(commands, max_speed, axle), strict=True):
+            target[:] = value
+    return out
 
 
 def body_motion_numpy(commands: np.ndarray, max_speed: float, axle: float) -> tuple[np.ndarray, np.ndarray]:
@@ -102,12 +111,11 @@ def body_motion_numpy(commands: np.ndarray, max_speed: float, axle: float) -> tu
 
 
 @numba.njit(cache=True)
-def _body_motion_compiled(commands: np.ndarray, max_speed: float, axle: float) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`body_motion_numpy` as one loop over robots."""
-    n = commands.shape[0]
-    speed, turn_rate = np.empty(n), np.empty(n)
-    for i in range(n):
+def _body_motion_into(
+    commands: np.ndarray, max_speed: float, axle: float, speed: np.ndarray, turn_rate: np.ndarray
+) -> None:
+    """:func:`body_motion_numpy` as one loop over robots, into ``speed`` and ``turn_rate``."""
+    for i in range(commands.shape[0]):
         left, right = commands[i, 0] * max_speed, commands[i, 1] * max_speed
         speed[i] = 0.5 * (left + right)
         turn_rate[i] = (left - right) / axle
-    return speed, turn_rate

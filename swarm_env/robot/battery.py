@@ -52,10 +52,12 @@ def drain(
     """Spend one step of :func:`power` from ``charge`` (joules, in place; never below zero) and add what
     was spent to ``used``; returns the power, watts."""
     if compiled.ENABLED:
-        return _drain_compiled(
+        watts = np.empty(len(charge))
+        _drain_into(
             config.cpu_w, config.radio_w, config.motor_w_per_wheel, config.load_w,
-            powered, radio_on, commands, load_fraction, dt, charge, used,
+            powered, radio_on, commands, load_fraction, dt, charge, used, watts,
         )
+        return watts
     return drain_numpy(config, powered, radio_on, commands, load_fraction, dt, charge, used)
 
 
@@ -78,7 +80,7 @@ def drain_numpy(
 
 
 @numba.njit(cache=True)
-def _drain_compiled(
+def _drain_into(
     cpu_w: float,
     radio_w: float,
     motor_w_per_wheel: float,
@@ -90,10 +92,13 @@ def _drain_compiled(
     dt: float,
     charge: np.ndarray,
     used: np.ndarray,
-) -> np.ndarray:
-    """:func:`drain_numpy` as one loop over robots, adding in the same order."""
-    watts = np.zeros(charge.shape[0])
+    watts: np.ndarray,
+) -> None:
+    """:func:`drain_numpy` as one loop over robots, adding in the same order, the power into ``watts``
+    (given by the caller, since a kernel that fills an array costs about 1 us less than one that
+    returns it)."""
     for i in range(charge.shape[0]):
+        watts[i] = 0.0
         if powered[i]:
             motors = motor_w_per_wheel * (abs(commands[i, 0]) + abs(commands[i, 1]))
             load = load_w * min(load_fraction[i], 1.0)
@@ -101,4 +106,3 @@ def _drain_compiled(
         spent = min(watts[i] * dt, charge[i])
         charge[i] -= spent
         used[i] += spent
-    return watts

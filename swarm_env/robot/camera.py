@@ -27,8 +27,21 @@ import numba
 import numpy as np
 
 from swarm_env import compiled
-from swarm_env.neighbours import DENSE_LIMIT, USE_KERNELS, Neighbours, around_compiled, ragged_members
+from swarm_env.neighbours import DENSE_LIMIT, USE_KERNELS, Neighbours, around_into, ragged_members
 from swarm_env.robot.navigation import wrap_angle
+
+
+class SightBuffers:
+    """The arrays :func:`sense` fills with each step's sight lines, kept by a simulator from step to step:
+    a compiled kernel that fills given arrays costs about 1 us less per array than one that returns new
+    ones. Sized for the most a ball query can return (every body near every red cylinder), so they
+    never grow."""
+
+    def __init__(self, n_bodies: int, n_red: int) -> None:
+        size = n_bodies * n_red
+        self.ball, self.member = np.empty(size, dtype=np.intp), np.empty(size, dtype=np.intp)
+        self.sight = np.empty((size, 2))
+        self.dist, self.cover, self.direction = np.empty(size), np.empty(size), np.empty(size)
 
 
 def sense(
@@ -40,18 +53,22 @@ def sense(
     view_range: float,
     half_fov: float,
     largest_radius: float | None = None,
+    buffers: SightBuffers | None = None,
 ) -> np.ndarray:
     """The camera's observation slots, (N, 3): 1 when a red blob is seen (else 0), its bearing over the
     half field of view, and its apparent width over the whole field of view, at most 1. All three are 0
     for a robot that sees nothing; an arena without red cylinders skips the detection.
 
     ``largest_radius`` is ``radius.max()``, which a caller stepping every control step passes once
-    instead of having it taken again on every call."""
+    instead of having it taken again on every call; ``buffers`` (for ``near``'s bodies and ``red``), when
+    given, receive the sight lines of a swarm of up to ``DENSE_LIMIT`` bodies."""
     if len(red) == 0:
         return np.zeros((n_robots, 3))
     if compiled.ENABLED:
-        sight = _sight(n_robots, heading, near, radius, red, view_range, largest_radius)
-        return _readings_compiled(*sight, view_range, half_fov)
+        sight = _sight(n_robots, heading, near, radius, red, view_range, largest_radius, buffers)
+        readings = np.empty((n_robots, 3))
+        _readings_into(*sight, view_range, half_fov, readings)
+        return readings
     seen, bearing, width = detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
     readings = np.empty((n_robots, 3))
     readings[:, 0] = seen
@@ -86,20 +103,32 @@ def _sight(
     red: np.ndarray,
     view_range: float,
     largest_radius: float | None,
+    buffers: SightBuffers | None = None,
 ) -> tuple[Any, ...]:
     """The compiled kernels' arguments up to the view range: the ball query around each red cylinder, and
     each viewer's sight line, with its direction and half its apparent width (the arcsine) taken in numpy
-    (see the module's note); the kernels double the half width, which is exact."""
+    (see the module's note); the kernels double the half width, which is exact. A swarm of up to
+    ``DENSE_LIMIT`` bodies gets them in one call, into ``buffers`` when given."""
     centres = near.centres
     largest = float(radius.max()) if largest_radius is None else largest_radius
     if near.n_bodies <= DENSE_LIMIT and USE_KERNELS:
-        ball, member, sight, dist, cover = _around_sightlines_compiled(
-            n_robots, centres, radius, red, view_range + largest
+        if buffers is None:
+            buffers = SightBuffers(near.n_bodies, len(red))
+        elif len(buffers.ball) < near.n_bodies * len(red):
+            raise ValueError(
+                f"buffers: room for {len(buffers.ball)} sight lines, but {near.n_bodies} bodies and "
+                f"{len(red)} red cylinders need {near.n_bodies * len(red)}"
+            )
+        b = buffers
+        p, q = _around_sightlines_into(
+            n_robots, centres, radius, red, view_range + largest, b.ball, b.member, b.sight, b.dist, b.cover
         )
+        ball, member, sight, dist, cover = b.ball[:p], b.member[:p], b.sight[:q], b.dist[:q], b.cover[:q]
+        direction = np.arctan2(sight[:, 1], sight[:, 0], out=b.direction[:q])
     else:
         ball, member = near.around(red, view_range + largest)
         sight, dist, cover = _sightlines_compiled(n_robots, centres, radius, red, ball, member)
-    direction = np.arctan2(sight[:, 1], sight[:, 0])
+        direction = np.arctan2(sight[:, 1], sight[:, 0])
     half_apparent = np.arcsin(cover, out=cover)
     return n_robots, heading, centres, radius, red, ball, member, dist, direction, half_apparent
 
@@ -134,8 +163,27 @@ def _sightlines_compiled(
         n_viewers += member[p] < n_robots
     sight = np.empty((n_viewers, 2))
     dist, cover = np.empty(n_viewers), np.empty(n_viewers)
+    _sightlines_into(n_robots, centres, radius, red, ball, member, member.shape[0], sight, dist, cover)
+    return sight, dist, cover
+
+
+@numba.njit(cache=True)
+def _sightlines_into(
+    n_robots: int,
+    centres: np.ndarray,
+    radius: np.ndarray,
+    red: np.ndarray,
+    ball: np.ndarray,
+    member: np.ndarray,
+    n_members: int,
+    sight: np.ndarray,
+    dist: np.ndarray,
+    cover: np.ndarray,
+) -> int:
+    """:func:`_sightlines_compiled` over the first ``n_members`` entries of the ball query, into ``sight``,
+    ``dist`` and ``cover``; returns how many viewers it wrote."""
     q = 0
-    for p in range(member.shape[0]):
+    for p in range(n_members):
         if member[p] >= n_robots:
             continue
         target = red[ball[p]]
@@ -144,18 +192,27 @@ def _sightlines_compiled(
         dist[q] = np.hypot(sight[q, 0], sight[q, 1])
         cover[q] = min(radius[target] / dist[q], 1.0)
         q += 1
-    return sight, dist, cover
+    return q
 
 
 @numba.njit(cache=True)
-def _around_sightlines_compiled(
-    n_robots: int, centres: np.ndarray, radius: np.ndarray, red: np.ndarray, reach: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _around_sightlines_into(
+    n_robots: int,
+    centres: np.ndarray,
+    radius: np.ndarray,
+    red: np.ndarray,
+    reach: float,
+    ball: np.ndarray,
+    member: np.ndarray,
+    sight: np.ndarray,
+    dist: np.ndarray,
+    cover: np.ndarray,
+) -> tuple[int, int]:
     """``Neighbours.around(red, reach)`` for a small swarm (its compiled form) and
-    :func:`_sightlines_compiled` over it, in one call: ``(ball, member, sight, dist, cover)``."""
-    ball, member = around_compiled(centres[:, 0], centres[:, 1], red, reach)
-    sight, dist, cover = _sightlines_compiled(n_robots, centres, radius, red, ball, member)
-    return ball, member, sight, dist, cover
+    :func:`_sightlines_compiled` over it, in one call, into :class:`SightBuffers`' arrays: returns the
+    sizes of the ball query and of the sight lines."""
+    p = around_into(centres[:, 0], centres[:, 1], red, reach, ball, member)
+    return p, _sightlines_into(n_robots, centres, radius, red, ball, member, p, sight, dist, cover)
 
 
 def _apparent_width(radius: np.ndarray, dist: np.ndarray) -> np.ndarray:
@@ -273,7 +330,7 @@ def _detect_compiled(
 
 
 @numba.njit(cache=True)
-def _readings_compiled(
+def _readings_into(
     n_robots: int,
     heading: np.ndarray,
     centres: np.ndarray,
@@ -286,15 +343,16 @@ def _readings_compiled(
     half_apparent: np.ndarray,
     view_range: float,
     half_fov: float,
-) -> np.ndarray:
-    """:func:`sense`'s readings (N, 3) from :func:`_detect_compiled`'s, scaled as the numpy path scales them."""
+    readings: np.ndarray,
+) -> None:
+    """:func:`sense`'s readings (N, 3) from :func:`_detect_compiled`'s, scaled as the numpy path scales them,
+    into ``readings`` (given by the caller: a kernel that fills an array costs about 1 us less than one
+    that returns it)."""
     seen, bearing, width = _detect_compiled(
         n_robots, heading, centres, radius, red, ball, member, dist, direction, half_apparent, view_range, half_fov
     )
-    readings = np.empty((n_robots, 3))
     for i in range(n_robots):
         readings[i, 0] = 1.0 if seen[i] else 0.0
         readings[i, 1] = bearing[i] / half_fov
         scaled = width[i] / (2 * half_fov)
         readings[i, 2] = scaled if scaled <= 1.0 else 1.0
-    return readings
