@@ -69,7 +69,9 @@ def pack(gps: np.ndarray, compass: np.ndarray, wheels: np.ndarray, ir: np.ndarra
     """Each robot's packet content, (N, width): GPS (N, 2), compass (N,), wheel commands (N, 2), IR (N, 8)
     and payload (N, payload_size), in the columns above. A compiled kernel unless ``SWARM_ENV_COMPILED=0``."""
     if compiled.ENABLED:
-        return _pack_compiled(gps, compass, wheels, ir, payload)
+        content = np.empty((len(compass), PAYLOAD_START + payload.shape[1]))
+        pack_into(gps, compass, wheels, ir, payload, content)
+        return content
     return pack_numpy(gps, compass, wheels, ir, payload)
 
 
@@ -87,12 +89,12 @@ def pack_numpy(
 
 
 @numba.njit(cache=True)
-def _pack_compiled(
-    gps: np.ndarray, compass: np.ndarray, wheels: np.ndarray, ir: np.ndarray, payload: np.ndarray
-) -> np.ndarray:
-    """:func:`pack_numpy` as one loop over robots."""
+def pack_into(
+    gps: np.ndarray, compass: np.ndarray, wheels: np.ndarray, ir: np.ndarray, payload: np.ndarray, content: np.ndarray
+) -> None:
+    """:func:`pack_numpy` as one loop over robots, into ``content`` (N, width). The caller allocates it: a
+    kernel that fills an array costs about 1 us less than one that returns it."""
     n, n_payload = compass.shape[0], payload.shape[1]
-    content = np.empty((n, PAYLOAD_START + n_payload))
     for i in range(n):
         content[i, GPS.start], content[i, GPS.start + 1] = gps[i, 0], gps[i, 1]
         content[i, HEADING] = compass[i]
@@ -101,7 +103,6 @@ def _pack_compiled(
             content[i, IR.start + s] = ir[i, s]
         for s in range(n_payload):
             content[i, PAYLOAD_START + s] = payload[i, s]
-    return content
 
 
 class Inbox:

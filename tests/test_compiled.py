@@ -403,7 +403,7 @@ def test_the_compiled_packing_motion_and_wander_reward_equal_their_numpy_referen
     powered = rng.random(n) < 0.7
     powered[3] = False
     packed = radio.pack_numpy(gps, compass, wheels_, ir, payload)
-    assert np.array_equal(radio._pack_compiled(gps, compass, wheels_, ir, payload), packed)
+    assert np.array_equal(radio.pack(gps, compass, wheels_, ir, payload), packed)
     assert np.array_equal(packed[:, radio.IR], ir) and np.array_equal(packed[:, radio.PAYLOAD_START :], payload)
     motion = actuators.body_motion_numpy(wheels_, 0.13, 0.052)
     out = np.full(n, np.nan), np.full(n, np.nan)

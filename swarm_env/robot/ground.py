@@ -41,10 +41,12 @@ def sense(
     if compiled.ENABLED:
         draws = rng.standard_normal((len(position), epuck.N_GROUND)) if noise > 0.0 else np.zeros((0, epuck.N_GROUND))
         is_circle, centre, half, radius = zones.geometry
-        return _sense_compiled(
+        out = np.empty((len(position), epuck.N_GROUND))
+        sense_into(
             position, facing, is_circle, centre, half, radius, zones.reflectance, collar_centres, float(collar_radius),
-            draws, float(noise),
+            draws, float(noise), out,
         )
+        return out
     return read(floor_under(position, facing, zones, collar_centres, collar_radius), noise, rng)
 
 
@@ -59,7 +61,7 @@ def floor_under(
 
 
 @numba.njit(cache=True)
-def _sense_compiled(
+def sense_into(
     position: np.ndarray,
     facing: np.ndarray,
     is_circle: np.ndarray,
@@ -71,11 +73,12 @@ def _sense_compiled(
     collar_radius: float,
     draws: np.ndarray,
     noise: float,
-) -> np.ndarray:
+    out: np.ndarray,
+) -> None:
     """:func:`sensor_points`, :func:`reflectance` and :func:`read` as one loop over sensor points
-    (``draws`` holds the standard normal draws, empty when ``noise`` is 0)."""
+    (``draws`` holds the standard normal draws, empty when ``noise`` is 0), into ``out`` (N, 3), which the
+    caller allocates."""
     n, n_sensors, n_zones = position.shape[0], SENSOR_OFFSET.shape[0], is_circle.shape[0]
-    out = np.empty((n, n_sensors))
     collar_squared = collar_radius**2
     for i in range(n):
         for s in range(n_sensors):
@@ -94,7 +97,6 @@ def _sense_compiled(
             if noise > 0.0:
                 value = value + noise * draws[i, s]
             out[i, s] = min(max(value, 0.0), 1.0)
-    return out
 
 
 def sensor_points(position: np.ndarray, facing: np.ndarray) -> np.ndarray:

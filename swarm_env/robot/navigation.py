@@ -55,18 +55,26 @@ def read(
     n = len(heading)
     draws = rng.standard_normal(2 * n * (gps_sigma > 0.0) + n * (compass_sigma > 0.0))
     low, high = bounds
-    return _read_compiled(pos, heading, float(gps_sigma), float(compass_sigma), draws, float(low), float(high))
+    gps, compass = np.empty((n, 2)), np.empty(n)
+    read_into(pos, heading, float(gps_sigma), float(compass_sigma), draws, float(low), float(high), gps, compass)
+    return gps, compass
 
 
 @numba.njit(cache=True)
-def _read_compiled(
-    pos: np.ndarray, heading: np.ndarray, gps_sigma: float, compass_sigma: float, draws: np.ndarray, low: float,
+def read_into(
+    pos: np.ndarray,
+    heading: np.ndarray,
+    gps_sigma: float,
+    compass_sigma: float,
+    draws: np.ndarray,
+    low: float,
     high: float,
-) -> tuple[np.ndarray, np.ndarray]:
+    gps: np.ndarray,
+    compass: np.ndarray,
+) -> None:
     """:func:`read`'s numpy path as one loop over robots (``draws``: the GPS draws row by row, then the
-    compass draws)."""
+    compass draws), into ``gps`` (N, 2) and ``compass`` (N,), which the caller allocates."""
     n = heading.shape[0]
-    gps, compass = np.empty((n, 2)), np.empty(n)
     compass_draws = 2 * n if gps_sigma > 0.0 else 0
     for i in range(n):
         for axis in range(2):
@@ -78,4 +86,3 @@ def _read_compiled(
         if compass_sigma > 0.0:
             angle = angle + compass_sigma * draws[compass_draws + i]
         compass[i] = np.pi - compiled.remainder(np.pi - angle, 2.0 * np.pi)
-    return gps, compass

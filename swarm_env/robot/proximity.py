@@ -96,10 +96,12 @@ def sense(
     n = len(position)
     if compiled.ENABLED:
         noise = rng.standard_normal((n, epuck.N_IR)) if relative_noise > 0.0 else np.zeros((0, epuck.N_IR))
-        return _sense_compiled(
+        readings = np.empty((n, epuck.N_IR))
+        sense_into(
             position, facing, float(arena_size), near.src, near.dst, near.dist, float(reach), near.points, radius,
-            gain, noise, float(relative_noise),
+            gain, noise, float(relative_noise), readings,
         )
+        return readings
     close = np.flatnonzero((near.src < n) & (near.dist <= reach))
     target = near.dst[close]
     free = free_distance_numpy(position, facing, arena_size, near.src[close], near.points[target], radius[target])
@@ -107,11 +109,12 @@ def sense(
 
 
 @numba.njit(cache=True)
-def _walls(position: np.ndarray, facing: np.ndarray, arena_size: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`sensor_rays` and :func:`wall_distance` as one loop: the rays' free lengths to the walls, origins
-    and directions."""
+def _walls(
+    position: np.ndarray, facing: np.ndarray, arena_size: float, dist: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`sensor_rays` and :func:`wall_distance` as one loop: the rays' free lengths to the walls (into
+    ``dist``), and their origins and directions."""
     n = position.shape[0]
-    dist = np.empty((n, epuck.N_IR))
     origins = np.empty((n, epuck.N_IR), dtype=np.complex128)
     directions = np.empty((n, epuck.N_IR), dtype=np.complex128)
     for i in range(n):
@@ -125,7 +128,7 @@ def _walls(position: np.ndarray, facing: np.ndarray, arena_size: float) -> tuple
             if direction.imag != 0:
                 along_y = ((arena_size if direction.imag > 0 else 0.0) - origin.imag) / direction.imag
             dist[i, s] = max(min(along_x, along_y), 0.0)
-    return dist, origins, directions
+    return origins, directions
 
 
 @numba.njit(inline="always")
@@ -146,7 +149,7 @@ def _shorten(
 
 
 @numba.njit(cache=True)
-def _sense_compiled(
+def sense_into(
     position: np.ndarray,
     facing: np.ndarray,
     arena_size: float,
@@ -159,12 +162,13 @@ def _sense_compiled(
     gain: np.ndarray,
     noise: np.ndarray,
     relative_noise: float,
-) -> np.ndarray:
-    """:func:`sense`'s numpy path as loops: the free lengths over the pairs within ``reach``, then each
-    reading as :func:`read` computes it (``noise`` holds the standard normal draws, empty when
-    ``relative_noise`` is 0)."""
+    dist: np.ndarray,
+) -> None:
+    """:func:`sense`'s numpy path as loops into ``dist`` (N, 8), which the caller allocates: the free
+    lengths over the pairs within ``reach``, then each reading as :func:`read` computes it, in place
+    (``noise`` holds the standard normal draws, empty when ``relative_noise`` is 0)."""
     n = position.shape[0]
-    dist, origins, directions = _walls(position, facing, arena_size)
+    origins, directions = _walls(position, facing, arena_size, dist)
     for p in range(src.shape[0]):
         i = src[p]
         if i < n and pair_dist[p] <= reach:
@@ -175,7 +179,6 @@ def _sense_compiled(
             if relative_noise > 0.0:
                 value *= 1.0 + relative_noise * noise[i, s]
             dist[i, s] = min(max(value, 0.0), epuck.IR_MAX_VALUE) / epuck.IR_MAX_VALUE
-    return dist
 
 
 @numba.njit(inline="always")

@@ -52,16 +52,19 @@ def read(
     draws = rng.standard_normal(n_ir + n_ground + n_navigation)
     is_circle, centre, half, zone_radius = zones.geometry
     low, high = bounds
-    return _read_compiled(
+    ir, floor, gps, compass = np.empty((n, epuck.N_IR)), np.empty((n, epuck.N_GROUND)), np.empty((n, 2)), np.empty(n)
+    content = np.empty((n, radio.content_width(payload.shape[1])))
+    _read_into(
         position, facing, pos, heading, float(arena_size), near.src, near.dst, near.dist, float(reach), near.points,
         radius, gain, float(sensors.ir_noise), is_circle, centre, half, zone_radius, zones.reflectance, collars,
         float(collar_radius), float(sensors.ground_noise), float(sensors.gps_sigma), float(sensors.compass_sigma),
-        float(low), float(high), commands, payload, draws, n_ir, n_ground,
+        float(low), float(high), commands, payload, draws, n_ir, n_ground, ir, floor, gps, compass, content,
     )
+    return ir, floor, gps, compass, content
 
 
 @numba.njit(cache=True)
-def _read_compiled(
+def _read_into(
     position: np.ndarray,
     facing: np.ndarray,
     pos: np.ndarray,
@@ -92,20 +95,24 @@ def _read_compiled(
     draws: np.ndarray,
     n_ir: int,
     n_ground: int,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    ir: np.ndarray,
+    floor: np.ndarray,
+    gps: np.ndarray,
+    compass: np.ndarray,
+    content: np.ndarray,
+) -> None:
     """:func:`read`'s four device kernels, each given its share of ``draws`` (IR, ground, then
-    navigation, in the order the devices read one by one draw them)."""
+    navigation, in the order the devices read one by one draw them), into the five arrays the caller
+    allocates (a kernel that fills an array costs about 1 us less than one that returns it)."""
     n = heading.shape[0]
     ir_draws = draws[:n_ir].reshape((n if n_ir else 0, epuck.N_IR))
     ground_draws = draws[n_ir : n_ir + n_ground].reshape((n if n_ground else 0, epuck.N_GROUND))
-    ir = proximity._sense_compiled(
-        position, facing, arena_size, src, dst, pair_dist, reach, points, radius, gain, ir_draws, ir_noise
+    proximity.sense_into(
+        position, facing, arena_size, src, dst, pair_dist, reach, points, radius, gain, ir_draws, ir_noise, ir
     )
-    floor = ground._sense_compiled(
+    ground.sense_into(
         position, facing, is_circle, centre, half, zone_radius, table, collars, collar_radius, ground_draws,
-        ground_noise,
+        ground_noise, floor,
     )
-    gps, compass = navigation._read_compiled(
-        pos, heading, gps_sigma, compass_sigma, draws[n_ir + n_ground :], low, high
-    )
-    return ir, floor, gps, compass, radio._pack_compiled(gps, compass, commands, ir, payload)
+    navigation.read_into(pos, heading, gps_sigma, compass_sigma, draws[n_ir + n_ground :], low, high, gps, compass)
+    radio.pack_into(gps, compass, commands, ir, payload, content)
