@@ -84,7 +84,7 @@ import numpy as np
 
 from swarm_env import compiled
 from swarm_env.config import DetectorConfig, RobotConfig
-from swarm_env.radio import GPS, HEADING, HOPS, IR, ORIGIN, RX, WHEELS
+from swarm_env.radio import GPS, HEADING, HOPS, IR, ORIGIN, PAYLOAD_START, RX, WHEELS
 
 if TYPE_CHECKING:
     from swarm_env.simulator import Simulator
@@ -450,13 +450,14 @@ class ExogenousDetector:
     def _check_motion(self, time: float, content: np.ndarray, packets: Packets) -> list[Event]:
         """Step 4: compass and motor checks over each sender's broadcast stream.
 
-        Every step only stores what each robot broadcast; every ``MOTION_EVERY``
-        steps the stored block is folded into running totals, whose history
-        gives each window's sums as a difference of two rows.
+        Every step only stores what each robot broadcast (up to its payload,
+        which these checks do not read); every ``MOTION_EVERY`` steps the
+        stored block is folded into running totals, whose history gives each
+        window's sums as a difference of two rows.
         """
         if self._block is None:
-            self._block = np.zeros((MOTION_EVERY + 1, *content.shape))
-        self._block[1 + self._filled % MOTION_EVERY] = content
+            self._block = np.zeros((MOTION_EVERY + 1, len(content), PAYLOAD_START))
+        self._block[1 + self._filled % MOTION_EVERY] = content[:, :PAYLOAD_START]
         self._filled += 1
         if self._filled % MOTION_EVERY:
             return []
@@ -626,16 +627,24 @@ def _new_suspicions_into(
     suspicion_memory: int,
     new: np.ndarray,
 ) -> int:
-    """``ExogenousDetector._new_suspicions_numpy`` as one loop over packets (each pair appears at most
+    """``ExogenousDetector._new_suspicions_numpy`` as loops over packets (each pair appears at most
     once a step, so updating in place matches numpy's gather, update and scatter); the packets whose
-    pair became suspicious go to the front of ``new``, and their count is returned."""
-    found = 0
+    pair became suspicious go to the front of ``new``, and their count is returned.
+
+    The distance checks run first, then the verdict updates in a loop of their own: with some 2,000
+    packets a step in a 1,000-robot swarm, each update reads a row of a table too large to stay in
+    cache, and a short loop lets the processor wait for many of those rows at once."""
+    n_packets = rx.shape[0]
+    disagrees = np.empty(n_packets, dtype=np.bool_)
     spread = 1.0 - contrast
-    for p in range(rx.shape[0]):
-        row = rx[p] * n_robots + tx[p]
+    for p in range(n_packets):
         d_nav = np.hypot(sent_gps[p, 0] - gps[rx[p], 0], sent_gps[p, 1] - gps[rx[p], 1])
         allowed = max(tolerance, spread * max(d_nav, d_signal[p]))
-        disagree = abs(d_nav - d_signal[p]) > allowed
+        disagrees[p] = abs(d_nav - d_signal[p]) > allowed
+    found = 0
+    for p in range(n_packets):
+        row = rx[p] * n_robots + tx[p]
+        disagree = disagrees[p]
         was = verdicts[row, _SUSPECT] != 0 and verdicts[row, _DOUBTED] >= t - 1 - suspicion_memory
         runs = (verdicts[row, _DISAGREE] if disagree else verdicts[row, _AGREE]) + 1
         streak = runs if disagree else 0
