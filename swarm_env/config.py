@@ -188,7 +188,8 @@ class DetectorConfig:
     broadcast suspicion reports, 5.2), so two accusers of B that never meet
     each other can still convict it, once the report of one reaches the
     other through robots in between. In the sparse 5 m arena it caught
-    more faults than ``witness``, and neither rule announced a healthy
+    more faults than ``witness`` without the track check (below; with it
+    the two gave the same runs), and neither rule announced a healthy
     robot.
     ``clearing`` needs only the trust, which clears A and so convicts B, as
     the thesis words it (5.2, 9.2). It confirms sooner where robots meet
@@ -196,6 +197,22 @@ class DetectorConfig:
     across its offset and so convict a healthy one, and a suspicion that
     noise raised between two healthy robots becomes an announcement as soon
     as either meets a third (docs/faults.md has the measured rates).
+
+    Track check: a broadcast position that moves from one packet to the
+    next by more than the robot can drive in between (its top speed) plus
+    ``jump_tolerance`` metres is impossible for a working GPS; a sender
+    whose broadcasts do so ``jump_streak`` times in a row has an
+    implausible track, and each robot that hears it then holds that
+    evidence for ``suspicion_memory`` seconds. With ``track_check`` (the
+    default), a robot A that suspects B and holds such evidence against B
+    is confirmed by a third robot's trust alone, as ``clearing`` confirms:
+    the evidence is against B only, so the two are no longer symmetric.
+    It speeds up the thesis's 1 m GPS noise (every fix a new point in the
+    disc) where a second accuser comes by late or never; a biased,
+    drifting or frozen GPS, or a forged position, moves plausibly and is
+    left to the distance checks. ``jump_tolerance`` must lie well above
+    the healthy GPS noise (a healthy fix moves by about ``1.4 *
+    sensors.gps_sigma`` between steps).
 
     Motion checks (9.2), on each sender's broadcast stream over ``window``
     seconds, when the commanded displacement is at least ``min_displacement``
@@ -245,18 +262,24 @@ class DetectorConfig:
     recovery: str = "shutdown"
     push_clearance: float = 0.0
     push_retries: int = 0
+    track_check: bool = True
+    jump_tolerance: float = 0.3
+    jump_streak: int = 3
 
     def __post_init__(self) -> None:
         if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):
             raise ConfigError("detector.contrast", self.contrast, "a fraction in (0, 1)")
         for name in ("tolerance", "memory", "suspicion_memory", "window", "min_displacement", "heading_tolerance",
-                     "motor_tolerance", "turn_tolerance", "motion_streak", "silence"):
+                     "motor_tolerance", "turn_tolerance", "motion_streak", "silence", "jump_tolerance"):
             _check_positive(f"detector.{name}", getattr(self, name))
         _check_non_negative("detector.obstacle_ir", self.obstacle_ir)
         _check_non_negative("detector.push_clearance", self.push_clearance)
         _check_int("detector.push_retries", self.push_retries, 0)
         _check_int("detector.suspicion_streak", self.suspicion_streak, 1)
         _check_int("detector.confirmations", self.confirmations, 1)
+        _check_int("detector.jump_streak", self.jump_streak, 1)
+        if not isinstance(self.track_check, bool):
+            raise ConfigError("detector.track_check", self.track_check, "True or False")
         if self.recovery not in RECOVERIES:
             raise ConfigError("detector.recovery", self.recovery, f"one of {RECOVERIES}")
         if self.confirmation not in CONFIRMATIONS:

@@ -32,7 +32,13 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    accusers that never meet each other can still agree. A report is dropped when its holder
    hears the accuser itself no longer doubt B, and lapses with
    ``suspicion_memory``. ``confirmation="witness"`` goes without the
-   hearsay.
+   hearsay. With ``track_check`` (the default, under either rule) an
+   accuser that heard B's broadcast position jump further than B can drive
+   (``jump_streak`` packets in a row, each beyond the top speed's reach
+   plus ``jump_tolerance``) holds evidence against B alone, so C's trust
+   suffices, as in ``clearing``: the thesis's 1 m GPS noise makes such
+   jumps, while a bias, a drift, a frozen fix or a forged offset moves
+   plausibly and still needs the second accuser.
 3. **Announcement and shutdown.** The announcement is broadcast to the
    swarm, which from then on ignores the faulty robot's packets. The faulty
    robot shuts down (or, for the relay bridge, stops moving and only
@@ -66,7 +72,7 @@ and count only while at least ``confirmations + 1`` robots hear it (the
 suspicion and its confirmation). ``motion_streak`` seconds of failing
 windows, judged every ``MOTION_EVERY`` steps, convict. Per-pair verdicts
 are (N, N) arrays updated only where packets arrived, so a step costs
-O(packets). The distance check, the silence bookkeeping, the hearsay, the
+O(packets). The distance check, the track check, the silence bookkeeping, the hearsay, the
 confirmation of standing suspicions and the motion checks' fold and
 judgement run as compiled kernels, equal bit for bit to the numpy methods
 beside them (``swarm_env/compiled.py``); the motion
@@ -202,6 +208,8 @@ class ExogenousDetector:
         """At least ``window + 1`` steps, a whole number of blocks, so each block lands in consecutive rows."""
         self.motion_streak = max(1, round(config.motion_streak / (dt * MOTION_EVERY)))
         self.silence = max(1, round(config.silence / dt))
+        self.step_reach = max_speed * dt
+        """The farthest a robot drives in one step, which a working GPS's broadcast position follows."""
 
     def reset(self, n_robots: int) -> None:
         n = n_robots
@@ -236,6 +244,13 @@ class ExogenousDetector:
         self.rumoured = np.zeros(n, dtype=bool)
         """Robots some report has been about, until they are announced (hearsay is only about robots
         under suspicion, so an announced robot is never a subject again)."""
+        self.last_sent = np.zeros((n, 2))
+        """The position each robot last broadcast in a packet heard directly, and the step it was heard."""
+        self.sent_step = np.full(n, _NEVER, dtype=np.int64)
+        self.jump_run = np.zeros(n, dtype=np.int64)
+        """How many of each robot's last heard broadcasts in a row moved implausibly far (the track check)."""
+        self.jumped = np.full((n, n), _NEVER, dtype=np.int32)
+        """``jumped[i, b]``: the last step i heard b while b's track was implausible."""
 
     # -- the step ---------------------------------------------------------
 
@@ -304,7 +319,8 @@ class ExogenousDetector:
         aa, bb = a[:, None], b[:, None]
         confirms = asked & self._agrees(t - 1, witness, aa) & self._agrees(t - 1, aa, witness)
         if self.config.confirmation != "clearing":
-            confirms &= self._doubts(t - 1, witness, bb)
+            tracked = self._tracked(t, a, b) if self.config.track_check else np.zeros(len(a), dtype=bool)
+            confirms &= self._doubts(t - 1, witness, bb) | tracked[:, None]
         support = confirms.sum(axis=1)
         if self.config.confirmation == "relayed":
             reporter = self.report_by[a, b]
@@ -323,6 +339,11 @@ class ExogenousDetector:
             events += self._announce(time, accused, accuser, "radio" if forged else "gps")
         return events
 
+    def _tracked(self, t: int, observer: np.ndarray, subject: np.ndarray) -> np.ndarray:
+        """Whether each observer heard its subject's implausible track within ``suspicion_memory`` of the
+        previous step (the evidence that lets a trusted third robot confirm alone)."""
+        return self.jumped[observer, subject] >= t - 1 - self.suspicion_memory
+
     def _confirm_standing(self, t: int, time: float, inbox: Any, packets: Packets) -> list[Event]:
         """:meth:`_confirm` after the hearsay, through :func:`_confirm_compiled`: it keeps the standing
         pairs and finds the convicted ones; the announcements are made here, in the same order."""
@@ -330,7 +351,7 @@ class ExogenousDetector:
         self.pairs, convicted = _confirm_compiled(
             t, self.pairs, self.announced, self._verdicts, self.n_robots, self.memory, cfg.suspicion_streak,
             self.suspicion_memory, inbox.header, packets.rx, packets.slot, _CONFIRMATION_RULES[cfg.confirmation],
-            self.report_by, self.report_step, cfg.confirmations,
+            self.report_by, self.report_step, cfg.confirmations, cfg.track_check, self.jumped,
         )
         events: list[Event] = []
         for accused, accuser, first_witness, forged in convicted.tolist():
@@ -399,12 +420,16 @@ class ExogenousDetector:
 
     def _check_packets(self, t: int, gps: np.ndarray, packets: Packets) -> tuple[np.ndarray, np.ndarray]:
         """Steps 1 and 5 over this step's direct packets: the distance check of each, which returns the
-        packets whose pair became suspicious, and the silence record, which returns the robots last heard
-        close ``silence`` steps ago. One compiled call does both (equal bit for bit to
-        :meth:`_new_suspicions_numpy` and :meth:`_fallen_silent_numpy`, unless ``SWARM_ENV_COMPILED=0``);
-        it fills buffers kept from step to step, so the two arrays are only valid until the next step."""
+        packets whose pair became suspicious, the track check (with ``track_check``), and the silence
+        record, which returns the robots last heard close ``silence`` steps ago. One compiled call does all
+        three (equal bit for bit to :meth:`_new_suspicions_numpy`, :meth:`_track_numpy` and
+        :meth:`_fallen_silent_numpy`, unless ``SWARM_ENV_COMPILED=0``); it fills buffers kept from step to
+        step, so the two arrays are only valid until the next step."""
         if not compiled.ENABLED:
-            return self._new_suspicions_numpy(t, gps, packets), self._fallen_silent_numpy(t, packets)
+            new = self._new_suspicions_numpy(t, gps, packets)
+            if self.config.track_check:
+                self._track_numpy(t, packets)
+            return new, self._fallen_silent_numpy(t, packets)
         if len(self._new) < len(packets.rx):
             self._new = np.empty(2 * len(packets.rx), dtype=np.int64)
         cfg = self.config
@@ -412,9 +437,27 @@ class ExogenousDetector:
             self._verdicts, self.n_robots, packets.rx, packets.tx, packets.d_signal, packets.sent_gps, gps, t,
             cfg.tolerance, cfg.contrast, cfg.suspicion_streak, self.suspicion_memory, self.silence,
             self.silence_range, self.heard_step, self.heard_close_step, self.last_listener, self.announced,
-            self._new, self._silent,
+            self._new, self._silent, cfg.track_check, self.step_reach, cfg.jump_tolerance, cfg.jump_streak,
+            self.last_sent, self.sent_step, self.jump_run, self.jumped,
         )
         return self._new[:n_new], self._silent[:n_silent]
+
+    def _track_numpy(self, t: int, packets: Packets) -> None:
+        """The track check (the numpy reference of :func:`_track_into`): each sender heard this step moved
+        its broadcast position plausibly since it was last heard, or not; while its run of implausible
+        moves reaches ``jump_streak``, every robot hearing it records the evidence."""
+        cfg = self.config
+        senders, first = np.unique(packets.tx, return_index=True)
+        sent = packets.sent_gps[first]
+        heard_before = self.sent_step[senders] != _NEVER
+        moved = np.hypot(sent[:, 0] - self.last_sent[senders, 0], sent[:, 1] - self.last_sent[senders, 1])
+        reach = self.step_reach * (t - self.sent_step[senders]) + cfg.jump_tolerance
+        run = np.where(moved > reach, self.jump_run[senders] + 1, 0)
+        self.jump_run[senders] = np.where(heard_before, run, self.jump_run[senders])
+        self.last_sent[senders] = sent
+        self.sent_step[senders] = t
+        implausible = self.jump_run[packets.tx] >= cfg.jump_streak
+        self.jumped[packets.rx[implausible], packets.tx[implausible]] = t
 
     def _suspicions(self, time: float, packets: Packets, new: np.ndarray) -> list[Event]:
         """Step 1's events: a suspicion for each packet whose pair the distance check made suspicious."""
@@ -663,6 +706,36 @@ def _new_suspicions_into(
 
 
 @numba.njit(cache=True)
+def _track_into(
+    t: int,
+    rx: np.ndarray,
+    tx: np.ndarray,
+    sent_gps: np.ndarray,
+    step_reach: float,
+    jump_tolerance: float,
+    jump_streak: int,
+    last_sent: np.ndarray,
+    sent_step: np.ndarray,
+    jump_run: np.ndarray,
+    jumped: np.ndarray,
+) -> None:
+    """``ExogenousDetector._track_numpy`` as one loop over packets: a sender's first packet of the step
+    judges its move since it was last heard (all its packets carry the one broadcast), and each packet
+    from a sender whose run has reached ``jump_streak`` records the evidence for its receiver."""
+    for p in range(tx.shape[0]):
+        sender = tx[p]
+        if sent_step[sender] != t:
+            if sent_step[sender] != _NEVER:
+                moved = np.hypot(sent_gps[p, 0] - last_sent[sender, 0], sent_gps[p, 1] - last_sent[sender, 1])
+                reach = step_reach * (t - sent_step[sender]) + jump_tolerance
+                jump_run[sender] = jump_run[sender] + 1 if moved > reach else 0
+            last_sent[sender, 0], last_sent[sender, 1] = sent_gps[p, 0], sent_gps[p, 1]
+            sent_step[sender] = t
+        if jump_run[sender] >= jump_streak:
+            jumped[rx[p], sender] = t
+
+
+@numba.njit(cache=True)
 def _fallen_silent_into(
     t: int,
     silence: int,
@@ -715,13 +788,24 @@ def _check_packets_compiled(
     announced: np.ndarray,
     new: np.ndarray,
     silent: np.ndarray,
+    track: bool,
+    step_reach: float,
+    jump_tolerance: float,
+    jump_streak: int,
+    last_sent: np.ndarray,
+    sent_step: np.ndarray,
+    jump_run: np.ndarray,
+    jumped: np.ndarray,
 ) -> tuple[int, int]:
-    """:meth:`ExogenousDetector._check_packets`: the distance check, then the silence record, each
-    filling its buffer; returns the two counts."""
+    """:meth:`ExogenousDetector._check_packets`: the distance check, the track check when ``track``,
+    then the silence record, the first and last filling their buffers; returns their two counts."""
     found = _new_suspicions_into(
         verdicts, n_robots, rx, tx, d_signal, sent_gps, gps, t, tolerance, contrast, suspicion_streak,
         suspicion_memory, new,
     )
+    if track:
+        _track_into(t, rx, tx, sent_gps, step_reach, jump_tolerance, jump_streak, last_sent, sent_step, jump_run,
+                    jumped)
     quiet = _fallen_silent_into(
         t, silence, tx, rx, d_signal, silence_range, heard_step, heard_close_step, last_listener, announced, silent
     )
@@ -839,11 +923,14 @@ def _confirm_compiled(
     report_by: np.ndarray,
     report_step: np.ndarray,
     confirmations: int,
+    track: bool,
+    jumped: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``ExogenousDetector._confirm`` after the hearsay, as loops over the suspicion pairs and their
     accusers' inbox slots: the pairs still standing, and for each convicted one, in order, the accused,
     the accuser, the first confirming witness (else the reporter) and whether the accused trusts its
-    accuser (a forged position)."""
+    accuser (a forged position). With ``track``, an accuser that heard the accused's implausible track
+    needs only a witness it trusts."""
     since_check, since_doubt = t - 1 - memory, t - 1 - suspicion_memory
     direct = np.zeros((inbox_header.shape[0], inbox_header.shape[1]), dtype=np.bool_)
     for p in range(rx.shape[0]):
@@ -859,6 +946,7 @@ def _confirm_compiled(
         a, b = kept[i, 0], kept[i, 1]
         reporter = report_by[a, b]
         support, first, counted_reporter = 0, -1, False
+        tracked = track and jumped[a, b] >= since_doubt
         for c in range(inbox_header.shape[1]):
             witness = inbox_header[a, c, ORIGIN]
             if not direct[a, c] or witness == b:
@@ -866,7 +954,7 @@ def _confirm_compiled(
             if not (_agrees_at(verdicts, n, witness, a, since_check, streak)
                     and _agrees_at(verdicts, n, a, witness, since_check, streak)):
                 continue
-            if rule != _CLEARING and not _doubts_at(verdicts, n, witness, b, since_doubt):
+            if rule != _CLEARING and not tracked and not _doubts_at(verdicts, n, witness, b, since_doubt):
                 continue
             support += 1
             if first < 0:

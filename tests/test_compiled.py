@@ -829,7 +829,7 @@ def test_the_compiled_transporter_equals_the_numpy_reference_step_by_step(monkey
     faults = [{"device": "gps", "mode": "noise", "onset": "uniform", "onset_time": 60.0, "count": 6}]
     config = swarm_env.scenario_config("Transport-v0", n_robots=12, faults=faults, detector={"recovery": "bridge"})
     controllers = (transporter.PairTransporter(), transporter.PairTransporter())
-    history = _lock_step(monkeypatch, config, 2, 3300, controllers, _TRANSPORTER_MEMORY)
+    history = _lock_step(monkeypatch, config, 5, 3300, controllers, _TRANSPORTER_MEMORY)
     visited = set(np.concatenate([memory["state"] for memory in history]).tolist())
     assert visited == set(range(len(transporter_rules.STATE_NAMES)))
 
@@ -880,3 +880,37 @@ def test_the_compiled_braitenberg_wander_equals_the_numpy_reference(dtype, n):
     command = wander_agent.braitenberg(ir)
     assert command.dtype == dtype
     assert command.tobytes() == wander_agent.braitenberg_numpy(ir).tobytes()
+
+
+def _track_trace(config, seed: int, steps: int) -> tuple[list[tuple[np.ndarray, ...]], list, np.ndarray]:
+    sim = Simulator(config)
+    sim.reset(seed)
+    detector = sim.detector
+    out = []
+    for step in range(steps):
+        if step % 50 == 0:
+            actions = np.random.default_rng(seed + step).uniform(0.2, 1.0, (config.n_robots, 2))
+        sim.step(actions)
+        out.append((detector.last_sent.copy(), detector.sent_step.copy(), detector.jump_run.copy(),
+                    detector.jumped.copy(), detector.announced.copy()))
+    return out, list(sim.events), sim.faults.robot.copy()
+
+
+def test_the_compiled_track_check_equals_the_numpy_one(monkeypatch):
+    """The thesis's 1 m GPS noise on three of 12 wanderers, with the 0.4 m radio: every step's track state
+    (last broadcast heard, its step, the runs of implausible moves, the evidence each robot holds) and
+    every event match; only the faulty robots' tracks are ever implausible."""
+    from swarm_env.diagnosis import _NEVER
+
+    faults = [{"device": "gps", "mode": "noise", "count": 3, "onset": "uniform", "onset_time": 20.0}]
+    config = swarm_env.scenario_config("Wander-v0", n_robots=12, faults=faults, detector={})
+    fast, fast_events, faulty = _track_trace(config, 0, 1200)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    reference, reference_events, _ = _track_trace(config, 0, 1200)
+    jumped = reference[-1][3]
+    healthy = np.setdiff1d(np.arange(12), faulty)
+    assert (jumped[:, faulty] > _NEVER).any(), "some robot heard a faulty track"
+    assert (jumped[:, healthy] == _NEVER).all(), "no healthy robot's track was implausible"
+    for got, expected in zip(fast, reference, strict=True):
+        assert all(np.array_equal(a, b) for a, b in zip(got, expected, strict=True))
+    assert fast_events == reference_events

@@ -29,6 +29,9 @@ from swarm_env.config import DetectorConfig, ObjectConfig, RadioConfig, RobotCon
         (lambda: DetectorConfig(push_clearance=-0.1), "detector.push_clearance", "-0.1"),
         (lambda: DetectorConfig(push_retries=-1), "detector.push_retries", "-1"),
         (lambda: DetectorConfig(push_retries=1.5), "detector.push_retries", "1.5"),
+        (lambda: DetectorConfig(jump_tolerance=0.0), "detector.jump_tolerance", "0.0"),
+        (lambda: DetectorConfig(jump_streak=0), "detector.jump_streak", "0"),
+        (lambda: DetectorConfig(track_check="yes"), "detector.track_check", "'yes'"),
     ],
 )
 def test_bad_config_names_field_value_and_allowed(build, field, value):

@@ -208,6 +208,58 @@ def test_clearing_convicts_without_a_witness_who_met_the_suspect(confirmation, a
     assert not rig.detector.announced[[0, 2]].any()
 
 
+@pytest.mark.parametrize("track_check, announced", [(True, True), (False, False)])
+def test_an_implausible_track_lets_a_trusted_third_robot_confirm(track_check, announced):
+    """A meets B, whose broadcast position jumps 2 m every step (the thesis's GPS noise does this), and
+    parts; later A meets C, who never heard B. The jumps are evidence against B alone, so with the track
+    check A's trust in C confirms it; without, A's doubt waits for a second accuser."""
+    from swarm_env.diagnosis import _NEVER
+
+    rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), track_check=track_check)
+    jumps = [np.array([[0.0, 0.0], [(-1.0) ** t, 0.0], [0.0, 0.0]]) for t in range(2)]
+    for steps, pairs in [(range(0, 10), [(0, 1), (1, 0)]), (range(10, 100), []), (range(100, 140), [(0, 2), (2, 0)])]:
+        for t in steps:
+            rig.step(t, pairs, rig.true_pos + jumps[t % 2])
+    detector = rig.detector
+    assert bool(detector.announced[1]) is announced
+    assert not detector.announced[[0, 2]].any()
+    if track_check:
+        assert detector.jumped[0, 1] == 9, "A heard B's implausible track until they parted"
+        assert (detector.jumped[:, [0, 2]] == _NEVER).all(), "the healthy robots' tracks are plausible"
+        witness = next(e for e in rig.events if e.kind == "confirmation")
+        assert (witness.robot, witness.by, witness.time) == (1, 2, 103 * rig.DT), "three steps of trust in C"
+        assert next(e.device for e in rig.events if e.kind == "diagnosis") == "gps"
+
+
+@pytest.mark.parametrize("tolerance, streak, announced", [(0.3, 3, True), (2.1, 3, False), (0.3, 10, False)])
+def test_the_track_check_needs_its_streak_of_moves_beyond_its_tolerance(tolerance, streak, announced):
+    """B's broadcast jumps 2 m between steps for the 10 steps A hears it: a tolerance above the jump, or a
+    streak longer than A heard, leaves B's track plausible, and A's doubt then waits for a second accuser."""
+    rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), jump_tolerance=tolerance, jump_streak=streak)
+    jumps = [np.array([[0.0, 0.0], [(-1.0) ** t, 0.0], [0.0, 0.0]]) for t in range(2)]
+    for steps, pairs in [(range(0, 10), [(0, 1), (1, 0)]), (range(10, 100), []), (range(100, 140), [(0, 2), (2, 0)])]:
+        for t in steps:
+            rig.step(t, pairs, rig.true_pos + jumps[t % 2])
+    assert bool(rig.detector.announced[1]) is announced
+    assert not rig.detector.announced[[0, 2]].any()
+
+
+def test_a_gap_in_hearing_widens_what_the_track_check_allows():
+    """B moves its broadcast 0.35 m while A does not hear it for 20 steps: over one step that would be a
+    jump beyond the 0.3 m tolerance, but B may have driven 20 * 8.3 mm in between, so its run stays 0."""
+    rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0]]))
+    gps = rig.true_pos.copy()
+    rig.step(0, [(0, 1)], gps)
+    for t in range(1, 21):
+        rig.step(t, [], gps)
+    gps[1, 0] += 0.35
+    rig.step(21, [(0, 1)], gps)
+    assert rig.detector.jump_run[1] == 0
+    gps[1, 0] -= 0.35
+    rig.step(22, [(0, 1)], gps)
+    assert rig.detector.jump_run[1] == 1, "the same move in one step is implausible"
+
+
 def _meet(rig: _HandFedRig, start: int, pairs: list[tuple[int, int]], gps: np.ndarray, steps: int = 10) -> int:
     """``steps`` steps in which each listed pair hears each other, then 90 steps of silence; the next step."""
     both_ways = pairs + [(tx, rx) for rx, tx in pairs]

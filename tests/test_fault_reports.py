@@ -40,6 +40,12 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
         ("witness", "bridge")
     }
     assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_witness"]} == {"chapter7_witness", "chapter8_witness"}
+    for name, recoveries in (("chapter7_no_track", {"shutdown", "push"}), ("chapter8_no_track", {"bridge"})):
+        untracked = PRESETS[name].conditions.values()
+        assert {(c["detector"]["track_check"], c["detector"]["recovery"]) for c in untracked} == {
+            (False, recovery) for recovery in recoveries
+        }
+    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_no_track"]} == {"chapter7_no_track", "chapter8_no_track"}
     for name, setting, value in (("chapter5_zone_clear", "push_clearance", 0.3),
                                  ("chapter7_zone_clear", "push_clearance", 0.3),
                                  ("chapter5_retry", "push_retries", 2), ("chapter7_retry", "push_retries", 2)):

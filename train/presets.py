@@ -35,6 +35,11 @@
   pushes that start again, up to twice, from where the mitigator last felt
   the robot (``detector.push_retries``); ``chapter7_braked_retry``: the
   braked variant's pushed-aside conditions with those retries.
+* ``chapter7_no_track`` and ``chapter8_no_track``: the fault conditions of
+  chapters 7 and 8 with the detector's track check off
+  (``detector.track_check``, the default until 2026-12-21): an accuser then
+  always needs a second accuser, however the suspect's broadcast position
+  jumps.
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
   robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
   strength noise, 5 % packet loss): one robot with a GPS bias of each size,
@@ -180,12 +185,14 @@ VARIANTS = {
     "witness": {"detector": {"confirmation": "witness"}},
     "zone_clear": {"detector": {"push_clearance": 0.3}},
     "retry": {"detector": {"push_retries": 2}},
+    "no_track": {"detector": {"track_check": False}},
 }
 """Sensitivity variants of thesis presets: shut-down robots held with the full motor force, the
 thesis's looser confirmation rule, confirmation by witnesses alone, without relayed suspicion
 reports, faulty robots pushed to wall spots 0.3 m clear of the task zones instead of the nearest
-wall, and pushes that start again, up to twice, from where they lost the robot. Each override merges
-into the condition's own config section."""
+wall, pushes that start again, up to twice, from where they lost the robot, and the detector
+without its track check (the default until 2026-12-21). Each override merges into the condition's
+own config section."""
 
 
 def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -> Experiment:
@@ -211,6 +218,8 @@ PRESETS["chapter5_retry"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "re
 PRESETS["chapter7_retry"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "retry")
 CHAPTER7_PUSHED_BRAKED = tuple(f"{name}_braked" for name in CHAPTER7_PUSHED)
 PRESETS["chapter7_braked_retry"] = _variant(PRESETS["chapter7_braked"], CHAPTER7_PUSHED_BRAKED, "retry")
+PRESETS["chapter7_no_track"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "no_track")
+PRESETS["chapter8_no_track"] = _variant(PRESETS["chapter8"], tuple(PRESETS["chapter8"].conditions), "no_track")
 PRESETS.update({
     f"{name}_witness": _variant(PRESETS[name], conditions, "witness")
     for name, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter7", CHAPTER7_FAULTS),
@@ -241,12 +250,13 @@ THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
 """For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""
 THESIS_CONDITIONS.update({
     f"chapter7_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS["chapter7"][name] for name in CHAPTER7_FAULTS}
-    for suffix in ("braked", "clearing", "witness")
+    for suffix in ("braked", "clearing", "witness", "no_track")
 })
 THESIS_CONDITIONS.update({
     f"{experiment}_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS[experiment][name] for name in conditions}
     for experiment, suffix, conditions in (
         ("chapter5", "witness", CHAPTER5_FAULTS), ("chapter8", "witness", tuple(PRESETS["chapter8"].conditions)),
+        ("chapter8", "no_track", tuple(PRESETS["chapter8"].conditions)),
         ("chapter5", "braked", CHAPTER5_STOPPED),
         ("chapter5", "zone_clear", ("pushed_aside",)), ("chapter7", "zone_clear", CHAPTER7_PUSHED),
         ("chapter5", "retry", ("pushed_aside",)), ("chapter7", "retry", CHAPTER7_PUSHED),
@@ -310,7 +320,7 @@ def _variant_orderings(experiment: str, suffix: str) -> list[Ordering]:
 THESIS_ORDERINGS.update({
     f"{experiment}_{suffix}": _variant_orderings(experiment, suffix)
     for experiment, suffix in (("chapter5", "braked"), ("chapter7", "braked"), ("chapter7", "witness"),
-                               ("chapter8", "witness"))
+                               ("chapter8", "witness"), ("chapter7", "no_track"), ("chapter8", "no_track"))
 })
 THESIS_ORDERINGS.update({
     f"chapter5_{suffix}": [
