@@ -535,17 +535,27 @@ def test_the_native_batch_calls_read_and_write_what_pymunks_public_functions_do(
     assert max(np.count_nonzero(impulses) for impulses in runs[0][1::3]) >= 2
 
 
-def _detector_trace(config, seed: int, steps: int) -> tuple[list[tuple[np.ndarray, ...]], list]:
+def _hearsay_state(detector) -> tuple[np.ndarray, ...]:
+    return (detector.report_by.copy(), detector.report_step.copy(), detector.rumoured.copy(),
+            detector.pairs.copy(), detector.announced.copy())
+
+
+def _track_state(detector) -> tuple[np.ndarray, ...]:
+    return (detector.last_sent.copy(), detector.sent_step.copy(), detector.jump_run.copy(),
+            detector.jumped.copy(), detector.announced.copy())
+
+
+def _detector_trace(config, seed: int, steps: int, state=_hearsay_state) -> tuple[list[tuple[np.ndarray, ...]], list]:
+    """``state(detector)`` after every step of a run with random wheel speeds (new ones every 50 steps), and
+    the run's events."""
     sim = Simulator(config)
     sim.reset(seed)
-    detector = sim.detector
     out = []
     for step in range(steps):
         if step % 50 == 0:
             actions = np.random.default_rng(seed + step).uniform(0.2, 1.0, (config.n_robots, 2))
         sim.step(actions)
-        out.append((detector.report_by.copy(), detector.report_step.copy(), detector.rumoured.copy(),
-                    detector.pairs.copy(), detector.announced.copy()))
+        out.append(state(sim.detector))
     return out, list(sim.events)
 
 
@@ -882,20 +892,6 @@ def test_the_compiled_braitenberg_wander_equals_the_numpy_reference(dtype, n):
     assert command.tobytes() == wander_agent.braitenberg_numpy(ir).tobytes()
 
 
-def _track_trace(config, seed: int, steps: int) -> tuple[list[tuple[np.ndarray, ...]], list, np.ndarray]:
-    sim = Simulator(config)
-    sim.reset(seed)
-    detector = sim.detector
-    out = []
-    for step in range(steps):
-        if step % 50 == 0:
-            actions = np.random.default_rng(seed + step).uniform(0.2, 1.0, (config.n_robots, 2))
-        sim.step(actions)
-        out.append((detector.last_sent.copy(), detector.sent_step.copy(), detector.jump_run.copy(),
-                    detector.jumped.copy(), detector.announced.copy()))
-    return out, list(sim.events), sim.faults.robot.copy()
-
-
 def test_the_compiled_track_check_equals_the_numpy_one(monkeypatch):
     """The thesis's 1 m GPS noise on three of 12 wanderers, with the 0.4 m radio: every step's track state
     (last broadcast heard, its step, the runs of implausible moves, the evidence each robot holds) and
@@ -904,9 +900,12 @@ def test_the_compiled_track_check_equals_the_numpy_one(monkeypatch):
 
     faults = [{"device": "gps", "mode": "noise", "count": 3, "onset": "uniform", "onset_time": 20.0}]
     config = swarm_env.scenario_config("Wander-v0", n_robots=12, faults=faults, detector={})
-    fast, fast_events, faulty = _track_trace(config, 0, 1200)
+    fast, fast_events = _detector_trace(config, 0, 1200, _track_state)
     monkeypatch.setattr(compiled, "ENABLED", False)
-    reference, reference_events, _ = _track_trace(config, 0, 1200)
+    reference, reference_events = _detector_trace(config, 0, 1200, _track_state)
+    drawn = Simulator(config)
+    drawn.reset(0)
+    faulty = drawn.faults.robot
     jumped = reference[-1][3]
     healthy = np.setdiff1d(np.arange(12), faulty)
     assert (jumped[:, faulty] > _NEVER).any(), "some robot heard a faulty track"

@@ -208,6 +208,15 @@ def test_clearing_convicts_without_a_witness_who_met_the_suspect(confirmation, a
     assert not rig.detector.announced[[0, 2]].any()
 
 
+def _jumping_suspect_then_witness(rig: _HandFedRig) -> None:
+    """A (0) hears B (1) for 10 steps while B's broadcast position jumps 2 m every step; 90 silent steps;
+    then A hears C (2), who never heard B, for 40 steps."""
+    jumps = [np.array([[0.0, 0.0], [(-1.0) ** t, 0.0], [0.0, 0.0]]) for t in range(2)]
+    for steps, pairs in [(range(0, 10), [(0, 1), (1, 0)]), (range(10, 100), []), (range(100, 140), [(0, 2), (2, 0)])]:
+        for t in steps:
+            rig.step(t, pairs, rig.true_pos + jumps[t % 2])
+
+
 @pytest.mark.parametrize("track_check, announced", [(True, True), (False, False)])
 def test_an_implausible_track_lets_a_trusted_third_robot_confirm(track_check, announced):
     """A meets B, whose broadcast position jumps 2 m every step (the thesis's GPS noise does this), and
@@ -216,10 +225,7 @@ def test_an_implausible_track_lets_a_trusted_third_robot_confirm(track_check, an
     from swarm_env.diagnosis import _NEVER
 
     rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), track_check=track_check)
-    jumps = [np.array([[0.0, 0.0], [(-1.0) ** t, 0.0], [0.0, 0.0]]) for t in range(2)]
-    for steps, pairs in [(range(0, 10), [(0, 1), (1, 0)]), (range(10, 100), []), (range(100, 140), [(0, 2), (2, 0)])]:
-        for t in steps:
-            rig.step(t, pairs, rig.true_pos + jumps[t % 2])
+    _jumping_suspect_then_witness(rig)
     detector = rig.detector
     assert bool(detector.announced[1]) is announced
     assert not detector.announced[[0, 2]].any()
@@ -236,10 +242,7 @@ def test_the_track_check_needs_its_streak_of_moves_beyond_its_tolerance(toleranc
     """B's broadcast jumps 2 m between steps for the 10 steps A hears it: a tolerance above the jump, or a
     streak longer than A heard, leaves B's track plausible, and A's doubt then waits for a second accuser."""
     rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), jump_tolerance=tolerance, jump_streak=streak)
-    jumps = [np.array([[0.0, 0.0], [(-1.0) ** t, 0.0], [0.0, 0.0]]) for t in range(2)]
-    for steps, pairs in [(range(0, 10), [(0, 1), (1, 0)]), (range(10, 100), []), (range(100, 140), [(0, 2), (2, 0)])]:
-        for t in steps:
-            rig.step(t, pairs, rig.true_pos + jumps[t % 2])
+    _jumping_suspect_then_witness(rig)
     assert bool(rig.detector.announced[1]) is announced
     assert not rig.detector.announced[[0, 2]].any()
 
