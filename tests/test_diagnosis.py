@@ -217,13 +217,17 @@ def _jumping_suspect_then_witness(rig: _HandFedRig) -> None:
             rig.step(t, pairs, rig.true_pos + jumps[t % 2])
 
 
+@pytest.mark.parametrize("kernels", [True, False])
 @pytest.mark.parametrize("track_check, announced", [(True, True), (False, False)])
-def test_an_implausible_track_lets_a_trusted_third_robot_confirm(track_check, announced):
+def test_an_implausible_track_lets_a_trusted_third_robot_confirm(monkeypatch, kernels, track_check, announced):
     """A meets B, whose broadcast position jumps 2 m every step (the thesis's GPS noise does this), and
     parts; later A meets C, who never heard B. The jumps are evidence against B alone, so with the track
-    check A's trust in C confirms it; without, A's doubt waits for a second accuser."""
+    check A's trust in C confirms it; without, A's doubt waits for a second accuser. The kernels and the
+    numpy references agree."""
+    from swarm_env import compiled
     from swarm_env.diagnosis import _NEVER
 
+    monkeypatch.setattr(compiled, "ENABLED", kernels)
     rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), track_check=track_check)
     _jumping_suspect_then_witness(rig)
     detector = rig.detector
