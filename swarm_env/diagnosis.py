@@ -245,8 +245,7 @@ class ExogenousDetector:
         """Robots some report has been about, until they are announced (hearsay is only about robots
         under suspicion, so an announced robot is never a subject again)."""
         self.last_sent = np.zeros((n, 2))
-        """The position each robot last broadcast in a packet heard directly, and the step it was heard."""
-        self.sent_step = np.full(n, _NEVER, dtype=np.int64)
+        """The position each robot last broadcast in a packet heard directly (heard at ``heard_step``)."""
         self.jump_run = np.zeros(n, dtype=np.int64)
         """How many of each robot's last heard broadcasts in a row moved implausibly far (the track check)."""
         self.jumped = np.full((n, n), _NEVER, dtype=np.int32)
@@ -438,24 +437,24 @@ class ExogenousDetector:
             cfg.tolerance, cfg.contrast, cfg.suspicion_streak, self.suspicion_memory, self.silence,
             self.silence_range, self.heard_step, self.heard_close_step, self.last_listener, self.announced,
             self._new, self._silent, cfg.track_check, self.step_reach, cfg.jump_tolerance, cfg.jump_streak,
-            self.last_sent, self.sent_step, self.jump_run, self.jumped,
+            self.last_sent, self.jump_run, self.jumped,
         )
         return self._new[:n_new], self._silent[:n_silent]
 
     def _track_numpy(self, t: int, packets: Packets) -> None:
         """The track check (the numpy reference of :func:`_track_into`): each sender heard this step moved
-        its broadcast position plausibly since it was last heard, or not; while its run of implausible
-        moves reaches ``jump_streak``, every robot hearing it records the evidence."""
+        its broadcast position plausibly since it was last heard (``heard_step``, which the silence record
+        then moves on to this step), or not; while its run of implausible moves reaches ``jump_streak``,
+        every robot hearing it records the evidence."""
         cfg = self.config
         senders, first = np.unique(packets.tx, return_index=True)
         sent = packets.sent_gps[first]
-        heard_before = self.sent_step[senders] != _NEVER
+        heard_before = self.heard_step[senders] != _NEVER
         moved = np.hypot(sent[:, 0] - self.last_sent[senders, 0], sent[:, 1] - self.last_sent[senders, 1])
-        reach = self.step_reach * (t - self.sent_step[senders]) + cfg.jump_tolerance
+        reach = self.step_reach * (t - self.heard_step[senders]) + cfg.jump_tolerance
         run = np.where(moved > reach, self.jump_run[senders] + 1, 0)
         self.jump_run[senders] = np.where(heard_before, run, self.jump_run[senders])
         self.last_sent[senders] = sent
-        self.sent_step[senders] = t
         implausible = self.jump_run[packets.tx] >= cfg.jump_streak
         self.jumped[packets.rx[implausible], packets.tx[implausible]] = t
 
@@ -714,23 +713,24 @@ def _track_into(
     step_reach: float,
     jump_tolerance: float,
     jump_streak: int,
+    heard_step: np.ndarray,
     last_sent: np.ndarray,
-    sent_step: np.ndarray,
     jump_run: np.ndarray,
     jumped: np.ndarray,
 ) -> None:
-    """``ExogenousDetector._track_numpy`` as one loop over packets: a sender's first packet of the step
-    judges its move since it was last heard (all its packets carry the one broadcast), and each packet
-    from a sender whose run has reached ``jump_streak`` records the evidence for its receiver."""
+    """``ExogenousDetector._track_numpy`` as one loop over packets, before the silence record: a sender's
+    first packet of the step judges its move since it was last heard (all its packets carry the one
+    broadcast; ``heard_step`` is moved on to this step here, as the silence record would), and each
+    packet from a sender whose run has reached ``jump_streak`` records the evidence for its receiver."""
     for p in range(tx.shape[0]):
         sender = tx[p]
-        if sent_step[sender] != t:
-            if sent_step[sender] != _NEVER:
+        if heard_step[sender] != t:
+            if heard_step[sender] != _NEVER:
                 moved = np.hypot(sent_gps[p, 0] - last_sent[sender, 0], sent_gps[p, 1] - last_sent[sender, 1])
-                reach = step_reach * (t - sent_step[sender]) + jump_tolerance
+                reach = step_reach * (t - heard_step[sender]) + jump_tolerance
                 jump_run[sender] = jump_run[sender] + 1 if moved > reach else 0
             last_sent[sender, 0], last_sent[sender, 1] = sent_gps[p, 0], sent_gps[p, 1]
-            sent_step[sender] = t
+            heard_step[sender] = t
         if jump_run[sender] >= jump_streak:
             jumped[rx[p], sender] = t
 
@@ -793,7 +793,6 @@ def _check_packets_compiled(
     jump_tolerance: float,
     jump_streak: int,
     last_sent: np.ndarray,
-    sent_step: np.ndarray,
     jump_run: np.ndarray,
     jumped: np.ndarray,
 ) -> tuple[int, int]:
@@ -804,7 +803,7 @@ def _check_packets_compiled(
         suspicion_memory, new,
     )
     if track:
-        _track_into(t, rx, tx, sent_gps, step_reach, jump_tolerance, jump_streak, last_sent, sent_step, jump_run,
+        _track_into(t, rx, tx, sent_gps, step_reach, jump_tolerance, jump_streak, heard_step, last_sent, jump_run,
                     jumped)
     quiet = _fallen_silent_into(
         t, silence, tx, rx, d_signal, silence_range, heard_step, heard_close_step, last_listener, announced, silent

@@ -541,7 +541,7 @@ def _hearsay_state(detector) -> tuple[np.ndarray, ...]:
 
 
 def _track_state(detector) -> tuple[np.ndarray, ...]:
-    return (detector.last_sent.copy(), detector.sent_step.copy(), detector.jump_run.copy(),
+    return (detector.last_sent.copy(), detector.heard_step.copy(), detector.jump_run.copy(),
             detector.jumped.copy(), detector.announced.copy())
 
 
