@@ -183,3 +183,35 @@ def test_cli_report_reads_an_unfinished_sweep_without_running_it(tmp_path: Path,
     assert len(ResultStore(tmp_path / "small").done()) == 12, "report must not run the missing tasks"
     missing = CliRunner().invoke(app, ["report", "small", "--out", str(tmp_path / "elsewhere")])
     assert missing.exit_code != 0 and "has no results for small" in missing.output
+
+
+def test_every_preset_runs_seeds_from_zero_so_seeds_n_extends_it():
+    from train.presets import PRESETS
+
+    for name, preset in PRESETS.items():
+        assert preset.seeds == tuple(range(len(preset.seeds))), name
+
+
+def test_cli_seeds_extend_a_sweep_and_the_orderings_compare_the_reported_seeds(tmp_path: Path, monkeypatch):
+    from train import presets
+    from train.report import Ordering
+
+    small = Experiment(name="small", scenario="Wander-v0", sizes=(2,), seeds=(0, 1),
+                       conditions={"short": {"max_time": 2.0}, "shorter": {"max_time": 1.0}})
+    monkeypatch.setitem(presets.PRESETS, "small", small)
+    monkeypatch.setitem(presets.THESIS_CONDITIONS, "small", {"short": ("no_faults", 0), "shorter": ("no_faults", 0)})
+    monkeypatch.setitem(presets.THESIS_ORDERINGS, "small", [
+        Ordering("shorter runs are shorter", ("small", "shorter", 2), ("small", "short", 2)),
+    ])
+    extended = CliRunner().invoke(app, ["experiment", "small", "--out", str(tmp_path), "--seeds", "4",
+                                        "--workers", "1"])
+    assert extended.exit_code == 0, extended.output
+    assert sorted(ResultStore(tmp_path / "small").runs()["seed"]) == [0, 0, 1, 1, 2, 2, 3, 3]
+    assert "| 4 / 4 |" in extended.output
+    preset_seeds = CliRunner().invoke(app, ["report", "small", "--out", str(tmp_path)])
+    assert "4 of 4 runs on disk" in preset_seeds.output
+    assert "| 2 / 2 |" in preset_seeds.output, "the orderings use the reported seeds, not all on disk"
+    fewer = CliRunner().invoke(app, ["report", "small", "--out", str(tmp_path), "--seeds", "3"])
+    assert "6 of 6 runs on disk" in fewer.output and "| 3 / 3 |" in fewer.output
+    none = CliRunner().invoke(app, ["report", "small", "--out", str(tmp_path), "--seeds", "0"])
+    assert none.exit_code != 0 and "seeds=0 is not allowed: at least 1" in none.output

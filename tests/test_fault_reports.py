@@ -144,11 +144,11 @@ def _times(condition: str, times: list[float]) -> pd.DataFrame:
 
 def _orderings_of(chapter: str, stored: dict[str, pd.DataFrame]) -> pd.DataFrame:
     """The orderings table of one chapter's thesis claims over hand-made stored runs."""
-    from train.presets import ORDERING_CONDITIONS, THESIS_ORDERINGS
+    from train.presets import THESIS_ORDERINGS
     from train.report import orderings
 
     return orderings(THESIS_ORDERINGS[chapter], lambda e: stored.get(e, pd.DataFrame()),
-                     ORDERING_CONDITIONS, "transport")
+                     THESIS_CONDITIONS, "transport")
 
 
 @pytest.mark.parametrize(
@@ -158,8 +158,8 @@ def _orderings_of(chapter: str, stored: dict[str, pd.DataFrame]) -> pd.DataFrame
 )
 def test_thesis_orderings_are_tested_not_just_compared(slow_times, holds):
     table = _orderings_of("chapter7", {
-        "chapter6": _times("no_faults", [1000.0 + 30 * i for i in range(10)]),
-        "chapter7": _times("gps4_shut_down", slow_times),
+        "chapter7": pd.concat([_times("no_faults", [1000.0 + 30 * i for i in range(10)]),
+                               _times("gps4_shut_down", slow_times)]),
     })
     assert len(table) == 1, "claims whose runs are not on disk are left out"
     row = table.iloc[0]

@@ -124,7 +124,8 @@ def experiment(
     backend: Annotated[str, typer.Option(help="local (worker processes) or ray")] = "local",
     workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
     address: Annotated[str | None, typer.Option(help="Ray cluster address (default: RAY_ADDRESS or local)")] = None,
-    seeds: Annotated[int | None, typer.Option(help="run only the first N seeds")] = None,
+    seeds: Annotated[int | None, typer.Option(
+        help="run seeds 0 to N-1 instead of the preset's (fewer, or more to extend a sweep on disk)")] = None,
 ) -> None:
     """Run (or resume) a thesis sweep and print our table beside the thesis's."""
     from train.experiment import run_experiment
@@ -138,7 +139,8 @@ def experiment(
 def report(
     name: Annotated[str, typer.Argument(help=PRESET_HELP)],
     out: Annotated[Path, typer.Option(help="folder for the Parquet results")] = Path("results"),
-    seeds: Annotated[int | None, typer.Option(help="only the first N seeds")] = None,
+    seeds: Annotated[int | None, typer.Option(
+        help="report seeds 0 to N-1 instead of the preset's, in the tables and the orderings")] = None,
     plot: Annotated[Path | None, typer.Option(
         help="also write box plots of the completion times beside the thesis's means to this file "
         "(.png, .svg or .pdf; needs the [plots] extra)")] = None,
@@ -196,7 +198,9 @@ def _preset(name: str, seeds: int | None) -> Experiment:
         raise typer.BadParameter(f"name={name!r} is not allowed: one of {sorted(PRESETS)}")
     preset = PRESETS[name]
     if seeds is not None:
-        preset = dataclasses.replace(preset, seeds=preset.seeds[:seeds])
+        if seeds < 1:
+            raise typer.BadParameter(f"seeds={seeds} is not allowed: at least 1")
+        preset = dataclasses.replace(preset, seeds=tuple(range(seeds)))
     return preset
 
 
@@ -204,7 +208,7 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
     """Our tables beside the thesis's, for the preset's runs found in ``store`` (other experiments'
     runs for the thesis's orderings are read from ``out``); returns those runs."""
     from train.experiment import stale_runs, stored_runs
-    from train.presets import ORDERING_CONDITIONS, THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
+    from train.presets import THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
     from train.report import compare, compare_faults, confusion, detection_table, markdown, misses, orderings
 
     runs = store.runs()
@@ -235,12 +239,18 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
             typer.echo(markdown(matrix.reset_index()))
             typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")
     if name in THESIS_ORDERINGS:
-        table = orderings(THESIS_ORDERINGS[name], lambda experiment: stored_runs(out, experiment),
-                          ORDERING_CONDITIONS, task)
+        table = orderings(THESIS_ORDERINGS[name], lambda experiment: _of_seeds(stored_runs(out, experiment), preset),
+                          THESIS_CONDITIONS, task)
         if len(table):
             typer.echo(markdown(table))
     typer.echo(f"wall time of the runs: {runs['wall_s'].sum():.0f} s of compute")
     return runs
+
+
+def _of_seeds(runs: pd.DataFrame, preset: Experiment) -> pd.DataFrame:
+    """The runs of ``preset``'s seeds: an ordering compares the same seeds on both sides, however many
+    another experiment has on disk."""
+    return runs[runs["seed"].isin(preset.seeds)] if len(runs) else runs
 
 
 def main() -> None:

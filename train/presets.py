@@ -1,4 +1,5 @@
-"""The thesis's sweeps, 10 runs per swarm size and condition.
+"""The thesis's sweeps, 10 runs per swarm size and condition (seeds 0-9; ``swarm-env experiment NAME
+--seeds N`` runs seeds 0 to N-1 instead, fewer for a quick look or more for a sharper test of an ordering).
 
 * ``chapter4``: foraging in the 1.5 m arena (Tables 4.1-4.2).
 * ``chapter6``: pairwise transport in the 5 m arena (Tables 6.1-6.2), capped
@@ -273,9 +274,9 @@ THESIS_ORDERINGS: dict[str, list[Ordering]] = {
     ],
     "chapter7": [
         Ordering("4 shut-down faults slow the task (7.1)",
-                 ("chapter6", "no_faults", 12), ("chapter7", "gps4_shut_down", 12)),
+                 ("chapter7", "no_faults", 12), ("chapter7", "gps4_shut_down", 12)),
         Ordering("6 shut-down faults slow the task (7.2)",
-                 ("chapter6", "no_faults", 12), ("chapter7", "gps6_shut_down", 12)),
+                 ("chapter7", "no_faults", 12), ("chapter7", "gps6_shut_down", 12)),
         Ordering("pushing aside beats shutdown, 4 faults (7.3)",
                  ("chapter7", "gps4_pushed_aside", 12), ("chapter7", "gps4_shut_down", 12)),
         Ordering("pushing aside beats shutdown, 6 faults (7.3)",
@@ -294,9 +295,10 @@ THESIS_ORDERINGS: dict[str, list[Ordering]] = {
 }
 """The thesis's orderings of mean completion times, as ``Ordering(claim, faster side, slower side)``
 (``similar``: the thesis found the two about as fast); each side is (experiment, condition, swarm
-size). The chapter-8 claims compare with the chapter-7 runs, and the chapter-7 faults with the healthy
-12-robot swarm of chapter 6 (the same runs as the healthy chapter-7 condition, less the detector, which
-in a healthy swarm only watches)."""
+size). The chapter-8 claims compare with the chapter-7 runs, and the chapter-7 faults with chapter 7's
+healthy 12 robots: the same runs as chapter 6's 12 robots (the detector, in a healthy swarm, only
+watches and draws no random numbers), made by the same preset, so that a sweep extended to more seeds
+(``swarm-env experiment chapter7 --seeds 50``) extends its baseline with it."""
 
 
 def _in_variant(run: tuple[str, str, int], suffix: str) -> tuple[str, str, int]:
@@ -345,5 +347,3 @@ THESIS_ORDERINGS["chapter7_braked_retry"] = [
 ]
 """The pushing-aside variants have only the pushed-aside conditions: they are compared with the shutdown
 runs under the same hold."""
-ORDERING_CONDITIONS = {**THESIS_CONDITIONS, "chapter6": {"no_faults": ("no_faults", 0)}}
-"""Each experiment's conditions as thesis conditions, for the orderings' thesis figures."""
