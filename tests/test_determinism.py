@@ -53,3 +53,31 @@ def test_a_pickled_env_restores_and_its_copies_run_alike():
     assert np.array_equal(obs_a, obs) and a.sim.time == env.sim.time
     assert np.array_equal(a.sim.world.robot_pos, env.sim.world.robot_pos)
     assert _run(a, policy, obs_a, 500).tobytes() == _run(b, policy, obs_b, 500).tobytes()
+
+
+def _transport_poses(detector: dict | None, steps: int) -> np.ndarray:
+    from agents.base import Knowledge
+    from swarm_env.registry import scenario_config
+    from swarm_env.simulator import Simulator
+    from train.episode import controller_for
+
+    config = scenario_config("Transport-v0", n_robots=12, detector=detector)
+    sim = Simulator(config)
+    obs = sim.reset(3)
+    controller = controller_for(config.task)
+    controller.reset(Knowledge.from_config(config), sim.rng)
+    poses = []
+    for _ in range(steps):
+        command = controller.act(obs, sim.radio.inbox)
+        obs, _, _, _ = sim.step(command.wheels, command.payload)
+        poses.append(sim.world.robot_pos.copy())
+    assert not sim.events, "a healthy swarm gives the detector nothing to act on"
+    return np.stack(poses)
+
+
+def test_the_detector_only_watches_a_healthy_swarm():
+    """Chapter 7's healthy 12 robots (detector on) are the baseline of its orderings in place of chapter 6's
+    (detector off), so the two must be the same runs: the detector draws no random numbers and, with no
+    fault, changes nothing."""
+    watched = _transport_poses({}, 2500)
+    assert watched.tobytes() == _transport_poses(None, 2500).tobytes()
