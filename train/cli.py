@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -239,8 +240,12 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
             typer.echo(markdown(matrix.reset_index()))
             typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")
     if name in THESIS_ORDERINGS:
-        table = orderings(THESIS_ORDERINGS[name], lambda experiment: _of_seeds(stored_runs(out, experiment), preset),
-                          THESIS_CONDITIONS, task)
+        @functools.cache
+        def runs_of(experiment: str) -> pd.DataFrame:
+            """An experiment's runs of the preset's seeds, read once however many sides name it."""
+            return _of_seeds(stored_runs(out, experiment), preset)
+
+        table = orderings(THESIS_ORDERINGS[name], runs_of, THESIS_CONDITIONS, task)
         if len(table):
             typer.echo(markdown(table))
     typer.echo(f"wall time of the runs: {runs['wall_s'].sum():.0f} s of compute")
