@@ -22,7 +22,7 @@ from swarm_env.robot import epuck
 SENSOR_NAMES: tuple[str, ...] = ("proximity", "ground", "gps", "compass", "camera", "battery", "radio")
 TASK_NAMES: tuple[str, ...] = ("wander", "foraging", "transport")
 OBSERVATION_FORMATS: tuple[str, ...] = ("box", "dict")
-RECOVERIES: tuple[str, ...] = ("none", "shutdown", "push", "bridge")
+RECOVERIES: tuple[str, ...] = ("none", "shutdown", "push", "bridge", "remove")
 CONFIRMATIONS: tuple[str, ...] = ("witness", "clearing", "relayed")
 
 
@@ -229,8 +229,11 @@ class DetectorConfig:
     declared faulty.
 
     ``recovery``: ``none`` (announce only), ``shutdown``, ``push`` (shut down,
-    then a healthy robot pushes it to a wall) or ``bridge`` (the
-    faulty robot stops moving and relays packets while its battery lasts).
+    then a healthy robot pushes it to a wall), ``bridge`` (the
+    faulty robot stops moving and relays packets while its battery lasts)
+    or ``remove`` (shut down and lifted out of the arena at once, as an
+    experimenter would: not in the thesis, but the most any push aside can
+    gain, with no robot taken off its task and nothing left in the way).
     ``push_clearance``: the wall spot a faulty robot is pushed to must lie at
     least this far (m) from every task zone, so that it does not sit where
     the task's objects go. The default, 0, is the thesis's nearest wall

@@ -320,6 +320,8 @@ class Simulator:
                 self.world.release(np.array([robot]))
                 continue
             self.shutdown([robot])
+            if self.recovery == "remove":
+                self.world.remove(np.array([robot]))
             if self.recovery == "push":
                 mitigator = self._mitigator(int(robot))
                 if mitigator >= 0:

@@ -60,6 +60,12 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
         (("chapter5", "no_faults", 10), ("chapter5_braked", "shut_down_braked", 10)),
         (("chapter5_braked", "pushed_aside_braked", 10), ("chapter5_braked", "shut_down_braked", 10)),
     ], "the healthy baseline stays the default's"
+    for name, count in (("chapter5_removed", 1), ("chapter7_removed", 2)):
+        removed = PRESETS[name].conditions.values()
+        assert len(removed) == count and {c["detector"]["recovery"] for c in removed} == {"remove"}
+    assert {o.slower for o in THESIS_ORDERINGS["chapter7_removed"]} >= {
+        ("chapter7", "gps4_shut_down", 12), ("chapter7", "gps6_pushed_aside", 12)
+    }, "removal is compared with the default's own shutdown and pushed-aside runs"
     both = PRESETS["chapter7_braked_retry"].conditions.values()
     assert {(c["robot"]["unpowered_hold"], c["detector"]["push_retries"]) for c in both} == {(1.0, 2)}
     assert {o.slower[0] for o in THESIS_ORDERINGS["chapter7_braked_retry"]} == {"chapter7_braked"}

@@ -83,6 +83,51 @@ def test_push_aside_moves_faulty_robots_to_the_walls():
     assert gaps["shutdown"] > 2 * gaps["push"]
 
 
+def test_removal_lifts_announced_robots_out_of_the_arena_and_out_of_everyone_s_way():
+    config = scenario_config(
+        "Foraging-v0", faults=[{"device": "gps", "count": 3}], detector={"recovery": "remove"},
+        radio={"range": 2.2}, max_time=20.0,
+    )
+    sim = Simulator(config)
+    sim.reset(0)
+    while not sim.shut_down.any():
+        sim.step(np.zeros((config.n_robots, 2)))
+    first = np.flatnonzero(sim.shut_down)
+    distance = sim.distance[first].copy()
+    for _ in range(200):
+        sim.step(np.ones((config.n_robots, 2)))
+    assert set(np.flatnonzero(sim.shut_down)) == set(sim.faults.robot), "all three are caught"
+    removed = np.flatnonzero(sim.shut_down)
+    pos, size = sim.world.robot_pos, config.arena_size
+    inside = (pos > 0.0).all(axis=1) & (pos < size).all(axis=1)
+    assert not inside[removed].any() and inside[~sim.shut_down].all()
+    assert (pos[removed, 1] < -0.4).all(), "parked beyond the reach of every sensor inside the walls"
+    gaps = np.hypot(*(pos[removed][:, None, :] - pos[removed][None, :, :]).transpose(2, 0, 1))
+    assert gaps[~np.eye(len(removed), dtype=bool)].min() > 2 * config.robot.radius, "each has its own spot"
+    assert np.array_equal(sim.distance[first], distance), "the lift is not travel"
+    events = [e for e in sim.events if e.kind == "shutdown"]
+    assert {e.device for e in events} == {"remove"} and not any(e.kind == "mitigation" for e in sim.events)
+
+
+def test_a_removed_robot_is_no_obstacle():
+    # Robot 1 sits in robot 0's path, braked with the full motor force (shoved, it slows robot 0 to
+    # under 0.6 of its speed); once removed, robot 0 drives through where it stood at full speed.
+    config = scenario_config(
+        "Wander-v0", n_robots=3, starts=((0.3, 0.75, 0.0), (0.5, 0.75, 0.0), (0.5, 1.2, 0.0)),
+        faults=[{"device": "gps", "mode": "bias", "magnitude": 1.0, "robots": (1,)}],
+        detector={"recovery": "remove"}, radio={"range": 2.2}, robot={"unpowered_hold": 1.0},
+    )
+    sim = Simulator(config)
+    sim.reset(0)
+    while not sim.shut_down[1]:
+        sim.step(np.zeros((3, 2)))
+    for _ in range(100):
+        sim.step(np.array([[1.0, 1.0], [0.0, 0.0], [0.0, 0.0]]))
+    free_run = 0.3 + 100 * config.dt * config.robot.max_speed
+    assert sim.world.robot_pos[0, 0] > free_run - 0.01, "robot 0 drove on at full speed"
+    assert sim.world.max_penetration() < 0.005
+
+
 def _transport_push_aside(clearance):
     config = scenario_config("Transport-v0")
     return config, PushAside(config.arena_size, config.robot.radius, ZoneMap(config.zones, 0.5), clearance)

@@ -31,7 +31,9 @@ def run(
     faults: Annotated[int, typer.Option(help="K random robots get a fault (the thesis's GPS fault by default)")] = 0,
     fault_type: Annotated[str, typer.Option(help="DEVICE or DEVICE:MODE, e.g. gps, gps:bias, compass:stuck")] = "gps",
     onset: Annotated[str, typer.Option(help="fault onset: T (fixed, s), uniform:T or exponential:MTBF")] = "0",
-    recovery: Annotated[str | None, typer.Option(help="none, shutdown, push or bridge (turns the detector on)")] = None,
+    recovery: Annotated[
+        str | None, typer.Option(help="none, shutdown, push, bridge or remove (turns the detector on)")
+    ] = None,
     radio_range: Annotated[float | None, typer.Option(help="radio range, m (the chapter-5 presets use 2.2)")] = None,
 ) -> None:
     """Run one episode with the thesis's controllers and print its metrics (and detection events, with faults)."""

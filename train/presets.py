@@ -36,6 +36,11 @@
   pushes that start again, up to twice, from where the mitigator last felt
   the robot (``detector.push_retries``); ``chapter7_braked_retry``: the
   braked variant's pushed-aside conditions with those retries.
+* ``chapter5_removed`` and ``chapter7_removed``: the fault conditions of
+  chapters 5 and 7 with every announced robot lifted out of the arena at
+  once (``detector.recovery = "remove"``, not in the thesis): the bound on
+  what pushing aside can recover, compared with the default's shutdown and
+  pushed-aside runs and with the healthy robots that remain.
 * ``chapter7_no_track`` and ``chapter8_no_track``: the fault conditions of
   chapters 7 and 8 with the detector's track check off
   (``detector.track_check``, the default until 2026-12-21): an accuser then
@@ -219,6 +224,14 @@ PRESETS["chapter5_retry"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "re
 PRESETS["chapter7_retry"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "retry")
 CHAPTER7_PUSHED_BRAKED = tuple(f"{name}_braked" for name in CHAPTER7_PUSHED)
 PRESETS["chapter7_braked_retry"] = _variant(PRESETS["chapter7_braked"], CHAPTER7_PUSHED_BRAKED, "retry")
+PRESETS["chapter5_removed"] = Experiment(
+    name="chapter5_removed", scenario="Foraging-v0", sizes=(10,), seeds=SEEDS,
+    conditions={"removed": _foraging(3, "remove")},
+)
+PRESETS["chapter7_removed"] = Experiment(
+    name="chapter7_removed", scenario="Transport-v0", sizes=(12,), seeds=SEEDS,
+    conditions={f"gps{k}_removed": _transport(k, "remove") for k in (4, 6)},
+)
 PRESETS["chapter7_no_track"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "no_track")
 PRESETS["chapter8_no_track"] = _variant(PRESETS["chapter8"], tuple(PRESETS["chapter8"].conditions), "no_track")
 PRESETS.update({
@@ -339,6 +352,39 @@ THESIS_ORDERINGS.update({
     ]
     for suffix in ("zone_clear", "retry")
 })
+THESIS_CONDITIONS["chapter5_removed"] = {"removed": ("removed", 3)}
+THESIS_CONDITIONS["chapter7_removed"] = {f"gps{k}_removed": ("removed", k) for k in (4, 6)}
+"""The thesis has no removed condition: its time columns stay empty for these."""
+THESIS_ORDERINGS["chapter5_removed"] = [
+    Ordering("removal beats shutdown (not in the thesis)",
+             ("chapter5_removed", "removed", 10), ("chapter5", "shut_down", 10)),
+    Ordering("removal beats pushing aside (not in the thesis)",
+             ("chapter5_removed", "removed", 10), ("chapter5", "pushed_aside", 10)),
+    Ordering("7 healthy robots beat 3 removed faults (not in the thesis)",
+             ("chapter5", "no_faults", 7), ("chapter5_removed", "removed", 10)),
+]
+THESIS_ORDERINGS["chapter7_removed"] = [
+    ordering
+    for k, healthy in ((4, 8), (6, 6))
+    for ordering in (
+        Ordering(f"removal beats shutdown, {k} faults (not in the thesis)",
+                 ("chapter7_removed", f"gps{k}_removed", 12), ("chapter7", f"gps{k}_shut_down", 12)),
+        Ordering(f"removal beats pushing aside, {k} faults (not in the thesis)",
+                 ("chapter7_removed", f"gps{k}_removed", 12), ("chapter7", f"gps{k}_pushed_aside", 12)),
+        Ordering(f"{healthy} healthy robots beat {k} removed faults (not in the thesis)",
+                 ("chapter7", "no_faults", healthy), ("chapter7_removed", f"gps{k}_removed", 12)),
+        Ordering(f"removal beats braked shutdown, {k} faults (not in the thesis)",
+                 ("chapter7_removed", f"gps{k}_removed", 12), ("chapter7_braked", f"gps{k}_shut_down_braked", 12)),
+        Ordering(f"removal beats pushing braked robots aside, {k} faults (not in the thesis)",
+                 ("chapter7_removed", f"gps{k}_removed", 12),
+                 ("chapter7_braked", f"gps{k}_pushed_aside_braked", 12)),
+    )
+]
+"""Removal lifts an announced robot out of the arena at once: the most any pushing aside could gain.
+Against shutdown it measures what a shut-down robot costs by being in the way; against pushing aside,
+what the push itself costs; against the healthy robots that remain, what the faults cost before they
+were caught. A removed robot leaves nothing to hold, so the braked variant's shutdown and pushed-aside
+runs are compared with the same removed runs."""
 THESIS_ORDERINGS["chapter7_braked_retry"] = [
     Ordering(f"pushing aside beats shutdown, {k} faults (7.3), braked, retry",
              ("chapter7_braked_retry", f"gps{k}_pushed_aside_braked_retry", 12),

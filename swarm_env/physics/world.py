@@ -24,6 +24,10 @@ GRAVITY = 9.81
 WALL_RADIUS = 0.01
 COLLISION_SLOP = 1e-3
 """Metres. pymunk's default 0.1 lets robots pass through walls (DESIGN.md)."""
+PARK_DEPTH = 0.5
+"""Metres below the arena's bottom edge where removed robots are parked (:meth:`World.remove`)."""
+PARK_SPACING = 0.1
+"""Metres between parked robots' centres: more than an e-puck's 75 mm diameter."""
 
 
 class World:
@@ -69,12 +73,14 @@ class World:
         torque = spec.motor_force * spec.axle / 2.0
         bodies, controls = [], []
         self._drive_joints: list[tuple[pymunk.PivotJoint, pymunk.GearJoint]] = []
+        self._robot_shapes: list[pymunk.Circle] = []
         for x, y, heading in poses:
             body = pymunk.Body(spec.mass, moment)
             body.position = (float(x), float(y))
             body.angle = float(heading)
             shape = pymunk.Circle(body, spec.radius)
             shape.friction = 0.5
+            self._robot_shapes.append(shape)
             control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
             control.position = body.position
             control.angle = body.angle
@@ -90,6 +96,7 @@ class World:
             gear.max_force = torque
             self.space.add(control, pivot, gear)
             self._drive_joints.append((pivot, gear))
+        self._control_bodies = controls
         return bodies, controls
 
     def _add_objects(self, objects: ObjectConfig | None, positions: np.ndarray) -> list[pymunk.Body]:
@@ -146,6 +153,27 @@ class World:
             hold = self.robot.unpowered_hold * self.robot.motor_force
             pivot.max_force = hold
             gear.max_force = hold * self.robot.axle / 2.0
+
+    def remove(self, robots: np.ndarray) -> None:
+        """Lift robots out of the arena: each is parked at its own spot beyond the bottom wall, at rest,
+        and touches nothing from then on (its shape collides with no other).
+
+        The spots lie ``PARK_DEPTH`` below the floor's edge, ``PARK_SPACING`` apart in rows, beyond the
+        reach of every sensor inside the walls (the IR rays and the camera's sightlines stop at the walls).
+        Called on the rare steps when robots are removed, so a loop is fine.
+        """
+        per_row = max(1, int(self.arena_size / PARK_SPACING) - 1)
+        for robot in np.atleast_1d(robots):
+            robot = int(robot)
+            row, column = divmod(robot, per_row)
+            spot = ((column + 1) * PARK_SPACING, -PARK_DEPTH - row * PARK_SPACING)
+            shape = self._robot_shapes[robot]
+            shape.filter = pymunk.ShapeFilter(categories=0, mask=0)
+            for body in (shape.body, self._control_bodies[robot]):
+                body.position = spot
+                body.velocity = (0.0, 0.0)
+                body.angular_velocity = 0.0
+        self._read()
 
     def step(self, dt: float, substeps: int) -> None:
         """Advance the physics by ``dt`` seconds in ``substeps`` pymunk steps, then read the bodies."""
