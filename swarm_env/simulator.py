@@ -126,6 +126,12 @@ class Simulator:
         self.flat_at = np.full(n, np.nan)
         self.failed = np.zeros(n, dtype=bool)
         self.met_at = np.full(n, np.nan)
+        self.push_gap = np.full(n, np.nan)
+        """Ground truth for the push-aside metrics: how far each pushed robot's edge lay from the nearest
+        wall when its push job ended (NaN: never pushed, or still being pushed)."""
+        self._pushing: dict[int, int] = {}
+        """Each mitigator at work, and the robot it deals with."""
+        self._push_ends: list[Event] = []
         self._unmet = False
         self.power = np.zeros(n)
         self.distance = np.zeros(n)
@@ -209,6 +215,8 @@ class Simulator:
         if self.detector is not None and self.recovery == "push":
             robots, wheels = self.mitigation.act(self)
             self.commands[robots] = actuators.check_commands(wheels, len(robots))
+            if self._pushing:
+                self._note_push_ends()
         self.wheels = self.faults.commands(self.commands)
         speed, turn_rate = actuators.body_motion(self.wheels, cfg.robot.max_speed, cfg.robot.axle, self._motion)
         before = self.world.robot_pos.copy()
@@ -295,7 +303,9 @@ class Simulator:
             return
         announced = self.detector.announced
         pending = np.flatnonzero(announced & ~self.recovered) if np.count_nonzero(announced) else _NO_ROBOTS
-        events = self._recover(pending) if len(pending) else []
+        events, self._push_ends = self._push_ends, []
+        if len(pending):
+            events += self._recover(pending)
         events += self.detector.step(self, self._content)
         self.step_events = events
         self.events += events
@@ -326,8 +336,20 @@ class Simulator:
                 mitigator = self._mitigator(int(robot))
                 if mitigator >= 0:
                     self.mitigation.assign(self, mitigator, int(robot))
+                    self._pushing[mitigator] = int(robot)
                     events.append(Event(self.time, "mitigation", int(robot), mitigator))
         return events
+
+    def _note_push_ends(self) -> None:
+        """Log the jobs the mitigation slot let go of this step (done, or its mitigator stopped): a
+        ``mitigation_end`` event, and where the pushed robot then lay (:attr:`push_gap`)."""
+        busy = set(self.mitigation.busy().tolist())
+        for mitigator in [m for m in self._pushing if m not in busy]:
+            faulty = self._pushing.pop(mitigator)
+            x, y = self.world.robot_pos[faulty]
+            size = self.config.arena_size
+            self.push_gap[faulty] = min(x, y, size - x, size - y) - self.config.robot.radius
+            self._push_ends.append(Event(self.time, "mitigation_end", faulty, mitigator))
 
     def _mitigator(self, faulty: int) -> int:
         """The announcer if it can still move and is free, else the nearest such robot in radio range (-1: none)."""
@@ -459,6 +481,7 @@ class Simulator:
             "energy_used": take(self.energy_used),
             "flat_at": take(self.flat_at),
             "met_at": take(self.met_at),
+            "push_gap": take(self.push_gap),
             "battery": take(self.battery),
             "powered": take(self.powered),
             "halted": take(self.halted),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 from typer.testing import CliRunner
@@ -199,6 +200,25 @@ def test_unannounced_faults_are_listed_with_why_they_escaped():
         "not suspected (meetings not recorded)", "in a suspicion, not confirmed"
     ]
     assert misses(robots, pd.DataFrame([run]).drop(columns="events"))["healthy accusers"].tolist() == ["-", "-"]
+
+
+def test_the_detection_table_counts_the_push_jobs_that_left_their_robot_at_a_wall():
+    from swarm_env.diagnosis import Event
+    from train.detection import robot_detection, run_detection
+
+    nan = float("nan")
+    faults = [{"robot": r, "device": "gps", "mode": "noise", "magnitude": 1.0, "onset_s": 0.0, "active": True}
+              for r in (0, 1, 2)]
+    events = [Event(5.0, "mitigation", r, 3) for r in (0, 1, 2)] + [
+        Event(20.0, "mitigation_end", 0, 3), Event(30.0, "mitigation_end", 1, 4)
+    ]
+    rows = robot_detection(events, faults, 5, push_gap=[0.01, 0.4, nan, nan, nan])
+    assert [r["push_end_s"] for r in rows[:2]] == [20.0, 30.0] and np.isnan(rows[2]["push_end_s"])
+    run = run_detection(rows, 100.0)
+    assert (run["pushes_ended"], run["pushes_to_wall"]) == (2, 1), "robot 2's push never ended"
+    old = {k: v for k, v in run.items() if not k.startswith("pushes")}
+    table = detection_table(pd.DataFrame([{"condition": "c", **run}, {"condition": "d", **old}]))
+    assert table["pushes ended at a wall"].tolist() == ["1/2", "-"], "runs stored before the count have none"
 
 
 @pytest.mark.parametrize(("bridge_times", "holds"), [([1005.0 + 30 * i for i in range(10)], "yes"),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from types import SimpleNamespace
 
 import numpy as np
@@ -126,6 +127,45 @@ def test_a_removed_robot_is_no_obstacle():
     free_run = 0.3 + 100 * config.dt * config.robot.max_speed
     assert sim.world.robot_pos[0, 0] > free_run - 0.01, "robot 0 drove on at full speed"
     assert sim.world.max_penetration() < 0.005
+
+
+def test_each_push_job_s_end_is_logged_with_where_it_left_its_robot():
+    config = scenario_config(
+        "Foraging-v0", faults=[{"device": "gps", "count": 3}], detector={"recovery": "push"},
+        radio={"range": 2.2}, max_time=60.0,
+    )
+    result = run_episode(config, 0)
+    events = json.loads(result.run["events"])
+    starts = {(e["robot"], e["by"]): e["time"] for e in events if e["kind"] == "mitigation"}
+    ends = {(e["robot"], e["by"]): e["time"] for e in events if e["kind"] == "mitigation_end"}
+    assert len(starts) == 3 and set(ends) == set(starts), "every job that began ended, with the same two robots"
+    assert all(ends[job] > starts[job] for job in starts)
+    pushed = {row["robot"]: row for row in result.robots if not np.isnan(row["push_end_s"])}
+    assert {robot for robot, _ in starts} == set(pushed)
+    assert result.run["pushes_ended"] == 3
+    assert result.run["pushes_to_wall"] == sum(row["push_wall_gap_m"] < 0.03 for row in pushed.values())
+    assert all(0.0 <= row["push_wall_gap_m"] < 0.75 for row in pushed.values())
+    # Replay the run to the first job's end: the job lets go at the start of the next step, and the gap is
+    # the pushed robot's true one then.
+    from agents.base import Knowledge
+    from train.episode import controller_for
+
+    sim = Simulator(config)
+    obs = sim.reset(0)
+    controller = controller_for(config.task)
+    controller.reset(Knowledge.from_config(config), sim.rng)
+    first_end = min(ends.values())
+    robot = next(job[0] for job, t in ends.items() if t == first_end)
+    while sim.time < first_end - 1e-9:
+        command = controller.act(obs, sim.radio.inbox)
+        obs, *_ = sim.step(command.wheels, command.payload)
+    x, y = sim.world.robot_pos[robot]
+    gap = min(x, y, config.arena_size - x, config.arena_size - y) - config.robot.radius
+    assert np.isnan(sim.push_gap[robot])
+    command = controller.act(obs, sim.radio.inbox)
+    sim.step(command.wheels, command.payload)
+    assert sim.push_gap[robot] == gap
+    assert result.robots[robot]["push_wall_gap_m"] == gap
 
 
 def _transport_push_aside(clearance):

@@ -4,10 +4,13 @@ Per robot: its fault (if any), when it was first in a suspicion (suspecting
 or suspected: the two are mutual in the thesis's protocol), announced and
 shut down, which device the swarm diagnosed, and when a powered healthy
 robot first came within radio range of it after its onset (ground truth:
-before that no exogenous detector can catch it). Per run: how many faults
-were detected, met and diagnosed correctly, the latencies onset -> first
-suspicion -> announcement -> shutdown, and false announcements (a robot
-announced while it had no active fault) per healthy robot-hour.
+before that no exogenous detector can catch it); and, for a robot pushed
+aside, when its push job ended and how far from the nearest wall it was
+left. Per run: how many faults were detected, met and diagnosed
+correctly, the latencies onset -> first suspicion -> announcement ->
+shutdown, false announcements (a robot announced while it had no active
+fault) per healthy robot-hour, and how many push jobs ended and how many
+of them left their robot at a wall.
 """
 
 from __future__ import annotations
@@ -19,6 +22,9 @@ from typing import Any
 
 from swarm_env.diagnosis import Event
 
+PUSHED_TO_WALL = 0.03
+"""Metres between a pushed robot's edge and the nearest wall within which its push counts as having got it
+there: a robot pushed against a wall rests with its edge a few millimetres from it."""
 EXPECTED_DIAGNOSIS = {"gps": "gps", "compass": "compass", "motors": "motors", "radio": "radio", "power": "radio"}
 """The device a correct diagnosis names for each faulty device (a dead robot is, to its neighbours, a silent radio)."""
 
@@ -39,13 +45,15 @@ def robot_detection(
     n_robots: int,
     flat_at: Sequence[float] = (),
     met_at: Sequence[float] = (),
+    push_gap: Sequence[float] = (),
 ) -> list[dict[str, Any]]:
     """One row per robot: fault truth and what the swarm concluded about it.
 
     A healthy robot whose battery ran flat (``flat_at[i]`` not NaN) has failed too, from that
     time: announcing it is a detection (of a ``power`` failure), not a false positive.
     ``met_at[i]`` is when a failed robot first had a powered healthy robot in radio range
-    (``Simulator.met_at``; NaN: never, or not recorded).
+    (``Simulator.met_at``; NaN: never, or not recorded). ``push_gap[i]`` is how far robot ``i``'s
+    edge lay from the nearest wall when the job pushing it aside ended (``Simulator.push_gap``).
     """
     truth = {f["robot"]: f for f in faults}
     for robot, when in enumerate(flat_at):
@@ -68,6 +76,8 @@ def robot_detection(
             "announced_s": announced,
             "shutdown_s": _first(events, "shutdown", robot),
             "diagnosis": diagnoses[0] if diagnoses else "",
+            "push_end_s": _first(events, "mitigation_end", robot),
+            "push_wall_gap_m": float(push_gap[robot]) if len(push_gap) else math.nan,
             "false_announcement": bool(not math.isnan(announced) and not (fault and announced >= onset - 1e-9)),
         })
     return rows
@@ -89,6 +99,8 @@ def run_detection(rows: list[dict[str, Any]], episode_time: float) -> dict[str, 
         "faults_met": sum(not math.isnan(r["met_healthy_s"]) for r in faulty),
         "faults_shut_down": sum(not math.isnan(r["shutdown_s"]) for r in detected),
         "diagnoses_correct": len(correct),
+        "pushes_ended": sum(not math.isnan(r["push_end_s"]) for r in rows),
+        "pushes_to_wall": sum(r["push_wall_gap_m"] < PUSHED_TO_WALL for r in rows),
         "false_announcements": int(false),
         "healthy_robot_hours": healthy_hours,
         "false_per_robot_hour": false / healthy_hours if healthy_hours > 0 else math.nan,

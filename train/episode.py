@@ -129,7 +129,7 @@ def _result(
     }
     if isinstance(controller, ReportsStats):
         run.update(controller.stats())
-    detection = robot_detection(sim.events, truth["faults"], n, truth["flat_at"], truth["met_at"])
+    detection = robot_detection(sim.events, truth["faults"], n, truth["flat_at"], truth["met_at"], truth["push_gap"])
     if config.faults or config.detector is not None:
         run.update(run_detection(detection, sim.time))
         run["events"] = events_json(sim.events)

@@ -162,7 +162,8 @@ def _met(group: pd.DataFrame) -> str:
 
 
 def detection_table(runs: pd.DataFrame) -> pd.DataFrame:
-    """Per condition: detection rate, false announcements per healthy robot-hour, latency spreads."""
+    """Per condition: detection rate, false announcements per healthy robot-hour, latency spreads, and how
+    many of the push jobs that ended left their robot at a wall."""
     rows = []
     for condition, group in runs.groupby("condition", sort=False):
         active = int(group["faults_active"].sum())
@@ -182,6 +183,8 @@ def detection_table(runs: pd.DataFrame) -> pd.DataFrame:
             "onset->suspicion s (min/med/p95/max)": _spread(run_latencies(group["suspicion_latency_s"])),
             "onset->shutdown s": _spread(run_latencies(group["shutdown_latency_s"])),
             "suspicion->shutdown s": _spread(run_latencies(group["suspicion_to_shutdown_s"])),
+            "pushes ended at a wall": f"{_total(group, 'pushes_to_wall')}/{_total(group, 'pushes_ended')}"
+            if _recorded(group, "pushes_ended") else "-",
         })
     return pd.DataFrame(rows)
 
