@@ -128,6 +128,11 @@ def test_cli_run_with_faults_prints_detection_events():
     assert result.exit_code == 0, result.output
     assert "announcement" in result.output
     assert "faults: 3/3 detected, 3 shut down" in result.output
+    assert "push jobs" not in result.output and "pushed to" not in result.output, "shut down, not pushed"
+    pushed = CliRunner().invoke(app, ["run", "foraging", "--faults", "3", "--radio-range", "2.2", "--max-time", "20",
+                                      "--seed", "3", "--recovery", "push"])
+    assert "push jobs ended: 3, 2 with their robot at a wall" in pushed.output, pushed.output
+    assert pushed.output.count("m from a wall") == 3
     bad = CliRunner().invoke(app, ["run", "foraging", "--faults", "3", "--recovery", "teleport"])
     assert bad.exit_code != 0
     assert "detector.recovery" in bad.output

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import math
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -102,12 +103,14 @@ def _print_detection(result: object) -> None:
         if event["kind"] != "suspicion":
             device = f" ({event['device']})" if event["device"] else ""
             who = f"robot {event['robot']:>3} by {event['by']:>3}"
-            typer.echo(f"{event['time']:8.2f} s  {event['kind']:<12} {who}{device}")
+            typer.echo(f"{event['time']:8.2f} s  {event['kind']:<14} {who}{device}")
     typer.echo(
         f"faults: {run['faults_detected']}/{run['faults_active']} detected, {run['faults_shut_down']} shut down, "
         f"{run['diagnoses_correct']} diagnosed correctly; false announcements {run['false_announcements']} "
         f"({run['false_per_robot_hour']:.3f} per robot-hour)"
     )
+    if run["pushes_ended"]:
+        typer.echo(f"push jobs ended: {run['pushes_ended']}, {run['pushes_to_wall']} with their robot at a wall")
     for name in ("suspicion_latency_s", "announcement_latency_s", "shutdown_latency_s"):
         values = ", ".join(f"{v:.2f}" for v in run[name])
         typer.echo(f"{name.replace('_', ' ')}: {values or '-'}")
@@ -117,6 +120,7 @@ def _print_detection(result: object) -> None:
                 f"robot {row['robot']}: {row['fault_device']}:{row['fault_mode']} from {row['fault_onset_s']:.1f} s, "
                 f"diagnosed {row['diagnosis'] or '-'}, GPS distance {row['gps_distance_m']:.1f} m "
                 f"against {row['distance_m']:.1f} m true"
+                + ("" if math.isnan(row["push_end_s"]) else f", pushed to {row['push_wall_gap_m']:.2f} m from a wall")
             )
 
 
