@@ -2,8 +2,8 @@
 
 The numpy step of :class:`agents.transporter.PairTransporter` is some two
 hundred array calls on a dozen robots, and it cost about 1.7 ms at 12
-robots, nearly twice the simulator's own step (docs/architecture.md,
-"Speed"). Every rule of the state machine reads only the robot's own
+robots, nearly twice the simulator's own step (docs/performance.md, "The
+controllers compiled"). Every rule of the state machine reads only the robot's own
 memory, observation and inbox, so the step is a loop over robots, rule by
 rule in the numpy order.
 
