@@ -22,7 +22,9 @@ from swarm_env.robot import epuck
 SENSOR_NAMES: tuple[str, ...] = ("proximity", "ground", "gps", "compass", "camera", "battery", "radio")
 TASK_NAMES: tuple[str, ...] = ("wander", "foraging", "transport")
 OBSERVATION_FORMATS: tuple[str, ...] = ("box", "dict")
-RECOVERIES: tuple[str, ...] = ("none", "shutdown", "push", "bridge", "remove")
+RECOVERIES: tuple[str, ...] = ("none", "shutdown", "push", "tandem", "bridge", "remove")
+PUSHING_RECOVERIES: tuple[str, ...] = ("push", "tandem")
+"""The recoveries in which healthy robots push a shut-down robot aside (the mitigation slot drives them)."""
 CONFIRMATIONS: tuple[str, ...] = ("witness", "clearing", "relayed")
 
 
@@ -229,7 +231,10 @@ class DetectorConfig:
     declared faulty.
 
     ``recovery``: ``none`` (announce only), ``shutdown``, ``push`` (shut down,
-    then a healthy robot pushes it to a wall), ``bridge`` (the
+    then a healthy robot pushes it to a wall), ``tandem`` (as ``push``, with
+    a second healthy robot pushing the first from behind: not in the thesis;
+    one e-puck barely moves another that brakes with the same motor force,
+    two in a row move it at their own speed), ``bridge`` (the
     faulty robot stops moving and relays packets while its battery lasts)
     or ``remove`` (shut down and lifted out of the arena at once, as an
     experimenter would: not in the thesis, but the most any push aside can

@@ -18,6 +18,14 @@ robot; with ``retries`` left, a push that loses the robot for
 that spot instead of ending (a push that slides off the robot and drives
 on to the wall alone would otherwise count as done).
 
+Under ``recovery="tandem"`` (not in the thesis) a second healthy robot
+helps each push: it lines up behind the mitigator on the same push line,
+waits until the mitigator pushes, and pushes the mitigator from behind
+until that push ends (:meth:`PushAside.assist`). One e-puck pushing a
+robot that brakes with the same motor force (``robot.unpowered_hold =
+1.0``) barely moves it, about 3 cm/s; two in a row move it at their own
+pace, since their forces add through the contact between them.
+
 The thesis pushes to "the nearest side of the arena" (5.4), so that the
 faulty robot no longer blocks the others: a clearance of 0, the default. In
 the 5 m arena the nearest side of a robot at the loading or collection
@@ -55,6 +63,8 @@ CLOSE_BLOB = 0.5
 HEARD_NEAR = 0.05
 """Metres: a touch this close to where a packet heard this step puts its sender is that robot, which is
 still broadcasting and so not the shut-down one (GPS noise and the packet's one-step delay stay far below)."""
+HELPER_GAP = 0.08
+"""Metres a helper's waiting spot lies behind the mitigator's (a robot's width and a margin behind it)."""
 LOST_AFTER = 1.5
 """Seconds a push may go on with no front sensor touching anything before the robot counts as lost (the
 mitigator starts about 4 cm behind its estimate, so the first touch comes within about half a second)."""
@@ -124,6 +134,13 @@ class PushAside:
         """Whether they have touched anything since this attempt began."""
         self.tries = np.zeros(0, dtype=np.intp)
         """Retries each job has left."""
+        self.helper = np.zeros(0, dtype=np.intp)
+        """Robots that push a mitigator from behind (:meth:`assist`)."""
+        self.helped = np.zeros(0, dtype=np.intp)
+        """The mitigator each helper pushes."""
+        self.helper_phase = np.zeros(0, dtype=np.intp)
+        self.helper_since = np.zeros(0)
+        self.helper_started = np.zeros(0)
 
     def assign(self, sim: Simulator, mitigator: int, faulty: int) -> None:
         truth = sim.world.robot_pos
@@ -145,6 +162,20 @@ class PushAside:
         self.felt_at = np.append(self.felt_at, sim.time)
         self.touched = np.append(self.touched, False)
         self.tries = np.append(self.tries, self.retries)
+
+    def assist(self, sim: Simulator, helper: int, mitigator: int) -> None:
+        """Start a helper job: ``helper`` pushes ``mitigator`` from behind for as long as its job pushes.
+
+        The helper takes the mitigator's push line each step (so it follows a
+        retry too), waits on that line ``HELPER_GAP`` behind the mitigator's
+        spot until the mitigator pushes, then drives along the line, centred
+        on what its front IR sensors feel. It backs off when the mitigator's
+        job leaves its push, or ends."""
+        self.helper = np.append(self.helper, helper)
+        self.helped = np.append(self.helped, mitigator)
+        self.helper_phase = np.append(self.helper_phase, APPROACH)
+        self.helper_since = np.append(self.helper_since, sim.time)
+        self.helper_started = np.append(self.helper_started, sim.time)
 
     def push_towards(self, estimate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The push direction and the wall's outward normal for a faulty robot estimated at ``estimate``.
@@ -184,9 +215,17 @@ class PushAside:
         return directions[best], walls[best]
 
     def busy(self) -> np.ndarray:
-        return self.robot[self.phase != DONE]
+        return np.concatenate((self.robot[self.phase != DONE], self.helper[self.helper_phase != DONE]))
 
     def act(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
+        robots, commands = self._act_jobs(sim)
+        if not len(self.helper):
+            return robots, commands
+        helpers, helping = self._act_helpers(sim)
+        return np.concatenate((robots, helpers)), np.concatenate((commands, helping))
+
+    def _act_jobs(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
+        """The mitigators' commands."""
         keep = (self.phase != DONE) & sim.powered[self.robot] & ~sim.halted[self.robot]
         for name in ("robot", "target", "direction", "wall", "phase", "since", "started", "best", "felt", "felt_at",
                      "touched", "tries"):
@@ -239,6 +278,59 @@ class PushAside:
         for phase, wheels in ((APPROACH, approach), (ALIGN, align), (PUSH, push), (BACK_OFF, back)):
             commands[self.phase == phase] = wheels[self.phase == phase]
         return self.robot.copy(), commands
+
+    def _act_helpers(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
+        """The helpers' commands (:meth:`assist`), after the mitigators' jobs have moved on this step."""
+        keep = (self.helper_phase != DONE) & sim.powered[self.helper] & ~sim.halted[self.helper]
+        self.helper, self.helped = self.helper[keep], self.helped[keep]
+        self.helper_phase, self.helper_since = self.helper_phase[keep], self.helper_since[keep]
+        self.helper_started = self.helper_started[keep]
+        if not len(self.helper):
+            return self.helper, np.zeros((0, 2))
+        r, now = self.radius, sim.time
+        job_of = np.full(sim.n_robots, -1, dtype=np.intp)
+        job_of[self.robot] = np.arange(len(self.robot))
+        job = job_of[self.helped]
+        lead = np.maximum(job, 0)
+        if len(self.robot):
+            lead_phase = np.where(job >= 0, self.phase[lead], DONE)
+            target, direction = self.target[lead], self.direction[lead]
+        else:
+            lead_phase = np.full(len(job), DONE)
+            target, direction = sim.gps[self.helper], np.tile([1.0, 0.0], (len(job), 1))
+        gps, heading, ir = sim.gps[self.helper], sim.compass[self.helper], sim.ir[self.helper]
+        behind = target - direction * (2 * r + 0.04 + 2 * r + HELPER_GAP)
+        side = np.column_stack((-direction[:, 1], direction[:, 0]))
+        side *= np.sign(np.sum((gps - target) * side, axis=1) + 1e-9)[:, None]
+        ahead = np.sum((target - gps) * direction, axis=1) < 0
+        waypoint = np.where(ahead[:, None], target + side * (3 * r) - direction * r, behind)
+        to_behind = behind - gps
+        arrived = np.hypot(to_behind[:, 0], to_behind[:, 1]) < 0.03
+        line = np.arctan2(direction[:, 1], direction[:, 0])
+        line_error = wrap_angle(line - heading)
+        phase = self.helper_phase
+        moving = (phase == APPROACH) & arrived
+        phase[moving], self.helper_since[moving] = ALIGN, now
+        starting = (phase == ALIGN) & (np.abs(line_error) < 0.15) & (lead_phase == PUSH)
+        phase[starting], self.helper_since[starting] = PUSH, now
+        again = (phase == PUSH) & (lead_phase < PUSH)
+        phase[again], self.helper_since[again] = APPROACH, now
+        over = (phase < BACK_OFF) & ((lead_phase >= BACK_OFF) | (now - self.helper_started > self.timeout))
+        phase[over], self.helper_since[over] = BACK_OFF, now
+        done = (phase == BACK_OFF) & (now - self.helper_since > 1.5)
+        phase[done] = DONE
+        goal = np.where((phase == APPROACH)[:, None], waypoint, behind)
+        offset = goal - gps
+        error = wrap_angle(np.arctan2(offset[:, 1], offset[:, 0]) - heading)
+        approach = _wheels(0.8 * np.cos(error).clip(0.0, 1.0) ** 2, _TURN_GAIN * error)
+        align = _wheels(np.zeros(len(phase)), _TURN_GAIN * line_error)
+        centring = CENTRING_GAIN * (ir[:, 0] + ir[:, 1] - ir[:, 6] - ir[:, 7])
+        push = _wheels(np.full(len(phase), 0.7), _TURN_GAIN * line_error + centring)
+        commands = np.zeros((len(phase), 2))
+        for state, wheels in ((APPROACH, approach), (ALIGN, align), (PUSH, push)):
+            commands[phase == state] = wheels[phase == state]
+        commands[phase == BACK_OFF] = -0.5
+        return self.helper.copy(), commands
 
     def _advance(self, phase: int, to: int, condition: np.ndarray, now: float) -> None:
         moving = (self.phase == phase) & condition

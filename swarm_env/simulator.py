@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from swarm_env import compiled, observation, odometry, radio
-from swarm_env.config import SENSOR_NAMES, ScenarioConfig
+from swarm_env.config import PUSHING_RECOVERIES, SENSOR_NAMES, ScenarioConfig
 from swarm_env.diagnosis import Detector, Event, ExogenousDetector
 from swarm_env.errors import ConfigError
 from swarm_env.faults import FaultInjector
@@ -91,6 +91,10 @@ class Simulator:
             detector = ExogenousDetector(config.detector, config.dt, config.robot, config.radio.range)
         self.detector = detector
         self.recovery = config.detector.recovery if config.detector is not None else "shutdown"
+        if self.recovery == "tandem" and mitigation is not None and not hasattr(mitigation, "assist"):
+            raise ConfigError(
+                "mitigation", type(mitigation).__name__, "one with an assist(sim, helper, mitigator) method, for tandem"
+            )
         self._mitigation = mitigation
         self._enabled = {name: config.sensors.has(name) for name in SENSOR_NAMES}
         """Which sensors are on, looked up once: the step asks about ten times."""
@@ -212,7 +216,7 @@ class Simulator:
         powered = self.powered
         moving = powered & ~self.halted
         self.commands = actuators.moving_commands(actions, self.n_robots, moving)
-        if self.detector is not None and self.recovery == "push":
+        if self.detector is not None and self.recovery in PUSHING_RECOVERIES:
             robots, wheels = self.mitigation.act(self)
             self.commands[robots] = actuators.check_commands(wheels, len(robots))
             if self._pushing:
@@ -332,12 +336,14 @@ class Simulator:
             self.shutdown([robot])
             if self.recovery == "remove":
                 self.world.remove(np.array([robot]))
-            if self.recovery == "push":
+            if self.recovery in PUSHING_RECOVERIES:
                 mitigator = self._mitigator(int(robot))
                 if mitigator >= 0:
                     self.mitigation.assign(self, mitigator, int(robot))
                     self._pushing[mitigator] = int(robot)
                     events.append(Event(self.time, "mitigation", int(robot), mitigator))
+                    if self.recovery == "tandem":
+                        events += self._add_helper(int(robot), mitigator)
         return events
 
     def _note_push_ends(self) -> None:
@@ -350,6 +356,15 @@ class Simulator:
             size = self.config.arena_size
             self.push_gap[faulty] = min(x, y, size - x, size - y) - self.config.robot.radius
             self._push_ends.append(Event(self.time, "mitigation_end", faulty, mitigator))
+
+    def _add_helper(self, faulty: int, mitigator: int) -> list[Event]:
+        """Under ``tandem``, a second free robot in radio range of the faulty one pushes the mitigator from
+        behind (``PushAside.assist``): a ``push_helper`` event, or none when no robot is free."""
+        helper = self._mitigator(faulty)
+        if helper < 0:
+            return []
+        self.mitigation.assist(self, helper, mitigator)
+        return [Event(self.time, "push_helper", faulty, helper)]
 
     def _mitigator(self, faulty: int) -> int:
         """The announcer if it can still move and is free, else the nearest such robot in radio range (-1: none)."""

@@ -67,6 +67,13 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
     assert {o.slower for o in THESIS_ORDERINGS["chapter7_removed"]} >= {
         ("chapter7", "gps4_shut_down", 12), ("chapter7", "gps6_pushed_aside", 12)
     }, "removal is compared with the default's own shutdown and pushed-aside runs"
+    tandem = PRESETS["chapter7_tandem"].conditions
+    holds = {(name, c["detector"]["recovery"], c.get("robot", {}).get("unpowered_hold")) for name, c in tandem.items()}
+    assert holds == {
+        ("gps4_tandem", "tandem", None), ("gps6_tandem", "tandem", None),
+        ("gps4_tandem_braked", "tandem", 1.0), ("gps6_tandem_braked", "tandem", 1.0),
+    }
+    assert ("chapter7_braked", "gps6_shut_down_braked", 12) in {o.slower for o in THESIS_ORDERINGS["chapter7_tandem"]}
     both = PRESETS["chapter7_braked_retry"].conditions.values()
     assert {(c["robot"]["unpowered_hold"], c["detector"]["push_retries"]) for c in both} == {(1.0, 2)}
     assert {o.slower[0] for o in THESIS_ORDERINGS["chapter7_braked_retry"]} == {"chapter7_braked"}

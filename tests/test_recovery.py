@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from swarm_env import mitigation
+from swarm_env.errors import ConfigError
 from swarm_env.mitigation import PushAside
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.registry import scenario_config
@@ -127,6 +128,51 @@ def test_a_removed_robot_is_no_obstacle():
     free_run = 0.3 + 100 * config.dt * config.robot.max_speed
     assert sim.world.robot_pos[0, 0] > free_run - 0.01, "robot 0 drove on at full speed"
     assert sim.world.max_penetration() < 0.005
+
+
+def _braked_push(recovery):
+    """Robot 1, braked with the full motor force, is announced at once; robot 0 pushes it towards the bottom
+    wall and, in tandem, robot 2 pushes robot 0 (robot 3 is too far away to be chosen)."""
+    config = scenario_config(
+        "Wander-v0", n_robots=4, starts=((0.75, 0.45, 0.0), (0.75, 0.75, 0.0), (0.5, 0.75, 0.0), (1.3, 1.3, 0.0)),
+        faults=[{"device": "gps", "mode": "bias", "magnitude": 1.0, "robots": (1,)}],
+        detector={"recovery": recovery}, radio={"range": 2.2}, robot={"unpowered_hold": 1.0},
+    )
+    sim = Simulator(config)
+    sim.reset(0)
+    ended, nearest = None, np.inf
+    for _ in range(round(40.0 / config.dt)):
+        sim.step(np.zeros((4, 2)))
+        if ended is None and any(e.kind == "mitigation_end" for e in sim.step_events):
+            ended = sim.time
+        nearest = min(nearest, float(np.hypot(*(sim.world.robot_pos[2] - sim.world.robot_pos[0]))))
+    return sim, ended, nearest
+
+
+def test_a_helper_pushing_the_mitigator_from_behind_moves_a_braked_robot_faster():
+    alone, alone_end, _ = _braked_push("push")
+    tandem, tandem_end, nearest = _braked_push("tandem")
+    helpers = [(e.robot, e.by) for e in tandem.events if e.kind == "push_helper"]
+    assert helpers == [(1, 2)] and not any(e.kind == "push_helper" for e in alone.events)
+    assert [(e.robot, e.by) for e in tandem.events if e.kind == "mitigation"] == [(1, 0)]
+    assert nearest < 2 * tandem.config.robot.radius + 0.005, "the helper touched the mitigator"
+    for sim in (alone, tandem):
+        y = sim.world.robot_pos[1, 1]
+        assert 1.5 - y - sim.config.robot.radius < 0.02, "both pushes reach the wall"
+        assert not len(sim.mitigation.busy()), "helper and mitigator are let go"
+        assert sim.world.max_penetration() < 0.005
+    assert tandem_end < 0.85 * alone_end
+
+
+def test_tandem_needs_a_mitigation_that_takes_helpers():
+    config = scenario_config("Wander-v0", n_robots=4, detector={"recovery": "tandem"})
+
+    class Alone:
+        def assign(self, sim, mitigator, faulty):
+            pass
+
+    with pytest.raises(ConfigError, match="mitigation"):
+        Simulator(config, mitigation=Alone())
 
 
 def test_each_push_job_s_end_is_logged_with_where_it_left_its_robot():

@@ -33,7 +33,7 @@ def run(
     fault_type: Annotated[str, typer.Option(help="DEVICE or DEVICE:MODE, e.g. gps, gps:bias, compass:stuck")] = "gps",
     onset: Annotated[str, typer.Option(help="fault onset: T (fixed, s), uniform:T or exponential:MTBF")] = "0",
     recovery: Annotated[
-        str | None, typer.Option(help="none, shutdown, push, bridge or remove (turns the detector on)")
+        str | None, typer.Option(help="none, shutdown, push, tandem, bridge or remove (turns the detector on)")
     ] = None,
     radio_range: Annotated[float | None, typer.Option(help="radio range, m (the chapter-5 presets use 2.2)")] = None,
 ) -> None:

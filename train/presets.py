@@ -41,6 +41,12 @@
   once (``detector.recovery = "remove"``, not in the thesis): the bound on
   what pushing aside can recover, compared with the default's shutdown and
   pushed-aside runs and with the healthy robots that remain.
+* ``chapter7_tandem``: chapter 7's pushed-aside conditions with a second
+  healthy robot pushing each mitigator from behind (``detector.recovery =
+  "tandem"``, not in the thesis), with the default hold and braked
+  (``gps4_tandem_braked``...): one e-puck barely moves another that brakes
+  with its full motor force, two in a row do. Compared with the shutdown
+  and single-pusher runs under the same hold, and with removal.
 * ``chapter7_no_track`` and ``chapter8_no_track``: the fault conditions of
   chapters 7 and 8 with the detector's track check off
   (``detector.track_check``, the default until 2026-12-21): an accuser then
@@ -232,6 +238,14 @@ PRESETS["chapter7_removed"] = Experiment(
     name="chapter7_removed", scenario="Transport-v0", sizes=(12,), seeds=SEEDS,
     conditions={f"gps{k}_removed": _transport(k, "remove") for k in (4, 6)},
 )
+PRESETS["chapter7_tandem"] = Experiment(
+    name="chapter7_tandem", scenario="Transport-v0", sizes=(12,), seeds=SEEDS,
+    conditions={
+        f"gps{k}_tandem{suffix}": {**_transport(k, "tandem"), **hold}
+        for k in (4, 6)
+        for suffix, hold in (("", {}), ("_braked", VARIANTS["braked"]))
+    },
+)
 PRESETS["chapter7_no_track"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "no_track")
 PRESETS["chapter8_no_track"] = _variant(PRESETS["chapter8"], tuple(PRESETS["chapter8"].conditions), "no_track")
 PRESETS.update({
@@ -393,3 +407,27 @@ THESIS_ORDERINGS["chapter7_braked_retry"] = [
 ]
 """The pushing-aside variants have only the pushed-aside conditions: they are compared with the shutdown
 runs under the same hold."""
+THESIS_CONDITIONS["chapter7_tandem"] = {
+    f"gps{k}_tandem{suffix}": ("pushed_aside", k) for k in (4, 6) for suffix in ("", "_braked")
+}
+THESIS_ORDERINGS["chapter7_tandem"] = [
+    ordering
+    for k in (4, 6)
+    for ordering in (
+        Ordering(f"pushing aside in tandem beats shutdown, {k} faults (7.3, in tandem)",
+                 ("chapter7_tandem", f"gps{k}_tandem", 12), ("chapter7", f"gps{k}_shut_down", 12)),
+        Ordering(f"pushing in tandem beats pushing alone, {k} faults (not in the thesis)",
+                 ("chapter7_tandem", f"gps{k}_tandem", 12), ("chapter7", f"gps{k}_pushed_aside", 12)),
+        Ordering(f"pushing aside in tandem beats shutdown, {k} faults (7.3, in tandem), braked",
+                 ("chapter7_tandem", f"gps{k}_tandem_braked", 12),
+                 ("chapter7_braked", f"gps{k}_shut_down_braked", 12)),
+        Ordering(f"pushing in tandem beats pushing alone, {k} faults (not in the thesis), braked",
+                 ("chapter7_tandem", f"gps{k}_tandem_braked", 12),
+                 ("chapter7_braked", f"gps{k}_pushed_aside_braked", 12)),
+        Ordering(f"removal beats pushing braked robots aside in tandem, {k} faults (not in the thesis)",
+                 ("chapter7_removed", f"gps{k}_removed", 12), ("chapter7_tandem", f"gps{k}_tandem_braked", 12)),
+    )
+]
+"""Pushing aside with a second robot pushing the mitigator from behind (``recovery = "tandem"``, not in
+the thesis), with the default hold and braked, against the shutdown and single-pusher runs under the same
+hold, and against removal (the most any push can gain)."""
