@@ -23,8 +23,9 @@ helps each push: it lines up behind the mitigator on the same push line,
 waits until the mitigator pushes, and pushes the mitigator from behind
 until that push ends (:meth:`PushAside.assist`). One e-puck pushing a
 robot that brakes with the same motor force (``robot.unpowered_hold =
-1.0``) barely moves it, about 3 cm/s; two in a row move it at their own
-pace, since their forces add through the contact between them.
+1.0``) barely moves it, a few centimetres a second; two in a row move it
+at their own pace, since their forces add through the contact between
+them.
 
 The thesis pushes to "the nearest side of the arena" (5.4), so that the
 faulty robot no longer blocks the others: a clearance of 0, the default. In
