@@ -245,11 +245,6 @@ class PushAside:
             self._retry(wall_gap, now)
         behind = self.target - self.direction * (2 * r + 0.04)
         to_behind = behind - gps
-        # Go round the faulty robot when it lies between the mitigator and the point behind it.
-        side = np.column_stack((-self.direction[:, 1], self.direction[:, 0]))
-        side *= np.sign(np.sum((gps - self.target) * side, axis=1) + 1e-9)[:, None]
-        ahead = np.sum((self.target - gps) * self.direction, axis=1) < 0
-        waypoint = np.where(ahead[:, None], self.target + side * (3 * r) - self.direction * r, behind)
         arrived = np.hypot(to_behind[:, 0], to_behind[:, 1]) < 0.03
         facing = np.abs(wrap_angle(np.arctan2(self.direction[:, 1], self.direction[:, 0]) - heading)) < 0.15
         self._advance(APPROACH, ALIGN, arrived, now)
@@ -266,19 +261,40 @@ class PushAside:
         self._advance(BACK_OFF, DONE, (now - self.since) > 1.5, now)
         late = (now - self.started > self.timeout) & (self.phase < BACK_OFF)
         self.phase[late], self.since[late] = BACK_OFF, now
-        commands = np.zeros((len(self.robot), 2))
-        goal = np.where((self.phase == APPROACH)[:, None], waypoint, behind)
+        return self.robot.copy(), self._steer(self.phase, gps, heading, ir, self.target, self.direction, behind)
+
+    def _steer(
+        self,
+        phase: np.ndarray,
+        gps: np.ndarray,
+        heading: np.ndarray,
+        ir: np.ndarray,
+        target: np.ndarray,
+        direction: np.ndarray,
+        behind: np.ndarray,
+    ) -> np.ndarray:
+        """Wheel commands for each job in its ``phase``: drive to the spot ``behind`` (round the faulty robot,
+        estimated at ``target``, when it lies between), turn to the push ``direction``, push along it centred
+        on the front IR sensors, or back off; a finished job stands still for its last step."""
+        r = self.radius
+        # Go round the faulty robot when it lies between the pusher and the point behind it.
+        side = np.column_stack((-direction[:, 1], direction[:, 0]))
+        side *= np.sign(np.sum((gps - target) * side, axis=1) + 1e-9)[:, None]
+        ahead = np.sum((target - gps) * direction, axis=1) < 0
+        waypoint = np.where(ahead[:, None], target + side * (3 * r) - direction * r, behind)
+        commands = np.zeros((len(phase), 2))
+        goal = np.where((phase == APPROACH)[:, None], waypoint, behind)
         offset = goal - gps
         error = wrap_angle(np.arctan2(offset[:, 1], offset[:, 0]) - heading)
         approach = _wheels(0.8 * np.cos(error).clip(0.0, 1.0) ** 2, _TURN_GAIN * error)
-        wall_error = wrap_angle(np.arctan2(self.direction[:, 1], self.direction[:, 0]) - heading)
-        align = _wheels(np.zeros(len(self.robot)), _TURN_GAIN * wall_error)
+        line_error = wrap_angle(np.arctan2(direction[:, 1], direction[:, 0]) - heading)
+        align = _wheels(np.zeros(len(phase)), _TURN_GAIN * line_error)
         centring = CENTRING_GAIN * (ir[:, 0] + ir[:, 1] - ir[:, 6] - ir[:, 7])
-        push = _wheels(np.full(len(self.robot), 0.7), _TURN_GAIN * wall_error + centring)
-        back = np.full((len(self.robot), 2), -0.5)
-        for phase, wheels in ((APPROACH, approach), (ALIGN, align), (PUSH, push), (BACK_OFF, back)):
-            commands[self.phase == phase] = wheels[self.phase == phase]
-        return self.robot.copy(), commands
+        push = _wheels(np.full(len(phase), 0.7), _TURN_GAIN * line_error + centring)
+        back = np.full((len(phase), 2), -0.5)
+        for state, wheels in ((APPROACH, approach), (ALIGN, align), (PUSH, push), (BACK_OFF, back)):
+            commands[phase == state] = wheels[phase == state]
+        return commands
 
     def _act_helpers(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
         """The helpers' commands (:meth:`assist`), after the mitigators' jobs have moved on this step."""
@@ -301,18 +317,13 @@ class PushAside:
             target, direction = sim.gps[self.helper], np.tile([1.0, 0.0], (len(job), 1))
         gps, heading, ir = sim.gps[self.helper], sim.compass[self.helper], sim.ir[self.helper]
         behind = target - direction * (2 * r + 0.04 + 2 * r + HELPER_GAP)
-        side = np.column_stack((-direction[:, 1], direction[:, 0]))
-        side *= np.sign(np.sum((gps - target) * side, axis=1) + 1e-9)[:, None]
-        ahead = np.sum((target - gps) * direction, axis=1) < 0
-        waypoint = np.where(ahead[:, None], target + side * (3 * r) - direction * r, behind)
         to_behind = behind - gps
         arrived = np.hypot(to_behind[:, 0], to_behind[:, 1]) < 0.03
-        line = np.arctan2(direction[:, 1], direction[:, 0])
-        line_error = wrap_angle(line - heading)
+        facing = np.abs(wrap_angle(np.arctan2(direction[:, 1], direction[:, 0]) - heading)) < 0.15
         phase = self.helper_phase
         moving = (phase == APPROACH) & arrived
         phase[moving], self.helper_since[moving] = ALIGN, now
-        starting = (phase == ALIGN) & (np.abs(line_error) < 0.15) & (lead_phase == PUSH)
+        starting = (phase == ALIGN) & facing & (lead_phase == PUSH)
         phase[starting], self.helper_since[starting] = PUSH, now
         again = (phase == PUSH) & (lead_phase < PUSH)
         phase[again], self.helper_since[again] = APPROACH, now
@@ -320,18 +331,7 @@ class PushAside:
         phase[over], self.helper_since[over] = BACK_OFF, now
         done = (phase == BACK_OFF) & (now - self.helper_since > 1.5)
         phase[done] = DONE
-        goal = np.where((phase == APPROACH)[:, None], waypoint, behind)
-        offset = goal - gps
-        error = wrap_angle(np.arctan2(offset[:, 1], offset[:, 0]) - heading)
-        approach = _wheels(0.8 * np.cos(error).clip(0.0, 1.0) ** 2, _TURN_GAIN * error)
-        align = _wheels(np.zeros(len(phase)), _TURN_GAIN * line_error)
-        centring = CENTRING_GAIN * (ir[:, 0] + ir[:, 1] - ir[:, 6] - ir[:, 7])
-        push = _wheels(np.full(len(phase), 0.7), _TURN_GAIN * line_error + centring)
-        commands = np.zeros((len(phase), 2))
-        for state, wheels in ((APPROACH, approach), (ALIGN, align), (PUSH, push)):
-            commands[phase == state] = wheels[phase == state]
-        commands[phase == BACK_OFF] = -0.5
-        return self.helper.copy(), commands
+        return self.helper.copy(), self._steer(phase, gps, heading, ir, target, direction, behind)
 
     def _advance(self, phase: int, to: int, condition: np.ndarray, now: float) -> None:
         moving = (self.phase == phase) & condition
