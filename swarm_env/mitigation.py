@@ -64,6 +64,10 @@ CLOSE_BLOB = 0.5
 HEARD_NEAR = 0.05
 """Metres: a touch this close to where a packet heard this step puts its sender is that robot, which is
 still broadcasting and so not the shut-down one (GPS noise and the packet's one-step delay stay far below)."""
+END_REASONS = ("wall", "stall", "timeout", "stopped")
+"""Why a push job ends: its mitigator got as close to its wall as it does with a robot in front of it
+(with that robot or without it), it made no progress towards the wall for 4 s, the job ran past its
+timeout, or the mitigator itself stopped (shut down, flat or halted)."""
 HELPER_GAP = 0.08
 """Metres a helper's waiting spot lies behind the mitigator's (a robot's width and a margin behind it)."""
 LOST_AFTER = 1.5
@@ -75,7 +79,11 @@ so the faulty robot stays centred ahead although its position was only estimated
 
 
 class Mitigation(Protocol):
-    """A recovery behaviour that drives mitigators until their jobs end."""
+    """A recovery behaviour that drives mitigators until their jobs end.
+
+    A mitigation may also keep ``ended_by``, a dict from each mitigator to why its last job ended (as
+    :class:`PushAside` does); the simulator then logs that reason with the job's ``mitigation_end`` event.
+    """
 
     def assign(self, sim: Simulator, mitigator: int, faulty: int) -> None:
         """Start a job: ``mitigator`` deals with the shut-down robot ``faulty``."""
@@ -135,6 +143,8 @@ class PushAside:
         """Whether they have touched anything since this attempt began."""
         self.tries = np.zeros(0, dtype=np.intp)
         """Retries each job has left."""
+        self.ended_by: dict[int, str] = {}
+        """Why each mitigator's last job ended (``END_REASONS``)."""
         self.helper = np.zeros(0, dtype=np.intp)
         """Robots that push a mitigator from behind (:meth:`assist`)."""
         self.helped = np.zeros(0, dtype=np.intp)
@@ -228,6 +238,7 @@ class PushAside:
     def _act_jobs(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
         """The mitigators' commands."""
         keep = (self.phase != DONE) & sim.powered[self.robot] & ~sim.halted[self.robot]
+        self._note_ends((self.phase != DONE) & ~keep, "stopped")
         for name in ("robot", "target", "direction", "wall", "phase", "since", "started", "best", "felt", "felt_at",
                      "touched", "tries"):
             setattr(self, name, getattr(self, name)[keep])
@@ -257,11 +268,19 @@ class PushAside:
         self.best = np.where((self.phase == PUSH) & improved, wall_gap, self.best)
         self.since = np.where((self.phase == PUSH) & improved, now, self.since)
         stalled = (self.phase == PUSH) & (now - self.since > 4.0)
+        self._note_ends((self.phase == PUSH) & pushed, "wall")
+        self._note_ends(stalled & ~pushed, "stall")
         self._advance(PUSH, BACK_OFF, pushed | stalled, now)
         self._advance(BACK_OFF, DONE, (now - self.since) > 1.5, now)
         late = (now - self.started > self.timeout) & (self.phase < BACK_OFF)
+        self._note_ends(late, "timeout")
         self.phase[late], self.since[late] = BACK_OFF, now
         return self.robot.copy(), self._steer(self.phase, gps, heading, ir, self.target, self.direction, behind)
+
+    def _note_ends(self, ending: np.ndarray, reason: str) -> None:
+        """Record ``reason`` for the jobs ``ending`` this step (rare: a loop over them is fine)."""
+        for robot in self.robot[ending]:
+            self.ended_by[int(robot)] = reason
 
     def _steer(
         self,

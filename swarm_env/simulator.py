@@ -348,14 +348,16 @@ class Simulator:
 
     def _note_push_ends(self) -> None:
         """Log the jobs the mitigation slot let go of this step (done, or its mitigator stopped): a
-        ``mitigation_end`` event, and where the pushed robot then lay (:attr:`push_gap`)."""
+        ``mitigation_end`` event, with the reason the slot gives (``mitigation.END_REASONS``), and where
+        the pushed robot then lay (:attr:`push_gap`)."""
         busy = set(self.mitigation.busy().tolist())
         for mitigator in [m for m in self._pushing if m not in busy]:
             faulty = self._pushing.pop(mitigator)
             x, y = self.world.robot_pos[faulty]
             size = self.config.arena_size
             self.push_gap[faulty] = min(x, y, size - x, size - y) - self.config.robot.radius
-            self._push_ends.append(Event(self.time, "mitigation_end", faulty, mitigator))
+            reason = getattr(self.mitigation, "ended_by", {}).get(mitigator, "")
+            self._push_ends.append(Event(self.time, "mitigation_end", faulty, mitigator, reason))
 
     def _add_helper(self, faulty: int, mitigator: int) -> list[Event]:
         """Under ``tandem``, a second free robot in radio range of the faulty one pushes the mitigator from

@@ -157,6 +157,7 @@ def test_a_helper_pushing_the_mitigator_from_behind_moves_a_braked_robot_faster(
     assert [(e.robot, e.by) for e in tandem.events if e.kind == "mitigation"] == [(1, 0)]
     assert nearest < 2 * tandem.config.robot.radius + 0.005, "the helper touched the mitigator"
     for sim in (alone, tandem):
+        assert [e.device for e in sim.events if e.kind == "mitigation_end"] == ["wall"]
         y = sim.world.robot_pos[1, 1]
         assert 1.5 - y - sim.config.robot.radius < 0.02, "both pushes reach the wall"
         assert not len(sim.mitigation.busy()), "helper and mitigator are let go"
@@ -188,6 +189,9 @@ def test_each_push_job_s_end_is_logged_with_where_it_left_its_robot():
     assert all(ends[job] > starts[job] for job in starts)
     pushed = {row["robot"]: row for row in result.robots if not np.isnan(row["push_end_s"])}
     assert {robot for robot, _ in starts} == set(pushed)
+    reasons = {(e["robot"], e["by"]): e["device"] for e in events if e["kind"] == "mitigation_end"}
+    assert set(reasons.values()) <= set(mitigation.END_REASONS)
+    assert all(pushed[robot]["push_end_reason"] == reason for (robot, _), reason in reasons.items())
     assert result.run["pushes_ended"] == 3
     assert result.run["pushes_to_wall"] == sum(row["push_wall_gap_m"] < 0.03 for row in pushed.values())
     assert all(0.0 <= row["push_wall_gap_m"] < 0.75 for row in pushed.values())
@@ -281,6 +285,28 @@ def _pushing(retries, felt_ago, gps=(1.0, 0.75), ir_front=0.0):
     sim = SimpleNamespace(time=now, gps=np.array([gps]), compass=np.array([0.0]), ir=ir, camera=np.zeros((1, 3)),
                           radio=SimpleNamespace(inbox=inbox), powered=np.array([True]), halted=np.array([False]))
     return push, sim
+
+
+def test_each_push_job_says_why_it_ended():
+    at_wall = (1.5 - 3 * 0.0375, 0.75)
+    push, sim = _pushing(retries=0, felt_ago=0.5, gps=at_wall, ir_front=0.5)
+    push.act(sim)
+    assert push.ended_by == {0: "wall"}
+    push, sim = _pushing(retries=0, felt_ago=0.5)
+    push.since[:] = sim.time - 4.5
+    push.act(sim)
+    assert push.ended_by == {0: "stall"}, "no progress towards the wall for 4 s"
+    push, sim = _pushing(retries=0, felt_ago=0.5)
+    push.started[:] = sim.time - push.timeout - 1.0
+    push.act(sim)
+    assert push.ended_by == {0: "timeout"}
+    push, sim = _pushing(retries=0, felt_ago=0.5)
+    sim.powered[0] = False
+    push.act(sim)
+    assert push.ended_by == {0: "stopped"} and not len(push.busy())
+    push, sim = _pushing(retries=0, felt_ago=0.5)
+    push.act(sim)
+    assert push.ended_by == {} and push.phase.tolist() == [mitigation.PUSH], "a push under way has no end yet"
 
 
 def test_a_push_that_lost_its_robot_starts_again_from_where_it_last_felt_it():

@@ -53,7 +53,9 @@ def robot_detection(
     time: announcing it is a detection (of a ``power`` failure), not a false positive.
     ``met_at[i]`` is when a failed robot first had a powered healthy robot in radio range
     (``Simulator.met_at``; NaN: never, or not recorded). ``push_gap[i]`` is how far robot ``i``'s
-    edge lay from the nearest wall when the job pushing it aside ended (``Simulator.push_gap``).
+    edge lay from the nearest wall when the job pushing it aside ended (``Simulator.push_gap``), and
+    ``push_end_reason`` why that job ended (``mitigation.END_REASONS``; empty when the mitigation gives
+    none).
     """
     truth = {f["robot"]: f for f in faults}
     for robot, when in enumerate(flat_at):
@@ -77,6 +79,7 @@ def robot_detection(
             "shutdown_s": _first(events, "shutdown", robot),
             "diagnosis": diagnoses[0] if diagnoses else "",
             "push_end_s": _first(events, "mitigation_end", robot),
+            "push_end_reason": next((e.device for e in events if e.kind == "mitigation_end" and e.robot == robot), ""),
             "push_wall_gap_m": float(push_gap[robot]) if len(push_gap) else math.nan,
             "false_announcement": bool(not math.isnan(announced) and not (fault and announced >= onset - 1e-9)),
         })
