@@ -140,6 +140,8 @@ def test_cli_run_with_faults_prints_detection_events():
                                       "--seed", "3", "--recovery", "push"])
     assert "push jobs ended: 3, 2 with their robot at a wall" in pushed.output, pushed.output
     assert pushed.output.count("m from a wall") == 3
+    assert pushed.output.count("(push ended: wall)") + pushed.output.count("(push ended: stall)") + pushed.output.count(
+        "(push ended: timeout)") == 3, pushed.output
     bad = CliRunner().invoke(app, ["run", "foraging", "--faults", "3", "--recovery", "teleport"])
     assert bad.exit_code != 0
     assert "detector.recovery" in bad.output

@@ -120,7 +120,8 @@ def _print_detection(result: object) -> None:
                 f"robot {row['robot']}: {row['fault_device']}:{row['fault_mode']} from {row['fault_onset_s']:.1f} s, "
                 f"diagnosed {row['diagnosis'] or '-'}, GPS distance {row['gps_distance_m']:.1f} m "
                 f"against {row['distance_m']:.1f} m true"
-                + ("" if math.isnan(row["push_end_s"]) else f", pushed to {row['push_wall_gap_m']:.2f} m from a wall")
+                + ("" if math.isnan(row["push_end_s"]) else f", pushed to {row['push_wall_gap_m']:.2f} m from a wall"
+                   f" (push ended: {row['push_end_reason'] or '-'})")
             )
 
 
