@@ -69,7 +69,7 @@ END_REASONS = ("wall", "stall", "timeout", "stopped")
 (with that robot or without it), it made no progress towards the wall for 4 s, the job ran past its
 timeout, or the mitigator itself stopped (shut down, flat or halted)."""
 HELPER_GAP = 0.08
-"""Metres a helper's waiting spot lies behind the mitigator's (a robot's width and a margin behind it)."""
+"""Metres of margin, beyond a robot's width, between the mitigator's spot and its helper's waiting spot."""
 LOST_AFTER = 1.5
 """Seconds a push may go on with no front sensor touching anything before the robot counts as lost (the
 mitigator starts about 4 cm behind its estimate, so the first touch comes within about half a second)."""
@@ -178,10 +178,10 @@ class PushAside:
         """Start a helper job: ``helper`` pushes ``mitigator`` from behind for as long as its job pushes.
 
         The helper takes the mitigator's push line each step (so it follows a
-        retry too), waits on that line ``HELPER_GAP`` behind the mitigator's
-        spot until the mitigator pushes, then drives along the line, centred
-        on what its front IR sensors feel. It backs off when the mitigator's
-        job leaves its push, or ends."""
+        retry too) and waits on that line, a robot's width and ``HELPER_GAP``
+        behind the mitigator's spot, until the mitigator pushes. Then it
+        drives along the line, centred on what its front IR sensors feel. It
+        backs off when the mitigator's job leaves its push, or ends."""
         self.helper = np.append(self.helper, helper)
         self.helped = np.append(self.helped, mitigator)
         self.helper_phase = np.append(self.helper_phase, APPROACH)
@@ -238,7 +238,7 @@ class PushAside:
     def _act_jobs(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
         """The mitigators' commands."""
         keep = (self.phase != DONE) & sim.powered[self.robot] & ~sim.halted[self.robot]
-        self._note_ends((self.phase != DONE) & ~keep, "stopped")
+        self._note_ends((self.phase < BACK_OFF) & ~keep, "stopped")
         for name in ("robot", "target", "direction", "wall", "phase", "since", "started", "best", "felt", "felt_at",
                      "touched", "tries"):
             setattr(self, name, getattr(self, name)[keep])
