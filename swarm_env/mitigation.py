@@ -68,6 +68,8 @@ END_REASONS = ("wall", "stall", "timeout", "stopped")
 """Why a push job ends: its mitigator got as close to its wall as it does with a robot in front of it
 (with that robot or without it), it made no progress towards the wall for 4 s, the job ran past its
 timeout, or the mitigator itself stopped (shut down, flat or halted)."""
+SPOT_GAP = 0.04
+"""Metres between the faulty robot's estimated edge and the mitigator's edge at the spot it pushes from."""
 HELPER_GAP = 0.08
 """Metres of margin, beyond a robot's width, between the mitigator's spot and its helper's waiting spot."""
 LOST_AFTER = 1.5
@@ -254,7 +256,7 @@ class PushAside:
             heard = np.where(inbox.valid[self.robot, :, None], inbox.content[self.robot][:, :, GPS], np.inf)
             self._feel(gps, heading, ir, sim.camera[self.robot], heard, now)
             self._retry(wall_gap, now)
-        behind = self.target - self.direction * (2 * r + 0.04)
+        behind = self.target - self.direction * (2 * r + SPOT_GAP)
         to_behind = behind - gps
         arrived = np.hypot(to_behind[:, 0], to_behind[:, 1]) < 0.03
         facing = np.abs(wrap_angle(np.arctan2(self.direction[:, 1], self.direction[:, 0]) - heading)) < 0.15
@@ -335,7 +337,7 @@ class PushAside:
             lead_phase = np.full(len(job), DONE)
             target, direction = sim.gps[self.helper], np.tile([1.0, 0.0], (len(job), 1))
         gps, heading, ir = sim.gps[self.helper], sim.compass[self.helper], sim.ir[self.helper]
-        behind = target - direction * (2 * r + 0.04 + 2 * r + HELPER_GAP)
+        behind = target - direction * (2 * r + SPOT_GAP + 2 * r + HELPER_GAP)
         to_behind = behind - gps
         arrived = np.hypot(to_behind[:, 0], to_behind[:, 1]) < 0.03
         facing = np.abs(wrap_angle(np.arctan2(direction[:, 1], direction[:, 0]) - heading)) < 0.15
