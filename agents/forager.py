@@ -67,6 +67,9 @@ class Forager:
         strip = knowledge.zones["destination"]
         self.strip_top = strip.center[1] - strip.size[1] / 2.0
         self.reach = knowledge.object_radius + knowledge.robot_radius
+        self.low = knowledge.robot_radius + 0.005
+        """The lowest coordinate of a pushing point that leaves the robot room inside the arena (the
+        highest is ``arena_size - low``)."""
         self.state = np.full(n, WANDER)
         self.target = np.zeros((n, 2))
         self.clock = np.zeros(n)
@@ -148,8 +151,29 @@ class Forager:
         return Command(wheels=command, payload=payload)
 
     def _act_compiled(self, obs: np.ndarray, inbox: Inbox) -> Command:
-        """:meth:`act` through the kernels of ``agents/forager_kernels.py``, with its angles and their
+        """:meth:`act` through the kernels of ``agents/forager_kernels.py``: one kernel where
+        ``compiled.LIBM_TRIG`` lets the angles into kernels, and otherwise four, with the angles and their
         cosines and sines taken in numpy between them."""
+        if compiled.LIBM_TRIG:
+            return self._act_one_kernel(obs, inbox)
+        return self._act_split(obs, inbox)
+
+    def _act_one_kernel(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        """:meth:`act` as ``forager_kernels.act``, with the wander slot's command taken first."""
+        k = self.k
+        at = k.layout.slices
+        command = self.wander(obs)
+        payload = messages.empty_payload(k.n_robots, k.payload_size)
+        kernels.act(
+            obs, at["ir"].start, at["ir"].stop, at["gps"].start, at["compass"].start, at["camera"].start,
+            k.camera_half_fov, k.object_radius, inbox.valid, inbox.header, inbox.content, self.state, self.target,
+            self.clock, self.unseen, self.detour, self.best_depth, self.stalled, self.strip_top, k.arena_size, k.dt,
+            self.reach, self.low, command, payload,
+        )  # fmt: skip
+        return Command(wheels=command, payload=payload)
+
+    def _act_split(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        """:meth:`act` as four kernels, with numpy's angles, cosines and sines between them."""
         k = self.k
         n = k.n_robots
         g = Glimpse.read(obs, k)
@@ -160,10 +184,9 @@ class Forager:
             inbox.valid, inbox.header, content, self.state, self.target, self.clock, self.unseen,
             self.detour, self.best_depth, self.stalled, self.strip_top, k.arena_size, k.dt, angles,
         )  # fmt: skip
-        low = k.robot_radius + 0.005
         kernels.line_up(
-            g.gps, self.state, self.clock, self.target, np.cos(angles), np.sin(angles), self.reach, low,
-            k.arena_size - low, line, behind, to_target,
+            g.gps, self.state, self.clock, self.target, np.cos(angles), np.sin(angles), self.reach, self.low,
+            k.arena_size - self.low, line, behind, to_target,
         )  # fmt: skip
         line_angle = np.arctan2(line[:, 1], line[:, 0])
         kernels.steer(
@@ -205,7 +228,7 @@ class Forager:
         until the pushing point lies inside the arena.
         """
         k = self.k
-        low = k.robot_radius + 0.005
+        low = self.low
         high = k.arena_size - low
         towards_centre = np.where(target[:, 0] < k.arena_size / 2, 1.0, -1.0)
         angles = np.pi / 2 + detour[:, None] - towards_centre[:, None] * TURNS[None, :]

@@ -3,7 +3,8 @@
 As with the transporter (``agents/transporter_kernels.py``), each rule reads
 only the robot's own memory, observation and inbox, so the step is a loop
 over robots; ``arctan2``, ``cos`` and ``sin`` stay in numpy between the
-kernels:
+kernels (or, where ``swarm_env.compiled.LIBM_TRIG`` holds, :func:`act` takes
+them in one kernel with the four):
 
 1. :func:`decide`: tracking, claiming, giving up, delivering and the stall
    watch, up to the candidate angles of ``_push_line``;
@@ -15,6 +16,8 @@ kernels:
 """
 
 from __future__ import annotations
+
+import math
 
 import numba
 import numpy as np
@@ -40,7 +43,17 @@ from agents.forager_rules import (
     WANDER,
 )
 from agents.messages import IN_KIND, IN_X, IN_Y
-from agents.perception import FACING_TOLERANCE, TURN_GAIN, blob_at, clip_one, wheels_into, wrap_one
+from agents.perception import (
+    FACING_TOLERANCE,
+    TURN_GAIN,
+    angles_into,
+    blob_at,
+    clip_one,
+    glimpse,
+    heading_error_into,
+    wheels_into,
+    wrap_one,
+)
 from swarm_env.radio import ORIGIN
 
 _SAME_OBJECT_SQUARED = SAME_OBJECT * SAME_OBJECT
@@ -240,3 +253,73 @@ def finish(
             payload[i, messages.KIND] = messages.CLAIM
             payload[i, messages.X] = target[i, 0]
             payload[i, messages.Y] = target[i, 1]
+
+
+@numba.njit(cache=True)
+def act(
+    obs: np.ndarray,
+    ir_start: int,
+    ir_stop: int,
+    gps_start: int,
+    compass_start: int,
+    camera_start: int,
+    half_fov: float,
+    object_radius: float,
+    valid: np.ndarray,
+    header: np.ndarray,
+    content: np.ndarray,
+    state: np.ndarray,
+    target: np.ndarray,
+    clock: np.ndarray,
+    unseen: np.ndarray,
+    detour: np.ndarray,
+    best_depth: np.ndarray,
+    stalled: np.ndarray,
+    strip_top: float,
+    arena_size: float,
+    dt: float,
+    reach: float,
+    low: float,
+    command: np.ndarray,
+    payload: np.ndarray,
+) -> None:
+    """The whole step as one kernel, where ``swarm_env.compiled.LIBM_TRIG`` lets ``sin``, ``cos`` and
+    ``atan2`` into it: the observation read as ``agents.perception.Glimpse`` reads it, then the four
+    kernels above with those taken between them, in the order of ``Forager._act_compiled``. ``command``
+    comes in holding the wander behaviour's command and ``payload`` zeroed; ``low`` is the lowest
+    pushing point's coordinate (the highest is ``arena_size - low``)."""
+    n = obs.shape[0]
+    _, gps, camera, heading, sin_half_width, cos_angle, sin_angle = glimpse(
+        obs, ir_start, ir_stop, gps_start, compass_start, camera_start, half_fov
+    )
+    angles = np.empty((n, len(TURNS)))
+    decide(
+        gps, camera, sin_half_width, cos_angle, sin_angle, object_radius, valid, header, content, state, target,
+        clock, unseen, detour, best_depth, stalled, strip_top, arena_size, dt, angles,
+    )  # fmt: skip
+    cos_angles, sin_angles = np.empty_like(angles), np.empty_like(angles)
+    for i in range(n):
+        for j in range(angles.shape[1]):
+            cos_angles[i, j] = math.cos(angles[i, j])
+            sin_angles[i, j] = math.sin(angles[i, j])
+    line, behind, to_target = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+    line_up(gps, state, clock, target, cos_angles, sin_angles, reach, low, arena_size - low, line, behind, to_target)
+    line_angle, target_angle = np.empty(n), np.empty(n)
+    angles_into(line, line_angle)
+    angles_into(to_target, target_angle)
+    aim_error, to_waypoint, at_point = np.empty(n), np.empty((n, 2)), np.empty(n, dtype=np.bool_)
+    steer(
+        gps, heading, state, clock, target, line, behind, line_angle, target_angle, reach, aim_error, to_waypoint,
+        at_point,
+    )  # fmt: skip
+    waypoint_angle, waypoint_error = np.empty(n), np.empty(n)
+    angles_into(to_waypoint, waypoint_angle)
+    heading_error_into(heading, waypoint_angle, waypoint_error)
+    cos_aim_error, cos_waypoint_error = np.empty(n), np.empty(n)
+    for i in range(n):
+        cos_aim_error[i] = math.cos(aim_error[i])
+        cos_waypoint_error[i] = math.cos(waypoint_error[i])
+    finish(
+        heading, camera, half_fov, state, clock, target, line_angle, aim_error, cos_aim_error, waypoint_error,
+        cos_waypoint_error, at_point, command, payload,
+    )  # fmt: skip

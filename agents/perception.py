@@ -9,6 +9,7 @@ as the numpy forms do.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -92,6 +93,44 @@ class Glimpse(NamedTuple):
         return cls(
             values[:, at["ir"]], values[:, at["gps"]], camera, heading, np.sin(half_width), np.cos(angle), np.sin(angle)
         )
+
+
+@numba.njit(cache=True)
+def glimpse(
+    obs: np.ndarray, ir_start: int, ir_stop: int, gps_start: int, compass_start: int, camera_start: int,
+    half_fov: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:meth:`Glimpse.read`'s fields, for a controller whose whole step is one kernel (where
+    ``swarm_env.compiled.LIBM_TRIG`` lets ``sin``, ``cos`` and ``atan2`` into kernels): the fields start at
+    the given columns of ``obs``, and each reading widens to float64 before any arithmetic, as
+    ``obs.astype(float)`` widens it."""
+    n = obs.shape[0]
+    ir, gps, camera = np.empty((n, ir_stop - ir_start)), np.empty((n, 2)), np.empty((n, 3))
+    heading = np.empty(n)
+    for i in range(n):
+        for j in range(ir_stop - ir_start):
+            ir[i, j] = obs[i, ir_start + j]
+        for j in range(2):
+            gps[i, j] = obs[i, gps_start + j]
+        for j in range(3):
+            camera[i, j] = obs[i, camera_start + j]
+        sine, cosine = np.float64(obs[i, compass_start + 1]), np.float64(obs[i, compass_start])
+        heading[i] = math.atan2(sine, cosine)
+    angle, half_width = np.empty(n), np.empty(n)
+    glance(camera, heading, half_fov, angle, half_width)
+    sin_half_width, cos_angle, sin_angle = np.empty(n), np.empty(n), np.empty(n)
+    for i in range(n):
+        sin_half_width[i] = math.sin(half_width[i])
+        cos_angle[i] = math.cos(angle[i])
+        sin_angle[i] = math.sin(angle[i])
+    return ir, gps, camera, heading, sin_half_width, cos_angle, sin_angle
+
+
+@numba.njit(inline="always")
+def angles_into(vectors: np.ndarray, angle: np.ndarray) -> None:
+    """``np.arctan2(vectors[:, 1], vectors[:, 0])`` into ``angle``, for the one-kernel controller steps."""
+    for i in range(vectors.shape[0]):
+        angle[i] = math.atan2(vectors[i, 1], vectors[i, 0])
 
 
 @numba.njit(cache=True)

@@ -281,8 +281,32 @@ class PairTransporter:
         return self._command(obs, s, peer)
 
     def _act_compiled(self, obs: np.ndarray, inbox: Inbox) -> Command:
-        """:meth:`act` through the kernels of ``agents/transporter_kernels.py``, with its angles and their
+        """:meth:`act` through the kernels of ``agents/transporter_kernels.py``: one kernel where
+        ``compiled.LIBM_TRIG`` lets the angles into kernels, and otherwise four, with the angles and their
         cosines and sines taken in numpy between them."""
+        if compiled.LIBM_TRIG:
+            return self._act_one_kernel(obs, inbox)
+        return self._act_split(obs, inbox)
+
+    def _act_one_kernel(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        """:meth:`act` as ``transporter_kernels.act``, with the wander slot's command taken first."""
+        k = self.k
+        at = k.layout.slices
+        command = self.wander(obs)
+        payload = messages.empty_payload(k.n_robots, k.payload_size)
+        self.relayed_answers += kernels.act(
+            obs, at["ir"].start, at["ir"].stop, at["gps"].start, at["compass"].start, at["camera"].start,
+            k.camera_half_fov, k.object_radius, inbox.valid, inbox.header, inbox.content,
+            self.state, self.clock, self.unseen, self.peer_silent, self.target, self.last_gps, self.sees,
+            self.pair_blind, self.pair_unseen, self.phase, self.peer, self.side, self.ready, self.lag,
+            self.lane, self.best_distance, self.stalled, self.avoid, self.avoid_until, self.line_angle,
+            self.goals, self.collection, self.loading_radius, self.collection_radius, self.reach, self.behind,
+            self.side_offset, self.time, k.dt, command, payload,
+        )  # fmt: skip
+        return Command(wheels=command, payload=payload)
+
+    def _act_split(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        """:meth:`act` as four kernels, with numpy's angles, cosines and sines between them."""
         k = self.k
         n = k.n_robots
         g = Glimpse.read(obs, k)

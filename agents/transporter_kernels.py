@@ -7,12 +7,13 @@ controllers compiled"). Every rule of the state machine reads only the robot's o
 memory, observation and inbox, so the step is a loop over robots, rule by
 rule in the numpy order.
 
-``arctan2``, ``cos`` and ``sin`` stay in numpy: its ``arctan2`` uses SIMD
-code on AVX-512 machines that rounds differently from the C library's that
-numba calls. So the step runs as four kernels, split where the next rule
-needs an angle or its cosine, after ``agents.perception.Glimpse`` has read
-the observation (with its own small kernel for the camera blob's angle and
-width):
+Where ``swarm_env.compiled.LIBM_TRIG`` says numpy's ``arctan2``, ``cos``
+and ``sin`` round as the C library's, which numba calls, :func:`act` runs
+the whole step as one kernel. Elsewhere (numpy's ``arctan2`` uses SIMD
+code on AVX-512 machines that rounds differently) those stay in numpy, and
+the step runs as four kernels, split where the next rule needs an angle or
+its cosine, after ``agents.perception.Glimpse`` has read the observation
+(with its own small kernel for the camera blob's angle and width):
 
 1. :func:`decide`: camera tracking, wandering, finding, partnering and the
    pair's bookkeeping (``_update_target`` to ``_pairs``); it leaves each
@@ -31,12 +32,24 @@ checks the whole controller step by step).
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
 from agents import messages
 from agents.messages import IN_KIND, IN_LAG, IN_LANE, IN_PEER, IN_READY, IN_SEEN, IN_TX, IN_TY, IN_X, IN_Y
-from agents.perception import FACING_TOLERANCE, TURN_GAIN, blob_at, clip_one, wheels_into, wrap_one
+from agents.perception import (
+    FACING_TOLERANCE,
+    TURN_GAIN,
+    angles_into,
+    blob_at,
+    clip_one,
+    glimpse,
+    heading_error_into,
+    wheels_into,
+    wrap_one,
+)
 from agents.transporter_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
@@ -541,3 +554,94 @@ def finish(
             payload[i, messages.LAG] = lag[i] if pushing else 0.0
             payload[i, messages.SEEN] = 1.0 if sees[i] else 0.0
             payload[i, messages.LANE] = lane[i]
+
+
+@numba.njit(cache=True)
+def act(
+    obs: np.ndarray,
+    ir_start: int,
+    ir_stop: int,
+    gps_start: int,
+    compass_start: int,
+    camera_start: int,
+    half_fov: float,
+    object_radius: float,
+    valid: np.ndarray,
+    header: np.ndarray,
+    content: np.ndarray,
+    state: np.ndarray,
+    clock: np.ndarray,
+    unseen: np.ndarray,
+    peer_silent: np.ndarray,
+    target: np.ndarray,
+    last_gps: np.ndarray,
+    sees: np.ndarray,
+    pair_blind: np.ndarray,
+    pair_unseen: np.ndarray,
+    phase: np.ndarray,
+    peer: np.ndarray,
+    side: np.ndarray,
+    ready: np.ndarray,
+    lag: np.ndarray,
+    lane: np.ndarray,
+    best_distance: np.ndarray,
+    stalled: np.ndarray,
+    avoid: np.ndarray,
+    avoid_until: np.ndarray,
+    line_angle: np.ndarray,
+    goals: np.ndarray,
+    collection: np.ndarray,
+    loading_radius: float,
+    collection_radius: float,
+    reach: float,
+    behind: float,
+    side_offset: float,
+    time: float,
+    dt: float,
+    command: np.ndarray,
+    payload: np.ndarray,
+) -> int:
+    """The whole step as one kernel, where ``swarm_env.compiled.LIBM_TRIG`` lets ``sin``, ``cos`` and
+    ``atan2`` into it: the observation read as ``agents.perception.Glimpse`` reads it, then the four
+    kernels above with those angles and their cosines and sines taken between them, in the order of
+    ``PairTransporter._act_compiled``. ``command`` comes in holding the wander behaviour's command and
+    ``payload`` zeroed; returns the help requests answered through a relay."""
+    n = obs.shape[0]
+    ir, gps, camera, heading, sin_half_width, cos_angle, sin_angle = glimpse(
+        obs, ir_start, ir_stop, gps_start, compass_start, camera_start, half_fov
+    )
+    peer_slot, peer_heard = np.empty(n, dtype=np.intp), np.empty(n, dtype=np.bool_)
+    at_point = np.empty(n, dtype=np.bool_)
+    goal, towards, aim, to_waypoint = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+    relayed = decide(
+        ir, gps, camera, sin_half_width, cos_angle, sin_angle, object_radius, valid, header, content,
+        state, clock, unseen, peer_silent, target, last_gps, sees, pair_blind, pair_unseen, phase, peer, side,
+        ready, lag, lane, best_distance, stalled, avoid, avoid_until, goals, collection, loading_radius,
+        collection_radius, reach, time, dt, peer_slot, peer_heard, goal, towards, aim,
+    )  # fmt: skip
+    wanted, aim_angle, aim_error = np.empty(n), np.empty(n), np.empty(n)
+    angles_into(towards, wanted)
+    angles_into(aim, aim_angle)
+    turn_lines(wanted, aim_angle, heading, state, line_angle, dt, aim_error)
+    cos_line, sin_line, cos_aim_error = np.empty(n), np.empty(n), np.empty(n)
+    for i in range(n):
+        cos_line[i] = math.cos(line_angle[i])
+        sin_line[i] = math.sin(line_angle[i])
+        cos_aim_error[i] = math.cos(aim_error[i])
+    lateral = np.empty(n)
+    place(
+        gps, state, target, side, lag, cos_line, sin_line, aim_error, cos_aim_error, peer_slot, peer_heard, content,
+        behind, side_offset, reach, command, lateral, to_waypoint, at_point,
+    )  # fmt: skip
+    waypoint_angle, waypoint_error = np.empty(n), np.empty(n)
+    angles_into(to_waypoint, waypoint_angle)
+    heading_error_into(heading, waypoint_angle, waypoint_error)
+    facing, cos_waypoint_error = np.empty(n), np.empty(n)
+    for i in range(n):
+        facing[i] = math.atan2(sin_line[i], cos_line[i])
+        cos_waypoint_error[i] = math.cos(waypoint_error[i])
+    finish(
+        heading, state, clock, ready, lag, lateral, facing, waypoint_error, cos_waypoint_error, at_point, peer_slot,
+        peer_heard, content, target, goal, peer, side, sees, lane, command, payload,
+    )  # fmt: skip
+    return relayed

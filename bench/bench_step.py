@@ -24,8 +24,10 @@ step at 12 and 1,000 robots (twin swarms timed in rounds), and what the compiled
 kernels save against their numpy references (``swarm_env/compiled.py``;
 the same swarm timed alternately both ways, which the kernels' bit-for-bit
 equality allows), and what the two controllers' kernels save against
-their numpy steps (``agents/*_kernels.py``, timed the same way). Machines here are shared and noisy: compare the ratios,
-not the absolute numbers.
+their numpy steps (``agents/*_kernels.py``, timed the same way), and,
+where ``compiled.LIBM_TRIG`` lets the controllers run as one kernel, what
+that saves against their four. Machines here are shared and noisy: compare
+the ratios, not the absolute numbers.
 """
 
 from __future__ import annotations
@@ -241,10 +243,13 @@ def compiled_saving(n_robots: int, repeats: int) -> tuple[float, float, float]:
     return reference, kernels, 1.0 / ratio
 
 
-def controller_saving(scenario_id: str, n_robots: int, repeats: int) -> tuple[float, float, float]:
-    """Median time of a control step (controller and simulator) with the controller's numpy step and with
-    its kernels (``agents/*_kernels.py``), on one run timed in rounds, and the median ratio of the two
-    (numpy over kernels). The simulator uses its kernels throughout."""
+def controller_saving(
+    scenario_id: str, n_robots: int, repeats: int, switch: str = "ENABLED"
+) -> tuple[float, float, float]:
+    """Median time of a control step (controller and simulator) with ``compiled.<switch>`` off for the
+    controller and with it on, on one run timed in rounds, and the median ratio of the two (off over on).
+    ``ENABLED`` compares the controller's numpy step with its kernels; ``LIBM_TRIG`` its four kernels
+    with its one-kernel step. The simulator keeps the switch as it was throughout."""
     import swarm_env
     from agents.base import Knowledge
     from swarm_env import compiled
@@ -255,23 +260,23 @@ def controller_saving(scenario_id: str, n_robots: int, repeats: int) -> tuple[fl
     run = {"obs": sim.reset(0)}
     controller = controller_for(config.task)
     controller.reset(Knowledge.from_config(config), sim.rng)
-    original = compiled.ENABLED
+    original = getattr(compiled, switch)
 
-    def stepping(enabled: bool) -> Callable[[], None]:
+    def stepping(on: bool) -> Callable[[], None]:
         def step() -> None:
-            compiled.ENABLED = enabled
+            setattr(compiled, switch, on)
             command = controller.act(run["obs"], sim.radio.inbox)
-            compiled.ENABLED = original
+            setattr(compiled, switch, original)
             run["obs"], _, _, _ = sim.step(command.wheels, command.payload)
         return step
 
     try:
         for _ in range(200):
             stepping(True)()
-        (reference, kernels), (_, ratio) = rounds([stepping(False), stepping(True)], 250, repeats)
+        (off, on), (_, ratio) = rounds([stepping(False), stepping(True)], 250, repeats)
     finally:
-        compiled.ENABLED = original
-    return reference, kernels, 1.0 / ratio
+        setattr(compiled, switch, original)
+    return off, on, 1.0 / ratio
 
 
 def main() -> None:
@@ -324,6 +329,15 @@ def main() -> None:
         reference, kernels, ratio = controller_saving(scenario_id, n, args.repeats)
         print(f"  {scenario_id} {n} robots: {reference * 1e6:.0f} us / {kernels * 1e6:.0f} us, "
               f"median round {ratio:.2f}x")
+    from swarm_env import compiled
+
+    if not compiled.LIBM_TRIG:
+        print("thesis controllers: four kernels each (numpy's sin, cos and arctan2 are not libm's here)")
+        return
+    print("thesis controllers: control step with four kernels / with the one-kernel step (compiled.LIBM_TRIG)")
+    for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
+        split, one, ratio = controller_saving(scenario_id, n, args.repeats, "LIBM_TRIG")
+        print(f"  {scenario_id} {n} robots: {split * 1e6:.0f} us / {one * 1e6:.0f} us, median round {ratio:.2f}x")
 
 
 if __name__ == "__main__":

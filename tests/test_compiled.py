@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
+
 import numba
 import numpy as np
 import pytest
@@ -50,6 +53,42 @@ def test_the_compiled_complex_absolute_value_rounds_as_numpy_does():
     z = rng.normal(size=10_000) * 10.0 ** rng.integers(-3, 3, 10_000) + 1j * rng.normal(size=10_000)
     z[:3] = [0.0, 3.0, 2.0j]
     assert np.array_equal(_absolutes(z), np.abs(z))
+
+
+def test_the_trig_probe_holds_over_a_larger_sample():
+    """Where the probe lets kernels take ``sin``, ``cos`` and ``atan2``, numpy agrees with them on 100,000
+    fresh arguments too; where it does not, the sample shows a difference as well."""
+    rng = np.random.default_rng(7)
+    x, y = rng.uniform(-50.0, 50.0, 100_000), rng.uniform(-50.0, 50.0, 100_000)
+    kernel = np.empty((3, len(x)))
+    compiled._libm_trig_into(x, y, kernel)
+    assert np.array_equal(kernel, np.stack((np.sin(x), np.cos(x), np.arctan2(y, x)))) == compiled.LIBM_TRIG
+
+
+@pytest.mark.parametrize("one_kernel", [True, False])
+@pytest.mark.parametrize("module", ["forager", "transporter"])
+def test_the_compiled_controllers_take_one_kernel_exactly_where_the_probe_lets_them(monkeypatch, module, one_kernel):
+    """``act`` runs the one-kernel step when ``compiled.LIBM_TRIG`` holds and the split one otherwise."""
+    controller = forager.Forager() if module == "forager" else transporter.PairTransporter()
+    kernels = forager.kernels if module == "forager" else transporter.kernels
+    config = swarm_env.scenario_config("Foraging-v0" if module == "forager" else "Transport-v0", n_robots=4)
+    sim = Simulator(config)
+    obs = sim.reset(0)
+    controller.reset(Knowledge.from_config(config), sim.rng)
+    monkeypatch.setattr(compiled, "LIBM_TRIG", one_kernel)
+    for name in ("act", "decide"):
+        monkeypatch.setattr(kernels, name, functools.partial(_refuse, name))
+    with pytest.raises(_Taken) as taken:
+        controller.act(obs, sim.radio.inbox)
+    assert taken.value.args == ("act" if one_kernel else "decide",)
+
+
+class _Taken(Exception):
+    """Raised by a stand-in kernel with its name, to see which kernel a step calls first."""
+
+
+def _refuse(name: str, *args: object) -> None:
+    raise _Taken(name)
 
 
 def _reference_neighbours(centres: np.ndarray, radius: float, dense: bool) -> tuple:
@@ -808,26 +847,31 @@ def _differences(a: object, b: object, memory: tuple[str, ...]) -> list[str]:
     return [name for name in memory if np.asarray(getattr(a, name)).tobytes() != np.asarray(getattr(b, name)).tobytes()]
 
 
-def _lock_step(monkeypatch, config: ScenarioConfig, seed: int, steps: int, controllers: tuple, memory: tuple) -> list:
-    """Step one run with ``controllers[0]`` on the kernels while ``controllers[1]`` reads the same
-    observations and inboxes on numpy; asserts that commands, payloads and memories match at every step and
-    returns the first controller's memories, step by step."""
+def _lock_step(monkeypatch, config: ScenarioConfig, seed: int, steps: int, make: Callable, memory: tuple) -> list:
+    """Step one run with a controller from ``make`` on each compiled path (the one-kernel step, where
+    ``compiled.LIBM_TRIG`` lets this machine take it, and the split one) while another reads the same
+    observations and inboxes on numpy; asserts that commands, payloads and memories match at every step
+    and returns the first compiled controller's memories, step by step."""
     sim = Simulator(config)
     obs = sim.reset(seed)
-    fast, reference = controllers
-    for controller in controllers:
+    one_kernel = (True, False) if compiled.LIBM_TRIG else (False,)
+    fast = {path: make() for path in one_kernel}
+    reference = make()
+    for controller in (*fast.values(), reference):
         controller.reset(Knowledge.from_config(config), sim.rng)
     history = []
     for step in range(steps):
-        monkeypatch.setattr(compiled, "ENABLED", True)
-        command = fast.act(obs, sim.radio.inbox)
         monkeypatch.setattr(compiled, "ENABLED", False)
         expected = reference.act(obs, sim.radio.inbox)
-        assert command.wheels.tobytes() == expected.wheels.tobytes(), step
-        assert command.payload.tobytes() == expected.payload.tobytes(), step
-        assert _differences(fast, reference, memory) == [], step
-        history.append({name: np.copy(getattr(fast, name)) for name in memory})
-        obs, *_ = sim.step(command.wheels, command.payload)
+        monkeypatch.setattr(compiled, "ENABLED", True)
+        for path, controller in fast.items():
+            monkeypatch.setattr(compiled, "LIBM_TRIG", path)
+            command = controller.act(obs, sim.radio.inbox)
+            assert command.wheels.tobytes() == expected.wheels.tobytes(), (step, path)
+            assert command.payload.tobytes() == expected.payload.tobytes(), (step, path)
+            assert _differences(controller, reference, memory) == [], (step, path)
+        history.append({name: np.copy(getattr(fast[one_kernel[0]], name)) for name in memory})
+        obs, *_ = sim.step(expected.wheels, expected.payload)
         if sim.task.completed:
             break
     return history
@@ -838,8 +882,7 @@ def test_the_compiled_transporter_equals_the_numpy_reference_step_by_step(monkey
     the pair protocol."""
     faults = [{"device": "gps", "mode": "noise", "onset": "uniform", "onset_time": 60.0, "count": 6}]
     config = swarm_env.scenario_config("Transport-v0", n_robots=12, faults=faults, detector={"recovery": "bridge"})
-    controllers = (transporter.PairTransporter(), transporter.PairTransporter())
-    history = _lock_step(monkeypatch, config, 5, 3300, controllers, _TRANSPORTER_MEMORY)
+    history = _lock_step(monkeypatch, config, 5, 3300, transporter.PairTransporter, _TRANSPORTER_MEMORY)
     visited = set(np.concatenate([memory["state"] for memory in history]).tolist())
     assert visited == set(range(len(transporter_rules.STATE_NAMES)))
 
@@ -851,7 +894,7 @@ def test_the_compiled_forager_equals_the_numpy_reference_step_by_step(monkeypatc
     config = swarm_env.scenario_config(
         "Foraging-v0", n_robots=10, radio={"range": 2.2}, faults=faults, detector={"recovery": "push"}
     )
-    history = _lock_step(monkeypatch, config, 4, 3000, (forager.Forager(), forager.Forager()), _FORAGER_MEMORY)
+    history = _lock_step(monkeypatch, config, 4, 3000, forager.Forager, _FORAGER_MEMORY)
     visited = set(np.concatenate([memory["state"] for memory in history]).tolist())
     assert visited == set(range(len(forager_rules.STATE_NAMES)))
     assert any(np.count_nonzero(memory["detour"]) for memory in history), "a blocked push turned its line"
