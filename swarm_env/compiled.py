@@ -88,35 +88,43 @@ _ABS_FUSED = ABS_FORM == "fused"
 
 @numba.njit(cache=True)
 def _libm_trig_into(x: np.ndarray, y: np.ndarray, out: np.ndarray) -> None:
-    """``sin``, ``cos`` and ``atan2`` as a kernel takes them (numba calls the C library's), into ``out``."""
+    """``sin``, ``cos``, ``atan2`` and ``asin`` (of ``y / 20``, for ``y`` in [-20, 20]) as a kernel takes
+    them (numba calls the C library's), into ``out``."""
     for i in range(len(x)):
         out[0, i] = math.sin(x[i])
         out[1, i] = math.cos(x[i])
         out[2, i] = math.atan2(y[i], x[i])
+        out[3, i] = math.asin(y[i] / 20.0)
+
+
+def numpy_trig(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """numpy's forms of :func:`_libm_trig_into`'s four, stacked as it fills them."""
+    return np.stack((np.sin(x), np.cos(x), np.arctan2(y, x), np.arcsin(y / 20.0)))
 
 
 def numpy_trig_is_libms() -> bool:
-    """Whether numpy's float64 ``sin``, ``cos`` and ``arctan2`` give a kernel's results here, on 4,096 seeded
-    arguments over several turns and near zero.
+    """Whether numpy's float64 ``sin``, ``cos``, ``arctan2`` and ``arcsin`` give a kernel's results here, on
+    4,096 seeded arguments over several turns and near zero.
 
     Where the CPU lacks AVX-512 numpy calls the C library for these, as a
     kernel does, so the two agree on every argument. On AVX-512 machines
-    numpy's SIMD loops round differently for 5-9 % of arguments
-    (docs/architecture.md, "Compiled kernels"), which this sample cannot
-    miss. The lock-step tests of the controllers (tests/test_compiled.py)
-    check the whole step wherever the probe says yes.
+    numpy's SIMD ``arctan2`` and ``arcsin`` round differently for 5-9 % of
+    arguments (docs/architecture.md, "Compiled kernels"), which this sample
+    cannot miss. The lock-step tests of the controllers and the camera's test
+    (tests/test_compiled.py) check the kernels wherever the probe says yes.
     """
     rng = np.random.default_rng(20261222)
     x = np.concatenate((rng.uniform(-20.0, 20.0, 3072), rng.uniform(-1e-3, 1e-3, 1024)))
     y = rng.uniform(-20.0, 20.0, len(x))
-    kernel = np.empty((3, len(x)))
+    kernel = np.empty((4, len(x)))
     _libm_trig_into(x, y, kernel)
-    return np.array_equal(kernel, np.stack((np.sin(x), np.cos(x), np.arctan2(y, x))))
+    return np.array_equal(kernel, numpy_trig(x, y))
 
 
 LIBM_TRIG = numpy_trig_is_libms()
-"""Whether kernels may take ``sin``, ``cos`` and ``atan2`` in their own loops and still equal numpy: then
-the controllers run their step as one kernel, and otherwise as several with those in numpy between."""
+"""Whether kernels may take ``sin``, ``cos``, ``atan2`` and ``asin`` in their own loops and still equal
+numpy: then the controllers run their step as one kernel and the camera its sight lines in one, and
+otherwise they take those functions from numpy between kernels."""
 
 
 @intrinsic

@@ -56,13 +56,13 @@ def test_the_compiled_complex_absolute_value_rounds_as_numpy_does():
 
 
 def test_the_trig_probe_holds_over_a_larger_sample():
-    """Where the probe lets kernels take ``sin``, ``cos`` and ``atan2``, numpy agrees with them on 100,000
+    """Where the probe lets kernels take ``sin``, ``cos``, ``atan2`` and ``asin``, numpy agrees with them on 100,000
     fresh arguments too; where it does not, the sample shows a difference as well."""
     rng = np.random.default_rng(7)
-    x, y = rng.uniform(-50.0, 50.0, 100_000), rng.uniform(-50.0, 50.0, 100_000)
-    kernel = np.empty((3, len(x)))
+    x, y = rng.uniform(-50.0, 50.0, 100_000), rng.uniform(-20.0, 20.0, 100_000)
+    kernel = np.empty((4, len(x)))
     compiled._libm_trig_into(x, y, kernel)
-    assert np.array_equal(kernel, np.stack((np.sin(x), np.cos(x), np.arctan2(y, x)))) == compiled.LIBM_TRIG
+    assert np.array_equal(kernel, compiled.numpy_trig(x, y)) == compiled.LIBM_TRIG
 
 
 @pytest.mark.parametrize("one_kernel", [True, False])
@@ -701,7 +701,8 @@ def test_the_one_call_observations_equal_the_summary_and_assembly_called_in_turn
 
 def test_the_compiled_camera_equals_the_numpy_reference(monkeypatch):
     """Random scenes of robots and red cylinders, some cylinders hiding others, seen from every side: the
-    detections and the observation slots, bit for bit."""
+    detections and the observation slots, bit for bit, with the one-kernel camera (where the trig probe
+    allows it) and without."""
     rng = np.random.default_rng(4)
     seen = 0
     buffers = camera.SightBuffers(24 + 8, 8)
@@ -721,6 +722,9 @@ def test_the_compiled_camera_equals_the_numpy_reference(monkeypatch):
         readings = camera.sense(*args)
         assert readings.tobytes() == camera.sense(*args, float(radius.max())).tobytes()
         assert readings.tobytes() == camera.sense(*args, float(radius.max()), buffers).tobytes()
+        monkeypatch.setattr(compiled, "LIBM_TRIG", False)
+        assert readings.tobytes() == camera.sense(*args, float(radius.max()), buffers).tobytes()
+        monkeypatch.undo()
         if len(red) > 1:
             with pytest.raises(ValueError, match="room for 1 sight lines"):
                 camera.sense(*args, float(radius.max()), camera.SightBuffers(1, 1))

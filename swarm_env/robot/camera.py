@@ -12,7 +12,9 @@ possible viewers and its possible occluders. The direction of each sight
 line and the arcsine behind each apparent width are computed in numpy: on
 CPUs with AVX-512, numpy's ``arctan2`` and ``arcsin`` take SIMD paths whose
 last bits differ from libm's, which numba calls, so a compiled ``atan2``
-would change trajectories there. Everything else (the sight lines and
+would change trajectories there. Where they agree
+(``swarm_env.compiled.LIBM_TRIG``), a small swarm's camera runs as one
+kernel with those two inside it (:func:`_sense_into`). Everything else (the sight lines and
 their lengths, the bearing from the viewer's heading, the occlusion test,
 the choice of blob and the scaled observation slots) runs in two compiled
 kernels, equal bit for bit to the numpy reference :func:`detect_numpy`
@@ -21,6 +23,7 @@ kernels, equal bit for bit to the numpy reference :func:`detect_numpy`
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numba
@@ -65,8 +68,17 @@ def sense(
     if len(red) == 0:
         return np.zeros((n_robots, 3))
     if compiled.ENABLED:
-        sight = _sight(n_robots, heading, near, radius, red, view_range, largest_radius, buffers)
         readings = np.empty((n_robots, 3))
+        if compiled.LIBM_TRIG and buffers is not None and near.n_bodies <= DENSE_LIMIT and USE_KERNELS:
+            _check_room(buffers, near.n_bodies, len(red))
+            largest = float(radius.max()) if largest_radius is None else largest_radius
+            b = buffers
+            _sense_into(
+                n_robots, heading, near.centres, radius, red, view_range + largest, view_range, half_fov, b.ball,
+                b.member, b.sight, b.dist, b.cover, b.direction, readings,
+            )  # fmt: skip
+            return readings
+        sight = _sight(n_robots, heading, near, radius, red, view_range, largest_radius, buffers)
         _readings_into(*sight, view_range, half_fov, readings)
         return readings
     seen, bearing, width = detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
@@ -114,11 +126,7 @@ def _sight(
     if near.n_bodies <= DENSE_LIMIT and USE_KERNELS:
         if buffers is None:
             buffers = SightBuffers(near.n_bodies, len(red))
-        elif len(buffers.ball) < near.n_bodies * len(red):
-            raise ValueError(
-                f"buffers: room for {len(buffers.ball)} sight lines, but {near.n_bodies} bodies and "
-                f"{len(red)} red cylinders need {near.n_bodies * len(red)}"
-            )
+        _check_room(buffers, near.n_bodies, len(red))
         b = buffers
         p, q = _around_sightlines_into(
             n_robots, centres, radius, red, view_range + largest, b.ball, b.member, b.sight, b.dist, b.cover
@@ -131,6 +139,15 @@ def _sight(
         direction = np.arctan2(sight[:, 1], sight[:, 0])
     half_apparent = np.arcsin(cover, out=cover)
     return n_robots, heading, centres, radius, red, ball, member, dist, direction, half_apparent
+
+
+def _check_room(buffers: SightBuffers, n_bodies: int, n_red: int) -> None:
+    """Refuse buffers too small for the sight lines of ``n_bodies`` bodies around ``n_red`` red cylinders."""
+    if len(buffers.ball) < n_bodies * n_red:
+        raise ValueError(
+            f"buffers: room for {len(buffers.ball)} sight lines, but {n_bodies} bodies and {n_red} red "
+            f"cylinders need {n_bodies * n_red}"
+        )
 
 
 def _sightlines(
@@ -213,6 +230,38 @@ def _around_sightlines_into(
     sizes of the ball query and of the sight lines."""
     p = around_into(centres[:, 0], centres[:, 1], red, reach, ball, member)
     return p, _sightlines_into(n_robots, centres, radius, red, ball, member, p, sight, dist, cover)
+
+
+@numba.njit(cache=True)
+def _sense_into(
+    n_robots: int,
+    heading: np.ndarray,
+    centres: np.ndarray,
+    radius: np.ndarray,
+    red: np.ndarray,
+    reach: float,
+    view_range: float,
+    half_fov: float,
+    ball: np.ndarray,
+    member: np.ndarray,
+    sight: np.ndarray,
+    dist: np.ndarray,
+    cover: np.ndarray,
+    direction: np.ndarray,
+    readings: np.ndarray,
+) -> None:
+    """:func:`sense` for a small swarm as one kernel, where ``compiled.LIBM_TRIG`` lets ``atan2`` and
+    ``asin`` into kernels: :func:`_around_sightlines_into`, each sight line's direction and half apparent
+    width (taken in numpy between kernels elsewhere), and :func:`_readings_into`, into the buffers of
+    :class:`SightBuffers` and ``readings``."""
+    p, q = _around_sightlines_into(n_robots, centres, radius, red, reach, ball, member, sight, dist, cover)
+    for k in range(q):
+        direction[k] = math.atan2(sight[k, 1], sight[k, 0])
+        cover[k] = math.asin(cover[k])
+    _readings_into(
+        n_robots, heading, centres, radius, red, ball[:p], member[:p], dist[:q], direction[:q], cover[:q],
+        view_range, half_fov, readings,
+    )  # fmt: skip
 
 
 def _apparent_width(radius: np.ndarray, dist: np.ndarray) -> np.ndarray:
