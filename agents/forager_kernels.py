@@ -3,7 +3,7 @@
 As with the transporter (``agents/transporter_kernels.py``), each rule reads
 only the robot's own memory, observation and inbox, so the step is a loop
 over robots; ``arctan2``, ``cos`` and ``sin`` stay in numpy between the
-kernels (or, where ``swarm_env.compiled.LIBM_TRIG`` holds, :func:`act` takes
+kernels (or, where ``swarm_env.compiled.LIBM_MATH`` holds, :func:`act` takes
 them in one kernel with the four):
 
 1. :func:`decide`: tracking, claiming, giving up, delivering and the stall
@@ -283,7 +283,7 @@ def act(
     command: np.ndarray,
     payload: np.ndarray,
 ) -> None:
-    """The whole step as one kernel, where ``swarm_env.compiled.LIBM_TRIG`` lets ``sin``, ``cos`` and
+    """The whole step as one kernel, where ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and
     ``atan2`` into it: the observation read as ``agents.perception.Glimpse`` reads it, then the four
     kernels above with those taken between them, in the order of ``Forager._act_compiled``. ``command``
     comes in holding the wander behaviour's command and ``payload`` zeroed; ``low`` is the lowest

@@ -101,7 +101,7 @@ def glimpse(
     half_fov: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:meth:`Glimpse.read`'s fields, for a controller whose whole step is one kernel (where
-    ``swarm_env.compiled.LIBM_TRIG`` lets ``sin``, ``cos`` and ``atan2`` into kernels): the fields start at
+    ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and ``atan2`` into kernels): the fields start at
     the given columns of ``obs``, and each reading widens to float64 before any arithmetic, as
     ``obs.astype(float)`` widens it."""
     n = obs.shape[0]

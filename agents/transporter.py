@@ -282,9 +282,9 @@ class PairTransporter:
 
     def _act_compiled(self, obs: np.ndarray, inbox: Inbox) -> Command:
         """:meth:`act` through the kernels of ``agents/transporter_kernels.py``: one kernel where
-        ``compiled.LIBM_TRIG`` lets the angles into kernels, and otherwise four, with the angles and their
+        ``compiled.LIBM_MATH`` lets the angles into kernels, and otherwise four, with the angles and their
         cosines and sines taken in numpy between them."""
-        if compiled.LIBM_TRIG:
+        if compiled.LIBM_MATH:
             return self._act_one_kernel(obs, inbox)
         return self._act_split(obs, inbox)
 

@@ -7,7 +7,7 @@ controllers compiled"). Every rule of the state machine reads only the robot's o
 memory, observation and inbox, so the step is a loop over robots, rule by
 rule in the numpy order.
 
-Where ``swarm_env.compiled.LIBM_TRIG`` says numpy's ``arctan2``, ``cos``
+Where ``swarm_env.compiled.LIBM_MATH`` says numpy's ``arctan2``, ``cos``
 and ``sin`` round as the C library's, which numba calls, :func:`act` runs
 the whole step as one kernel. Elsewhere (numpy's ``arctan2`` uses SIMD
 code on AVX-512 machines that rounds differently) those stay in numpy, and
@@ -601,7 +601,7 @@ def act(
     command: np.ndarray,
     payload: np.ndarray,
 ) -> int:
-    """The whole step as one kernel, where ``swarm_env.compiled.LIBM_TRIG`` lets ``sin``, ``cos`` and
+    """The whole step as one kernel, where ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and
     ``atan2`` into it: the observation read as ``agents.perception.Glimpse`` reads it, then the four
     kernels above with those angles and their cosines and sines taken between them, in the order of
     ``PairTransporter._act_compiled``. ``command`` comes in holding the wander behaviour's command and

@@ -25,7 +25,7 @@ kernels save against their numpy references (``swarm_env/compiled.py``;
 the same swarm timed alternately both ways, which the kernels' bit-for-bit
 equality allows), and what the two controllers' kernels save against
 their numpy steps (``agents/*_kernels.py``, timed the same way), and,
-where ``compiled.LIBM_TRIG`` lets the controllers run as one kernel, what
+where ``compiled.LIBM_MATH`` lets the controllers run as one kernel, what
 that saves against their four. Machines here are shared and noisy: compare
 the ratios, not the absolute numbers.
 """
@@ -248,7 +248,7 @@ def controller_saving(
 ) -> tuple[float, float, float]:
     """Median time of a control step (controller and simulator) with ``compiled.<switch>`` off for the
     controller and with it on, on one run timed in rounds, and the median ratio of the two (off over on).
-    ``ENABLED`` compares the controller's numpy step with its kernels; ``LIBM_TRIG`` its four kernels
+    ``ENABLED`` compares the controller's numpy step with its kernels; ``LIBM_MATH`` its four kernels
     with its one-kernel step. The simulator keeps the switch as it was throughout."""
     import swarm_env
     from agents.base import Knowledge
@@ -331,12 +331,12 @@ def main() -> None:
               f"median round {ratio:.2f}x")
     from swarm_env import compiled
 
-    if not compiled.LIBM_TRIG:
+    if not compiled.LIBM_MATH:
         print("thesis controllers: four kernels each (numpy's sin, cos and arctan2 are not libm's here)")
         return
-    print("thesis controllers: control step with four kernels / with the one-kernel step (compiled.LIBM_TRIG)")
+    print("thesis controllers: control step with four kernels / with the one-kernel step (compiled.LIBM_MATH)")
     for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
-        split, one, ratio = controller_saving(scenario_id, n, args.repeats, "LIBM_TRIG")
+        split, one, ratio = controller_saving(scenario_id, n, args.repeats, "LIBM_MATH")
         print(f"  {scenario_id} {n} robots: {split * 1e6:.0f} us / {one * 1e6:.0f} us, median round {ratio:.2f}x")
 
 

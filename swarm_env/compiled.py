@@ -87,44 +87,70 @@ _ABS_FUSED = ABS_FORM == "fused"
 
 
 @numba.njit(cache=True)
-def _libm_trig_into(x: np.ndarray, y: np.ndarray, out: np.ndarray) -> None:
-    """``sin``, ``cos``, ``atan2`` and ``asin`` (of ``y / 20``, for ``y`` in [-20, 20]) as a kernel takes
-    them (numba calls the C library's), into ``out``."""
+def _libm_math_into(x: np.ndarray, y: np.ndarray, out: np.ndarray) -> None:
+    """``sin``, ``cos``, ``atan2``, ``asin`` (of ``y / 20``, for ``y`` in [-20, 20]) and ``exp`` as a kernel
+    takes them (numba calls the C library's), into ``out``."""
     for i in range(len(x)):
         out[0, i] = math.sin(x[i])
         out[1, i] = math.cos(x[i])
         out[2, i] = math.atan2(y[i], x[i])
         out[3, i] = math.asin(y[i] / 20.0)
+        out[4, i] = math.exp(x[i])
 
 
-def numpy_trig(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """numpy's forms of :func:`_libm_trig_into`'s four, stacked as it fills them."""
-    return np.stack((np.sin(x), np.cos(x), np.arctan2(y, x), np.arcsin(y / 20.0)))
+def numpy_math(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """numpy's forms of :func:`_libm_math_into`'s five, stacked as it fills them."""
+    return np.stack((np.sin(x), np.cos(x), np.arctan2(y, x), np.arcsin(y / 20.0), np.exp(x)))
 
 
-def numpy_trig_is_libms() -> bool:
-    """Whether numpy's float64 ``sin``, ``cos``, ``arctan2`` and ``arcsin`` give a kernel's results here, on
-    4,096 seeded arguments over several turns and near zero.
+def numpy_math_is_libms() -> bool:
+    """Whether numpy's float64 ``sin``, ``cos``, ``arctan2``, ``arcsin`` and ``exp``, and its ``exp(1j *
+    angle)``, give a kernel's results here, bit for bit, on 4,096 seeded arguments over several turns and
+    near zero (both zeros among them).
 
     Where the CPU lacks AVX-512 numpy calls the C library for these, as a
     kernel does, so the two agree on every argument. On AVX-512 machines
-    numpy's SIMD ``arctan2`` and ``arcsin`` round differently for 5-9 % of
-    arguments (docs/architecture.md, "Compiled kernels"), which this sample
-    cannot miss. The lock-step tests of the controllers and the camera's test
-    (tests/test_compiled.py) check the kernels wherever the probe says yes.
+    numpy's SIMD ``arctan2``, ``arcsin`` and ``exp`` round differently for
+    5-9 % of arguments (docs/architecture.md, "Compiled kernels"), which
+    this sample cannot miss. The tests of the kernels that use them
+    (tests/test_compiled.py) check them wherever the probe says yes.
     """
     rng = np.random.default_rng(20261222)
-    x = np.concatenate((rng.uniform(-20.0, 20.0, 3072), rng.uniform(-1e-3, 1e-3, 1024)))
+    x = np.concatenate((rng.uniform(-20.0, 20.0, 3072), rng.uniform(-1e-3, 1e-3, 1022), [0.0, -0.0]))
     y = rng.uniform(-20.0, 20.0, len(x))
-    kernel = np.empty((4, len(x)))
-    _libm_trig_into(x, y, kernel)
-    return np.array_equal(kernel, numpy_trig(x, y))
+    kernel = np.empty((5, len(x)))
+    _libm_math_into(x, y, kernel)
+    units = np.empty(len(x), dtype=np.complex128)
+    _phasors_into(x, units)
+    return kernel.tobytes() == numpy_math(x, y).tobytes() and units.tobytes() == np.exp(1j * x).tobytes()
 
 
-LIBM_TRIG = numpy_trig_is_libms()
-"""Whether kernels may take ``sin``, ``cos``, ``atan2`` and ``asin`` in their own loops and still equal
-numpy: then the controllers run their step as one kernel and the camera its sight lines in one, and
-otherwise they take those functions from numpy between kernels."""
+@numba.njit(cache=True)
+def _phasors_into(angle: np.ndarray, out: np.ndarray) -> None:
+    """``np.exp(1j * angle)`` as ``cos + i sin``, into ``out``. ``1j * -0.0`` has a +0 imaginary part, so
+    numpy's phasor of -0.0 is ``1 + 0i``, where ``sin(-0.0)`` is -0.0: a zero angle's sine is taken as +0."""
+    for i in range(angle.shape[0]):
+        a = angle[i]
+        out[i] = complex(math.cos(a), math.sin(a) if a != 0.0 else 0.0)
+
+
+
+
+LIBM_MATH = numpy_math_is_libms()
+"""Whether kernels may take ``sin``, ``cos``, ``atan2``, ``asin`` and ``exp`` in their own loops and still
+equal numpy (and numpy's ``exp(1j * angle)`` is their ``cos + i sin``): then the controllers run their step
+as one kernel, the camera its sight lines in one, the radio its strength noise in one and :func:`phasors`
+is a kernel, and otherwise they take those functions from numpy between kernels."""
+
+
+def phasors(angle: np.ndarray) -> np.ndarray:
+    """``np.exp(1j * angle)`` of a 1-D float array: one kernel where ``LIBM_MATH`` holds (about a quarter
+    of numpy's two calls at a dozen robots), numpy otherwise."""
+    if ENABLED and LIBM_MATH:
+        out = np.empty(angle.shape[0], dtype=np.complex128)
+        _phasors_into(angle, out)
+        return out
+    return np.exp(1j * angle)
 
 
 @intrinsic

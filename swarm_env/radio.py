@@ -35,11 +35,14 @@ by receiver, so that common case skips the sorting and the filtering. The
 broadcast, the relays' rebroadcast and the delivery (with the filtering and
 sorting of relayed copies) run as compiled kernels, equal bit for bit to the
 numpy code beside them (``swarm_env/compiled.py``); the loss and the
-strength noise stay in numpy, whose ``exp`` rounds differently from libm's
-on some CPUs.
+strength noise's draws stay in numpy, and so does the noise's ``exp``
+unless ``compiled.LIBM_MATH`` says numpy's ``exp`` rounds as libm's here
+(on some CPUs it does not).
 """
 
 from __future__ import annotations
+
+import math
 
 import numba
 import numpy as np
@@ -383,8 +386,20 @@ class Radio:
             kept = rng.random(len(header)) >= loss
             header, body = header[kept], body[kept]
         if cfg.strength_noise > 0.0:
-            body[:, STRENGTH] *= np.exp(cfg.strength_noise * rng.standard_normal(len(body)))
+            draws = rng.standard_normal(len(body))
+            if compiled.ENABLED and compiled.LIBM_MATH:
+                _strength_noise_into(body, draws, cfg.strength_noise)
+            else:
+                body[:, STRENGTH] *= np.exp(cfg.strength_noise * draws)
         return header, body
+
+
+@numba.njit(cache=True)
+def _strength_noise_into(body: np.ndarray, draws: np.ndarray, noise: float) -> None:
+    """The strength noise of :meth:`Radio._through_the_air` in one loop, where ``compiled.LIBM_MATH`` lets
+    ``exp`` into kernels: each copy's strength times ``exp(noise * draw)``, rounded as numpy rounds it."""
+    for k in range(body.shape[0]):
+        body[k, STRENGTH] *= math.exp(noise * draws[k])
 
 
 @numba.njit(cache=True)

@@ -462,7 +462,7 @@ class Simulator:
         layout = self.layout
         enabled = self._enabled
         n = self.n_robots
-        pointing = np.exp(1j * self.compass) if enabled["compass"] else np.zeros(n, dtype=complex)
+        pointing = compiled.phasors(self.compass) if enabled["compass"] else np.zeros(n, dtype=complex)
         if self._all_fields_on:
             inbox = self.radio.inbox
             return observation.flat_with_summary(

@@ -55,27 +55,44 @@ def test_the_compiled_complex_absolute_value_rounds_as_numpy_does():
     assert np.array_equal(_absolutes(z), np.abs(z))
 
 
-def test_the_trig_probe_holds_over_a_larger_sample():
-    """Where the probe lets kernels take ``sin``, ``cos``, ``atan2`` and ``asin``, numpy agrees with them on 100,000
-    fresh arguments too; where it does not, the sample shows a difference as well."""
+def test_the_libm_probe_holds_over_a_larger_sample():
+    """Where the probe lets kernels take ``sin``, ``cos``, ``atan2``, ``asin`` and ``exp``, numpy agrees with
+    them on 100,000 fresh arguments too, and the phasor kernel gives numpy's ``exp(1j * angle)``; where it
+    does not, the sample shows a difference as well."""
     rng = np.random.default_rng(7)
-    x, y = rng.uniform(-50.0, 50.0, 100_000), rng.uniform(-20.0, 20.0, 100_000)
-    kernel = np.empty((4, len(x)))
-    compiled._libm_trig_into(x, y, kernel)
-    assert np.array_equal(kernel, compiled.numpy_trig(x, y)) == compiled.LIBM_TRIG
+    x, y = np.concatenate((rng.uniform(-50.0, 50.0, 100_000), [0.0, -0.0])), rng.uniform(-20.0, 20.0, 100_002)
+    kernel = np.empty((5, len(x)))
+    compiled._libm_math_into(x, y, kernel)
+    functions_agree = kernel.tobytes() == compiled.numpy_math(x, y).tobytes()
+    assert functions_agree == compiled.LIBM_MATH
+    if functions_agree:
+        units = np.empty(len(x), dtype=np.complex128)
+        compiled._phasors_into(x, units)
+        assert units.tobytes() == np.exp(1j * x).tobytes()
+
+
+@pytest.mark.parametrize("libm", [True, False])
+def test_phasors_equal_numpys_complex_exponential_bit_for_bit(monkeypatch, libm):
+    """``compiled.phasors`` gives ``np.exp(1j * angle)``'s bits, signed zeros included, through its kernel
+    (where the probe allows it) and through numpy."""
+    if libm and not compiled.LIBM_MATH:
+        pytest.skip("numpy's maths is not libm's on this machine")
+    monkeypatch.setattr(compiled, "LIBM_MATH", libm)
+    angle = np.concatenate((np.random.default_rng(3).uniform(-10.0, 10.0, 100_000), [0.0, -0.0, np.pi, -np.pi]))
+    assert compiled.phasors(angle).tobytes() == np.exp(1j * angle).tobytes()
 
 
 @pytest.mark.parametrize("one_kernel", [True, False])
 @pytest.mark.parametrize("module", ["forager", "transporter"])
 def test_the_compiled_controllers_take_one_kernel_exactly_where_the_probe_lets_them(monkeypatch, module, one_kernel):
-    """``act`` runs the one-kernel step when ``compiled.LIBM_TRIG`` holds and the split one otherwise."""
+    """``act`` runs the one-kernel step when ``compiled.LIBM_MATH`` holds and the split one otherwise."""
     controller = forager.Forager() if module == "forager" else transporter.PairTransporter()
     kernels = forager.kernels if module == "forager" else transporter.kernels
     config = swarm_env.scenario_config("Foraging-v0" if module == "forager" else "Transport-v0", n_robots=4)
     sim = Simulator(config)
     obs = sim.reset(0)
     controller.reset(Knowledge.from_config(config), sim.rng)
-    monkeypatch.setattr(compiled, "LIBM_TRIG", one_kernel)
+    monkeypatch.setattr(compiled, "LIBM_MATH", one_kernel)
     for name in ("act", "decide"):
         monkeypatch.setattr(kernels, name, functools.partial(_refuse, name))
     with pytest.raises(_Taken) as taken:
@@ -701,7 +718,7 @@ def test_the_one_call_observations_equal_the_summary_and_assembly_called_in_turn
 
 def test_the_compiled_camera_equals_the_numpy_reference(monkeypatch):
     """Random scenes of robots and red cylinders, some cylinders hiding others, seen from every side: the
-    detections and the observation slots, bit for bit, with the one-kernel camera (where the trig probe
+    detections and the observation slots, bit for bit, with the one-kernel camera (where the libm probe
     allows it) and without."""
     rng = np.random.default_rng(4)
     seen = 0
@@ -722,7 +739,7 @@ def test_the_compiled_camera_equals_the_numpy_reference(monkeypatch):
         readings = camera.sense(*args)
         assert readings.tobytes() == camera.sense(*args, float(radius.max())).tobytes()
         assert readings.tobytes() == camera.sense(*args, float(radius.max()), buffers).tobytes()
-        monkeypatch.setattr(compiled, "LIBM_TRIG", False)
+        monkeypatch.setattr(compiled, "LIBM_MATH", False)
         assert readings.tobytes() == camera.sense(*args, float(radius.max()), buffers).tobytes()
         monkeypatch.undo()
         if len(red) > 1:
@@ -761,17 +778,20 @@ def _radio_trace(config, steps: int, packet_rows: int | None = None) -> list[np.
 def test_the_compiled_broadcast_relay_and_delivery_fill_inboxes_as_the_numpy_reference_does(monkeypatch, relays):
     """A crowded swarm with a 3-packet inbox (so packets are dropped), loss, and robots that stop
     listening, or only stop sending, half-way; with relays, up to two hops, so that copies of one
-    packet reach a robot by several paths and at several ages."""
+    packet reach a robot by several paths and at several ages; the strength noise in a kernel (where the
+    libm probe allows it) and in numpy."""
     radio_config = {"inbox_capacity": 3, "loss": 0.1, "strength_noise": 0.1, "relays": relays, "hop_limit": 2}
     config = swarm_env.scenario_config("Wander-v0", n_robots=30, starts=None, radio=radio_config)
     fast = _radio_trace(config, 40)
     grown = _radio_trace(config, 40, packet_rows=1)
+    monkeypatch.setattr(compiled, "LIBM_MATH", False)
+    numpy_noise = _radio_trace(config, 40)
     monkeypatch.setattr(compiled, "ENABLED", False)
     reference = _radio_trace(config, 40)
     assert reference[-5].sum() > 0, "packets were dropped"
     assert (reference[-1].sum() > 0) == bool(relays), "relayed copies were accepted"
-    assert all(np.array_equal(a, b) for a, b in zip(fast, reference, strict=True))
-    assert all(np.array_equal(a, b) for a, b in zip(grown, reference, strict=True))
+    for trace in (fast, grown, numpy_noise):
+        assert all(np.array_equal(a, b) for a, b in zip(trace, reference, strict=True))
 
 
 def _trajectory(config, seed: int, steps: int) -> tuple[list[np.ndarray], list]:
@@ -853,12 +873,12 @@ def _differences(a: object, b: object, memory: tuple[str, ...]) -> list[str]:
 
 def _lock_step(monkeypatch, config: ScenarioConfig, seed: int, steps: int, make: Callable, memory: tuple) -> list:
     """Step one run with a controller from ``make`` on each compiled path (the one-kernel step, where
-    ``compiled.LIBM_TRIG`` lets this machine take it, and the split one) while another reads the same
+    ``compiled.LIBM_MATH`` lets this machine take it, and the split one) while another reads the same
     observations and inboxes on numpy; asserts that commands, payloads and memories match at every step
     and returns the first compiled controller's memories, step by step."""
     sim = Simulator(config)
     obs = sim.reset(seed)
-    one_kernel = (True, False) if compiled.LIBM_TRIG else (False,)
+    one_kernel = (True, False) if compiled.LIBM_MATH else (False,)
     fast = {path: make() for path in one_kernel}
     reference = make()
     for controller in (*fast.values(), reference):
@@ -869,7 +889,7 @@ def _lock_step(monkeypatch, config: ScenarioConfig, seed: int, steps: int, make:
         expected = reference.act(obs, sim.radio.inbox)
         monkeypatch.setattr(compiled, "ENABLED", True)
         for path, controller in fast.items():
-            monkeypatch.setattr(compiled, "LIBM_TRIG", path)
+            monkeypatch.setattr(compiled, "LIBM_MATH", path)
             command = controller.act(obs, sim.radio.inbox)
             assert command.wheels.tobytes() == expected.wheels.tobytes(), (step, path)
             assert command.payload.tobytes() == expected.payload.tobytes(), (step, path)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pymunk
 
+from swarm_env import compiled
 from swarm_env.config import ObjectConfig, RobotConfig
 from swarm_env.physics.batch_io import BodyTable, rows_index
 
@@ -125,7 +126,7 @@ class World:
         """``exp(i * heading)`` of each robot, complex (N,): computed once per physics step, since both
         the drive and the sensors need it."""
         if self._facing is None:
-            self._facing = np.exp(1j * self.robot_angle)
+            self._facing = compiled.phasors(self.robot_angle)
         return self._facing
 
     def _read(self) -> None:

@@ -13,7 +13,7 @@ line and the arcsine behind each apparent width are computed in numpy: on
 CPUs with AVX-512, numpy's ``arctan2`` and ``arcsin`` take SIMD paths whose
 last bits differ from libm's, which numba calls, so a compiled ``atan2``
 would change trajectories there. Where they agree
-(``swarm_env.compiled.LIBM_TRIG``), a small swarm's camera runs as one
+(``swarm_env.compiled.LIBM_MATH``), a small swarm's camera runs as one
 kernel with those two inside it (:func:`_sense_into`). Everything else (the sight lines and
 their lengths, the bearing from the viewer's heading, the occlusion test,
 the choice of blob and the scaled observation slots) runs in two compiled
@@ -69,7 +69,7 @@ def sense(
         return np.zeros((n_robots, 3))
     if compiled.ENABLED:
         readings = np.empty((n_robots, 3))
-        if compiled.LIBM_TRIG and buffers is not None and near.n_bodies <= DENSE_LIMIT and USE_KERNELS:
+        if compiled.LIBM_MATH and buffers is not None and near.n_bodies <= DENSE_LIMIT and USE_KERNELS:
             _check_room(buffers, near.n_bodies, len(red))
             largest = float(radius.max()) if largest_radius is None else largest_radius
             b = buffers
@@ -250,7 +250,7 @@ def _sense_into(
     direction: np.ndarray,
     readings: np.ndarray,
 ) -> None:
-    """:func:`sense` for a small swarm as one kernel, where ``compiled.LIBM_TRIG`` lets ``atan2`` and
+    """:func:`sense` for a small swarm as one kernel, where ``compiled.LIBM_MATH`` lets ``atan2`` and
     ``asin`` into kernels: :func:`_around_sightlines_into`, each sight line's direction and half apparent
     width (taken in numpy between kernels elsewhere), and :func:`_readings_into`, into the buffers of
     :class:`SightBuffers` and ``readings``."""
