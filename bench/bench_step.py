@@ -16,7 +16,8 @@ much the same load. Also printed: the real-time factor at 12 robots, the
 real-time factor of a 10-robot foraging and a 12-robot transport run
 driven by the thesis controllers (and of the transport with 4 GPS faults
 shut down and with 6 relay bridges, ``bench/fingerprint.py``'s cases, once
-every fault has begun), what pymunk's step costs for the same
+every fault has begun), each with its control step over a raw pymunk step
+of the same bodies timed in the same rounds, what pymunk's step costs for the same
 bodies as bare circles against ours with the drive joints (and so the most
 robot-steps/s our physics allows, with nothing else in the step), what the
 exogenous detector adds to the
@@ -178,9 +179,14 @@ def drive_joint_cost(n_robots: int, repeats: int) -> tuple[float, float, float]:
     return without, with_joints, ratio
 
 
-def controller_rtf(config: ScenarioConfig, seed: int, steps: int, repeats: int, warmup: int = 0) -> tuple[float, float]:
+def controller_rtf(
+    config: ScenarioConfig, seed: int, steps: int, repeats: int, warmup: int = 0
+) -> tuple[float, float, float]:
     """Median real-time factor of a scenario run with its thesis controller, over ``repeats`` rounds of
-    ``steps`` steps after ``warmup`` untimed ones: (sim + controller, sim alone)."""
+    ``steps`` steps after ``warmup`` untimed ones: (sim + controller, sim alone, and the median over rounds
+    of the control step's time over raw pymunk's on the same bodies). Each round also times ``steps`` raw
+    pymunk steps of a twin simulator's space (the same bodies, left where its reset put them), so that a
+    slow round shows as a slow machine rather than a slow step."""
     from agents.base import Knowledge
     from train.episode import controller_for
 
@@ -188,10 +194,13 @@ def controller_rtf(config: ScenarioConfig, seed: int, steps: int, repeats: int, 
     obs = sim.reset(seed)
     controller = controller_for(config.task)
     controller.reset(Knowledge.from_config(config), sim.rng)
+    twin = Simulator(config)
+    twin.reset(seed)
+    space, sub_dt = twin.world.space, config.dt / config.substeps
     for _ in range(warmup):
         command = controller.act(obs, sim.radio.inbox)
         obs, _, _, _ = sim.step(command.wheels, command.payload)
-    times, sim_times = [], []
+    times, sim_times, over_raw = [], [], []
     for _ in range(repeats):
         sim_time = 0.0
         start = time.perf_counter()
@@ -202,10 +211,12 @@ def controller_rtf(config: ScenarioConfig, seed: int, steps: int, repeats: int, 
             sim_time += time.perf_counter() - t0
         times.append((time.perf_counter() - start) / steps)
         sim_times.append(sim_time / steps)
-    return config.dt / statistics.median(times), config.dt / statistics.median(sim_times)
+        raw = per_step(lambda: [space.step(sub_dt) for _ in range(config.substeps)], steps)
+        over_raw.append(times[-1] / raw)
+    return config.dt / statistics.median(times), config.dt / statistics.median(sim_times), statistics.median(over_raw)
 
 
-def fault_case_rtf(case: str, steps: int, repeats: int) -> tuple[float, float]:
+def fault_case_rtf(case: str, steps: int, repeats: int) -> tuple[float, float, float]:
     """:func:`controller_rtf` of one of ``bench/fingerprint.py``'s fault cases, timed once every fault has
     begun (the onsets are uniform in the first 60 s)."""
     from fingerprint import CASES
@@ -314,16 +325,17 @@ def main() -> None:
     for n in (12, 1000):
         reference, kernels, ratio = compiled_saving(n, args.repeats)
         print(f"  {n:>5} robots: {reference * 1e6:.0f} us / {kernels * 1e6:.0f} us, median round {ratio:.2f}x")
-    print("real-time factor with the thesis controllers, one core (controller + simulator; simulator alone):")
+    print("real-time factor with the thesis controllers, one core (controller + simulator; simulator alone),")
+    print("  and the control step over raw pymunk's on the same bodies, timed in the same rounds:")
     import swarm_env
 
     for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
         config = swarm_env.scenario_config(scenario_id, n_robots=n)
-        total, alone = controller_rtf(config, 0, steps=500, repeats=args.repeats)
-        print(f"  {scenario_id} {n} robots: {total:.0f}x ({alone:.0f}x)")
+        total, alone, over_raw = controller_rtf(config, 0, steps=500, repeats=args.repeats)
+        print(f"  {scenario_id} {n} robots: {total:.0f}x ({alone:.0f}x), {over_raw:.1f}x raw pymunk")
     for case, label in (("transport12_shutdown", "4 GPS faults shut down"), ("transport12_bridge", "6 relay bridges")):
-        total, alone = fault_case_rtf(case, steps=200, repeats=args.repeats)
-        print(f"  Transport-v0 12 robots, {label}: {total:.0f}x ({alone:.0f}x)")
+        total, alone, over_raw = fault_case_rtf(case, steps=200, repeats=args.repeats)
+        print(f"  Transport-v0 12 robots, {label}: {total:.0f}x ({alone:.0f}x), {over_raw:.1f}x raw pymunk")
     print("thesis controllers: control step with the controller's numpy step / with its kernels")
     for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
         reference, kernels, ratio = controller_saving(scenario_id, n, args.repeats)

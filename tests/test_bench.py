@@ -86,5 +86,6 @@ def test_the_fault_cases_are_timed_after_every_onset():
     for case in ("transport12_shutdown", "transport12_bridge"):
         faults = fingerprint.CASES[case][4]["faults"]
         assert all(f["onset"] in ("fixed", "uniform") and f["onset_time"] <= bench_step.FAULTS_BEGUN_BY for f in faults)
-    total, alone = bench_step.fault_case_rtf("transport12_bridge", steps=3, repeats=1)
+    total, alone, over_raw = bench_step.fault_case_rtf("transport12_bridge", steps=3, repeats=1)
     assert 0.0 < total < alone
+    assert over_raw > 1.0, "the control step holds the pymunk step and more"
