@@ -285,7 +285,7 @@ def act(
 ) -> None:
     """The whole step as one kernel, where ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and
     ``atan2`` into it: the observation read as ``agents.perception.Glimpse`` reads it, then the four
-    kernels above with those taken between them, in the order of ``Forager._act_compiled``. ``command``
+    kernels above with those taken between them, in the order of ``Forager._act_split``. ``command``
     comes in holding the wander behaviour's command and ``payload`` zeroed; ``low`` is the lowest
     pushing point's coordinate (the highest is ``arena_size - low``)."""
     n = obs.shape[0]

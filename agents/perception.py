@@ -2,9 +2,10 @@
 
 The numpy functions here work on arrays over robots. The compiled
 controllers (``agents/*_kernels.py``) read the observation through
-:class:`Glimpse`, and use the scalar forms ``blob_at``, ``wrap_one``,
-``clip_one`` and ``wheels_into``, which inline into their loops and round
-as the numpy forms do.
+:class:`Glimpse` (or its kernel form :func:`glimpse`, in their one-kernel
+steps), and use the scalar forms ``blob_at``, ``wrap_one``, ``clip_one``
+and ``wheels_into``, which inline into their loops and round as the numpy
+forms do.
 """
 
 from __future__ import annotations

@@ -604,7 +604,7 @@ def act(
     """The whole step as one kernel, where ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and
     ``atan2`` into it: the observation read as ``agents.perception.Glimpse`` reads it, then the four
     kernels above with those angles and their cosines and sines taken between them, in the order of
-    ``PairTransporter._act_compiled``. ``command`` comes in holding the wander behaviour's command and
+    ``PairTransporter._act_split``. ``command`` comes in holding the wander behaviour's command and
     ``payload`` zeroed; returns the help requests answered through a relay."""
     n = obs.shape[0]
     ir, gps, camera, heading, sin_half_width, cos_angle, sin_angle = glimpse(
