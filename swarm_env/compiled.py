@@ -134,8 +134,6 @@ def _phasors_into(angle: np.ndarray, out: np.ndarray) -> None:
         out[i] = complex(math.cos(a), math.sin(a) if a != 0.0 else 0.0)
 
 
-
-
 LIBM_MATH = numpy_math_is_libms()
 """Whether kernels may take ``sin``, ``cos``, ``atan2``, ``asin`` and ``exp`` in their own loops and still
 equal numpy (and numpy's ``exp(1j * angle)`` is their ``cos + i sin``): then the controllers run their step

@@ -14,11 +14,11 @@ CPUs with AVX-512, numpy's ``arctan2`` and ``arcsin`` take SIMD paths whose
 last bits differ from libm's, which numba calls, so a compiled ``atan2``
 would change trajectories there. Where they agree
 (``swarm_env.compiled.LIBM_MATH``), a small swarm's camera runs as one
-kernel with those two inside it (:func:`_sense_into`). Everything else (the sight lines and
-their lengths, the bearing from the viewer's heading, the occlusion test,
-the choice of blob and the scaled observation slots) runs in two compiled
-kernels, equal bit for bit to the numpy reference :func:`detect_numpy`
-(``swarm_env/compiled.py``).
+kernel with those two inside it (:func:`_sense_into`). Everything else
+(the sight lines and their lengths, the bearing from the viewer's heading,
+the occlusion test, the choice of blob and the scaled observation slots)
+runs in two compiled kernels, equal bit for bit to the numpy reference
+:func:`detect_numpy` (``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
