@@ -46,7 +46,16 @@ from agents.forager_rules import (
     TURNS,
     WANDER,
 )
-from agents.perception import Glimpse, Senses, circle_to, heading_error, heading_error_into, steer_to, wheels
+from agents.perception import (
+    Glimpse,
+    Senses,
+    circle_to,
+    glimpse_columns,
+    heading_error,
+    heading_error_into,
+    steer_to,
+    wheels,
+)
 from agents.wander import BraitenbergWander
 from swarm_env import compiled
 from swarm_env.radio import Inbox
@@ -70,6 +79,7 @@ class Forager:
         self.low = knowledge.robot_radius + 0.005
         """The lowest coordinate of a pushing point that leaves the robot room inside the arena (the
         highest is ``arena_size - low``)."""
+        self._columns = glimpse_columns(knowledge)
         self.state = np.full(n, WANDER)
         self.target = np.zeros((n, 2))
         self.clock = np.zeros(n)
@@ -161,14 +171,12 @@ class Forager:
     def _act_one_kernel(self, obs: np.ndarray, inbox: Inbox) -> Command:
         """:meth:`act` as ``forager_kernels.act``, with the wander slot's command taken first."""
         k = self.k
-        at = k.layout.slices
         command = self.wander(obs)
         payload = messages.empty_payload(k.n_robots, k.payload_size)
         kernels.act(
-            obs, at["ir"].start, at["ir"].stop, at["gps"].start, at["compass"].start, at["camera"].start,
-            k.camera_half_fov, k.object_radius, inbox.valid, inbox.header, inbox.content, self.state, self.target,
-            self.clock, self.unseen, self.detour, self.best_depth, self.stalled, self.strip_top, k.arena_size, k.dt,
-            self.reach, self.low, command, payload,
+            obs, self._columns, k.camera_half_fov, k.object_radius, inbox.valid, inbox.header, inbox.content,
+            self.state, self.target, self.clock, self.unseen, self.detour, self.best_depth, self.stalled,
+            self.strip_top, k.arena_size, k.dt, self.reach, self.low, command, payload,
         )  # fmt: skip
         return Command(wheels=command, payload=payload)
 

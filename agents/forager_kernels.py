@@ -258,11 +258,7 @@ def finish(
 @numba.njit(cache=True)
 def act(
     obs: np.ndarray,
-    ir_start: int,
-    ir_stop: int,
-    gps_start: int,
-    compass_start: int,
-    camera_start: int,
+    columns: tuple[int, int, int, int, int],
     half_fov: float,
     object_radius: float,
     valid: np.ndarray,
@@ -289,9 +285,7 @@ def act(
     comes in holding the wander behaviour's command and ``payload`` zeroed; ``low`` is the lowest
     pushing point's coordinate (the highest is ``arena_size - low``)."""
     n = obs.shape[0]
-    _, gps, camera, heading, sin_half_width, cos_angle, sin_angle = glimpse(
-        obs, ir_start, ir_stop, gps_start, compass_start, camera_start, half_fov
-    )
+    _, gps, camera, heading, sin_half_width, cos_angle, sin_angle = glimpse(obs, columns, half_fov)
     angles = np.empty((n, len(TURNS)))
     decide(
         gps, camera, sin_half_width, cos_angle, sin_angle, object_radius, valid, header, content, state, target,

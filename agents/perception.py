@@ -96,15 +96,22 @@ class Glimpse(NamedTuple):
         )
 
 
+def glimpse_columns(knowledge: Knowledge) -> tuple[int, int, int, int, int]:
+    """Where :func:`glimpse` finds its fields in an observation row: the IR block's start and stop, and the
+    starts of GPS, compass and camera."""
+    at = knowledge.layout.slices
+    return at["ir"].start, at["ir"].stop, at["gps"].start, at["compass"].start, at["camera"].start
+
+
 @numba.njit(cache=True)
 def glimpse(
-    obs: np.ndarray, ir_start: int, ir_stop: int, gps_start: int, compass_start: int, camera_start: int,
-    half_fov: float,
+    obs: np.ndarray, columns: tuple[int, int, int, int, int], half_fov: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:meth:`Glimpse.read`'s fields, for a controller whose whole step is one kernel (where
     ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and ``atan2`` into kernels): the fields start at
-    the given columns of ``obs``, and each reading widens to float64 before any arithmetic, as
-    ``obs.astype(float)`` widens it."""
+    the ``columns`` of :func:`glimpse_columns`, and each reading widens to float64 before any arithmetic,
+    as ``obs.astype(float)`` widens it."""
+    ir_start, ir_stop, gps_start, compass_start, camera_start = columns
     n = obs.shape[0]
     ir, gps, camera = np.empty((n, ir_stop - ir_start)), np.empty((n, 2)), np.empty((n, 3))
     heading = np.empty(n)

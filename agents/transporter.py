@@ -48,6 +48,7 @@ from agents.perception import (
     Senses,
     circle_to,
     column_pair,
+    glimpse_columns,
     heading_error,
     heading_error_into,
     steer_to,
@@ -169,6 +170,7 @@ class PairTransporter:
         vector, whether at the point): allocated once, since every act overwrites them."""
         self.relayed_answers = 0
         """Help requests answered that the partner heard only through a relay (a bridging robot, 8.1)."""
+        self._columns = glimpse_columns(knowledge)
 
     def stats(self) -> dict[str, int]:
         """Counters for the episode's run row: how often a relay found a finder its partner."""
@@ -291,12 +293,10 @@ class PairTransporter:
     def _act_one_kernel(self, obs: np.ndarray, inbox: Inbox) -> Command:
         """:meth:`act` as ``transporter_kernels.act``, with the wander slot's command taken first."""
         k = self.k
-        at = k.layout.slices
         command = self.wander(obs)
         payload = messages.empty_payload(k.n_robots, k.payload_size)
         self.relayed_answers += kernels.act(
-            obs, at["ir"].start, at["ir"].stop, at["gps"].start, at["compass"].start, at["camera"].start,
-            k.camera_half_fov, k.object_radius, inbox.valid, inbox.header, inbox.content,
+            obs, self._columns, k.camera_half_fov, k.object_radius, inbox.valid, inbox.header, inbox.content,
             self.state, self.clock, self.unseen, self.peer_silent, self.target, self.last_gps, self.sees,
             self.pair_blind, self.pair_unseen, self.phase, self.peer, self.side, self.ready, self.lag,
             self.lane, self.best_distance, self.stalled, self.avoid, self.avoid_until, self.line_angle,

@@ -559,11 +559,7 @@ def finish(
 @numba.njit(cache=True)
 def act(
     obs: np.ndarray,
-    ir_start: int,
-    ir_stop: int,
-    gps_start: int,
-    compass_start: int,
-    camera_start: int,
+    columns: tuple[int, int, int, int, int],
     half_fov: float,
     object_radius: float,
     valid: np.ndarray,
@@ -607,9 +603,7 @@ def act(
     ``PairTransporter._act_split``. ``command`` comes in holding the wander behaviour's command and
     ``payload`` zeroed; returns the help requests answered through a relay."""
     n = obs.shape[0]
-    ir, gps, camera, heading, sin_half_width, cos_angle, sin_angle = glimpse(
-        obs, ir_start, ir_stop, gps_start, compass_start, camera_start, half_fov
-    )
+    ir, gps, camera, heading, sin_half_width, cos_angle, sin_angle = glimpse(obs, columns, half_fov)
     peer_slot, peer_heard = np.empty(n, dtype=np.intp), np.empty(n, dtype=np.bool_)
     at_point = np.empty(n, dtype=np.bool_)
     goal, towards, aim, to_waypoint = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
