@@ -214,7 +214,13 @@ class DetectorConfig:
     drifting or frozen GPS, or a forged position, moves plausibly and is
     left to the distance checks. ``jump_tolerance`` must lie well above
     the healthy GPS noise (a healthy fix moves by about ``1.4 *
-    sensors.gps_sigma`` between steps).
+    sensors.gps_sigma`` between steps). ``track_alone`` (not in the thesis,
+    off by default) lets that evidence convict by itself: A announces B as
+    soon as it suspects B and holds the evidence, asking no third robot.
+    B's broadcasts betray B whatever A's own health, since every listener
+    hears the same stream. So a fault whose only accuser meets no robot it
+    trusts before the run ends is still caught, where the thesis's protocol
+    cannot catch it.
 
     Motion checks (9.2), on each sender's broadcast stream over ``window``
     seconds, when the commanded displacement is at least ``min_displacement``
@@ -271,6 +277,7 @@ class DetectorConfig:
     push_clearance: float = 0.0
     push_retries: int = 0
     track_check: bool = True
+    track_alone: bool = False
     jump_tolerance: float = 0.3
     jump_streak: int = 3
 
@@ -288,6 +295,10 @@ class DetectorConfig:
         _check_int("detector.jump_streak", self.jump_streak, 1)
         if not isinstance(self.track_check, bool):
             raise ConfigError("detector.track_check", self.track_check, "True or False")
+        if not isinstance(self.track_alone, bool):
+            raise ConfigError("detector.track_alone", self.track_alone, "True or False")
+        if self.track_alone and not self.track_check:
+            raise ConfigError("detector.track_alone", self.track_alone, "False while detector.track_check is False")
         if self.recovery not in RECOVERIES:
             raise ConfigError("detector.recovery", self.recovery, f"one of {RECOVERIES}")
         if self.confirmation not in CONFIRMATIONS:

@@ -38,7 +38,8 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    plus ``jump_tolerance``) holds evidence against B alone, so C's trust
    suffices, as in ``clearing``: the thesis's 1 m GPS noise makes such
    jumps, while a bias, a drift, a frozen fix or a forged offset moves
-   plausibly and still needs the second accuser.
+   plausibly and still needs the second accuser. ``track_alone`` (not in
+   the thesis) lets the evidence convict with no third robot at all.
 3. **Announcement and shutdown.** The announcement is broadcast to the
    swarm, which from then on ignores the faulty robot's packets. The faulty
    robot shuts down (or, for the relay bridge, stops moving and only
@@ -317,21 +318,26 @@ class ExogenousDetector:
         asked = direct[a] & (witness != b[:, None])
         aa, bb = a[:, None], b[:, None]
         confirms = asked & self._agrees(t - 1, witness, aa) & self._agrees(t - 1, aa, witness)
-        if self.config.confirmation != "clearing":
-            tracked = self._tracked(t, a, b) if self.config.track_check else np.zeros(len(a), dtype=bool)
+        cfg = self.config
+        tracked = self._tracked(t, a, b) if cfg.track_check else np.zeros(len(a), dtype=bool)
+        if cfg.confirmation != "clearing":
             confirms &= self._doubts(t - 1, witness, bb) | tracked[:, None]
         support = confirms.sum(axis=1)
-        if self.config.confirmation == "relayed":
+        reported = np.zeros(len(a), dtype=bool)
+        if cfg.confirmation == "relayed":
             reporter = self.report_by[a, b]
-            support += self._reported(t, a, b) & ~(confirms & (witness == reporter[:, None])).any(axis=1)
-        convicted = np.flatnonzero(support >= self.config.confirmations)
+            reported = self._reported(t, a, b) & ~(confirms & (witness == reporter[:, None])).any(axis=1)
+            support += reported
+        convicted = np.flatnonzero((support >= cfg.confirmations) | (tracked & cfg.track_alone))
         events: list[Event] = []
         for i in convicted:
             accused, accuser = int(b[i]), int(a[i])
             if self.announced[accused]:
                 continue
             first_witness = (
-                int(witness[i, np.argmax(confirms[i])]) if confirms[i].any() else int(self.report_by[accuser, accused])
+                int(witness[i, np.argmax(confirms[i])]) if confirms[i].any()
+                else int(self.report_by[accuser, accused]) if reported[i] or not cfg.track_alone
+                else accuser
             )
             forged = bool(self._agrees(t - 1, np.array([accused]), np.array([accuser]))[0])
             events.append(Event(time, "confirmation", accused, first_witness))
@@ -350,7 +356,7 @@ class ExogenousDetector:
         self.pairs, convicted = _confirm_compiled(
             t, self.pairs, self.announced, self._verdicts, self.n_robots, self.memory, cfg.suspicion_streak,
             self.suspicion_memory, inbox.header, packets.rx, packets.slot, _CONFIRMATION_RULES[cfg.confirmation],
-            self.report_by, self.report_step, cfg.confirmations, cfg.track_check, self.jumped,
+            self.report_by, self.report_step, cfg.confirmations, cfg.track_check, cfg.track_alone, self.jumped,
         )
         events: list[Event] = []
         for accused, accuser, first_witness, forged in convicted.tolist():
@@ -923,13 +929,14 @@ def _confirm_compiled(
     report_step: np.ndarray,
     confirmations: int,
     track: bool,
+    track_alone: bool,
     jumped: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``ExogenousDetector._confirm`` after the hearsay, as loops over the suspicion pairs and their
     accusers' inbox slots: the pairs still standing, and for each convicted one, in order, the accused,
     the accuser, the first confirming witness (else the reporter) and whether the accused trusts its
     accuser (a forged position). With ``track``, an accuser that heard the accused's implausible track
-    needs only a witness it trusts."""
+    needs only a witness it trusts, and with ``track_alone`` none (the accuser is then its own witness)."""
     since_check, since_doubt = t - 1 - memory, t - 1 - suspicion_memory
     direct = np.zeros((inbox_header.shape[0], inbox_header.shape[1]), dtype=np.bool_)
     for p in range(rx.shape[0]):
@@ -959,11 +966,13 @@ def _confirm_compiled(
             if first < 0:
                 first = witness
             counted_reporter = counted_reporter or witness == reporter
-        if rule == _RELAYED and not counted_reporter:
-            support += _reported_at(report_by, report_step, announced, a, b, since_doubt)
-        if support >= confirmations:
+        reported = rule == _RELAYED and not counted_reporter and _reported_at(
+            report_by, report_step, announced, a, b, since_doubt
+        )
+        support += reported
+        if support >= confirmations or (tracked and track_alone):
             convicted[m, 0], convicted[m, 1] = b, a
-            convicted[m, 2] = first if first >= 0 else reporter
+            convicted[m, 2] = first if first >= 0 else reporter if reported or not track_alone else a
             convicted[m, 3] = _agrees_at(verdicts, n, b, a, since_check, streak)
             m += 1
     return kept, convicted[:m]

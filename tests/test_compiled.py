@@ -959,14 +959,16 @@ def test_the_compiled_braitenberg_wander_equals_the_numpy_reference(dtype, n):
     assert command.tobytes() == wander_agent.braitenberg_numpy(ir).tobytes()
 
 
-def test_the_compiled_track_check_equals_the_numpy_one(monkeypatch):
+@pytest.mark.parametrize("track_alone", [False, True])
+def test_the_compiled_track_check_equals_the_numpy_one(monkeypatch, track_alone):
     """The thesis's 1 m GPS noise on three of 12 wanderers, with the 0.4 m radio: every step's track state
     (last broadcast heard, its step, the runs of implausible moves, the evidence each robot holds) and
-    every event match; only the faulty robots' tracks are ever implausible."""
+    every event match; only the faulty robots' tracks are ever implausible. With ``track_alone`` some
+    accuser convicts on its own evidence."""
     from swarm_env.diagnosis import _NEVER
 
     faults = [{"device": "gps", "mode": "noise", "count": 3, "onset": "uniform", "onset_time": 20.0}]
-    config = swarm_env.scenario_config("Wander-v0", n_robots=12, faults=faults, detector={})
+    config = swarm_env.scenario_config("Wander-v0", n_robots=12, faults=faults, detector={"track_alone": track_alone})
     fast, fast_events = _detector_trace(config, 0, 1200, _track_state)
     monkeypatch.setattr(compiled, "ENABLED", False)
     reference, reference_events = _detector_trace(config, 0, 1200, _track_state)
@@ -977,6 +979,10 @@ def test_the_compiled_track_check_equals_the_numpy_one(monkeypatch):
     healthy = np.setdiff1d(np.arange(12), faulty)
     assert (jumped[:, faulty] > _NEVER).any(), "some robot heard a faulty track"
     assert (jumped[:, healthy] == _NEVER).all(), "no healthy robot's track was implausible"
+    announcers = {e.robot: e.by for e in reference_events if e.kind == "announcement"}
+    alone = [e for e in reference_events if e.kind == "confirmation" and e.by == announcers[e.robot]]
+    assert bool(alone) is track_alone
+    assert set(announcers) <= set(faulty.tolist())
     for got, expected in zip(fast, reference, strict=True):
         assert all(np.array_equal(a, b) for a, b in zip(got, expected, strict=True))
     assert fast_events == reference_events

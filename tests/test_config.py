@@ -32,6 +32,8 @@ from swarm_env.config import DetectorConfig, ObjectConfig, RadioConfig, RobotCon
         (lambda: DetectorConfig(jump_tolerance=0.0), "detector.jump_tolerance", "0.0"),
         (lambda: DetectorConfig(jump_streak=0), "detector.jump_streak", "0"),
         (lambda: DetectorConfig(track_check="yes"), "detector.track_check", "'yes'"),
+        (lambda: DetectorConfig(track_alone=1), "detector.track_alone", "1"),
+        (lambda: DetectorConfig(track_alone=True, track_check=False), "detector.track_alone", "True"),
     ],
 )
 def test_bad_config_names_field_value_and_allowed(build, field, value):

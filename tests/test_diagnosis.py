@@ -241,6 +241,29 @@ def test_an_implausible_track_lets_a_trusted_third_robot_confirm(monkeypatch, ke
         assert next(e.device for e in rig.events if e.kind == "diagnosis") == "gps"
 
 
+@pytest.mark.parametrize("kernels", [True, False])
+@pytest.mark.parametrize("track_alone, jump, announced", [(True, 2.0, True), (False, 2.0, False), (True, 0.0, False)])
+def test_track_alone_convicts_without_a_third_robot(monkeypatch, kernels, track_alone, jump, announced):
+    """A hears B for 10 steps and nobody else ever. B's broadcast is 1 m off its true position, and jumps
+    ``jump`` m every step: with ``track_alone`` the jumps convict B with no third robot, and A is its own
+    witness; a steady offset (a plausible track) still waits for a second accuser, and so does a jumping B
+    under the thesis's protocol."""
+    from swarm_env import compiled
+
+    monkeypatch.setattr(compiled, "ENABLED", kernels)
+    rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0]]), track_alone=track_alone)
+    for t in range(40):
+        offset = 1.0 + (jump if t % 2 else 0.0)
+        rig.step(t, [(0, 1), (1, 0)] if t < 10 else [], rig.true_pos + np.array([[0.0, 0.0], [offset, 0.0]]))
+    assert bool(rig.detector.announced[1]) is announced
+    assert not rig.detector.announced[0], "the healthy robot is never announced"
+    if announced:
+        confirmation = next(e for e in rig.events if e.kind == "confirmation")
+        assert (confirmation.robot, confirmation.by) == (1, 0), "A confirms on its own evidence"
+        assert confirmation.time <= 10 * rig.DT, "while A still hears B"
+        assert next(e.device for e in rig.events if e.kind == "diagnosis") == "gps"
+
+
 @pytest.mark.parametrize("tolerance, streak, announced", [(0.3, 3, True), (2.1, 3, False), (0.3, 10, False)])
 def test_the_track_check_needs_its_streak_of_moves_beyond_its_tolerance(tolerance, streak, announced):
     """B's broadcast jumps 2 m between steps for the 10 steps A hears it: a tolerance above the jump, or a

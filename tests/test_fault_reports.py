@@ -47,6 +47,18 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
             (False, recovery) for recovery in recoveries
         }
     assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_no_track"]} == {"chapter7_no_track", "chapter8_no_track"}
+    for name, recoveries in (("chapter5_track_alone", {"none", "shutdown", "push"}),
+                             ("chapter7_track_alone", {"shutdown", "push"}), ("chapter8_track_alone", {"bridge"})):
+        alone = PRESETS[name].conditions.values()
+        assert {(c["detector"]["track_alone"], c["detector"]["recovery"]) for c in alone} == {
+            (True, recovery) for recovery in recoveries
+        }
+    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_track_alone"]} == {
+        "chapter7_track_alone", "chapter8_track_alone"
+    }
+    assert set(PRESETS["detection_track_alone"].conditions) == {
+        "healthy_track_alone", "gps_noise_1_track_alone", "radio_forge_1_track_alone"
+    }
     for name, setting, value in (("chapter5_zone_clear", "push_clearance", 0.3),
                                  ("chapter7_zone_clear", "push_clearance", 0.3),
                                  ("chapter5_retry", "push_retries", 2), ("chapter7_retry", "push_retries", 2)):

@@ -191,6 +191,9 @@ PRESETS: dict[str, Experiment] = {
 CHAPTER5_FAULTS = ("faulty_not_shut_down", "shut_down", "pushed_aside")
 CHAPTER7_FAULTS = ("gps4_shut_down", "gps6_shut_down", "gps4_pushed_aside", "gps6_pushed_aside")
 CLEARING_DETECTION = ("healthy", "gps_bias_0.1", "gps_bias_0.3", "gps_noise_1")
+TRACK_ALONE_DETECTION = ("healthy", "gps_noise_1", "radio_forge_1")
+"""The detection conditions ``track_alone`` can change: only the 1 m noise jumps, and the healthy and
+forged runs count its false announcements."""
 VARIANTS = {
     "braked": {"robot": {"unpowered_hold": 1.0}},
     "clearing": {"detector": {"confirmation": "clearing"}},
@@ -198,13 +201,15 @@ VARIANTS = {
     "zone_clear": {"detector": {"push_clearance": 0.3}},
     "retry": {"detector": {"push_retries": 2}},
     "no_track": {"detector": {"track_check": False}},
+    "track_alone": {"detector": {"track_alone": True}},
 }
 """Sensitivity variants of thesis presets: shut-down robots held with the full motor force, the
 thesis's looser confirmation rule, confirmation by witnesses alone, without relayed suspicion
 reports, faulty robots pushed to wall spots 0.3 m clear of the task zones instead of the nearest
-wall, pushes that start again, up to twice, from where they lost the robot, and the detector
-without its track check (the default until 2026-12-21). Each override merges into the condition's
-own config section."""
+wall, pushes that start again, up to twice, from where they lost the robot, the detector
+without its track check (the default until 2026-12-21), and with the track check's evidence
+convicting alone (not in the thesis). Each override merges into the condition's own config
+section."""
 
 
 def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -> Experiment:
@@ -248,6 +253,10 @@ PRESETS["chapter7_tandem"] = Experiment(
 )
 PRESETS["chapter7_no_track"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "no_track")
 PRESETS["chapter8_no_track"] = _variant(PRESETS["chapter8"], tuple(PRESETS["chapter8"].conditions), "no_track")
+PRESETS["chapter5_track_alone"] = _variant(PRESETS["chapter5"], CHAPTER5_FAULTS, "track_alone")
+PRESETS["chapter7_track_alone"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "track_alone")
+PRESETS["chapter8_track_alone"] = _variant(PRESETS["chapter8"], tuple(PRESETS["chapter8"].conditions), "track_alone")
+PRESETS["detection_track_alone"] = _variant(PRESETS["detection"], TRACK_ALONE_DETECTION, "track_alone")
 PRESETS.update({
     f"{name}_witness": _variant(PRESETS[name], conditions, "witness")
     for name, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter7", CHAPTER7_FAULTS),
@@ -278,13 +287,15 @@ THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
 """For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""
 THESIS_CONDITIONS.update({
     f"chapter7_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS["chapter7"][name] for name in CHAPTER7_FAULTS}
-    for suffix in ("braked", "clearing", "witness", "no_track")
+    for suffix in ("braked", "clearing", "witness", "no_track", "track_alone")
 })
 THESIS_CONDITIONS.update({
     f"{experiment}_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS[experiment][name] for name in conditions}
     for experiment, suffix, conditions in (
         ("chapter5", "witness", CHAPTER5_FAULTS), ("chapter8", "witness", tuple(PRESETS["chapter8"].conditions)),
         ("chapter8", "no_track", tuple(PRESETS["chapter8"].conditions)),
+        ("chapter5", "track_alone", CHAPTER5_FAULTS),
+        ("chapter8", "track_alone", tuple(PRESETS["chapter8"].conditions)),
         ("chapter5", "braked", CHAPTER5_STOPPED),
         ("chapter5", "zone_clear", ("pushed_aside",)), ("chapter7", "zone_clear", CHAPTER7_PUSHED),
         ("chapter5", "retry", ("pushed_aside",)), ("chapter7", "retry", CHAPTER7_PUSHED),
@@ -349,7 +360,8 @@ def _variant_orderings(experiment: str, suffix: str) -> list[Ordering]:
 THESIS_ORDERINGS.update({
     f"{experiment}_{suffix}": _variant_orderings(experiment, suffix)
     for experiment, suffix in (("chapter5", "braked"), ("chapter7", "braked"), ("chapter7", "witness"),
-                               ("chapter8", "witness"), ("chapter7", "no_track"), ("chapter8", "no_track"))
+                               ("chapter8", "witness"), ("chapter7", "no_track"), ("chapter8", "no_track"),
+                               ("chapter5", "track_alone"), ("chapter7", "track_alone"), ("chapter8", "track_alone"))
 })
 THESIS_ORDERINGS.update({
     f"chapter5_{suffix}": [
