@@ -47,7 +47,9 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
 4. **Device diagnosis** (9.2), in the thesis's order. Navigation: the
    distance check failed; but a robot whose own checks of its accusers pass
    while theirs of it fail is lying about its position, diagnosed ``radio``
-   (a forged broadcast). Compass, only for a sender nobody suspects (its
+   (a forged broadcast), unless its accuser heard its track jump: a 1 m
+   noisy fix agrees with a neighbour three times in a row now and then,
+   and a jumping fix is the navigation device's. Compass, only for a sender nobody suspects (its
    navigation is validated): the heading of the sender's GPS
    displacement over ``window`` against its broadcast compass; a compass
    that reads exactly the same all window while the robot is told to turn
@@ -339,7 +341,7 @@ class ExogenousDetector:
                 else int(self.report_by[accuser, accused]) if reported[i] or not cfg.track_alone
                 else accuser
             )
-            forged = bool(self._agrees(t - 1, np.array([accused]), np.array([accuser]))[0])
+            forged = bool(self._agrees(t - 1, np.array([accused]), np.array([accuser]))[0]) and not tracked[i]
             events.append(Event(time, "confirmation", accused, first_witness))
             events += self._announce(time, accused, accuser, "radio" if forged else "gps")
         return events
@@ -935,8 +937,9 @@ def _confirm_compiled(
     """``ExogenousDetector._confirm`` after the hearsay, as loops over the suspicion pairs and their
     accusers' inbox slots: the pairs still standing, and for each convicted one, in order, the accused,
     the accuser, the first confirming witness (else the reporter) and whether the accused trusts its
-    accuser (a forged position). With ``track``, an accuser that heard the accused's implausible track
-    needs only a witness it trusts, and with ``track_alone`` none (the accuser is then its own witness)."""
+    accuser while its track is plausible to the accuser (a forged position). With ``track``, an accuser
+    that heard the accused's implausible track needs only a witness it trusts, and with ``track_alone``
+    none (the accuser is then its own witness)."""
     since_check, since_doubt = t - 1 - memory, t - 1 - suspicion_memory
     direct = np.zeros((inbox_header.shape[0], inbox_header.shape[1]), dtype=np.bool_)
     for p in range(rx.shape[0]):
@@ -973,7 +976,7 @@ def _confirm_compiled(
         if support >= confirmations or (tracked and track_alone):
             convicted[m, 0], convicted[m, 1] = b, a
             convicted[m, 2] = first if first >= 0 else reporter if reported or not track_alone else a
-            convicted[m, 3] = _agrees_at(verdicts, n, b, a, since_check, streak)
+            convicted[m, 3] = _agrees_at(verdicts, n, b, a, since_check, streak) and not tracked
             m += 1
     return kept, convicted[:m]
 

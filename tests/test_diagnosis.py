@@ -136,8 +136,10 @@ class _HandFedRig:
         self.true_pos = true_pos
         self.events = []
 
-    def step(self, t: int, pairs: list[tuple[int, int]], gps: np.ndarray, content: np.ndarray | None = None) -> None:
-        """Deliver one packet per (receiver, sender) pair at the true distance's strength, then run the detector."""
+    def step(self, t: int, pairs: list[tuple[int, int]], gps: np.ndarray, content: np.ndarray | None = None,
+             sent: np.ndarray | None = None) -> None:
+        """Deliver one packet per (receiver, sender) pair at the true distance's strength, then run the detector;
+        the packets carry ``sent`` as the senders' positions where given (a forgery), else their ``gps``."""
         from types import SimpleNamespace
 
         from swarm_env.radio import GPS, HOPS, ORIGIN, RX, SEQ, STRENGTH, TX
@@ -149,7 +151,7 @@ class _HandFedRig:
         for row, (rx, tx) in enumerate(pairs):
             header[row, [TX, RX, ORIGIN, SEQ, HOPS]] = tx, rx, tx, t, 0
             body[row, STRENGTH] = self.radio.reference_strength / np.sum((self.true_pos[rx] - self.true_pos[tx]) ** 2)
-            body[row, 1 + GPS.start : 1 + GPS.stop] = gps[tx]
+            body[row, 1 + GPS.start : 1 + GPS.stop] = (gps if sent is None else sent)[tx]
             slot[row] = sum(1 for other, _ in pairs[:row] if other == rx)
         self.inbox.fill(header, body, slot, self.radio.reference_strength)
         sim = SimpleNamespace(steps=t, time=t * self.DT, radio=SimpleNamespace(inbox=self.inbox), gps=gps,
@@ -262,6 +264,27 @@ def test_track_alone_convicts_without_a_third_robot(monkeypatch, kernels, track_
         assert (confirmation.robot, confirmation.by) == (1, 0), "A confirms on its own evidence"
         assert confirmation.time <= 10 * rig.DT, "while A still hears B"
         assert next(e.device for e in rig.events if e.kind == "diagnosis") == "gps"
+
+
+@pytest.mark.parametrize("kernels", [True, False])
+@pytest.mark.parametrize("jump, device", [(2.0, "gps"), (0.0, "radio")])
+def test_a_jumping_broadcast_is_blamed_on_navigation_even_when_its_sender_checks_well(monkeypatch, kernels, jump,
+                                                                                    device):
+    """B reads its true position, so its own checks of A pass, but broadcasts one 1 m off (a forgery) that
+    also jumps ``jump`` m every other step. A steady forgery is diagnosed ``radio``; a jumping one ``gps``:
+    a 1 m noisy fix agrees with a neighbour three times in a row now and then, so a sender's passing checks
+    do not clear its navigation while its track jumps. C, who trusts A and hears B too, is the witness."""
+    from swarm_env import compiled
+
+    monkeypatch.setattr(compiled, "ENABLED", kernels)
+    rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]))
+    gps = rig.true_pos
+    for t in range(60):
+        sent = gps + np.array([[0.0, 0.0], [1.0 + (jump if t % 2 else 0.0), 0.0], [0.0, 0.0]])
+        heard = [(0, 1), (1, 0)] if t < 20 else [(0, 1), (1, 0), (0, 2), (2, 0), (1, 2), (2, 1)]
+        rig.step(t, heard, gps, sent=sent)
+    assert rig.detector.announced.tolist() == [False, True, False]
+    assert [e.device for e in rig.events if e.kind == "diagnosis"] == [device]
 
 
 @pytest.mark.parametrize("tolerance, streak, announced", [(0.3, 3, True), (2.1, 3, False), (0.3, 10, False)])

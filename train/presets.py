@@ -51,7 +51,12 @@
   chapters 7 and 8 with the detector's track check off
   (``detector.track_check``, the default until 2026-12-21): an accuser then
   always needs a second accuser, however the suspect's broadcast position
-  jumps.
+  jumps. ``chapter5_track_alone``, ``chapter7_track_alone``,
+  ``chapter8_track_alone`` and ``detection_track_alone``: the fault
+  conditions of chapters 5, 7 and 8, and the healthy, 1 m noise and forged
+  detection runs, with the track check's evidence convicting alone
+  (``detector.track_alone``, not in the thesis): an accuser that heard the
+  suspect's broadcast position jump asks no third robot.
 * ``detection``: detector robustness, 100 runs per condition of 10 wandering
   robots with realistic noise on every healthy sensor (GPS sigma 2 cm, 10 %
   strength noise, 5 % packet loss): one robot with a GPS bias of each size,
