@@ -163,6 +163,27 @@ def test_cli_run_prints_outcome_and_metrics(tmp_path: Path):
     assert gif.stat().st_size > 1000
 
 
+@pytest.mark.parametrize(("options", "detector"), [
+    ([], None), (["--faults", "1"], ("shutdown", False)), (["--track-alone"], ("shutdown", True)),
+    (["--faults", "1", "--recovery", "push", "--track-alone"], ("push", True)),
+])
+def test_cli_run_sets_the_detector_from_its_options(monkeypatch, options, detector):
+    import train.episode
+
+    seen = []
+    real = train.episode.run_episode
+
+    def spy(config, seed, **kwargs):
+        seen.append(config)
+        return real(config, seed, **kwargs)
+
+    monkeypatch.setattr(train.episode, "run_episode", spy)
+    result = CliRunner().invoke(app, ["run", "wander", "--robots", "4", "--max-time", "1", *options])
+    assert result.exit_code == 0, result.output
+    got = seen[0].detector
+    assert (None if got is None else (got.recovery, got.track_alone)) == detector
+
+
 def test_cli_rejects_unknown_scenario():
     result = CliRunner().invoke(app, ["run", "dance"])
     assert result.exit_code != 0

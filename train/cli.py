@@ -36,6 +36,10 @@ def run(
         str | None, typer.Option(help="none, shutdown, push, tandem, bridge or remove (turns the detector on)")
     ] = None,
     radio_range: Annotated[float | None, typer.Option(help="radio range, m (the chapter-5 presets use 2.2)")] = None,
+    track_alone: Annotated[
+        bool, typer.Option(help="a jumping broadcast track convicts with no third robot (not in the thesis; "
+                                "turns the detector on)")
+    ] = False,
 ) -> None:
     """Run one episode with the thesis's controllers and print its metrics (and detection events, with faults)."""
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
@@ -51,8 +55,8 @@ def run(
             overrides["faults"] = [fault_spec(faults, fault_type, onset)]
         if radio_range is not None:
             overrides["radio"] = {"range": radio_range}
-        if faults or recovery is not None:
-            overrides["detector"] = {"recovery": recovery or "shutdown"}
+        if faults or recovery is not None or track_alone:
+            overrides["detector"] = {"recovery": recovery or "shutdown", "track_alone": track_alone}
         config = scenario_config(SCENARIOS[scenario], **overrides)
     except ConfigError as error:
         raise typer.BadParameter(str(error)) from error
