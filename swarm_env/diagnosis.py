@@ -49,9 +49,10 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    while theirs of it fail is lying about its position, diagnosed ``radio``
    (a forged broadcast), unless its accuser heard its track jump: a 1 m
    noisy fix agrees with a neighbour three times in a row now and then,
-   and a jumping fix is the navigation device's. Compass, only for a sender nobody suspects (its
-   navigation is validated): the heading of the sender's GPS
-   displacement over ``window`` against its broadcast compass; a compass
+   and a jumping fix is the navigation device's. Compass, only for a
+   sender nobody suspects (its navigation is validated): the heading of
+   the sender's GPS displacement over ``window`` against its broadcast
+   compass; a compass
    that reads exactly the same all window while the robot is told to turn
    is stuck, and one that turns faster than the wheels can turn the robot
    has jumped. Motors: the distance its broadcast wheel commands predict
