@@ -232,9 +232,12 @@ class DetectorConfig:
     commands predict (``turn_tolerance`` rad, or ``motor_tolerance`` of it).
     Failing for ``motion_streak`` seconds in a row convicts the sender.
 
-    Silence: a robot heard well inside radio range that nobody hears for
-    ``silence`` seconds cannot have driven out of range, so its radio is
-    declared faulty.
+    Silence: a robot that nobody hears for ``silence`` seconds, while its
+    nearest listener when last heard must still be in range of it (the
+    distance it read then, plus its own move since by its GPS but at most
+    its top-speed drive, which it assumes if its last check of the robot
+    failed, plus the silent robot's top-speed drive), has a faulty radio,
+    and is announced.
 
     ``recovery``: ``none`` (announce only), ``shutdown``, ``push`` (shut down,
     then a healthy robot pushes it to a wall), ``tandem`` (as ``push``, with

@@ -62,13 +62,22 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    knowledge of the e-puck); blamed only while the compass check passes.
    The compass and motor checks also catch faults the distance check
    cannot see.
-5. **Silence.** Two e-pucks part at most twice their top speed, so a robot
-   last heard well inside its listener's range (closer than the range less
-   what they can part in ``silence`` seconds, with a margin for the
-   strength's error) that nobody hears for ``silence`` seconds has not
-   driven away: its radio is announced faulty. Only a listener that still
-   listens, and whose inbox was not full (it may have dropped the packets),
-   can tell.
+5. **Silence.** A robot that nobody hears for ``silence`` seconds, although
+   its nearest listener when it was last heard must still be within radio
+   range of it, has a faulty radio or a flat battery, and is announced. The
+   listener bounds the distance now by the one it last read (with a margin
+   for the strength's error), plus how far it moved itself since, plus how
+   far the silent robot can have driven at top speed. It takes its own
+   move from its GPS displacement (plus a margin for two fixes' noise)
+   when its last check of the silent robot agreed, which vouches for its
+   GPS then, but never as more than it can drive at top speed, which it
+   assumes when that check failed. A listener that waits beside a robot
+   whose battery runs flat so notices it from up to 0.21 m with the 0.4 m
+   radio, where assuming that both robots drove apart allows 0.12 m. (Its
+   wheel commands are no bound: a transporter pushing a stalled container
+   commands full speed and stands still.) Only a listener that still
+   listens, and whose inbox was not full (it may have dropped the
+   packets), can tell.
 
 Every neighbour that hears a sender's packets gets the same broadcast
 stream, so the motion checks are computed once per sender over that stream,
@@ -110,6 +119,9 @@ MOTION_EVERY = 4
 apart share almost all their data)."""
 SIGNAL_MARGIN = 0.1
 """Relative allowance for the error of a signal-strength distance."""
+GPS_MOVE_SIGMAS = 5.0
+"""A GPS displacement between two healthy fixes errs by more than this many times ``sqrt(2) * gps_sigma``
+with odds of about 4e-6 (a Rayleigh tail), the margin the silence check adds to a listener's own move."""
 _VERDICT = _DISAGREE, _AGREE, _CHECKED, _DOUBTED, _SUSPECT = tuple(range(5))
 """Columns of the per-pair verdict table, row ``observer * N + subject``: the current runs of
 disagreements and agreements, the step of the last check and of the last disagreement, and
@@ -195,14 +207,13 @@ class ExogenousDetector:
     """The thesis's detector, vectorised over robots and packets."""
 
     def __init__(
-        self, config: DetectorConfig, dt: float, robot: RobotConfig, radio_range: float
+        self, config: DetectorConfig, dt: float, robot: RobotConfig, radio_range: float, gps_sigma: float
     ) -> None:
         max_speed, axle = robot.max_speed, robot.axle
         self.config = config
         self.axle = axle
         self._angular_acceleration = robot.motor_force * axle / (robot.mass * robot.radius**2)
         self._max_turn = COMPASS_JUMP * 2.0 * max_speed / axle * dt
-        self.silence_range = (radio_range - 2.0 * max_speed * config.silence) / (1.0 + SIGNAL_MARGIN)
         self.dt = dt
         self.max_speed = max_speed
         self.memory = max(1, round(config.memory / dt))
@@ -214,6 +225,10 @@ class ExogenousDetector:
         self.silence = max(1, round(config.silence / dt))
         self.step_reach = max_speed * dt
         """The farthest a robot drives in one step, which a working GPS's broadcast position follows."""
+        self.silence_reach = radio_range - self.silence * self.step_reach
+        """The range less what a silent robot can drive in ``silence`` steps: a listener whose bound on the
+        distance to where it last heard that robot stays within this must still hear it."""
+        self.gps_move_margin = GPS_MOVE_SIGMAS * np.sqrt(2.0) * gps_sigma
 
     def reset(self, n_robots: int) -> None:
         n = n_robots
@@ -227,8 +242,12 @@ class ExogenousDetector:
         self.announced = np.zeros(n, dtype=bool)
         self.announcer = np.full(n, -1, dtype=np.intp)
         self.heard_step = np.full(n, _NEVER, dtype=np.int64)
-        self.heard_close_step = np.full(n, _NEVER, dtype=np.int64)
         self.last_listener = np.full(n, -1, dtype=np.intp)
+        """Each robot's nearest listener the last step it was heard (the silence check)..."""
+        self.heard_d = np.full(n, np.inf)
+        """... the strength distance that listener read ..."""
+        self.listener_gps = np.zeros((n, 2))
+        """... and the listener's own GPS reading then."""
         self._new = np.empty(0, dtype=np.int64)
         self._direct = _direct_buffers(0)
         self._silent = np.empty(n, dtype=np.int64)
@@ -429,26 +448,32 @@ class ExogenousDetector:
     def _check_packets(self, t: int, gps: np.ndarray, packets: Packets) -> tuple[np.ndarray, np.ndarray]:
         """Steps 1 and 5 over this step's direct packets: the distance check of each, which returns the
         packets whose pair became suspicious, the track check (with ``track_check``), and the silence
-        record, which returns the robots last heard close ``silence`` steps ago. One compiled call does all
-        three (equal bit for bit to :meth:`_new_suspicions_numpy`, :meth:`_track_numpy` and
-        :meth:`_fallen_silent_numpy`, unless ``SWARM_ENV_COMPILED=0``); it fills buffers kept from step to
-        step, so the two arrays are only valid until the next step."""
+        record, which returns the robots last heard ``silence`` steps ago that their listener must still
+        hear. One compiled call does all three (equal bit for bit to :meth:`_new_suspicions_numpy`,
+        :meth:`_track_numpy` and :meth:`_fallen_silent_numpy`, unless ``SWARM_ENV_COMPILED=0``); it fills
+        buffers kept from step to step, so the two arrays are only valid until the next step."""
         if not compiled.ENABLED:
             new = self._new_suspicions_numpy(t, gps, packets)
             if self.config.track_check:
                 self._track_numpy(t, packets)
-            return new, self._fallen_silent_numpy(t, packets)
+            return new, self._fallen_silent_numpy(t, gps, packets)
         if len(self._new) < len(packets.rx):
             self._new = np.empty(2 * len(packets.rx), dtype=np.int64)
         cfg = self.config
         n_new, n_silent = _check_packets_compiled(
             self._verdicts, self.n_robots, packets.rx, packets.tx, packets.d_signal, packets.sent_gps, gps, t,
-            cfg.tolerance, cfg.contrast, cfg.suspicion_streak, self.suspicion_memory, self.silence,
-            self.silence_range, self.heard_step, self.heard_close_step, self.last_listener, self.announced,
-            self._new, self._silent, cfg.track_check, self.step_reach, cfg.jump_tolerance, cfg.jump_streak,
-            self.last_sent, self.jump_run, self.jumped,
+            cfg.tolerance, cfg.contrast, cfg.suspicion_streak, self.suspicion_memory, self._new, cfg.track_check,
+            self.step_reach, cfg.jump_tolerance, cfg.jump_streak, self.last_sent, self.jump_run, self.jumped,
+            *self._silence_record(),
         )
         return self._new[:n_new], self._silent[:n_silent]
+
+    def _silence_record(self) -> tuple[Any, ...]:
+        """The silence check's settings and state, in :func:`_fallen_silent_into`'s order."""
+        return (
+            self.silence, self.silence_reach, self.gps_move_margin, self.heard_step, self.last_listener,
+            self.heard_d, self.listener_gps, self.announced, self._silent,
+        )
 
     def _track_numpy(self, t: int, packets: Packets) -> None:
         """The track check (the numpy reference of :func:`_track_into`): each sender heard this step moved
@@ -650,16 +675,24 @@ class ExogenousDetector:
             events += self._announce(time, int(robot), int(by), "radio")
         return events
 
-    def _fallen_silent_numpy(self, t: int, packets: Packets) -> np.ndarray:
-        """Record who was heard (and heard close) this step; the robots last heard close ``silence`` ago."""
-        tx = packets.tx
+    def _fallen_silent_numpy(self, t: int, gps: np.ndarray, packets: Packets) -> np.ndarray:
+        """Record who was heard this step, and by whom nearest; return the robots last heard ``silence``
+        steps ago whose listener then must still be within range of them (the numpy reference of
+        :func:`_fallen_silent_into`)."""
+        nearest_last = np.argsort(-packets.d_signal, kind="stable")
+        tx, rx = packets.tx[nearest_last], packets.rx[nearest_last]
         self.heard_step[tx] = t
-        close = packets.d_signal <= self.silence_range
-        closer = tx[close]
-        self.heard_close_step[closer] = t
-        self.last_listener[closer] = packets.rx[close]
-        last_heard_close = self.heard_close_step == self.heard_step
-        return np.flatnonzero((self.heard_step == t - self.silence) & last_heard_close & ~self.announced)
+        self.last_listener[tx] = rx
+        self.heard_d[tx] = packets.d_signal[nearest_last]
+        self.listener_gps[tx] = gps[rx]
+        quiet = np.flatnonzero((self.heard_step == t - self.silence) & ~self.announced)
+        listener = self.last_listener[quiet]
+        since = gps[listener] - self.listener_gps[quiet]
+        gps_moved = np.hypot(since[:, 0], since[:, 1])
+        drive = self.silence * self.step_reach
+        vouched = self.agree[listener, quiet] > 0
+        moved = np.where(vouched, np.minimum(gps_moved + self.gps_move_margin, drive), drive)
+        return quiet[self.heard_d[quiet] * (1.0 + SIGNAL_MARGIN) + moved <= self.silence_reach]
 
 
 @numba.njit(cache=True)
@@ -746,30 +779,47 @@ def _track_into(
 
 @numba.njit(cache=True)
 def _fallen_silent_into(
+    verdicts: np.ndarray,
+    n_robots: int,
     t: int,
-    silence: int,
     tx: np.ndarray,
     rx: np.ndarray,
     d_signal: np.ndarray,
-    silence_range: float,
+    gps: np.ndarray,
+    step_reach: float,
+    silence: int,
+    silence_reach: float,
+    gps_move_margin: float,
     heard_step: np.ndarray,
-    heard_close_step: np.ndarray,
     last_listener: np.ndarray,
+    heard_d: np.ndarray,
+    listener_gps: np.ndarray,
     announced: np.ndarray,
     silent: np.ndarray,
 ) -> int:
-    """``ExogenousDetector._fallen_silent_numpy`` as loops over packets and robots (in packet order, so
-    a sender heard by several listeners keeps the last, as numpy's scatter does); the silent robots go
-    to the front of ``silent``, and their count is returned."""
+    """``ExogenousDetector._fallen_silent_numpy`` as loops over packets and robots (a sender's nearest
+    listener is its last packet of the smallest strength distance, as numpy's scatter in the stable order
+    keeps it); the silent robots go to the front of ``silent``, and their count is returned."""
     for p in range(tx.shape[0]):
-        heard_step[tx[p]] = t
+        heard_d[tx[p]] = np.inf
     for p in range(tx.shape[0]):
-        if d_signal[p] <= silence_range:
-            heard_close_step[tx[p]] = t
-            last_listener[tx[p]] = rx[p]
+        sender = tx[p]
+        if d_signal[p] <= heard_d[sender]:
+            heard_step[sender] = t
+            last_listener[sender] = rx[p]
+            heard_d[sender] = d_signal[p]
+            listener_gps[sender, 0], listener_gps[sender, 1] = gps[rx[p], 0], gps[rx[p], 1]
     found = 0
     for robot in range(heard_step.shape[0]):
-        if heard_step[robot] == t - silence and heard_close_step[robot] == heard_step[robot] and not announced[robot]:
+        if heard_step[robot] != t - silence or announced[robot]:
+            continue
+        listener = last_listener[robot]
+        drive = silence * step_reach
+        moved = drive
+        if verdicts[listener * n_robots + robot, _AGREE] > 0:
+            moved = np.hypot(gps[listener, 0] - listener_gps[robot, 0], gps[listener, 1] - listener_gps[robot, 1])
+            moved = min(moved + gps_move_margin, drive)
+        if heard_d[robot] * (1.0 + SIGNAL_MARGIN) + moved <= silence_reach:
             silent[found] = robot
             found += 1
     return found
@@ -789,14 +839,7 @@ def _check_packets_compiled(
     contrast: float,
     suspicion_streak: int,
     suspicion_memory: int,
-    silence: int,
-    silence_range: float,
-    heard_step: np.ndarray,
-    heard_close_step: np.ndarray,
-    last_listener: np.ndarray,
-    announced: np.ndarray,
     new: np.ndarray,
-    silent: np.ndarray,
     track: bool,
     step_reach: float,
     jump_tolerance: float,
@@ -804,9 +847,19 @@ def _check_packets_compiled(
     last_sent: np.ndarray,
     jump_run: np.ndarray,
     jumped: np.ndarray,
+    silence: int,
+    silence_reach: float,
+    gps_move_margin: float,
+    heard_step: np.ndarray,
+    last_listener: np.ndarray,
+    heard_d: np.ndarray,
+    listener_gps: np.ndarray,
+    announced: np.ndarray,
+    silent: np.ndarray,
 ) -> tuple[int, int]:
     """:meth:`ExogenousDetector._check_packets`: the distance check, the track check when ``track``,
-    then the silence record, the first and last filling their buffers; returns their two counts."""
+    then the silence record (its arguments from ``silence`` on, as ``_silence_record`` lists them), the
+    first and last filling their buffers; returns their two counts."""
     found = _new_suspicions_into(
         verdicts, n_robots, rx, tx, d_signal, sent_gps, gps, t, tolerance, contrast, suspicion_streak,
         suspicion_memory, new,
@@ -815,7 +868,8 @@ def _check_packets_compiled(
         _track_into(t, rx, tx, sent_gps, step_reach, jump_tolerance, jump_streak, heard_step, last_sent, jump_run,
                     jumped)
     quiet = _fallen_silent_into(
-        t, silence, tx, rx, d_signal, silence_range, heard_step, heard_close_step, last_listener, announced, silent
+        verdicts, n_robots, t, tx, rx, d_signal, gps, step_reach, silence, silence_reach, gps_move_margin,
+        heard_step, last_listener, heard_d, listener_gps, announced, silent,
     )
     return found, quiet
 

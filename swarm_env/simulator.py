@@ -88,7 +88,9 @@ class Simulator:
         self.world: World | None = None
         self.faults = FaultInjector(config.faults, self.n_robots)
         if detector is None and config.detector is not None:
-            detector = ExogenousDetector(config.detector, config.dt, config.robot, config.radio.range)
+            detector = ExogenousDetector(
+                config.detector, config.dt, config.robot, config.radio.range, config.sensors.gps_sigma
+            )
         self.detector = detector
         self.recovery = config.detector.recovery if config.detector is not None else "shutdown"
         if self.recovery == "tandem" and mitigation is not None and not hasattr(mitigation, "assist"):

@@ -649,7 +649,9 @@ def test_the_compiled_direct_packet_filter_equals_the_numpy_one(monkeypatch):
     )
     sim = Simulator(config)
     sim.reset(6)
-    detector = ExogenousDetector(DetectorConfig(), config.dt, config.robot, config.radio.range)
+    detector = ExogenousDetector(
+        DetectorConfig(), config.dt, config.robot, config.radio.range, config.sensors.gps_sigma
+    )
     detector.reset(12)
     actions = np.random.default_rng(6).uniform(-1.0, 1.0, (12, 2))
     dropped = 0

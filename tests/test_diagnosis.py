@@ -123,12 +123,14 @@ class _HandFedRig:
     DT = 0.064
 
     def __init__(self, true_pos: np.ndarray, **detector) -> None:
-        from swarm_env.config import DetectorConfig, RadioConfig, RobotConfig
+        from swarm_env.config import DetectorConfig, RadioConfig, RobotConfig, SensorConfig
         from swarm_env.diagnosis import ExogenousDetector
         from swarm_env.radio import Inbox, content_width
 
         self.radio = RadioConfig()
-        self.detector = ExogenousDetector(DetectorConfig(**detector), self.DT, RobotConfig(), self.radio.range)
+        self.detector = ExogenousDetector(
+            DetectorConfig(**detector), self.DT, RobotConfig(), self.radio.range, SensorConfig().gps_sigma
+        )
         self.n = len(true_pos)
         self.detector.reset(self.n)
         self.width = content_width(self.radio.payload_size)
@@ -287,6 +289,39 @@ def test_a_jumping_broadcast_is_blamed_on_navigation_even_when_its_sender_checks
     assert [e.device for e in rig.events if e.kind == "diagnosis"] == [device]
 
 
+@pytest.mark.parametrize("kernels", [True, False])
+@pytest.mark.parametrize(
+    "gap, gps_error, shove, announced",
+    [(0.2, 0.0, 0.0, True), (0.2, 0.5, 0.0, False), (0.11, 0.5, 0.0, True), (0.2, 0.0, 0.15, False),
+     (0.11, 0.0, 0.13, True), (0.3, 0.0, 0.0, False)],
+)
+def test_a_robot_that_falls_silent_beside_its_listener_is_noticed(monkeypatch, kernels, gap, gps_error, shove,
+                                                                  announced):
+    """A hears B ``gap`` m away for 10 steps, then B sends nothing (it still hears A). A, whose GPS shows
+    it still, knows B cannot have left its 0.4 m range in the 16 silent steps (B drives 0.13 m in them):
+    B's radio is announced faulty when the 16th silent step ends. An A whose GPS reads ``gps_error`` m
+    off, so that its checks of B failed, cannot trust its GPS to say it stood still, and assumes it drove
+    away at top speed, as the check did for every listener before (which noticed B only within 0.127 m).
+    An A that its GPS shows moving ``shove`` m may have left, though from 0.11 m not even at top speed (its
+    GPS margin must not count beyond that); from 0.3 m away A cannot tell. The kernels and the numpy
+    references agree."""
+    from swarm_env import compiled
+
+    monkeypatch.setattr(compiled, "ENABLED", kernels)
+    rig = _HandFedRig(np.array([[0.0, 0.0], [gap, 0.0]]))
+    gps = rig.true_pos + np.array([[0.0, gps_error], [0.0, 0.0]])
+    for t in range(10):
+        rig.step(t, [(0, 1), (1, 0)], gps)
+    for t in range(10, 40):
+        gps[0, 0] = -shove * min(1.0, (t - 9) / 16)
+        rig.step(t, [(1, 0)], gps)
+    assert rig.detector.announced.tolist() == [False, announced]
+    if announced:
+        silence = next(e for e in rig.events if e.kind == "silence")
+        assert (silence.robot, silence.by, silence.time) == (1, 0, 25 * rig.DT), "16 steps after B was last heard"
+        assert [e.device for e in rig.events if e.kind == "diagnosis"] == ["radio"]
+
+
 @pytest.mark.parametrize("tolerance, streak, announced", [(0.3, 3, True), (2.1, 3, False), (0.3, 10, False)])
 def test_the_track_check_needs_its_streak_of_moves_beyond_its_tolerance(tolerance, streak, announced):
     """B's broadcast jumps 2 m between steps for the 10 steps A hears it: a tolerance above the jump, or a
@@ -379,4 +414,22 @@ def test_track_alone_catches_a_chapter7_fault_the_thesis_protocol_leaves_in_susp
     assert (not np.isnan(robot["announced_s"])) is announced
     if announced:
         assert robot["announced_s"] - robot["fault_onset_s"] < 1.0
+    assert result.run["false_announcements"] == 0
+
+
+@pytest.mark.slow
+def test_a_battery_that_runs_flat_beside_a_waiting_partner_is_noticed():
+    """Chapter 7, 6 faults, shut down, seed 5: robot 2's battery runs flat at 7,025 s, 0.14 m from its
+    partner, which stands almost still. Assuming both robots drove apart, the silence check reached only
+    0.127 m and never noticed it; taking the partner's own move from its GPS, it announces robot 2's
+    radio 16 steps (1.02 s) after its last packet."""
+    from train.presets import PRESETS
+
+    overrides = PRESETS["chapter7"].conditions["gps6_shut_down"]
+    result = run_episode(scenario_config("Transport-v0", n_robots=12, **overrides), 5)
+    robot = next(row for row in result.robots if row["robot"] == 2)
+    assert (robot["fault_device"], robot["fault_mode"]) == ("power", "flat")
+    assert 7025.0 < robot["fault_onset_s"] < 7025.1
+    assert robot["announced_s"] - robot["fault_onset_s"] < 1.1
+    assert robot["diagnosis"] == "radio"
     assert result.run["false_announcements"] == 0
