@@ -464,16 +464,10 @@ class ExogenousDetector:
             self._verdicts, self.n_robots, packets.rx, packets.tx, packets.d_signal, packets.sent_gps, gps, t,
             cfg.tolerance, cfg.contrast, cfg.suspicion_streak, self.suspicion_memory, self._new, cfg.track_check,
             self.step_reach, cfg.jump_tolerance, cfg.jump_streak, self.last_sent, self.jump_run, self.jumped,
-            *self._silence_record(),
-        )
-        return self._new[:n_new], self._silent[:n_silent]
-
-    def _silence_record(self) -> tuple[Any, ...]:
-        """The silence check's settings and state, in :func:`_fallen_silent_into`'s order."""
-        return (
             self.silence, self.silence_reach, self.gps_move_margin, self.heard_step, self.last_listener,
             self.heard_d, self.listener_gps, self.announced, self._silent,
         )
+        return self._new[:n_new], self._silent[:n_silent]
 
     def _track_numpy(self, t: int, packets: Packets) -> None:
         """The track check (the numpy reference of :func:`_track_into`): each sender heard this step moved
@@ -858,8 +852,8 @@ def _check_packets_compiled(
     silent: np.ndarray,
 ) -> tuple[int, int]:
     """:meth:`ExogenousDetector._check_packets`: the distance check, the track check when ``track``,
-    then the silence record (its arguments from ``silence`` on, as ``_silence_record`` lists them), the
-    first and last filling their buffers; returns their two counts."""
+    then the silence record (its arguments from ``silence`` on), the first and last filling their
+    buffers; returns their two counts."""
     found = _new_suspicions_into(
         verdicts, n_robots, rx, tx, d_signal, sent_gps, gps, t, tolerance, contrast, suspicion_streak,
         suspicion_memory, new,
