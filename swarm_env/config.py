@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from swarm_env import plugins
 from swarm_env.errors import ConfigError
 from swarm_env.faults import FaultSpec, check_faults
 from swarm_env.robot import epuck
@@ -26,6 +27,12 @@ RECOVERIES: tuple[str, ...] = ("none", "shutdown", "push", "tandem", "bridge", "
 PUSHING_RECOVERIES: tuple[str, ...] = ("push", "tandem")
 """The recoveries in which healthy robots push a shut-down robot aside (the mitigation slot drives them)."""
 CONFIRMATIONS: tuple[str, ...] = ("witness", "clearing", "relayed")
+
+
+def _check_path(name: str, value: object, members: tuple[str, ...]) -> None:
+    if not isinstance(value, str) or not plugins.is_path(value):
+        raise ConfigError(name, value, "None or a 'module:Class' import path")
+    plugins.resolve(value, name, members)
 
 
 def _check_positive(name: str, value: float) -> None:
@@ -259,6 +266,14 @@ class DetectorConfig:
     again from where it last felt the robot. The default, 0, ends the job
     at the first stall or arrival (the thesis describes no second try);
     the ``*_retry`` presets use 2.
+
+    ``implementation``: a detector of one's own, ``"module:Class"``, built as
+    ``Class(scenario_config)`` in place of the thesis's; it must have the
+    members of ``diagnosis.Detector``. ``mitigation``: a push-aside
+    behaviour of one's own for ``push`` or ``tandem``, built as
+    ``Class(scenario_config)`` each episode, with the members of
+    ``mitigation.Mitigation`` (and ``assist`` for ``tandem``). Both are named
+    by path so that a config stays plain data (``swarm_env/plugins.py``).
     """
 
     contrast: float = 0.8
@@ -283,6 +298,8 @@ class DetectorConfig:
     track_alone: bool = False
     jump_tolerance: float = 0.3
     jump_streak: int = 3
+    implementation: str | None = None
+    mitigation: str | None = None
 
     def __post_init__(self) -> None:
         if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):
@@ -306,6 +323,19 @@ class DetectorConfig:
             raise ConfigError("detector.recovery", self.recovery, f"one of {RECOVERIES}")
         if self.confirmation not in CONFIRMATIONS:
             raise ConfigError("detector.confirmation", self.confirmation, f"one of {CONFIRMATIONS}")
+        self._check_plugins()
+
+    def _check_plugins(self) -> None:
+        """Refuse a detector or mitigation path that does not import as a class with the slot's members,
+        and a mitigation for a recovery that pushes nobody."""
+        if self.implementation is not None:
+            _check_path("detector.implementation", self.implementation, plugins.DETECTOR)
+        if self.mitigation is None:
+            return
+        if self.recovery not in PUSHING_RECOVERIES:
+            raise ConfigError("detector.mitigation", self.mitigation, f"None while recovery is {self.recovery!r}")
+        members = (*plugins.MITIGATION, "assist") if self.recovery == "tandem" else plugins.MITIGATION
+        _check_path("detector.mitigation", self.mitigation, members)
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,9 @@ radio      ``mute``: sends nothing (still receives), ``loss``: extra
 power      ``death``: the battery empties at once
 ========== ============================================================
 
-A spec without a ``mode`` gets its device's first one (for the GPS, the
+A spec may instead name a fault model of one's own by import path (``mode="mylab.faults:Slip"``,
+``swarm_env/fault_models.py``) on the GPS, compass, motors or IR. A spec without a ``mode`` gets its
+device's first one (for the GPS, the
 thesis's noise fault). Onsets are ``fixed`` (at ``onset_time``), ``uniform`` (in [0, onset_time])
 or ``exponential`` (mean ``onset_time``, an MTBF). A spec names its
 ``robots`` or asks for ``count`` robots drawn at random from those no
@@ -43,8 +45,9 @@ from typing import Any
 import numba
 import numpy as np
 
-from swarm_env import compiled
+from swarm_env import compiled, fault_models, plugins
 from swarm_env.errors import ConfigError
+from swarm_env.robot.navigation import wrap_angle
 
 MODES: dict[str, dict[str, float]] = {
     "gps": {"noise": 1.0, "bias": 0.5, "drift": 0.05, "freeze": 0.0},
@@ -76,12 +79,8 @@ class FaultSpec:
             raise ConfigError("faults[].device", self.device, f"one of {DEVICES}")
         if self.mode is None:
             object.__setattr__(self, "mode", next(iter(MODES[self.device])))
-        if self.mode not in MODES[self.device]:
-            raise ConfigError(f"faults[{self.device}].mode", self.mode, f"one of {tuple(MODES[self.device])}")
-        if self.magnitude is not None and not (math.isfinite(self.magnitude) and self.magnitude >= 0):
-            raise ConfigError(f"faults[{self.device}].magnitude", self.magnitude, "a finite number >= 0")
-        if self.mode in ("loss", "gain") and self.magnitude is not None and self.magnitude > 1:
-            raise ConfigError(f"faults[{self.device}].magnitude", self.magnitude, "a fraction in [0, 1]")
+        self._check_mode()
+        self._check_magnitude()
         if self.onset not in ONSETS:
             raise ConfigError(f"faults[{self.device}].onset", self.onset, f"one of {ONSETS}")
         if not (math.isfinite(self.onset_time) and self.onset_time >= 0):
@@ -97,10 +96,40 @@ class FaultSpec:
         elif not isinstance(self.count, int) or self.count < 1:
             raise ConfigError(f"faults[{self.device}].count", self.count, "an integer >= 1")
 
+    def _check_mode(self) -> None:
+        """Refuse a mode that is neither one of the device's built-in ones nor a fault model for it."""
+        field, plugged = f"faults[{self.device}].mode", tuple(fault_models.PLUGGABLE)
+        if not isinstance(self.mode, str):
+            raise ConfigError(field, self.mode, "a mode name or a 'module:Class' fault model")
+        if not plugins.is_path(self.mode):
+            if self.mode not in MODES[self.device]:
+                raise ConfigError(field, self.mode, f"one of {tuple(MODES[self.device])}, or 'module:Class'")
+        elif self.device not in plugged:
+            raise ConfigError(field, self.mode, f"a built-in mode (fault models plug into {plugged})")
+        else:
+            fault_models.load(self.mode, self.device)
+
+    def _check_magnitude(self) -> None:
+        """Refuse a magnitude below 0, or above what the mode (a fraction) or the fault model allows."""
+        if self.magnitude is None:
+            return
+        field = f"faults[{self.device}].magnitude"
+        if not (math.isfinite(self.magnitude) and self.magnitude >= 0):
+            raise ConfigError(field, self.magnitude, "a finite number >= 0")
+        if self.mode in ("loss", "gain") and self.magnitude > 1:
+            raise ConfigError(field, self.magnitude, "a fraction in [0, 1]")
+        largest = fault_models.max_magnitude(self.mode, self.device) if plugins.is_path(self.mode) else math.inf
+        if self.magnitude > largest:
+            raise ConfigError(field, self.magnitude, f"at most {largest:g} for {self.mode}")
+
     @property
     def size(self) -> float:
         """The magnitude, or the mode's default."""
-        return MODES[self.device][self.mode] if self.magnitude is None else float(self.magnitude)
+        if self.magnitude is not None:
+            return float(self.magnitude)
+        if plugins.is_path(self.mode):
+            return float(fault_models.load(self.mode, self.device).default_magnitude)
+        return MODES[self.device][self.mode]
 
     @property
     def n_robots(self) -> int:
@@ -195,6 +224,12 @@ class FaultInjector:
         for row, key in enumerate(zip(self.device, self.mode, strict=True)):
             groups.setdefault(key, []).append(row)
         self._groups = {key: np.array(rows, dtype=np.intp) for key, rows in groups.items()}
+        self._models = {
+            key: fault_models.load(key[1], key[0])() for key in groups if plugins.is_path(key[1])
+        }
+        """A fresh instance of each fault model the specs name, so what it keeps lasts one episode."""
+        self.time = 0.0
+        """The time of the last ``update``: what the fault models' ``since_onset`` counts to."""
         self._active_rows: dict[tuple[str, str], np.ndarray] = {}
         """Each (device, mode)'s active rows, kept from one onset to the next (faults switch on only at
         onsets, and the step asks for these rows about a dozen times)."""
@@ -221,6 +256,7 @@ class FaultInjector:
 
     def update(self, time: float, battery: np.ndarray) -> np.ndarray:
         """Switch on faults whose onset has come; returns the rows that began now."""
+        self.time = time
         if not self.any or time + 1e-9 < self._next_onset:
             return _NO_ROWS
         starting = np.flatnonzero(~self.active & (self.onset <= time + 1e-9))
@@ -254,7 +290,7 @@ class FaultInjector:
         """Whether a fault of ``device`` is active now."""
         return self.any and device in self._active_devices
 
-    def commands(self, commands: np.ndarray) -> np.ndarray:
+    def commands(self, commands: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Wheel commands as the faulty motors carry them out (``commands`` itself while no motor fault
         is active)."""
         if not self.alters("motors"):
@@ -266,6 +302,7 @@ class FaultInjector:
                 commands[np.ix_(self.robot[rows], wheels)] = 0.0
         rows = self._rows("motors", "gain")
         commands[self.robot[rows]] *= self.magnitude[rows, None]
+        self._apply_models("motors", commands, rng)
         return commands
 
     def gps(self, gps: np.ndarray, time: float, rng: np.random.Generator) -> np.ndarray:
@@ -289,9 +326,10 @@ class FaultInjector:
         rows = self._rows("gps", "freeze")
         if len(rows):
             gps[self.robot[rows]] = self.frozen_gps[rows]
+        self._apply_models("gps", gps, rng)
         return gps
 
-    def compass(self, compass: np.ndarray) -> np.ndarray:
+    def compass(self, compass: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Compass readings with compass faults applied (wrapped to (-pi, pi]); ``compass`` itself while
         none is active."""
         if not self.alters("compass"):
@@ -301,6 +339,8 @@ class FaultInjector:
         compass[self.robot[rows]] = np.angle(np.exp(1j * (compass[self.robot[rows]] + self.magnitude[rows])))
         rows = self._rows("compass", "stuck")
         compass[self.robot[rows]] = self.frozen_compass[rows]
+        for robots in self._apply_models("compass", compass, rng):
+            compass[robots] = wrap_angle(compass[robots])
         return compass
 
     def ir(self, ir: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -313,7 +353,21 @@ class FaultInjector:
         rows = self._rows("proximity", "random")
         if len(rows):
             ir[self.robot[rows]] = rng.random((len(rows), ir.shape[1]))
+        self._apply_models("proximity", ir, rng)
         return ir
+
+    def _apply_models(self, device: str, values: np.ndarray, rng: np.random.Generator) -> list[np.ndarray]:
+        """Let each active fault model of ``device`` alter its robots' ``values`` in place (in spec
+        order, after the built-in modes), check what it left, and return the robots of each."""
+        struck = []
+        for (model_device, path), model in self._models.items():
+            rows = self._rows(model_device, path)
+            if model_device == device and len(rows):
+                robots = self.robot[rows]
+                model.apply(values, robots, self.magnitude[rows], self.time - self.onset[rows], rng)
+                fault_models.check_output(path, device, values, robots)
+                struck.append(robots)
+        return struck
 
     def broadcast_gps(self, gps: np.ndarray) -> np.ndarray:
         """The positions robots put in their packets: forgers lie, the rest send their GPS."""

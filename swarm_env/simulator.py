@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from swarm_env import compiled, observation, odometry, radio
-from swarm_env.config import PUSHING_RECOVERIES, SENSOR_NAMES, ScenarioConfig
+from swarm_env import compiled, observation, odometry, plugins, radio
+from swarm_env.config import PUSHING_RECOVERIES, SENSOR_NAMES, DetectorConfig, ScenarioConfig
 from swarm_env.diagnosis import Detector, Event, ExogenousDetector
 from swarm_env.errors import ConfigError
 from swarm_env.faults import FaultInjector
@@ -88,9 +88,7 @@ class Simulator:
         self.world: World | None = None
         self.faults = FaultInjector(config.faults, self.n_robots)
         if detector is None and config.detector is not None:
-            detector = ExogenousDetector(
-                config.detector, config.dt, config.robot, config.radio.range, config.sensors.gps_sigma
-            )
+            detector = self._new_detector(config.detector)
         self.detector = detector
         self.recovery = config.detector.recovery if config.detector is not None else "shutdown"
         if self.recovery == "tandem" and mitigation is not None and not hasattr(mitigation, "assist"):
@@ -107,6 +105,23 @@ class Simulator:
         """With the kernels on, one call then reads IR, ground, GPS and compass (``robot/sensing.py``),
         unless a proximity fault is active (its draws come between the IR and ground readings'); GPS and
         compass faults apply after it, as after the devices read one by one."""
+
+    def _new_detector(self, detector: DetectorConfig) -> Detector:
+        """The config's detector: its ``implementation`` built from the scenario config, or the thesis's."""
+        cfg = self.config
+        if detector.implementation is not None:
+            return plugins.resolve(detector.implementation, "detector.implementation", plugins.DETECTOR)(cfg)
+        return ExogenousDetector(detector, cfg.dt, cfg.robot, cfg.radio.range, cfg.sensors.gps_sigma)
+
+    def _new_mitigation(self, detector: DetectorConfig) -> Mitigation:
+        """A fresh push-aside for an episode: the config's ``mitigation`` built from the scenario config,
+        or the thesis's."""
+        cfg = self.config
+        if detector.mitigation is not None:
+            return plugins.resolve(detector.mitigation, "detector.mitigation", plugins.MITIGATION)(cfg)
+        return PushAside(
+            cfg.arena_size, cfg.robot.radius, self.zones, detector.push_clearance, retries=detector.push_retries
+        )
 
     # -- episode ----------------------------------------------------------
 
@@ -152,10 +167,8 @@ class Simulator:
             self._start_faults(0.0)
         if self.detector is not None:
             self.detector.reset(n)
-            self.mitigation = self._mitigation or PushAside(
-                cfg.arena_size, cfg.robot.radius, self.zones, cfg.detector.push_clearance,
-                retries=cfg.detector.push_retries,
-            )
+        if cfg.detector is not None:
+            self.mitigation = self._mitigation or self._new_mitigation(cfg.detector)
         self._update_powered()
         self._sense()
         self._diagnose()
@@ -223,7 +236,7 @@ class Simulator:
             self.commands[robots] = actuators.check_commands(wheels, len(robots))
             if self._pushing:
                 self._note_push_ends()
-        self.wheels = self.faults.commands(self.commands)
+        self.wheels = self.faults.commands(self.commands, self.rng)
         speed, turn_rate = actuators.body_motion(self.wheels, cfg.robot.max_speed, cfg.robot.axle, self._motion)
         before = self.world.robot_pos.copy()
         self.world.drive(speed, turn_rate)
@@ -452,7 +465,7 @@ class Simulator:
         self.faults.freeze(self.gps, self.compass, self._starting)
         low, high = self._gps_bounds
         self.gps = self.faults.gps(self.gps, self.time, self.rng).clip(low, high)
-        self.compass = self.faults.compass(self.compass)
+        self.compass = self.faults.compass(self.compass, self.rng)
 
     def _packet_content(self) -> np.ndarray:
         """What each robot broadcasts: its GPS (a forger's lie), compass, commanded wheels, IR, payload."""

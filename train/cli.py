@@ -30,7 +30,10 @@ def run(
     max_time: Annotated[float | None, typer.Option(help="time cap, simulated seconds")] = None,
     gif: Annotated[Path | None, typer.Option(help="write an animated GIF of the run here")] = None,
     faults: Annotated[int, typer.Option(help="K random robots get a fault (the thesis's GPS fault by default)")] = 0,
-    fault_type: Annotated[str, typer.Option(help="DEVICE or DEVICE:MODE, e.g. gps, gps:bias, compass:stuck")] = "gps",
+    fault_type: Annotated[
+        str,
+        typer.Option(help="DEVICE, DEVICE:MODE or DEVICE:module:Class (a fault model), e.g. gps:bias, compass:stuck"),
+    ] = "gps",
     onset: Annotated[str, typer.Option(help="fault onset: T (fixed, s), uniform:T or exponential:MTBF")] = "0",
     recovery: Annotated[
         str | None, typer.Option(help="none, shutdown, push, tandem, bridge or remove (turns the detector on)")
@@ -40,6 +43,12 @@ def run(
         bool, typer.Option(help="a jumping broadcast track convicts with no third robot (not in the thesis; "
                                 "turns the detector on)")
     ] = False,
+    detector: Annotated[
+        str | None, typer.Option(help="a detector of one's own, module:Class, in place of the thesis's (turns it on)")
+    ] = None,
+    mitigation: Annotated[
+        str | None, typer.Option(help="a push-aside of one's own, module:Class (with --recovery push or tandem)")
+    ] = None,
 ) -> None:
     """Run one episode with the thesis's controllers and print its metrics (and detection events, with faults)."""
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
@@ -55,8 +64,11 @@ def run(
             overrides["faults"] = [fault_spec(faults, fault_type, onset)]
         if radio_range is not None:
             overrides["radio"] = {"range": radio_range}
-        if faults or recovery is not None or track_alone:
-            overrides["detector"] = {"recovery": recovery or "shutdown", "track_alone": track_alone}
+        if faults or recovery is not None or track_alone or detector or mitigation:
+            overrides["detector"] = {
+                "recovery": recovery or "shutdown", "track_alone": track_alone,
+                "implementation": detector, "mitigation": mitigation,
+            }
         config = scenario_config(SCENARIOS[scenario], **overrides)
     except ConfigError as error:
         raise typer.BadParameter(str(error)) from error

@@ -1,0 +1,44 @@
+"""Parts of one's own, named in a config by import path ("module:Class").
+
+A config that names a fault model, a detector or a mitigation by path, rather than holding
+the object, stays plain data: it hashes into the results' config digest, pickles to worker
+processes and Ray actors (each imports the path itself) and prints in results. A path into
+``__main__`` therefore works only where workers are forked from the process that defined it.
+"""
+
+from __future__ import annotations
+
+import importlib
+from functools import cache
+
+from swarm_env.errors import ConfigError
+
+DETECTOR: tuple[str, ...] = ("reset", "step")
+"""What a detector class must have (``diagnosis.Detector``; ``announced`` and ``announcer`` are set by
+``reset``)."""
+MITIGATION: tuple[str, ...] = ("assign", "act", "busy")
+"""What a mitigation class must have (``mitigation.Mitigation``)."""
+
+
+def is_path(name: str) -> bool:
+    """Whether ``name`` is an import path ("module:Class") rather than a built-in name."""
+    return ":" in name
+
+
+@cache
+def resolve(path: str, field: str, members: tuple[str, ...]) -> type:
+    """The class at ``path``, which must have each of ``members`` (refused as ``field`` otherwise)."""
+    module_name, _, name = path.partition(":")
+    try:
+        found: object = importlib.import_module(module_name)
+        for part in name.split("."):
+            found = getattr(found, part)
+    except (ImportError, AttributeError, ValueError) as error:
+        raise ConfigError(field, path, f"an importable 'module:Class' ({error})") from error
+    wanted = f"a class with {', '.join(members)}"
+    if not isinstance(found, type):
+        raise ConfigError(field, path, f"{wanted} (this is a {type(found).__name__})")
+    missing = [member for member in members if not hasattr(found, member)]
+    if missing:
+        raise ConfigError(field, path, f"{wanted} (this one has no {', '.join(missing)})")
+    return found
