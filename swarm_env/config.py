@@ -29,6 +29,27 @@ PUSHING_RECOVERIES: tuple[str, ...] = ("push", "tandem")
 CONFIRMATIONS: tuple[str, ...] = ("witness", "clearing", "relayed")
 
 
+ADDED_LATER = {"added_later": True}
+"""Metadata of a field added after runs were stored, whose default keeps what those runs did:
+:func:`settings` leaves it out while it holds its default, so the runs' config digests still match."""
+
+
+def settings(value: Any) -> Any:
+    """A config as plain data for hashing: ``dataclasses.asdict``, less the fields added later that hold
+    their defaults (:data:`ADDED_LATER`)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {
+            f.name: settings(getattr(value, f.name))
+            for f in dataclasses.fields(value)
+            if not f.metadata.get("added_later") or getattr(value, f.name) != f.default
+        }
+    if isinstance(value, list | tuple):
+        return type(value)(settings(item) for item in value)
+    if isinstance(value, dict):
+        return {key: settings(item) for key, item in value.items()}
+    return value
+
+
 def _check_path(name: str, value: object, members: tuple[str, ...]) -> None:
     if not isinstance(value, str) or not plugins.is_path(value):
         raise ConfigError(name, value, "None or a 'module:Class' import path")
@@ -298,8 +319,8 @@ class DetectorConfig:
     track_alone: bool = False
     jump_tolerance: float = 0.3
     jump_streak: int = 3
-    implementation: str | None = None
-    mitigation: str | None = None
+    implementation: str | None = field(default=None, metadata=ADDED_LATER)
+    mitigation: str | None = field(default=None, metadata=ADDED_LATER)
 
     def __post_init__(self) -> None:
         if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):

@@ -120,6 +120,23 @@ def test_a_resume_refuses_runs_made_under_other_defaults(tmp_path: Path, monkeyp
     assert "warning: 2 of them" in result.output
 
 
+def test_a_field_added_later_leaves_the_stored_digests_alone_until_it_is_set():
+    """Runs stored before ``detector.implementation`` and ``detector.mitigation`` existed still resume."""
+    import dataclasses
+    import hashlib
+    import json
+
+    from swarm_env.registry import scenario_config
+    from train.experiment import config_digest
+
+    config = scenario_config("Transport-v0", detector={"recovery": "push"})
+    before = dataclasses.asdict(config)
+    del before["detector"]["implementation"], before["detector"]["mitigation"]
+    assert config_digest(config) == hashlib.sha1(json.dumps(before, sort_keys=True).encode()).hexdigest()[:12]
+    plugged = scenario_config("Transport-v0", detector={"recovery": "push", "mitigation": "test_plugins:BackAway"})
+    assert config_digest(plugged) != config_digest(config)
+
+
 def test_a_resume_refuses_runs_stored_without_a_digest(tmp_path: Path):
     tiny = Experiment(name="old", scenario="Wander-v0", sizes=(2,), seeds=(0,), conditions={"c": {"max_time": 1}})
     store = run_experiment(tiny, tmp_path, workers=1, progress=False)

@@ -21,7 +21,6 @@ is for those.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import os
@@ -35,7 +34,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 from tqdm import tqdm
 
-from swarm_env.config import ScenarioConfig
+from swarm_env.config import ScenarioConfig, settings
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
 from train.episode import run_episode
@@ -68,7 +67,7 @@ class Task:
 
 def config_digest(config: ScenarioConfig) -> str:
     """A short hash of every setting of a resolved config, defaults included (the seed is not in it)."""
-    spec = json.dumps(dataclasses.asdict(config), sort_keys=True)
+    spec = json.dumps(settings(config), sort_keys=True)
     return hashlib.sha1(spec.encode()).hexdigest()[:12]
 
 
