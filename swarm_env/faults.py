@@ -26,13 +26,12 @@ radio      ``mute``: sends nothing (still receives), ``loss``: extra
 power      ``death``: the battery empties at once
 ========== ============================================================
 
-A spec may instead name a fault model of one's own by import path (``mode="mylab.faults:Slip"``,
-``swarm_env/fault_models.py``) on the GPS, compass, motors or IR. A spec without a ``mode`` gets its
-device's first one (for the GPS, the
-thesis's noise fault). Onsets are ``fixed`` (at ``onset_time``), ``uniform`` (in [0, onset_time])
-or ``exponential`` (mean ``onset_time``, an MTBF). A spec names its
-``robots`` or asks for ``count`` robots drawn at random from those no
-earlier spec took, so each robot has at most one fault. The ground truth
+A spec may instead name a fault model of one's own by import path
+(``mode="mylab.faults:Slip"``, ``swarm_env/fault_models.py``) on the GPS, compass, motors or IR.
+A spec without a ``mode`` gets its device's first one (for the GPS, the thesis's noise fault).
+Onsets are ``fixed`` (at ``onset_time``), ``uniform`` (in [0, onset_time]) or ``exponential``
+(mean ``onset_time``, an MTBF). A spec names its ``robots`` or asks for ``count`` robots drawn at
+random from those no earlier spec took, so each robot has at most one fault. The ground truth
 (robot, device, mode, onset) is kept here, apart from anything robots sense.
 """
 
