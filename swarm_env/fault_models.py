@@ -21,7 +21,7 @@ robot and the value (never a silent clamp).
 from __future__ import annotations
 
 from functools import cache
-from typing import ClassVar, Protocol, runtime_checkable
+from typing import ClassVar, Protocol
 
 import numpy as np
 
@@ -37,7 +37,6 @@ PLUGGABLE: dict[str, str] = {
 """The devices a fault model can act on, and what ``apply`` receives for each."""
 
 
-@runtime_checkable
 class FaultModel(Protocol):
     """A fault mode: how one device's readings or commands change on the robots it strikes.
 
