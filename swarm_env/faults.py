@@ -360,8 +360,8 @@ class FaultInjector:
         order, after the built-in modes), check what it left, and return the robots of each."""
         struck = []
         for (model_device, path), model in self._models.items():
-            rows = self._rows(model_device, path)
-            if model_device == device and len(rows):
+            rows = self._rows(model_device, path) if model_device == device else _NO_ROWS
+            if len(rows):
                 robots = self.robot[rows]
                 model.apply(values, robots, self.magnitude[rows], self.time - self.onset[rows], rng)
                 fault_models.check_output(path, device, values, robots)
