@@ -96,6 +96,10 @@ class Forager:
         to-target vectors, the aim error, the waypoint vector, whether at the point, the waypoint error):
         allocated once, since every act overwrites them."""
 
+    def wandering(self) -> np.ndarray:
+        """Which robots are in the wander slot (their wheels come from ``wander`` this step), (N,) bool."""
+        return self.state == WANDER
+
     def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
         k = self.k
         if compiled.ENABLED:

@@ -258,6 +258,10 @@ class PairTransporter:
 
     # -- one step -------------------------------------------------------------
 
+    def wandering(self) -> np.ndarray:
+        """Which robots are in the wander slot (their wheels come from ``wander`` this step), (N,) bool."""
+        return self.state == WANDER
+
     def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
         k = self.k
         self.time += k.dt

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -54,6 +55,20 @@ def _check_path(name: str, value: object, members: tuple[str, ...]) -> None:
     if not isinstance(value, str) or not plugins.is_path(value):
         raise ConfigError(name, value, "None or a 'module:Class' import path")
     plugins.resolve(value, name, members)
+
+
+def _check_policy(name: str, value: object) -> None:
+    """A behaviour slot's policy: a saved policy file, or a 'module:Class' with a ``__call__``."""
+    allowed = "None, a 'module:Class' import path, or the path of an existing .npz or .zip policy"
+    if not isinstance(value, str):
+        raise ConfigError(name, value, allowed)
+    if value.endswith(plugins.POLICY_FILES):
+        if not os.path.isfile(value):
+            raise ConfigError(name, value, f"{allowed} (no such file)")
+    elif plugins.is_path(value):
+        plugins.resolve(value, name, plugins.POLICY)
+    else:
+        raise ConfigError(name, value, allowed)
 
 
 def _check_positive(name: str, value: float) -> None:
@@ -419,6 +434,13 @@ class ScenarioConfig:
     ``starts`` is a layout of ``(x, y, heading)`` rows, of which the first
     ``n_robots`` are used; ``None`` places robots at random (from the env's
     seeded generator) without overlap.
+
+    ``wander`` fills the scripted controllers' wander slot: ``None`` for the
+    thesis's Braitenberg wander (A.4), the path of a policy saved by
+    ``swarm-env train wander`` (``.npz``, or SB3's ``.zip`` with the
+    ``[train]`` extra), or ``"module:Class"``, a class built as
+    ``Class(scenario_config)`` whose instances map observations (N, D) to
+    wheel commands (N, 2) (``agents.base.Policy``).
     """
 
     name: str = "wander"
@@ -438,6 +460,7 @@ class ScenarioConfig:
     observation: str = "box"
     faults: tuple[FaultSpec, ...] = ()
     detector: DetectorConfig | None = None
+    wander: str | None = field(default=None, metadata=ADDED_LATER)
 
     def __post_init__(self) -> None:
         if self.task not in TASK_NAMES:
@@ -459,6 +482,8 @@ class ScenarioConfig:
         check_faults(self.faults, self.n_robots)
         if self.detector is not None and not isinstance(self.detector, DetectorConfig):
             raise ConfigError("detector", self.detector, "None or a DetectorConfig")
+        if self.wander is not None:
+            _check_policy("wander", self.wander)
 
     def _check_fits(self) -> None:
         """Refuse swarms that cannot be placed: at most 40 % of the floor may be robot."""

@@ -18,6 +18,10 @@ DETECTOR: tuple[str, ...] = ("reset", "step")
 ``reset``)."""
 MITIGATION: tuple[str, ...] = ("assign", "act", "busy")
 """What a mitigation class must have (``mitigation.Mitigation``)."""
+POLICY: tuple[str, ...] = ("__call__",)
+"""What a behaviour-slot policy class must have (``agents.base.Policy``)."""
+POLICY_FILES: tuple[str, ...] = (".npz", ".zip")
+"""How a saved policy's file name ends (``agents.learned.load_policy``)."""
 
 
 def is_path(name: str) -> bool:

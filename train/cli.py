@@ -281,6 +281,72 @@ def _of_seeds(runs: pd.DataFrame, preset: Experiment) -> pd.DataFrame:
     return runs[runs["seed"].isin(preset.seeds)] if len(runs) else runs
 
 
+@app.command()
+def train(
+    slot: Annotated[str, typer.Argument(help="the behaviour slot to learn: wander")],
+    algo: Annotated[str, typer.Option(help="ppo or sac")] = "ppo",
+    steps: Annotated[int, typer.Option(help="total samples (robot steps) to train for")] = 1_000_000,
+    seed: Annotated[int, typer.Option()] = 0,
+    robots: Annotated[int, typer.Option(help="robots per arena")] = 10,
+    arenas: Annotated[int | None, typer.Option(help="arenas side by side (default: the slot's config)")] = None,
+    out: Annotated[Path, typer.Option(help="folder for checkpoints, TensorBoard logs and the model")] = Path(
+        "results/train/wander"),
+    checkpoint_every: Annotated[int, typer.Option(help="save a checkpoint every N samples")] = 100_000,
+    config: Annotated[Path | None, typer.Option(
+        help="a TOML file of hyperparameters (default: train/configs/SLOT.toml)")] = None,
+) -> None:
+    """Train an SB3 policy for a controller's behaviour slot (needs the [train] extra); a run killed part
+    way goes on from its newest checkpoint when started again with the same --out."""
+    from swarm_env.errors import ConfigError
+
+    try:
+        from train.training import TrainSpec
+        from train.training import train as run_training
+    except ImportError as error:
+        raise typer.BadParameter(f"training needs the [train] extra: pip install -e '.[train]' ({error})") from error
+    try:
+        spec = TrainSpec(slot, algo, steps, seed, robots, arenas, checkpoint_every)
+        card = run_training(spec, out, config=config)
+    except ConfigError as error:
+        raise typer.BadParameter(str(error)) from error
+    typer.echo(f"trained {card['timesteps']} steps in {card['train_wall_s']:.0f} s: {out / 'model.zip'}, "
+               f"{out / 'policy.npz'} (card: {out / 'card.json'})")
+
+
+@app.command()
+def evaluate(
+    seeds: Annotated[int, typer.Option(help="seeds 0 to N-1 for every condition and behaviour")] = 20,
+    wander: Annotated[Path | None, typer.Option(
+        help="the learned wander policy (.npz, or .zip with the [train] extra; default: the shipped model)")] = None,
+    out: Annotated[Path, typer.Option(help="folder for the Parquet results, the report, plots and GIFs")] = Path(
+        "results"),
+    backend: Annotated[str, typer.Option(help="local (worker processes) or ray")] = "local",
+    workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
+    tasks: Annotated[str, typer.Option(help="comma-separated: foraging, transport")] = "foraging,transport",
+    gifs: Annotated[bool, typer.Option(help="also write a GIF of each behaviour")] = True,
+) -> None:
+    """Run the thesis's controllers with scripted and with learned wander on the same seeds, and write a
+    report beside the thesis's numbers (medians, bootstrap CIs, Mann-Whitney tests, box plots)."""
+    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    from swarm_env.errors import ConfigError
+    from train import evaluate as evaluation
+
+    policy = wander or evaluation.SHIPPED_WANDER
+    chosen = tuple(t.strip() for t in tasks.split(",") if t.strip())
+    try:
+        runs = evaluation.run(policy, seeds, out, backend=backend, workers=workers, tasks=chosen)
+    except ConfigError as error:
+        raise typer.BadParameter(str(error)) from error
+    folder = out / "evaluate"
+    folder.mkdir(parents=True, exist_ok=True)
+    path = evaluation.report(policy, runs, folder)
+    typer.echo(path.read_text())
+    if gifs:
+        for gif in evaluation.gifs(policy, folder):
+            typer.echo(f"GIF: {gif}")
+    typer.echo(f"report: {path}")
+
+
 def main() -> None:
     app()
 

@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from agents.base import Command, Controller, Knowledge, ReportsStats
+from agents.base import Command, Controller, Knowledge, Policy, ReportsStats
 from agents.forager import Forager
+from agents.learned import wander_slot
 from agents.transporter import PairTransporter
 from agents.wander import BraitenbergWander
 from swarm_env.config import ScenarioConfig
@@ -28,28 +29,33 @@ from train.detection import events_json, robot_detection, run_detection
 
 
 class WanderController:
-    """Braitenberg wander as a full controller (no messages)."""
+    """The wander slot as a full controller (no messages): Braitenberg unless ``wander`` is given."""
+
+    def __init__(self, wander: Policy | None = None) -> None:
+        self.wander = wander
 
     def reset(self, knowledge: Knowledge, rng: np.random.Generator) -> None:
-        self.policy = BraitenbergWander(knowledge.layout.fields["ir"].slice)
+        self.policy = self.wander or BraitenbergWander(knowledge.layout.fields["ir"].slice)
         self.payload = np.zeros((knowledge.n_robots, knowledge.payload_size))
 
     def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
         return Command(wheels=self.policy(obs), payload=self.payload)
 
 
-CONTROLLERS: dict[str, Callable[[], Controller]] = {
+CONTROLLERS: dict[str, Callable[[Policy | None], Controller]] = {
     "wander": WanderController,
     "foraging": Forager,
     "transport": PairTransporter,
 }
 
 
-def controller_for(task: str) -> Controller:
-    """The thesis's scripted controller for a task."""
+def controller_for(task: str, wander: Policy | None = None) -> Controller:
+    """The thesis's scripted controller for a task, with ``wander`` in its wander slot (``None``: Braitenberg).
+
+    The wander task's controller is the slot alone."""
     if task not in CONTROLLERS:
         raise ConfigError("task", task, f"one of {sorted(CONTROLLERS)}")
-    return CONTROLLERS[task]()
+    return CONTROLLERS[task](wander)
 
 
 @dataclass
@@ -70,7 +76,7 @@ def run_episode(
 ) -> EpisodeResult:
     """Run one episode to completion or ``max_time``; ``frame_every > 0`` records rgb frames."""
     sim = Simulator(config)
-    controller = controller or controller_for(config.task)
+    controller = controller or controller_for(config.task, wander_slot(config))
     obs = sim.reset(seed)
     controller.reset(Knowledge.from_config(config), sim.rng)
     renderer = None

@@ -34,6 +34,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 from tqdm import tqdm
 
+from swarm_env import plugins
 from swarm_env.config import ScenarioConfig, settings
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
@@ -66,8 +67,12 @@ class Task:
 
 
 def config_digest(config: ScenarioConfig) -> str:
-    """A short hash of every setting of a resolved config, defaults included (the seed is not in it)."""
-    spec = json.dumps(settings(config), sort_keys=True)
+    """A short hash of every setting of a resolved config, defaults included (the seed is not in it), and of
+    the bytes of the policy file a slot names, so that a retrained model does not pass for the old one."""
+    values = settings(config)
+    if config.wander is not None and config.wander.endswith(plugins.POLICY_FILES):
+        values["wander_file"] = hashlib.sha1(Path(config.wander).read_bytes()).hexdigest()
+    spec = json.dumps(values, sort_keys=True)
     return hashlib.sha1(spec.encode()).hexdigest()[:12]
 
 

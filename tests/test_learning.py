@@ -1,0 +1,341 @@
+"""The learned wander slot: the parameter-sharing VecEnv, masked PPO and SAC, training, the shipped model,
+and the evaluation's numbers."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+from stable_baselines3.common.vec_env import VecCheckNan, VecMonitor
+from typer.testing import CliRunner
+
+from agents.learned import LearnedWander, MlpPolicy, load_policy, wander_features
+from agents.wander import braitenberg
+from swarm_env.errors import ConfigError
+from swarm_env.registry import scenario_config
+from train import evaluate
+from train.cli import app
+from train.episode import run_episode
+from train.masked import MaskedPPO, MaskedReplayBuffer, MaskedRolloutBuffer
+from train.training import TrainSpec, latest_checkpoint
+from train.vec_env import MASK_REASONS, WanderVecEnv
+
+SHIPPED = evaluate.SHIPPED_WANDER
+TINY = """
+[env]
+scenario = "Foraging-v0"
+arenas = 1
+[ppo]
+n_steps = 50
+batch_size = 100
+n_epochs = 1
+[sac]
+buffer_size = 5000
+learning_starts = 200
+batch_size = 64
+"""
+
+
+def _braitenberg_actions(features: np.ndarray) -> np.ndarray:
+    return braitenberg(features[:, :8])
+
+
+def _rollout(env: WanderVecEnv, steps: int, actions=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
+    obs = [env.reset()]
+    rewards, dones, infos = [], [], []
+    rng = np.random.default_rng(1)
+    for _ in range(steps):
+        action = actions(obs[-1]) if actions else rng.uniform(-1, 1, (env.num_envs, 2))
+        o, r, d, i = env.step(action)
+        obs.append(o)
+        rewards.append(r)
+        dones.append(d)
+        infos.append(i)
+    return np.array(obs), np.array(rewards), np.array(dones), infos
+
+
+def test_vec_env_same_seed_same_rollout_and_another_seed_differs():
+    first = _rollout(WanderVecEnv(arenas=2, seed=5), 120)
+    second = _rollout(WanderVecEnv(arenas=2, seed=5), 120)
+    other = _rollout(WanderVecEnv(arenas=2, seed=6), 120)
+    for a, b in zip(first[:3], second[:3], strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(first[0], other[0])
+
+
+def test_sb3_seed_resets_the_arenas_seeds():
+    env = WanderVecEnv(arenas=2, seed=0)
+    env.seed(9)
+    seeded = env.reset()
+    np.testing.assert_array_equal(seeded, WanderVecEnv(arenas=2, seed=9).reset())
+
+
+def test_braitenberg_through_the_open_slot_is_the_scripted_run():
+    """The slot's plumbing changes nothing: Braitenberg actions through the VecEnv give the scripted run."""
+    env = WanderVecEnv(arenas=1, seed=3)
+    seed = env._run_seed(0)
+    obs = env.reset()
+    steps = 0
+    while env._runs[0] == 1:
+        obs, _, _, _ = env.step(_braitenberg_actions(obs))
+        steps += 1
+    scripted = run_episode(scenario_config("Foraging-v0"), seed)
+    assert steps == scripted.run["steps"]
+
+
+def test_masked_robots_ignore_their_actions_and_say_why():
+    """Actions given to robots outside the slot change nothing; their infos say so and why."""
+    overrides = {"radio": {"range": 2.2}, "detector": {"recovery": "shutdown"},
+                 "faults": [{"device": "motors", "mode": "both_stuck", "count": 2, "onset": "fixed",
+                             "onset_time": 1.0}]}
+    steps = 300
+    base = WanderVecEnv(arenas=1, seed=2, **overrides)
+    obs = base.reset()
+    plain, noisy = [], []
+    other = WanderVecEnv(arenas=1, seed=2, **overrides)
+    other_obs = other.reset()
+    rng = np.random.default_rng(0)
+    reasons = set()
+    for _ in range(steps):
+        action = _braitenberg_actions(obs)
+        acting = base._acting[0].copy()
+        scrambled = action.copy()
+        scrambled[~acting] = rng.uniform(-1, 1, (int((~acting).sum()), 2))
+        obs, r, _, infos = base.step(action)
+        other_obs, _r2, _, _ = other.step(scrambled)
+        plain.append(obs)
+        noisy.append(other_obs)
+        for info, acted in zip(infos, acting, strict=True):
+            assert info["acted"] == bool(acted)
+            assert (info["masked"] is None) == bool(acted)
+            if not acted:
+                reasons.add(info["masked"])
+                assert info["masked"] in MASK_REASONS
+        assert np.all(r[~acting] == 0.0)
+    np.testing.assert_array_equal(np.array(plain), np.array(noisy))
+    assert {"task", "stopped"} <= reasons
+
+
+def test_robot_leaving_the_slot_ends_its_episode_with_found():
+    _obs, rewards, dones, infos = _rollout(WanderVecEnv(arenas=1, seed=4), 400, _braitenberg_actions)
+    found = [(t, i) for t, step in enumerate(infos) for i, info in enumerate(step) if info["found"]]
+    assert found, "no robot found an object in 400 steps"
+    for t, i in found:
+        assert dones[t, i]
+        assert rewards[t, i] >= 1.0 - 0.02
+        assert "episode" in infos[t][i] and infos[t][i]["terminal_observation"].shape == (18,)
+
+
+def test_vec_env_refuses_bad_input():
+    env = WanderVecEnv(arenas=1)
+    env.reset()
+    with pytest.raises(ConfigError, match=r"actions\.shape"):
+        env.step(np.zeros((3, 2)))
+    with pytest.raises(ConfigError, match="actions"):
+        env.step(np.full((env.num_envs, 2), 2.0))
+    with pytest.raises(ConfigError, match="arenas"):
+        WanderVecEnv(arenas=0)
+    with pytest.raises(ConfigError, match="scenario"):
+        WanderVecEnv("Wander-v0")
+
+
+def test_masked_rollout_buffer_yields_only_acted_samples():
+    from gymnasium import spaces
+
+    buffer = MaskedRolloutBuffer(4, spaces.Box(-1, 1, (1,)), spaces.Box(-1, 1, (2,)), n_envs=3)
+    import torch
+
+    acted = np.array([[1, 0, 1], [0, 0, 1], [1, 1, 0], [0, 1, 0]], dtype=bool)
+    for step in range(4):
+        buffer.pending = acted[step]
+        obs = np.full((3, 1), 10 * step, dtype=np.float32) + np.arange(3, dtype=np.float32)[:, None]
+        buffer.add(obs, np.zeros((3, 2)), np.zeros(3), np.zeros(3), torch.zeros(3), torch.zeros(3))
+    buffer.compute_returns_and_advantage(torch.zeros(3), np.zeros(3))
+    seen = np.concatenate([batch.observations.numpy().ravel() for batch in buffer.get(2)])
+    expected = [10 * step + env for step in range(4) for env in range(3) if acted[step, env]]
+    assert sorted(seen.tolist()) == sorted(expected)
+
+
+def test_vec_env_passes_sb3_wrappers_and_a_short_learn():
+    env = VecCheckNan(VecMonitor(WanderVecEnv(arenas=1, seed=0)), raise_exception=True)
+    model = MaskedPPO("MlpPolicy", env, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=640)
+    assert model.num_timesteps >= 640
+    assert model.rollout_buffer.acted.any() and not model.rollout_buffer.acted.all()
+
+
+def test_masked_sac_learns_from_acted_transitions_only():
+    from stable_baselines3 import SAC
+
+    env = VecMonitor(WanderVecEnv(arenas=1, seed=0))
+    model = SAC("MlpPolicy", env, buffer_size=2000, learning_starts=100, batch_size=32, seed=0, device="cpu",
+                replay_buffer_class=MaskedReplayBuffer)
+    model.learn(total_timesteps=600)
+    buffer = model.replay_buffer
+    stored = buffer.pos if not buffer.full else buffer.buffer_size
+    assert buffer.acted[:stored].any() and not buffer.acted[:stored].all()
+
+
+def test_same_seed_same_training():
+    def trained() -> np.ndarray:
+        env = WanderVecEnv(arenas=1, seed=1)
+        model = MaskedPPO("MlpPolicy", env, n_steps=20, batch_size=50, n_epochs=1, seed=1, device="cpu")
+        model.learn(total_timesteps=400)
+        return model.policy.action_net.weight.detach().numpy().copy()
+
+    np.testing.assert_array_equal(trained(), trained())
+
+
+def test_train_command_end_to_end_and_resume(tmp_path):
+    config = tmp_path / "tiny.toml"
+    config.write_text(TINY)
+    out = tmp_path / "run"
+    args = ["train", "wander", "--steps", "2000", "--seed", "3", "--robots", "6", "--out", str(out),
+            "--checkpoint-every", "1000", "--config", str(config)]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    for name in ("model.zip", "policy.npz", "card.json"):
+        assert (out / name).is_file()
+    assert any((out / "tb").rglob("events.out.tfevents.*"))
+    card = json.loads((out / "card.json").read_text())
+    assert card["timesteps"] >= 2000 and card["seed"] == 3 and card["robots"] == 6
+    assert latest_checkpoint(out / "checkpoints").name == "model_1992_steps.zip"  # every 166 steps of 6 robots
+    more = CliRunner().invoke(app, [*args[:3], "4000", *args[4:]])
+    assert more.exit_code == 0, more.output
+    resumed = json.loads((out / "card.json").read_text())
+    assert resumed["timesteps"] >= 4000
+    assert resumed["train_wall_s"] > card["train_wall_s"]
+    policy = load_policy(out / "policy.npz")
+    assert policy.n_inputs == 18
+
+
+def test_train_refuses_bad_options(tmp_path):
+    with pytest.raises(ConfigError, match="algo"):
+        TrainSpec("wander", algo="dqn")
+    with pytest.raises(ConfigError, match="slot"):
+        TrainSpec("dance")
+    result = CliRunner().invoke(app, ["train", "wander", "--steps", "0", "--out", str(tmp_path)])
+    assert result.exit_code != 0 and "steps" in result.output
+
+
+def test_shipped_model_acts_deterministically_and_matches_its_zip():
+    policy = load_policy(SHIPPED)
+    features = np.random.default_rng(0).uniform(-1, 1, (50, policy.n_inputs)).astype(np.float32)
+    first = policy(features)
+    np.testing.assert_array_equal(first, policy(features))
+    np.testing.assert_array_equal(first, load_policy(SHIPPED).__call__(features))
+    assert first.shape == (50, 2) and np.abs(first).max() <= 1.0
+    zipped = load_policy(SHIPPED.with_suffix(".zip"))
+    np.testing.assert_allclose(zipped(features), first, atol=1e-6)
+    for path in (SHIPPED, SHIPPED.with_suffix(".zip")):
+        assert path.stat().st_size <= 500_000
+
+
+def test_shipped_model_in_the_wander_slot_is_reproducible():
+    config = scenario_config("Foraging-v0", wander=str(SHIPPED), max_time=20.0)
+    a, b = run_episode(config, 4), run_episode(config, 4)
+    assert a.run["distance_per_robot_m"] == b.run["distance_per_robot_m"]
+    assert a.run["distance_per_robot_m"] != run_episode(config.with_overrides(wander=None), 4).run[
+        "distance_per_robot_m"]
+
+
+class Forward:
+    """A wander slot of one's own, named by path: every robot drives straight at 0.3."""
+
+    def __init__(self, config) -> None:
+        self.n_robots = config.n_robots
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return np.full((len(obs), 2), 0.3, dtype=obs.dtype)
+
+
+def test_wander_slot_names_a_policy_by_file_or_class(tmp_path):
+    with pytest.raises(ConfigError, match="wander"):
+        scenario_config("Foraging-v0", wander=str(tmp_path / "missing.npz"))
+    with pytest.raises(ConfigError, match="wander"):
+        scenario_config("Foraging-v0", wander="braitenberg")
+    with pytest.raises(ConfigError, match="wander"):
+        scenario_config("Foraging-v0", wander=f"{__name__}:Nowhere")
+    config = scenario_config("Wander-v0", wander=f"{__name__}:Forward", max_time=5.0, n_robots=1,
+                             starts=((0.75, 0.75, 0.0),))
+    result = run_episode(config, 0)
+    assert result.run["distance_per_robot_m"] == pytest.approx(0.3 * 0.13 * 5.0, rel=0.1)
+    policy = MlpPolicy((np.zeros((2, 18), np.float32),), (np.full(2, 0.5, np.float32),), (), False)
+    slot = LearnedWander(policy, config_layout(), 1.5)
+    np.testing.assert_array_equal(slot(np.zeros((3, 31), np.float32)), np.full((3, 2), 0.5, np.float32))
+
+
+def config_layout():
+    from swarm_env.observation import ObservationLayout
+
+    return ObservationLayout(scenario_config("Foraging-v0"))
+
+
+def test_wander_features_scale_the_gps_to_the_arena():
+    layout = config_layout()
+    obs = np.zeros((2, layout.size), dtype=np.float32)
+    obs[:, layout.slices["gps"]] = [[0.0, 1.5], [0.75, 0.75]]
+    obs[:, layout.slices["ir"]] = 0.25
+    features = wander_features(obs, layout, 1.5)
+    np.testing.assert_allclose(features[:, 11:13], [[-1.0, 1.0], [0.0, 0.0]])
+    np.testing.assert_array_equal(features[:, :8], 0.25)
+
+
+def test_evaluation_numbers_come_from_its_runs():
+    """The comparison table's medians, ratio and effect size are those of the runs handed to it."""
+    times = {"scripted-no_faults": [50.0, 60.0, 70.0], "learned-no_faults": [40.0, 45.0, 80.0]}
+    rows = [{"condition": c, "time_s": t, "distance_per_robot_m": t / 10, "energy_per_robot_j": t * 2,
+             "completed": True} for c, ts in times.items() for t in ts]
+    table = evaluate.compare("foraging", pd.DataFrame(rows))
+    time_row = table[(table["condition"] == "no_faults") & (table["metric"] == "task time, s")].iloc[0]
+    assert time_row["scripted median"] == 60.0 and time_row["learned median"] == 45.0
+    assert time_row["learned / scripted"] == 0.75
+    assert time_row["Cliff's delta"] == pytest.approx((3 - 6) / 9, abs=1e-3)
+    assert time_row["thesis mean"] == 55.01
+    assert evaluate.speedups("foraging", pd.DataFrame(rows)) == {"no_faults": pytest.approx(0.25)}
+
+
+def test_evaluate_command_on_one_seed(tmp_path):
+    result = CliRunner().invoke(app, ["evaluate", "--seeds", "1", "--tasks", "foraging", "--out", str(tmp_path),
+                                      "--no-gifs", "--workers", "1"])
+    assert result.exit_code == 0, result.output
+    runs = pd.concat([pd.read_parquet(p) for p in (tmp_path / "evaluate_foraging" / "runs").glob("*.parquet")])
+    assert len(runs) == 4
+    scripted = runs.loc[runs["condition"] == "scripted-no_faults", "time_s"].iloc[0]
+    report = (tmp_path / "evaluate" / "evaluate.md").read_text()
+    assert f"| no_faults | task time, s | {round(scripted, 2)} |" in report
+    assert (tmp_path / "evaluate" / "foraging_times.png").stat().st_size > 0
+
+
+def test_policy_paths_must_exist_for_evaluation(tmp_path):
+    with pytest.raises(ConfigError, match="wander"):
+        evaluate.experiments(Path(tmp_path / "none.npz"), 2)
+
+
+def test_a_saved_policy_runs_without_torch():
+    """``swarm_env``, the slot and the shipped ``.npz`` need no torch (the [train] extra is optional)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import importlib.abc, sys\n"
+        "class Block(importlib.abc.MetaPathFinder):\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        "        if name.split('.')[0] in ('torch', 'stable_baselines3'):\n"
+        "            raise ImportError(name)\n"
+        "sys.meta_path.insert(0, Block())\n"
+        "import swarm_env, train.evaluate\n"
+        "from swarm_env.registry import scenario_config\n"
+        "from train.episode import run_episode\n"
+        f"config = scenario_config('Foraging-v0', wander={str(SHIPPED)!r}, max_time=2.0)\n"
+        "print(run_episode(config, 0).run['steps'], 'torch' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["32", "False"]

@@ -1,0 +1,233 @@
+"""``swarm-env evaluate``: scripted against learned behaviour, on the same seeds, beside the thesis.
+
+Two experiments run through the experiment runner (worker processes or
+Ray, Parquet written as runs finish, resumable), each with the thesis's
+scripted wander and the learned one on the same seeds:
+
+* ``evaluate_foraging``: 10 foragers, healthy (Table 4.1) and with 3 GPS
+  faults from t = 0, detected and shut down (Table 5.2);
+* ``evaluate_transport``: 12 pair transporters, healthy (Table 6.1) and
+  with 4 GPS faults at uniform times in [0, 1174 s], pushed aside
+  (Table 7.3).
+
+For each condition and metric (task time, distance and energy per robot,
+completion) the report gives both sides' medians with bootstrap 95 %
+confidence intervals, the thesis's mean, the ratio of the medians, the
+two-sided Mann-Whitney p and Cliff's delta (the probability that a learned
+run is higher minus that it is lower). Box plots and one GIF of each
+behaviour go beside it. Every number comes from the runs on disk.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy.stats import mannwhitneyu
+
+from swarm_env.errors import ConfigError
+from train.experiment import Experiment, ResultStore, run_experiment
+from train.presets import ARENA_RADIO, FAULT_FREE_TRANSPORT_S
+from train.report import markdown, thesis_summary
+
+MODELS = Path(__file__).parent / "models"
+SHIPPED_WANDER = MODELS / "wander_ppo.npz"
+METRICS = {
+    "time_s": "task time, s",
+    "distance_per_robot_m": "distance per robot, m",
+    "energy_per_robot_j": "energy per robot, J",
+}
+THESIS_COLUMNS = {"time_s": "sim_time_s", "distance_per_robot_m": "distance_m", "energy_per_robot_j": "energy_j"}
+BEHAVIOURS = ("scripted", "learned")
+BOOTSTRAP = 2000
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One evaluated condition: its overrides, and the thesis table and condition it stands beside."""
+
+    name: str
+    overrides: dict[str, Any]
+    table: str
+    thesis_condition: str
+    faulty: int
+
+
+FORAGING = (
+    Condition("no_faults", {}, "4.1", "no_faults", 0),
+    Condition("gps3_shut_down", {"radio": ARENA_RADIO, "faults": [
+        {"device": "gps", "mode": "noise", "count": 3, "onset": "fixed", "onset_time": 0.0}],
+        "detector": {"recovery": "shutdown"}}, "5.2", "shut_down", 3),
+)
+TRANSPORT = (
+    Condition("no_faults", {"max_time": 7200.0}, "6.1", "no_faults", 0),
+    Condition("gps4_pushed_aside", {"max_time": 7200.0, "faults": [
+        {"device": "gps", "mode": "noise", "count": 4, "onset": "uniform", "onset_time": FAULT_FREE_TRANSPORT_S}],
+        "detector": {"recovery": "push"}}, "7.3", "pushed_aside", 4),
+)
+TASKS = {"foraging": ("Foraging-v0", 10, FORAGING), "transport": ("Transport-v0", 12, TRANSPORT)}
+
+
+def file_digest(path: Path) -> str:
+    """A short hash of a policy file, so that results name the exact model that made them."""
+    return hashlib.sha1(Path(path).read_bytes()).hexdigest()[:12]
+
+
+def experiments(wander: Path, seeds: int, tasks: tuple[str, ...] = tuple(TASKS)) -> list[Experiment]:
+    """The evaluation's experiments: each task's conditions, once scripted and once with ``wander``."""
+    if not Path(wander).is_file():
+        raise ConfigError("wander", str(wander), "an existing .npz or .zip policy (swarm-env train wander)")
+    if not (isinstance(seeds, int) and seeds >= 1):
+        raise ConfigError("seeds", seeds, "an integer >= 1")
+    for task in tasks:
+        if task not in TASKS:
+            raise ConfigError("tasks", task, f"among {tuple(TASKS)}")
+    policy = str(Path(wander).resolve())
+    found = []
+    for task in tasks:
+        scenario, robots, conditions = TASKS[task]
+        variants = {}
+        for condition in conditions:
+            variants[f"scripted-{condition.name}"] = condition.overrides
+            variants[f"learned-{condition.name}"] = {**condition.overrides, "wander": policy}
+        found.append(Experiment(f"evaluate_{task}", scenario, (robots,), tuple(range(seeds)), variants))
+    return found
+
+
+def run(
+    wander: Path, seeds: int, out: Path, backend: str = "local", workers: int | None = None,
+    tasks: tuple[str, ...] = tuple(TASKS),
+) -> dict[str, pd.DataFrame]:
+    """Run (or resume) the evaluation under ``out``; returns each task's runs on disk."""
+    runs = {}
+    for task, experiment in zip(tasks, experiments(wander, seeds, tasks), strict=True):
+        store = run_experiment(experiment, out, backend=backend, workers=workers)
+        runs[task] = store.runs()
+    return runs
+
+
+def bootstrap_ci(values: np.ndarray, rng: np.random.Generator, level: float = 0.95) -> tuple[float, float]:
+    """The percentile bootstrap interval of the median."""
+    values = np.asarray(values, dtype=float)
+    medians = np.median(rng.choice(values, size=(BOOTSTRAP, len(values)), replace=True), axis=1)
+    tail = (1.0 - level) / 2.0
+    low, high = np.quantile(medians, [tail, 1.0 - tail])
+    return float(low), float(high)
+
+
+def cliffs_delta(learned: np.ndarray, scripted: np.ndarray) -> float:
+    """P(learned > scripted) - P(learned < scripted) over all pairs of runs."""
+    diff = np.subtract.outer(np.asarray(learned, dtype=float), np.asarray(scripted, dtype=float))
+    return float((np.sign(diff)).mean())
+
+
+def compare(task: str, runs: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
+    """One row per condition and metric: scripted and learned side by side, with the thesis's mean."""
+    _, robots, conditions = TASKS[task]
+    thesis = thesis_summary()
+    rng = np.random.default_rng(seed)
+    rows = []
+    for condition in conditions:
+        sides = {b: runs[runs["condition"] == f"{b}-{condition.name}"] for b in BEHAVIOURS}
+        if any(not len(side) for side in sides.values()):
+            continue
+        reference = thesis[(thesis["table"] == condition.table) & (thesis["condition"] == condition.thesis_condition)
+                           & (thesis["robots"] == robots) & (thesis["scope"] == "per_robot")]
+        for metric, label in METRICS.items():
+            scripted = sides["scripted"][metric].to_numpy(dtype=float)
+            learned = sides["learned"][metric].to_numpy(dtype=float)
+            row: dict[str, Any] = {"condition": condition.name, "metric": label}
+            for name, values in (("scripted", scripted), ("learned", learned)):
+                low, high = bootstrap_ci(values, rng)
+                row[f"{name} median"] = round(float(np.median(values)), 2)
+                row[f"{name} 95% CI"] = f"{low:.1f}-{high:.1f}"
+            row["thesis mean"] = float(reference[THESIS_COLUMNS[metric]].iloc[0]) if len(reference) else np.nan
+            row["learned / scripted"] = round(float(np.median(learned) / np.median(scripted)), 3)
+            row["Mann-Whitney p"] = float(f"{mannwhitneyu(learned, scripted, alternative='two-sided').pvalue:.3g}")
+            row["Cliff's delta"] = round(cliffs_delta(learned, scripted), 3)
+            row["runs"] = f"{len(learned)} + {len(scripted)}"
+            rows.append(row)
+        completed = {b: f"{int(s['completed'].sum())}/{len(s)}" for b, s in sides.items()}
+        rows.append({"condition": condition.name, "metric": "completed", "scripted median": completed["scripted"],
+                     "learned median": completed["learned"]})
+    frame = pd.DataFrame(rows)
+    return frame.astype(object).where(frame.notna(), "")
+
+
+def speedups(task: str, runs: pd.DataFrame) -> dict[str, float]:
+    """Each condition's time saved by the learned behaviour: 1 - learned median / scripted median."""
+    saved = {}
+    for condition in TASKS[task][2]:
+        times = {b: runs.loc[runs["condition"] == f"{b}-{condition.name}", "time_s"] for b in BEHAVIOURS}
+        if all(len(t) for t in times.values()):
+            saved[condition.name] = float(1.0 - times["learned"].median() / times["scripted"].median())
+    return saved
+
+
+def box_plots(task: str, runs: pd.DataFrame, path: Path) -> None:
+    """Completion times, scripted beside learned for each condition, with the thesis's mean."""
+    from train.plots import Group, draw
+
+    _, robots, conditions = TASKS[task]
+    thesis = thesis_summary()
+    groups = []
+    for condition in conditions:
+        reference = thesis[(thesis["table"] == condition.table) & (thesis["condition"] == condition.thesis_condition)
+                           & (thesis["robots"] == robots) & (thesis["scope"] == "per_robot")]
+        mean = float(reference["sim_time_s"].iloc[0]) if len(reference) else np.nan
+        for behaviour in BEHAVIOURS:
+            side = runs[runs["condition"] == f"{behaviour}-{condition.name}"]
+            if len(side):
+                groups.append(Group(f"{condition.name.replace('_', ' ')}\n{behaviour}",
+                                    side["time_s"].to_numpy(dtype=float), int((~side["completed"]).sum()), mean))
+    draw(groups, f"{task}, {robots} robots: scripted against learned wander", "condition", path)
+
+
+def gifs(wander: Path, out: Path, seed: int = 0) -> list[Path]:
+    """One GIF of each behaviour: 10 healthy foragers, scripted and learned wander, seed ``seed``."""
+    import imageio.v3 as iio
+
+    from swarm_env.registry import scenario_config
+    from train.episode import run_episode
+
+    written = []
+    every = 8
+    for behaviour, policy in (("scripted", None), ("learned", str(Path(wander).resolve()))):
+        config = scenario_config("Foraging-v0", n_robots=10, wander=policy)
+        result = run_episode(config, seed, frame_every=every)
+        path = out / f"foraging_{behaviour}.gif"
+        iio.imwrite(path, result.frames, duration=int(1000 * every * config.dt / 4), loop=0)
+        written.append(path)
+    return written
+
+
+def report(wander: Path, runs: dict[str, pd.DataFrame], out: Path, plots: bool = True) -> Path:
+    """Write ``out/evaluate.md`` (and the box plots), from the runs on disk; returns the report's path."""
+    lines = [
+        "# Scripted against learned wander",
+        "",
+        f"Policy: `{wander}` (sha1 {file_digest(wander)}). Medians with bootstrap 95 % CIs; Mann-Whitney p "
+        "two-sided; Cliff's delta < 0: learned lower. Thesis: its mean over ten runs.",
+    ]
+    for task, frame in runs.items():
+        _, robots, _ = TASKS[task]
+        lines += ["", f"## {task.capitalize()}, {robots} robots", "", markdown(compare(task, frame))]
+        saved = speedups(task, frame)
+        lines += ["", "Task time saved by the learned wander (1 - learned median / scripted median): "
+                  + ", ".join(f"{name} {value:+.1%}" for name, value in saved.items()) + "."]
+        if plots:
+            path = out / f"{task}_times.png"
+            box_plots(task, frame, path)
+            lines += ["", f"![{task} times]({path.name})"]
+    path = out / "evaluate.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def stored(out: Path, tasks: tuple[str, ...] = tuple(TASKS)) -> dict[str, pd.DataFrame]:
+    """Each task's evaluation runs under ``out``."""
+    return {task: ResultStore(out / f"evaluate_{task}").runs() for task in tasks}

@@ -1,0 +1,234 @@
+"""A parameter-sharing SB3 VecEnv over the wander slot of the thesis's controllers.
+
+Every robot of ``arenas`` independent arenas is one sub-env, and one policy
+drives them all: sub-env ``a * n_robots + i`` is robot ``i`` of arena ``a``.
+Each arena runs the scenario's scripted controller (the forager or the pair
+transporter, thesis 3.2.2 and 6.2) with its wander slot left open: a robot
+the state machine has in its wander state takes its wheels from the
+policy's action, and every other robot does what the thesis's controller
+(or the mitigation slot, or a shutdown) makes it do.
+
+Masking: a robot outside the slot neither acts (its action is ignored) nor
+learns (its step has ``infos[i]["acted"] = False``, which
+:mod:`train.masked` leaves out of every update). ``infos[i]["masked"]``
+says why: ``"task"`` (the state machine has it), ``"mitigating"`` (the
+mitigation slot drives it) or ``"stopped"`` (shut down, halted as a relay
+or flat).
+
+Episodes: a robot's time in the slot is one episode, so ``dones[i]`` is
+set on the step it leaves the slot (``infos[i]["found"]`` when the task
+took it over, the search's success). When an arena's run ends (its task
+done, or ``max_time``: then ``TimeLimit.truncated``), its robots are done
+and the arena starts its next run. The reward is :mod:`train.rewards`.
+
+Seeding: arena ``a`` of a VecEnv seeded with ``s`` (``seed=`` or SB3's
+``env.seed``) starts its runs from seeds drawn by
+``SeedSequence([s, a, run])``; the simulators' generators make the rest,
+so the same seed and actions give the same rollouts, bit for bit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
+
+from agents.base import Command, Controller, Knowledge
+from agents.learned import wander_bounds, wander_features
+from swarm_env.config import PUSHING_RECOVERIES, ScenarioConfig
+from swarm_env.errors import ConfigError
+from swarm_env.registry import scenario_config
+from swarm_env.simulator import Simulator
+from train.episode import controller_for
+from train.rewards import WanderCoverage, WanderReward
+
+MASK_REASONS = ("task", "mitigating", "stopped")
+
+
+class _OpenSlot:
+    """The wander slot left to the VecEnv: zero wheels, which it overwrites with the policy's action (in the
+    observations' float type, as Braitenberg's, so the state machine's commands round as in a scripted run)."""
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return np.zeros((len(obs), 2), dtype=obs.dtype)
+
+
+class WanderVecEnv(VecEnv):
+    """Every robot of ``arenas`` copies of a scenario as one sub-env of the wander slot's policy.
+
+    ``scenario`` is a registered id (``Foraging-v0`` or ``Transport-v0``),
+    ``overrides`` any config override (``n_robots=10``, faults...).
+    """
+
+    render_mode = None
+
+    def __init__(
+        self,
+        scenario: str = "Foraging-v0",
+        arenas: int = 1,
+        seed: int = 0,
+        reward: WanderReward | None = None,
+        **overrides: Any,
+    ) -> None:
+        if not (isinstance(arenas, int) and arenas >= 1):
+            raise ConfigError("arenas", arenas, "an integer >= 1")
+        if not (isinstance(seed, int) and seed >= 0):
+            raise ConfigError("seed", seed, "an integer >= 0")
+        self.config: ScenarioConfig = scenario_config(scenario, **overrides)
+        if self.config.task == "wander":
+            raise ConfigError("scenario", scenario, "a task scenario (Foraging-v0 or Transport-v0): wander is all slot")
+        self.n_robots = self.config.n_robots
+        self.arenas = arenas
+        self.reward = reward or WanderReward()
+        self.sims = [Simulator(self.config) for _ in range(arenas)]
+        self.controllers: list[Controller] = [controller_for(self.config.task, _OpenSlot()) for _ in range(arenas)]
+        self.coverage = [WanderCoverage(self.reward, self.n_robots, self.config.arena_size) for _ in range(arenas)]
+        self._knowledge = Knowledge.from_config(self.config)
+        low, high = wander_bounds(self._knowledge.layout)
+        super().__init__(
+            arenas * self.n_robots,
+            spaces.Box(low, high, dtype=np.float32),
+            spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32),
+        )
+        self._base_seed = seed
+        self._runs = np.zeros(arenas, dtype=np.int64)
+        self._commands: list[Command] = [Command(np.zeros((self.n_robots, 2)), np.zeros(0))] * arenas
+        self._acting = np.zeros((arenas, self.n_robots), dtype=bool)
+        self._reason = np.full((arenas, self.n_robots), None, dtype=object)
+        self._features = np.zeros((arenas, self.n_robots, low.size), dtype=np.float32)
+        self._return = np.zeros(self.num_envs)
+        self._length = np.zeros(self.num_envs, dtype=np.int64)
+        self._actions = np.zeros((self.num_envs, 2))
+
+    # -- episodes ---------------------------------------------------------
+
+    def _run_seed(self, arena: int) -> int:
+        sequence = np.random.SeedSequence([self._base_seed, arena, int(self._runs[arena])])
+        return int(sequence.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+
+    def _start(self, arena: int) -> None:
+        """Start the arena's next run and plan its first step."""
+        sim = self.sims[arena]
+        obs = sim.reset(self._run_seed(arena))
+        self._runs[arena] += 1
+        self.controllers[arena].reset(self._knowledge, sim.rng)
+        self._acting[arena] = False
+        self._plan(arena, obs)
+
+    def _plan(self, arena: int, obs: np.ndarray) -> None:
+        """Run the controller on this step's observations: its commands for the next step, and who of the
+        robots the policy drives then (robots entering the slot start a new coverage memory)."""
+        sim, controller = self.sims[arena], self.controllers[arena]
+        self._commands[arena] = controller.act(obs, sim.radio.inbox)
+        moving = sim.powered & ~sim.halted
+        mitigating = np.zeros(self.n_robots, dtype=bool)
+        if self.config.detector is not None and sim.recovery in PUSHING_RECOVERIES:
+            mitigating[sim.mitigation.busy()] = True
+        acting = controller.wandering() & moving & ~mitigating
+        entering = acting & ~self._acting[arena]
+        if entering.any():
+            self.coverage[arena].enter(entering, sim.world.robot_pos)
+        self._acting[arena] = acting
+        reason = self._reason[arena]
+        reason[:] = None
+        reason[~acting] = MASK_REASONS[0]
+        reason[mitigating] = MASK_REASONS[1]
+        reason[~moving] = MASK_REASONS[2]
+        self._features[arena] = wander_features(obs, self._knowledge.layout, self.config.arena_size)
+
+    # -- VecEnv -----------------------------------------------------------
+
+    def reset(self) -> VecEnvObs:
+        if self._seeds[0] is not None:
+            self._base_seed = int(self._seeds[0])
+            self._runs[:] = 0
+        for arena in range(self.arenas):
+            self._start(arena)
+        self._reset_seeds()
+        self._return[:] = 0.0
+        self._length[:] = 0
+        return self._features.reshape(self.num_envs, -1).copy()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        actions = np.asarray(actions, dtype=float)
+        if actions.shape != (self.num_envs, 2):
+            raise ConfigError("actions.shape", actions.shape, f"({self.num_envs}, 2): one action per sub-env")
+        if not np.isfinite(actions).all() or np.abs(actions).max(initial=0.0) > 1.0:
+            raise ConfigError("actions", actions[~np.isfinite(actions) | (np.abs(actions) > 1.0)][:3],
+                              "wheel commands in [-1, 1]")
+        self._actions = actions
+
+    def step_wait(self) -> VecEnvStepReturn:
+        n = self.n_robots
+        rewards = np.zeros(self.num_envs, dtype=np.float32)
+        dones = np.zeros(self.num_envs, dtype=bool)
+        infos: list[dict[str, Any]] = []
+        for arena in range(self.arenas):
+            rows = slice(arena * n, (arena + 1) * n)
+            r, d, i = self._step_arena(arena, self._actions[rows])
+            rewards[rows], dones[rows] = r, d
+            infos.extend(i)
+        return self._features.reshape(self.num_envs, -1).copy(), rewards, dones, infos
+
+    def _step_arena(self, arena: int, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        sim, controller = self.sims[arena], self.controllers[arena]
+        acted = self._acting[arena].copy()
+        reasons = self._reason[arena].copy()
+        command = self._commands[arena]
+        wheels = command.wheels
+        wheels[acted] = actions[acted]
+        obs, _, _, truncated = sim.step(wheels, command.payload)
+        over = bool(sim.task.completed or truncated.all() or not (sim.powered & ~sim.halted).any())
+        timed_out = bool(truncated.all() and not sim.task.completed)
+        if over:
+            found = np.zeros(self.n_robots, dtype=bool)
+            features = wander_features(obs, self._knowledge.layout, self.config.arena_size)
+        else:
+            self._plan(arena, obs)
+            found = acted & ~controller.wandering() & sim.powered & ~sim.halted
+        reward = self.coverage[arena].step(acted, found, sim.world.robot_pos, sim.ir)
+        left = acted & ~self._acting[arena] if not over else np.ones(self.n_robots, dtype=bool)
+        terminal = features if over else self._features[arena]
+        base = arena * self.n_robots
+        self._return[base : base + self.n_robots] += reward
+        self._length[base : base + self.n_robots] += acted
+        infos = []
+        for i in range(self.n_robots):
+            info: dict[str, Any] = {"acted": bool(acted[i]), "masked": reasons[i], "found": bool(found[i])}
+            if left[i]:
+                info["terminal_observation"] = terminal[i].copy()
+                info["TimeLimit.truncated"] = timed_out and bool(acted[i])
+                if acted[i]:
+                    j = base + i
+                    info["episode"] = {"r": float(self._return[j]), "l": int(self._length[j]), "t": sim.time}
+                self._return[base + i] = 0.0
+                self._length[base + i] = 0
+            infos.append(info)
+        if over:
+            self._start(arena)
+        return reward, left, infos
+
+    def close(self) -> None:
+        return None
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        """Seed the next :meth:`reset`: arena ``a``'s runs then come from ``SeedSequence([seed, a, run])``."""
+        if seed is not None and not (isinstance(seed, int | np.integer) and seed >= 0):
+            raise ConfigError("seed", seed, "None or an integer >= 0")
+        return super().seed(seed)
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        return [getattr(self, attr_name)] * len(list(self._get_indices(indices)))
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **kwargs: Any) -> list:
+        method = getattr(self, method_name)
+        return [method(*method_args, **kwargs) for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
+        return [False] * len(list(self._get_indices(indices)))
