@@ -23,8 +23,10 @@ test: $(STAMP)
 	if [ $$status -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$status
 
 bench: $(STAMP)
+	$(BIN)/pip install --quiet -e '.[dev,bench]'
 	$(BIN)/python bench/bench_step.py
 	$(BIN)/python bench/step_breakdown.py
+	$(BIN)/python bench/bench_learning.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -308,8 +308,10 @@ class DetectorConfig:
     members of ``diagnosis.Detector``. ``mitigation``: a push-aside
     behaviour of one's own for ``push`` or ``tandem``, built as
     ``Class(scenario_config)`` each episode, with the members of
-    ``mitigation.Mitigation`` (and ``assist`` for ``tandem``). Both are named
-    by path so that a config stays plain data (``swarm_env/plugins.py``).
+    ``mitigation.Mitigation`` (and ``assist`` for ``tandem``), or, for
+    ``push``, the file of a policy trained by ``swarm-env train mitigation``
+    (``swarm_env.learned_mitigation``). Both are named by path so that a
+    config stays plain data (``swarm_env/plugins.py``).
     """
 
     contrast: float = 0.8
@@ -370,6 +372,12 @@ class DetectorConfig:
             return
         if self.recovery not in PUSHING_RECOVERIES:
             raise ConfigError("detector.mitigation", self.mitigation, f"None while recovery is {self.recovery!r}")
+        if isinstance(self.mitigation, str) and self.mitigation.endswith(plugins.POLICY_FILES):
+            if self.recovery == "tandem":
+                raise ConfigError("detector.mitigation", self.mitigation, "a module:Class with assist, for tandem")
+            if not os.path.isfile(self.mitigation):
+                raise ConfigError("detector.mitigation", self.mitigation, "an existing .npz or .zip policy file")
+            return
         members = (*plugins.MITIGATION, "assist") if self.recovery == "tandem" else plugins.MITIGATION
         _check_path("detector.mitigation", self.mitigation, members)
 
@@ -441,6 +449,10 @@ class ScenarioConfig:
     ``[train]`` extra), or ``"module:Class"``, a class built as
     ``Class(scenario_config)`` whose instances map observations (N, D) to
     wheel commands (N, 2) (``agents.base.Policy``).
+
+    ``diagnosis_observation`` adds the observation's ``diagnosis`` field
+    (docs/spaces.md): what each robot itself knows of the fault protocol,
+    never ground truth.
     """
 
     name: str = "wander"
@@ -461,6 +473,7 @@ class ScenarioConfig:
     faults: tuple[FaultSpec, ...] = ()
     detector: DetectorConfig | None = None
     wander: str | None = field(default=None, metadata=ADDED_LATER)
+    diagnosis_observation: bool = field(default=False, metadata=ADDED_LATER)
 
     def __post_init__(self) -> None:
         if self.task not in TASK_NAMES:
@@ -484,6 +497,8 @@ class ScenarioConfig:
             raise ConfigError("detector", self.detector, "None or a DetectorConfig")
         if self.wander is not None:
             _check_policy("wander", self.wander)
+        if not isinstance(self.diagnosis_observation, bool):
+            raise ConfigError("diagnosis_observation", self.diagnosis_observation, "True or False")
 
     def _check_fits(self) -> None:
         """Refuse swarms that cannot be placed: at most 40 % of the floor may be robot."""

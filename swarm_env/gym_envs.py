@@ -3,6 +3,9 @@
 * :class:`SingleRobotEnv`: one learning robot among scripted teammates.
   Observation and action are that robot's; the teammates act through a
   policy over the swarm's observations (Braitenberg wander by default).
+  In foraging and transport its reward is, by default, the task's plus the
+  wander slot's shaping (``swarm_env.rewards``: new floor covered, IR
+  contact), so that a learner gets a signal before its first delivery.
 * :class:`SwarmBatchEnv`: the whole swarm as one agent with a batched
   (N, 2) action and (N, D) observation; the reward is the swarm's mean.
 """
@@ -16,14 +19,17 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from swarm_env import plugins
 from swarm_env.config import ScenarioConfig
 from swarm_env.errors import ConfigError
+from swarm_env.rewards import WanderCoverage, WanderReward
 from swarm_env.simulator import Simulator
 
 Policy = Callable[[np.ndarray], np.ndarray]
+REWARDS = ("task", "shaped")
 
 
-def _teammate_policy(name: str | Policy) -> Policy:
+def _teammate_policy(name: str | Policy, config: ScenarioConfig) -> Policy:
     if callable(name):
         return name
     if name == "braitenberg":
@@ -32,7 +38,14 @@ def _teammate_policy(name: str | Policy) -> Policy:
         return BraitenbergWander()
     if name == "idle":
         return lambda obs: np.zeros((len(obs), 2))
-    raise ConfigError("teammates", name, "'braitenberg', 'idle' or a callable obs (N, D) -> actions (N, 2)")
+    if isinstance(name, str) and name.endswith(plugins.POLICY_FILES):
+        from agents.learned import wander_slot
+
+        return wander_slot(config.with_overrides(wander=name))
+    raise ConfigError(
+        "teammates", name, "'braitenberg', 'idle', a trained wander policy's .npz or .zip, or a callable "
+        "obs (N, D) -> actions (N, 2)",
+    )
 
 
 class _SwarmGymEnv(gym.Env):
@@ -74,12 +87,17 @@ class SingleRobotEnv(_SwarmGymEnv):
         learner: int = 0,
         teammates: str | Policy = "braitenberg",
         render_mode: str | None = None,
+        reward: str | None = None,
     ) -> None:
         super().__init__(config, render_mode)
         if not (isinstance(learner, int) and 0 <= learner < config.n_robots):
             raise ConfigError("learner", learner, f"a robot index in [0, {config.n_robots - 1}]")
+        reward = reward or ("task" if config.task == "wander" else "shaped")
+        if reward not in REWARDS:
+            raise ConfigError("reward", reward, f"None (shaped for foraging and transport) or one of {REWARDS}")
+        self.shaping = WanderCoverage(WanderReward(), 1, config.arena_size) if reward == "shaped" else None
         self.learner = learner
-        self.teammates = _teammate_policy(teammates)
+        self.teammates = _teammate_policy(teammates, config)
         self.observation_space = self.sim.layout.box()
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self._obs = np.zeros((config.n_robots, self.sim.layout.size), dtype=np.float32)
@@ -87,6 +105,8 @@ class SingleRobotEnv(_SwarmGymEnv):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         self._obs = self.sim.reset(int(self.np_random.integers(2**63)) if seed is None else seed)
+        if self.shaping is not None:
+            self.shaping.enter(np.ones(1, dtype=bool), self.sim.world.robot_pos[[self.learner]])
         return self._obs[self.learner], self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
@@ -94,7 +114,12 @@ class SingleRobotEnv(_SwarmGymEnv):
         actions[self.learner] = action
         self._obs, rewards, terminated, truncated = self.sim.step(actions)
         i = self.learner
-        return self._obs[i], float(rewards[i]), bool(terminated[i]), bool(truncated[i]), self._info()
+        reward = float(rewards[i])
+        if self.shaping is not None:
+            moving = np.array([bool(self.sim.powered[i])])
+            reward += float(self.shaping.step(moving, np.zeros(1, dtype=bool), self.sim.world.robot_pos[[i]],
+                                              self.sim.ir[[i]])[0])
+        return self._obs[i], reward, bool(terminated[i]), bool(truncated[i]), self._info()
 
 
 class SwarmBatchEnv(_SwarmGymEnv):

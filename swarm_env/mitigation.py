@@ -64,10 +64,11 @@ CLOSE_BLOB = 0.5
 HEARD_NEAR = 0.05
 """Metres: a touch this close to where a packet heard this step puts its sender is that robot, which is
 still broadcasting and so not the shut-down one (GPS noise and the packet's one-step delay stay far below)."""
-END_REASONS = ("wall", "stall", "timeout", "stopped")
+END_REASONS = ("wall", "stall", "timeout", "stopped", "released")
 """Why a push job ends: its mitigator got as close to its wall as it does with a robot in front of it
 (with that robot or without it), it made no progress towards the wall for 4 s, the job ran past its
-timeout, or the mitigator itself stopped (shut down, flat or halted)."""
+timeout, the mitigator itself stopped (shut down, flat or halted), or a learned mitigation let go
+(``learned_mitigation``)."""
 SPOT_GAP = 0.04
 """Metres between the faulty robot's estimated edge and the mitigator's edge at the spot it pushes from."""
 HELPER_GAP = 0.08
@@ -95,6 +96,18 @@ class Mitigation(Protocol):
 
     def busy(self) -> np.ndarray:
         """The robots now at work on a job."""
+
+
+def estimate_position(sim: Simulator, mitigator: int, faulty: int) -> np.ndarray:
+    """Where ``mitigator`` puts ``faulty`` from the last packet it had from it: the receiver's emitter
+    direction (``BEARING_SIGMA`` of noise on the true bearing) and the signal-strength distance (eq. 5.2,
+    with the radio's strength noise), from its own GPS fix."""
+    truth = sim.world.robot_pos
+    offset = truth[faulty] - truth[mitigator]
+    strength_error = np.exp(sim.config.radio.strength_noise * sim.rng.standard_normal() / 2)
+    distance = float(np.hypot(*offset) * strength_error)
+    bearing = float(np.arctan2(offset[1], offset[0])) + BEARING_SIGMA * float(sim.rng.standard_normal())
+    return sim.gps[mitigator] + distance * np.array([np.cos(bearing), np.sin(bearing)])
 
 
 def _wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:
@@ -156,12 +169,7 @@ class PushAside:
         self.helper_started = np.zeros(0)
 
     def assign(self, sim: Simulator, mitigator: int, faulty: int) -> None:
-        truth = sim.world.robot_pos
-        offset = truth[faulty] - truth[mitigator]
-        strength_error = np.exp(sim.config.radio.strength_noise * sim.rng.standard_normal() / 2)
-        distance = float(np.hypot(*offset) * strength_error)
-        bearing = float(np.arctan2(offset[1], offset[0])) + BEARING_SIGMA * float(sim.rng.standard_normal())
-        estimate = sim.gps[mitigator] + distance * np.array([np.cos(bearing), np.sin(bearing)])
+        estimate = estimate_position(sim, mitigator, faulty)
         direction, wall = self.push_towards(estimate)
         self.robot = np.append(self.robot, mitigator)
         self.target = np.vstack((self.target, estimate))

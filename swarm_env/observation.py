@@ -15,6 +15,9 @@ field               size   meaning
 ``battery``         1      state of charge in [0, 1]
 ``radio``           3k     the k nearest direct packets by signal distance:
                            (valid, d_signal m, d_navigation m) each
+``diagnosis``       5      only with ``ScenarioConfig.diagnosis_observation``:
+                           what the robot knows of the fault protocol
+                           (:data:`DIAGNOSIS_FIELDS`)
 ==================  =====  ==================================================
 
 A disabled sensor's field reads zeros. The GPS reports positions within one
@@ -37,6 +40,10 @@ from swarm_env.config import ScenarioConfig
 from swarm_env.robot import epuck
 
 RADIO_FIELDS = ("valid", "d_signal", "d_navigation")
+DIAGNOSIS_FIELDS = ("suspects", "announced", "mitigating", "target_distance", "target_bearing")
+"""The optional ``diagnosis`` field: how many robots this robot suspects now, whether the swarm has
+announced it faulty, whether it is a mitigator at work, and, for a mitigator, the distance (m) and the
+bearing (over pi, positive right) at which it estimates the faulty robot it deals with."""
 
 
 def gps_bounds(arena_size: float) -> tuple[float, float]:
@@ -83,6 +90,11 @@ class ObservationLayout:
             ("battery", np.zeros(1), np.ones(1)),
             ("radio", radio_low, radio_high),
         ]
+        self.base_size = sum(len(low) for _, low, _ in specs)
+        """The size of the fields the sensors fill (all but ``diagnosis``)."""
+        if config.diagnosis_observation:
+            specs.append(("diagnosis", np.array([0.0, 0.0, 0.0, 0.0, -1.0]),
+                          np.array([float(config.n_robots - 1), 1.0, 1.0, far, 1.0])))
         fields = []
         start = 0
         for name, low, high in specs:
@@ -125,11 +137,12 @@ def flat(
     radio: np.ndarray,
     powered: np.ndarray,
 ) -> np.ndarray:
-    """The flat (N, D) float32 observations from each field's values (a disabled sensor's as zeros;
+    """The sensors' part (N, ``layout.base_size``) of the flat float32 observations from each field's values
+    (a disabled sensor's as zeros;
     ``pointing`` is the compass as ``cos + i sin``), zeroed for unpowered robots: a compiled kernel
     unless ``SWARM_ENV_COMPILED=0``."""
     if compiled.ENABLED:
-        obs = np.empty((len(powered), layout.size), dtype=np.float32)
+        obs = np.empty((len(powered), layout.base_size), dtype=np.float32)
         _flat_into(ir, ground, gps, pointing, camera, charge, radio, powered, obs)
         return obs
     return flat_numpy(layout, ir, ground, gps, pointing, camera, charge, radio, powered)
@@ -148,7 +161,7 @@ def flat_numpy(
 ) -> np.ndarray:
     """The numpy reference of :func:`flat`."""
     f = layout.fields
-    obs = np.zeros((len(powered), layout.size), dtype=np.float32)
+    obs = np.zeros((len(powered), layout.base_size), dtype=np.float32)
     obs[:, f["ir"].slice] = ir
     obs[:, f["ground"].slice] = ground
     obs[:, f["gps"].slice] = gps
@@ -224,7 +237,7 @@ def flat_with_summary(
     :func:`radio_summary` of the inbox (``layout.summary_k`` packets, seen from ``gps``), when every
     field is on: one compiled call unless ``SWARM_ENV_COMPILED=0``, equal to the calls one by one."""
     if compiled.ENABLED:
-        obs = np.empty((len(powered), layout.size), dtype=np.float32)
+        obs = np.empty((len(powered), layout.base_size), dtype=np.float32)
         _flat_with_summary_into(
             layout.summary_k, ir, ground, gps, pointing, camera, battery, float(capacity), float(far),
             valid, hops, d_signal, sender_gps, powered, obs,

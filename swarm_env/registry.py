@@ -51,7 +51,7 @@ def _gym_entry(view: str, env_id: str) -> Callable[..., gymnasium.Env]:
     module, name = GYM_VIEWS[view].split(":")
 
     def entry(render_mode: str | None = None, **kwargs: Any) -> gymnasium.Env:
-        view_args = {k: kwargs.pop(k) for k in ("learner", "teammates") if k in kwargs}
+        view_args = {k: kwargs.pop(k) for k in ("learner", "teammates", "reward") if k in kwargs}
         cls = getattr(importlib.import_module(module), name)
         return cls(scenario_config(env_id, **kwargs), render_mode=render_mode, **view_args)
 

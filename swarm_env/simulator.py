@@ -25,10 +25,12 @@ from swarm_env.config import PUSHING_RECOVERIES, SENSOR_NAMES, DetectorConfig, S
 from swarm_env.diagnosis import Detector, Event, ExogenousDetector
 from swarm_env.errors import ConfigError
 from swarm_env.faults import FaultInjector
+from swarm_env.learned_mitigation import LearnedMitigation
 from swarm_env.mitigation import Mitigation, PushAside
 from swarm_env.neighbours import Neighbours, PairBuffers
 from swarm_env.physics.world import World
 from swarm_env.physics.zones import ZoneMap
+from swarm_env.policy import load_policy
 from swarm_env.radio import GPS, Radio
 from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity, sensing
 from swarm_env.tasks import make_task
@@ -114,9 +116,11 @@ class Simulator:
         return ExogenousDetector(detector, cfg.dt, cfg.robot, cfg.radio.range, cfg.sensors.gps_sigma)
 
     def _new_mitigation(self, detector: DetectorConfig) -> Mitigation:
-        """A fresh push-aside for an episode: the config's ``mitigation`` built from the scenario config,
-        or the thesis's."""
+        """A fresh push-aside for an episode: the config's ``mitigation`` (a trained policy's file, or a class
+        built from the scenario config), or the thesis's."""
         cfg = self.config
+        if detector.mitigation is not None and detector.mitigation.endswith(plugins.POLICY_FILES):
+            return LearnedMitigation(cfg, load_policy(detector.mitigation))
         if detector.mitigation is not None:
             return plugins.resolve(detector.mitigation, "detector.mitigation", plugins.MITIGATION)(cfg)
         return PushAside(
@@ -474,6 +478,39 @@ class Simulator:
 
     def observe(self) -> np.ndarray:
         """The current flat observations, (N, D) float32; zeros for unpowered robots."""
+        sensed = self._sensed()
+        if self.layout.size == self.layout.base_size:
+            return sensed
+        return np.concatenate((sensed, self._diagnosis()), axis=1)
+
+    def _diagnosis(self) -> np.ndarray:
+        """The ``diagnosis`` field (``observation.DIAGNOSIS_FIELDS``) from what each robot holds itself: the
+        detector's standing suspicions by observer and its announcements, and each mitigator's estimate of
+        the robot it deals with (where the mitigation keeps ``robot`` and ``target`` arrays, as the built-in
+        ones do). Zeros for unpowered robots."""
+        n = self.n_robots
+        out = np.zeros((n, len(observation.DIAGNOSIS_FIELDS)), dtype=np.float32)
+        detector = self.detector
+        if detector is None:
+            return out
+        pairs = getattr(detector, "pairs", None)
+        if pairs is not None and len(pairs):
+            out[:, 0] = np.bincount(pairs[:, 0], minlength=n)
+        out[:, 1] = detector.announced
+        if self.recovery in PUSHING_RECOVERIES:
+            robots, targets = getattr(self.mitigation, "robot", None), getattr(self.mitigation, "target", None)
+            if robots is not None and targets is not None and len(robots):
+                working = np.isin(robots, self.mitigation.busy())
+                robots, targets = robots[working], targets[working]
+                offset = targets - self.gps[robots]
+                out[robots, 2] = 1.0
+                out[robots, 3] = np.hypot(offset[:, 0], offset[:, 1])
+                bearing = np.arctan2(offset[:, 1], offset[:, 0]) - self.compass[robots]
+                out[robots, 4] = navigation.wrap_angle(bearing) / np.pi
+        return out * self.powered[:, None]
+
+    def _sensed(self) -> np.ndarray:
+        """The fields the sensors fill, (N, ``layout.base_size``) float32."""
         layout = self.layout
         enabled = self._enabled
         n = self.n_robots

@@ -15,9 +15,10 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3.common.vec_env import VecCheckNan, VecMonitor
 from typer.testing import CliRunner
 
-from agents.learned import LearnedWander, MlpPolicy, load_policy, wander_features
+from agents.learned import LearnedWander, wander_features
 from agents.wander import braitenberg
 from swarm_env.errors import ConfigError
+from swarm_env.policy import MlpPolicy, load_policy
 from swarm_env.registry import scenario_config
 from train import evaluate
 from train.cli import app
@@ -289,7 +290,7 @@ def test_wander_features_scale_the_gps_to_the_arena():
 
 def test_evaluation_numbers_come_from_its_runs():
     """The comparison table's medians, ratio and effect size are those of the runs handed to it."""
-    times = {"scripted-no_faults": [50.0, 60.0, 70.0], "learned-no_faults": [40.0, 45.0, 80.0]}
+    times = {"scripted-no_faults": [50.0, 60.0, 70.0], "learned_wander-no_faults": [40.0, 45.0, 80.0]}
     rows = [{"condition": c, "time_s": t, "distance_per_robot_m": t / 10, "energy_per_robot_j": t * 2,
              "completed": True} for c, ts in times.items() for t in ts]
     table = evaluate.compare("foraging", pd.DataFrame(rows))
@@ -298,7 +299,7 @@ def test_evaluation_numbers_come_from_its_runs():
     assert time_row["learned / scripted"] == 0.75
     assert time_row["Cliff's delta"] == pytest.approx((3 - 6) / 9, abs=1e-3)
     assert time_row["thesis mean"] == 55.01
-    assert evaluate.speedups("foraging", pd.DataFrame(rows)) == {"no_faults": pytest.approx(0.25)}
+    assert evaluate.speedups("foraging", pd.DataFrame(rows)) == {"no_faults/wander": pytest.approx(0.25)}
 
 
 def test_evaluate_command_on_one_seed(tmp_path):
@@ -309,7 +310,7 @@ def test_evaluate_command_on_one_seed(tmp_path):
     assert len(runs) == 4
     scripted = runs.loc[runs["condition"] == "scripted-no_faults", "time_s"].iloc[0]
     report = (tmp_path / "evaluate" / "evaluate.md").read_text()
-    assert f"| no_faults | task time, s | {round(scripted, 2)} |" in report
+    assert f"| no_faults | wander | task time, s | {round(scripted, 2)} |" in report
     assert (tmp_path / "evaluate" / "foraging_times.png").stat().st_size > 0
 
 
@@ -339,3 +340,166 @@ def test_a_saved_policy_runs_without_torch():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["32", "False"]
+
+
+def _constant_policy(wheels: tuple[float, float], release: float) -> MlpPolicy:
+    """A mitigation policy that always returns the same action (zero weights, the action as biases)."""
+    from swarm_env.learned_mitigation import N_FEATURES
+
+    bias = np.array([*wheels, release], dtype=np.float32)
+    return MlpPolicy((np.zeros((3, N_FEATURES), np.float32),), (bias,), (), False)
+
+
+def test_drill_rewards_sum_to_clearance_approach_and_time():
+    from train.drill import FAULTY, MITIGATOR, MitigationReward, MitigationVecEnv
+
+    env = MitigationVecEnv(arenas=2, seed=3)
+    env.reset()
+    w = MitigationReward()
+    sims = list(env.sims)
+    start = [(env._faulty_gap(s), env._distance(s)) for s in sims]
+    total, steps = np.zeros(2), 0
+    while True:
+        _, r, d, infos = env.step(np.tile([0.6, 0.6, -1.0], (2, 1)))
+        total += r
+        steps += 1
+        if d.any():
+            break
+    assert d.all() and not any(i["released"] for i in infos)
+    assert steps * 0.064 == pytest.approx(60.0, abs=0.07)
+    for k, sim in enumerate(sims):
+        gap, reach = env._faulty_gap(sim), env._distance(sim)
+        expected = w.progress * (start[k][0] - gap) + w.approach * (start[k][1] - reach) - w.time * steps
+        assert total[k] == pytest.approx(expected, rel=1e-4, abs=1e-4)
+        assert sim.shut_down[FAULTY] and not sim.shut_down[MITIGATOR]
+
+
+def test_drill_release_needs_a_held_signal_and_is_seeded():
+    from swarm_env.learned_mitigation import RELEASE_STEPS
+    from train.drill import MitigationVecEnv
+
+    env = MitigationVecEnv(arenas=1, seed=1)
+    first = env.reset()
+    np.testing.assert_array_equal(first, MitigationVecEnv(arenas=1, seed=1).reset())
+    assert not np.array_equal(first, MitigationVecEnv(arenas=1, seed=2).reset())
+    release = np.array([[0.0, 0.0, 1.0]])
+    steps, done = 0, np.zeros(1, dtype=bool)
+    while not done[0] and steps < 40:
+        _, _, done, infos = env.step(release)
+        steps += 1
+    assert infos[0]["released"] and steps == max(RELEASE_STEPS, 16)
+
+
+def test_learned_mitigation_in_the_env_dynamics(tmp_path):
+    """A policy file in detector.mitigation drives the mitigators of a real run, and its jobs end as the
+    policy says: held release, or the timeout."""
+    from swarm_env.learned_mitigation import LearnedMitigation
+    from swarm_env.simulator import Simulator
+
+    path = tmp_path / "release.npz"
+    _constant_policy((0.0, 0.0), 1.0).save(path)
+    overrides = {"radio": {"range": 2.2}, "max_time": 30.0, "detector": {"recovery": "push", "mitigation": str(path)},
+                 "faults": [{"device": "gps", "mode": "noise", "count": 3}]}
+    config = scenario_config("Foraging-v0", **overrides)
+    assert isinstance(Simulator(config)._new_mitigation(config.detector), LearnedMitigation)
+    result = run_episode(config, 0)
+    events = json.loads(result.run["events"])
+    starts = [e for e in events if e["kind"] == "mitigation"]
+    ends = [e for e in events if e["kind"] == "mitigation_end"]
+    assert starts and ends
+    assert {e["device"] for e in ends} == {"released"}
+    for end in ends:
+        begun = next(e for e in starts if e["robot"] == end["robot"] and e["by"] == end["by"])
+        assert end["time"] - begun["time"] == pytest.approx(1.0, abs=0.2)
+    stay = tmp_path / "stay.npz"
+    _constant_policy((0.0, 0.0), -1.0).save(stay)
+    config = scenario_config("Foraging-v0", **{**overrides, "max_time": 80.0,
+                                               "detector": {"recovery": "push", "mitigation": str(stay)}})
+    ends = [e for e in json.loads(run_episode(config, 0).run["events"]) if e["kind"] == "mitigation_end"]
+    assert ends and {e["device"] for e in ends} == {"timeout"}
+
+
+def test_mitigation_policy_files_are_checked():
+    with pytest.raises(ConfigError, match=r"detector\.mitigation"):
+        scenario_config("Transport-v0", detector={"recovery": "push", "mitigation": "missing.npz"})
+    with pytest.raises(ConfigError, match=r"detector\.mitigation"):
+        scenario_config("Transport-v0", detector={"recovery": "tandem", "mitigation": str(SHIPPED)})
+    from swarm_env.learned_mitigation import LearnedMitigation
+
+    with pytest.raises(ConfigError, match="inputs"):
+        LearnedMitigation(scenario_config("Transport-v0"), MlpPolicy(
+            (np.zeros((3, 5), np.float32),), (np.zeros(3, np.float32),), (), False))
+
+
+def test_diagnosis_observation_holds_what_robots_know():
+    """The optional diagnosis field: suspicions held, announcement, and a mitigator's own estimate of the
+    robot it pushes (not the true offset); off by default, leaving the observation as it was."""
+    from swarm_env.simulator import Simulator
+
+    plain = scenario_config("Foraging-v0", radio={"range": 2.2}, detector={"recovery": "push"},
+                            faults=[{"device": "gps", "mode": "noise", "count": 3}])
+    assert Simulator(plain).layout.size == 31
+    config = plain.with_overrides(diagnosis_observation=True)
+    sim = Simulator(config)
+    diagnosis = sim.layout.slices["diagnosis"]
+    assert sim.layout.size == 36 and "diagnosis" in sim.layout.dict_space().spaces
+    obs = sim.reset(0)
+    plain_sim = Simulator(plain)
+    plain_obs = plain_sim.reset(0)
+    np.testing.assert_array_equal(obs[:, :31], plain_obs)
+    suspected = mitigated = 0
+    rng = np.random.default_rng(0)
+    for _ in range(400):
+        obs, *_ = sim.step(rng.uniform(-0.3, 0.3, (10, 2)))
+        assert all(sim.layout.box().contains(row) for row in obs)
+        rows = obs[:, diagnosis]
+        suspected += int((rows[:, 0] > 0).sum())
+        jobs = sim.mitigation.robot[np.isin(sim.mitigation.robot, sim.mitigation.busy())]
+        for robot, target in zip(jobs, sim.mitigation.target[np.isin(sim.mitigation.robot, jobs)], strict=True):
+            if sim.powered[robot]:
+                mitigated += 1
+                assert rows[robot, 2] == 1.0
+                assert rows[robot, 3] == pytest.approx(np.hypot(*(target - sim.gps[robot])), rel=1e-5)
+        assert np.all(rows[~sim.powered] == 0.0)
+    assert suspected > 0 and mitigated > 0
+
+
+def _episode_returns(env, act, seeds) -> np.ndarray:
+    totals = []
+    for seed in seeds:
+        obs, _ = env.reset(seed=seed)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(act(obs))
+            total += reward
+            done = terminated or truncated
+        totals.append(total)
+    return np.array(totals)
+
+
+def test_single_robot_view_is_learnable_with_plain_ppo():
+    """The shaped reward gives a plain PPO a signal: a short run beats the random policy's return."""
+    import gymnasium
+    from stable_baselines3 import PPO
+
+    env = gymnasium.make("swarm_env/Foraging-SingleRobot-v0", n_robots=2, max_time=20.0)
+    model = PPO("MlpPolicy", env, seed=0, n_steps=512, batch_size=128, device="cpu")
+    model.learn(6144)
+    rng = np.random.default_rng(0)
+    random = _episode_returns(env, lambda o: rng.uniform(-1, 1, 2).astype(np.float32), range(4))
+    learned = _episode_returns(env, lambda o: model.predict(o, deterministic=True)[0], range(4))
+    assert np.median(learned) > np.median(random) + 0.1
+
+
+def test_single_robot_reward_adds_shaping_to_the_task_reward():
+    import gymnasium
+
+    shaped = gymnasium.make("swarm_env/Foraging-SingleRobot-v0", max_time=5.0)
+    task = gymnasium.make("swarm_env/Foraging-SingleRobot-v0", max_time=5.0, reward="task")
+    shaped.reset(seed=1)
+    task.reset(seed=1)
+    forward = np.array([1.0, 1.0], dtype=np.float32)
+    gained = [shaped.step(forward)[1] - task.step(forward)[1] for _ in range(60)]
+    assert sum(gained) > 0.1
+    with pytest.raises(ConfigError, match="reward"):
+        gymnasium.make("swarm_env/Foraging-SingleRobot-v0", reward="sparse")

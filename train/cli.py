@@ -47,7 +47,12 @@ def run(
         str | None, typer.Option(help="a detector of one's own, module:Class, in place of the thesis's (turns it on)")
     ] = None,
     mitigation: Annotated[
-        str | None, typer.Option(help="a push-aside of one's own, module:Class (with --recovery push or tandem)")
+        str | None, typer.Option(help="a push-aside of one's own: module:Class, or a trained policy's .npz or "
+                                      ".zip (with --recovery push)")
+    ] = None,
+    wander: Annotated[
+        str | None, typer.Option(help="the controllers' wander slot: a trained policy's .npz or .zip, or "
+                                      "module:Class (default: Braitenberg)")
     ] = None,
 ) -> None:
     """Run one episode with the thesis's controllers and print its metrics (and detection events, with faults)."""
@@ -58,7 +63,8 @@ def run(
 
     if scenario not in SCENARIOS:
         raise typer.BadParameter(f"scenario={scenario!r} is not allowed: one of {sorted(SCENARIOS)}")
-    overrides = {k: v for k, v in {"n_robots": robots, "max_time": max_time}.items() if v is not None}
+    overrides = {k: v for k, v in {"n_robots": robots, "max_time": max_time, "wander": wander}.items()
+                 if v is not None}
     try:
         if faults:
             overrides["faults"] = [fault_spec(faults, fault_type, onset)]
@@ -283,14 +289,14 @@ def _of_seeds(runs: pd.DataFrame, preset: Experiment) -> pd.DataFrame:
 
 @app.command()
 def train(
-    slot: Annotated[str, typer.Argument(help="the behaviour slot to learn: wander")],
+    slot: Annotated[str, typer.Argument(help="the behaviour slot to learn: wander or mitigation")],
     algo: Annotated[str, typer.Option(help="ppo or sac")] = "ppo",
     steps: Annotated[int, typer.Option(help="total samples (robot steps) to train for")] = 1_000_000,
     seed: Annotated[int, typer.Option()] = 0,
-    robots: Annotated[int, typer.Option(help="robots per arena")] = 10,
+    robots: Annotated[int, typer.Option(help="robots per arena (wander; a mitigation drill has two)")] = 10,
     arenas: Annotated[int | None, typer.Option(help="arenas side by side (default: the slot's config)")] = None,
-    out: Annotated[Path, typer.Option(help="folder for checkpoints, TensorBoard logs and the model")] = Path(
-        "results/train/wander"),
+    out: Annotated[Path | None, typer.Option(
+        help="folder for checkpoints, TensorBoard logs and the model (default: results/train/SLOT)")] = None,
     checkpoint_every: Annotated[int, typer.Option(help="save a checkpoint every N samples")] = 100_000,
     config: Annotated[Path | None, typer.Option(
         help="a TOML file of hyperparameters (default: train/configs/SLOT.toml)")] = None,
@@ -306,6 +312,7 @@ def train(
         raise typer.BadParameter(f"training needs the [train] extra: pip install -e '.[train]' ({error})") from error
     try:
         spec = TrainSpec(slot, algo, steps, seed, robots, arenas, checkpoint_every)
+        out = out or Path("results/train") / slot
         card = run_training(spec, out, config=config)
     except ConfigError as error:
         raise typer.BadParameter(str(error)) from error
@@ -318,6 +325,8 @@ def evaluate(
     seeds: Annotated[int, typer.Option(help="seeds 0 to N-1 for every condition and behaviour")] = 20,
     wander: Annotated[Path | None, typer.Option(
         help="the learned wander policy (.npz, or .zip with the [train] extra; default: the shipped model)")] = None,
+    mitigation: Annotated[Path | None, typer.Option(
+        help="the learned mitigation policy (default: the shipped model, where there is one)")] = None,
     out: Annotated[Path, typer.Option(help="folder for the Parquet results, the report, plots and GIFs")] = Path(
         "results"),
     backend: Annotated[str, typer.Option(help="local (worker processes) or ray")] = "local",
@@ -332,14 +341,17 @@ def evaluate(
     from train import evaluate as evaluation
 
     policy = wander or evaluation.SHIPPED_WANDER
+    if mitigation is None and evaluation.SHIPPED_MITIGATION.is_file():
+        mitigation = evaluation.SHIPPED_MITIGATION
     chosen = tuple(t.strip() for t in tasks.split(",") if t.strip())
     try:
-        runs = evaluation.run(policy, seeds, out, backend=backend, workers=workers, tasks=chosen)
+        runs = evaluation.run(policy, seeds, out, backend=backend, workers=workers, tasks=chosen,
+                              mitigation=mitigation)
     except ConfigError as error:
         raise typer.BadParameter(str(error)) from error
     folder = out / "evaluate"
     folder.mkdir(parents=True, exist_ok=True)
-    path = evaluation.report(policy, runs, folder)
+    path = evaluation.report(policy, runs, folder, mitigation)
     typer.echo(path.read_text())
     if gifs:
         for gif in evaluation.gifs(policy, folder):

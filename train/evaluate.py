@@ -1,8 +1,11 @@
 """``swarm-env evaluate``: scripted against learned behaviour, on the same seeds, beside the thesis.
 
 Two experiments run through the experiment runner (worker processes or
-Ray, Parquet written as runs finish, resumable), each with the thesis's
-scripted wander and the learned one on the same seeds:
+Ray, Parquet written as runs finish, resumable). Each condition runs with
+the thesis's scripted controllers (``scripted``), with the learned wander
+in their wander slot (``learned_wander``) and, where faulty robots are
+pushed aside, with the learned mitigation in the mitigation slot
+(``learned_mitigation``), all on the same seeds:
 
 * ``evaluate_foraging``: 10 foragers, healthy (Table 4.1) and with 3 GPS
   faults from t = 0, detected and shut down (Table 5.2);
@@ -10,12 +13,13 @@ scripted wander and the learned one on the same seeds:
   with 4 GPS faults at uniform times in [0, 1174 s], pushed aside
   (Table 7.3).
 
-For each condition and metric (task time, distance and energy per robot,
-completion) the report gives both sides' medians with bootstrap 95 %
-confidence intervals, the thesis's mean, the ratio of the medians, the
-two-sided Mann-Whitney p and Cliff's delta (the probability that a learned
-run is higher minus that it is lower). Box plots and one GIF of each
-behaviour go beside it. Every number comes from the runs on disk.
+For each condition, learned behaviour and metric (task time, distance and
+energy per robot, completion) the report gives the scripted and the
+learned runs' medians with bootstrap 95 % confidence intervals, the
+thesis's mean, the ratio of the medians, the two-sided Mann-Whitney p and
+Cliff's delta (the probability that a learned run is higher minus that it
+is lower). Box plots and one GIF of each wander go beside it. Every number
+comes from the runs on disk.
 """
 
 from __future__ import annotations
@@ -36,13 +40,15 @@ from train.report import markdown, thesis_summary
 
 MODELS = Path(__file__).parent / "models"
 SHIPPED_WANDER = MODELS / "wander_ppo.npz"
+SHIPPED_MITIGATION = MODELS / "mitigation_ppo.npz"
 METRICS = {
     "time_s": "task time, s",
     "distance_per_robot_m": "distance per robot, m",
     "energy_per_robot_j": "energy per robot, J",
 }
 THESIS_COLUMNS = {"time_s": "sim_time_s", "distance_per_robot_m": "distance_m", "energy_per_robot_j": "energy_j"}
-BEHAVIOURS = ("scripted", "learned")
+BEHAVIOURS = ("scripted", "learned_wander", "learned_mitigation")
+LEARNED = BEHAVIOURS[1:]
 BOOTSTRAP = 2000
 
 
@@ -55,6 +61,19 @@ class Condition:
     table: str
     thesis_condition: str
     faulty: int
+
+    @property
+    def pushes(self) -> bool:
+        """Whether faulty robots are pushed aside here, so that the mitigation slot is at work."""
+        return self.overrides.get("detector", {}).get("recovery") == "push"
+
+    def variants(self, wander: str, mitigation: str | None) -> dict[str, dict[str, Any]]:
+        """This condition's overrides for each behaviour it runs with."""
+        found = {"scripted": self.overrides, "learned_wander": {**self.overrides, "wander": wander}}
+        if self.pushes and mitigation is not None:
+            found["learned_mitigation"] = {**self.overrides,
+                                           "detector": {**self.overrides["detector"], "mitigation": mitigation}}
+        return found
 
 
 FORAGING = (
@@ -77,34 +96,41 @@ def file_digest(path: Path) -> str:
     return hashlib.sha1(Path(path).read_bytes()).hexdigest()[:12]
 
 
-def experiments(wander: Path, seeds: int, tasks: tuple[str, ...] = tuple(TASKS)) -> list[Experiment]:
-    """The evaluation's experiments: each task's conditions, once scripted and once with ``wander``."""
-    if not Path(wander).is_file():
-        raise ConfigError("wander", str(wander), "an existing .npz or .zip policy (swarm-env train wander)")
+def _policy(path: Path | None, field: str) -> str | None:
+    if path is None:
+        return None
+    if not Path(path).is_file():
+        raise ConfigError(field, str(path), f"an existing .npz or .zip policy (swarm-env train {field})")
+    return str(Path(path).resolve())
+
+
+def experiments(
+    wander: Path, seeds: int, tasks: tuple[str, ...] = tuple(TASKS), mitigation: Path | None = None
+) -> list[Experiment]:
+    """The evaluation's experiments: each task's conditions with each behaviour (``Condition.variants``)."""
+    wander_path = _policy(wander, "wander")
+    mitigation_path = _policy(mitigation, "mitigation")
     if not (isinstance(seeds, int) and seeds >= 1):
         raise ConfigError("seeds", seeds, "an integer >= 1")
     for task in tasks:
         if task not in TASKS:
             raise ConfigError("tasks", task, f"among {tuple(TASKS)}")
-    policy = str(Path(wander).resolve())
     found = []
     for task in tasks:
         scenario, robots, conditions = TASKS[task]
-        variants = {}
-        for condition in conditions:
-            variants[f"scripted-{condition.name}"] = condition.overrides
-            variants[f"learned-{condition.name}"] = {**condition.overrides, "wander": policy}
+        variants = {f"{behaviour}-{condition.name}": overrides for condition in conditions
+                    for behaviour, overrides in condition.variants(wander_path, mitigation_path).items()}
         found.append(Experiment(f"evaluate_{task}", scenario, (robots,), tuple(range(seeds)), variants))
     return found
 
 
 def run(
     wander: Path, seeds: int, out: Path, backend: str = "local", workers: int | None = None,
-    tasks: tuple[str, ...] = tuple(TASKS),
+    tasks: tuple[str, ...] = tuple(TASKS), mitigation: Path | None = None,
 ) -> dict[str, pd.DataFrame]:
     """Run (or resume) the evaluation under ``out``; returns each task's runs on disk."""
     runs = {}
-    for task, experiment in zip(tasks, experiments(wander, seeds, tasks), strict=True):
+    for task, experiment in zip(tasks, experiments(wander, seeds, tasks, mitigation), strict=True):
         store = run_experiment(experiment, out, backend=backend, workers=workers)
         runs[task] = store.runs()
     return runs
@@ -125,66 +151,79 @@ def cliffs_delta(learned: np.ndarray, scripted: np.ndarray) -> float:
     return float((np.sign(diff)).mean())
 
 
+def _thesis_reference(thesis: pd.DataFrame, condition: Condition, robots: int) -> pd.DataFrame:
+    return thesis[(thesis["table"] == condition.table) & (thesis["condition"] == condition.thesis_condition)
+                  & (thesis["robots"] == robots) & (thesis["scope"] == "per_robot")]
+
+
+def _sides(runs: pd.DataFrame, condition: Condition) -> dict[str, pd.DataFrame]:
+    """The condition's runs of each behaviour found among ``runs``."""
+    found = {b: runs[runs["condition"] == f"{b}-{condition.name}"] for b in BEHAVIOURS}
+    return {b: side for b, side in found.items() if len(side)}
+
+
 def compare(task: str, runs: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
-    """One row per condition and metric: scripted and learned side by side, with the thesis's mean."""
+    """One row per condition, learned behaviour and metric: the scripted and the learned runs side by side,
+    with the thesis's mean for the condition."""
     _, robots, conditions = TASKS[task]
     thesis = thesis_summary()
     rng = np.random.default_rng(seed)
     rows = []
     for condition in conditions:
-        sides = {b: runs[runs["condition"] == f"{b}-{condition.name}"] for b in BEHAVIOURS}
-        if any(not len(side) for side in sides.values()):
+        sides = _sides(runs, condition)
+        if "scripted" not in sides:
             continue
-        reference = thesis[(thesis["table"] == condition.table) & (thesis["condition"] == condition.thesis_condition)
-                           & (thesis["robots"] == robots) & (thesis["scope"] == "per_robot")]
-        for metric, label in METRICS.items():
-            scripted = sides["scripted"][metric].to_numpy(dtype=float)
-            learned = sides["learned"][metric].to_numpy(dtype=float)
-            row: dict[str, Any] = {"condition": condition.name, "metric": label}
-            for name, values in (("scripted", scripted), ("learned", learned)):
-                low, high = bootstrap_ci(values, rng)
-                row[f"{name} median"] = round(float(np.median(values)), 2)
-                row[f"{name} 95% CI"] = f"{low:.1f}-{high:.1f}"
-            row["thesis mean"] = float(reference[THESIS_COLUMNS[metric]].iloc[0]) if len(reference) else np.nan
-            row["learned / scripted"] = round(float(np.median(learned) / np.median(scripted)), 3)
-            row["Mann-Whitney p"] = float(f"{mannwhitneyu(learned, scripted, alternative='two-sided').pvalue:.3g}")
-            row["Cliff's delta"] = round(cliffs_delta(learned, scripted), 3)
-            row["runs"] = f"{len(learned)} + {len(scripted)}"
-            rows.append(row)
-        completed = {b: f"{int(s['completed'].sum())}/{len(s)}" for b, s in sides.items()}
-        rows.append({"condition": condition.name, "metric": "completed", "scripted median": completed["scripted"],
-                     "learned median": completed["learned"]})
+        reference = _thesis_reference(thesis, condition, robots)
+        for behaviour in (b for b in LEARNED if b in sides):
+            for metric, label in METRICS.items():
+                scripted = sides["scripted"][metric].to_numpy(dtype=float)
+                learned = sides[behaviour][metric].to_numpy(dtype=float)
+                row: dict[str, Any] = {"condition": condition.name, "learned": behaviour.removeprefix("learned_"),
+                                       "metric": label}
+                for name, values in (("scripted", scripted), ("learned", learned)):
+                    low, high = bootstrap_ci(values, rng)
+                    row[f"{name} median"] = round(float(np.median(values)), 2)
+                    row[f"{name} 95% CI"] = f"{low:.1f}-{high:.1f}"
+                row["thesis mean"] = float(reference[THESIS_COLUMNS[metric]].iloc[0]) if len(reference) else np.nan
+                row["learned / scripted"] = round(float(np.median(learned) / np.median(scripted)), 3)
+                p = mannwhitneyu(learned, scripted, alternative="two-sided").pvalue
+                row["Mann-Whitney p"] = float(f"{p:.3g}")
+                row["Cliff's delta"] = round(cliffs_delta(learned, scripted), 3)
+                row["runs"] = f"{len(learned)} + {len(scripted)}"
+                rows.append(row)
+            done = {b: f"{int(sides[b]['completed'].sum())}/{len(sides[b])}" for b in ("scripted", behaviour)}
+            rows.append({"condition": condition.name, "learned": behaviour.removeprefix("learned_"),
+                         "metric": "completed", "scripted median": done["scripted"], "learned median": done[behaviour]})
     frame = pd.DataFrame(rows)
     return frame.astype(object).where(frame.notna(), "")
 
 
 def speedups(task: str, runs: pd.DataFrame) -> dict[str, float]:
-    """Each condition's time saved by the learned behaviour: 1 - learned median / scripted median."""
+    """The task time each learned behaviour saves, by ``condition/behaviour``: 1 - learned median / scripted
+    median."""
     saved = {}
     for condition in TASKS[task][2]:
-        times = {b: runs.loc[runs["condition"] == f"{b}-{condition.name}", "time_s"] for b in BEHAVIOURS}
-        if all(len(t) for t in times.values()):
-            saved[condition.name] = float(1.0 - times["learned"].median() / times["scripted"].median())
+        sides = _sides(runs, condition)
+        for behaviour in (b for b in LEARNED if b in sides and "scripted" in sides):
+            ratio = sides[behaviour]["time_s"].median() / sides["scripted"]["time_s"].median()
+            saved[f"{condition.name}/{behaviour.removeprefix('learned_')}"] = float(1.0 - ratio)
     return saved
 
 
 def box_plots(task: str, runs: pd.DataFrame, path: Path) -> None:
-    """Completion times, scripted beside learned for each condition, with the thesis's mean."""
+    """Completion times of every behaviour in each condition, with the thesis's mean."""
     from train.plots import Group, draw
 
     _, robots, conditions = TASKS[task]
     thesis = thesis_summary()
     groups = []
     for condition in conditions:
-        reference = thesis[(thesis["table"] == condition.table) & (thesis["condition"] == condition.thesis_condition)
-                           & (thesis["robots"] == robots) & (thesis["scope"] == "per_robot")]
+        reference = _thesis_reference(thesis, condition, robots)
         mean = float(reference["sim_time_s"].iloc[0]) if len(reference) else np.nan
-        for behaviour in BEHAVIOURS:
-            side = runs[runs["condition"] == f"{behaviour}-{condition.name}"]
-            if len(side):
-                groups.append(Group(f"{condition.name.replace('_', ' ')}\n{behaviour}",
-                                    side["time_s"].to_numpy(dtype=float), int((~side["completed"]).sum()), mean))
-    draw(groups, f"{task}, {robots} robots: scripted against learned wander", "condition", path)
+        for behaviour, side in _sides(runs, condition).items():
+            groups.append(Group(f"{condition.name.replace('_', ' ')}\n{behaviour.replace('_', ' ')}",
+                                side["time_s"].to_numpy(dtype=float), int((~side["completed"]).sum()), mean))
+    draw(groups, f"{task}, {robots} robots: scripted against learned behaviour", "condition", path)
 
 
 def gifs(wander: Path, out: Path, seed: int = 0) -> list[Path]:
@@ -196,7 +235,7 @@ def gifs(wander: Path, out: Path, seed: int = 0) -> list[Path]:
 
     written = []
     every = 8
-    for behaviour, policy in (("scripted", None), ("learned", str(Path(wander).resolve()))):
+    for behaviour, policy in (("scripted", None), ("learned_wander", str(Path(wander).resolve()))):
         config = scenario_config("Foraging-v0", n_robots=10, wander=policy)
         result = run_episode(config, seed, frame_every=every)
         path = out / f"foraging_{behaviour}.gif"
@@ -205,19 +244,23 @@ def gifs(wander: Path, out: Path, seed: int = 0) -> list[Path]:
     return written
 
 
-def report(wander: Path, runs: dict[str, pd.DataFrame], out: Path, plots: bool = True) -> Path:
+def report(wander: Path, runs: dict[str, pd.DataFrame], out: Path, mitigation: Path | None = None,
+           plots: bool = True) -> Path:
     """Write ``out/evaluate.md`` (and the box plots), from the runs on disk; returns the report's path."""
+    policies = [f"wander `{wander}` (sha1 {file_digest(wander)})"]
+    if mitigation is not None:
+        policies.append(f"mitigation `{mitigation}` (sha1 {file_digest(mitigation)})")
     lines = [
-        "# Scripted against learned wander",
+        "# Scripted against learned behaviour",
         "",
-        f"Policy: `{wander}` (sha1 {file_digest(wander)}). Medians with bootstrap 95 % CIs; Mann-Whitney p "
-        "two-sided; Cliff's delta < 0: learned lower. Thesis: its mean over ten runs.",
+        f"Policies: {'; '.join(policies)}. Medians with bootstrap 95 % CIs; Mann-Whitney p two-sided; "
+        "Cliff's delta < 0: learned lower. Thesis: its mean over ten runs.",
     ]
     for task, frame in runs.items():
         _, robots, _ = TASKS[task]
         lines += ["", f"## {task.capitalize()}, {robots} robots", "", markdown(compare(task, frame))]
         saved = speedups(task, frame)
-        lines += ["", "Task time saved by the learned wander (1 - learned median / scripted median): "
+        lines += ["", "Task time saved (1 - learned median / scripted median): "
                   + ", ".join(f"{name} {value:+.1%}" for name, value in saved.items()) + "."]
         if plots:
             path = out / f"{task}_times.png"

@@ -18,8 +18,6 @@ Hyperparameters come from ``train/configs/<slot>.toml``: an ``[env]`` table
 from __future__ import annotations
 
 import json
-import os
-import platform
 import re
 import time
 import tomllib
@@ -33,12 +31,14 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, Check
 from stable_baselines3.common.vec_env import VecMonitor
 from tqdm import tqdm
 
-from agents.learned import from_sb3
 from swarm_env.errors import ConfigError
+from swarm_env.policy import from_sb3
+from train.drill import MitigationVecEnv
+from train.machine import machine
 from train.masked import MaskedPPO, MaskedReplayBuffer
 from train.vec_env import WanderVecEnv
 
-SLOTS = ("wander",)
+SLOTS = ("wander", "mitigation")
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": MaskedPPO, "sac": SAC}
 CONFIGS = Path(__file__).parent / "configs"
 _CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip$")
@@ -113,9 +113,42 @@ class _Progress(BaseCallback):
             self.bar.close()
 
 
+class _WallClock(BaseCallback):
+    """Writes ``wall.json`` beside the checkpoints each time one is saved: the samples so far and the wall time
+    it took to reach them, summed over the runs a killed training was resumed in."""
+
+    def __init__(self, path: Path, every: int, earlier: float) -> None:
+        super().__init__()
+        self.path = path
+        self.every = every
+        self.earlier = earlier
+
+    def _on_training_start(self) -> None:
+        self._start = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.every == 0:
+            wall = self.earlier + time.perf_counter() - self._start
+            self.path.write_text(json.dumps({"timesteps": self.num_timesteps, "wall_s": wall}) + "\n")
+        return True
+
+
+def _wall_before(checkpoints: Path, steps: int) -> float:
+    """The wall time a resumed run's newest checkpoint took to reach (0 when it was not recorded)."""
+    path = checkpoints / "wall.json"
+    if not path.is_file():
+        return 0.0
+    recorded = json.loads(path.read_text())
+    return float(recorded["wall_s"]) if recorded["timesteps"] == steps else 0.0
+
+
 def make_env(spec: TrainSpec, env_table: dict[str, Any]) -> VecMonitor:
-    """The slot's parameter-sharing VecEnv, under ``VecMonitor``."""
+    """The slot's VecEnv under ``VecMonitor``: every robot of the wander slot's arenas, or one push-aside
+    drill per arena for the mitigation slot (two robots each, so ``robots`` does not apply)."""
     arenas = spec.arenas or int(env_table.get("arenas", 1))
+    if spec.slot == "mitigation":
+        scenario = str(env_table.get("scenario", "Transport-v0"))
+        return VecMonitor(MitigationVecEnv(scenario, arenas=arenas, seed=spec.seed))
     scenario = str(env_table.get("scenario", "Foraging-v0"))
     return VecMonitor(WanderVecEnv(scenario, arenas=arenas, seed=spec.seed, n_robots=spec.robots))
 
@@ -140,51 +173,38 @@ def train(spec: TrainSpec, out: Path, progress: bool = True, config: Path | None
         model = algorithm("MlpPolicy", env, seed=spec.seed, device="cpu", tensorboard_log=str(out / "tb"),
                           **algo_kwargs)
     done_before = model.num_timesteps
-    callbacks = [CheckpointCallback(
-        save_freq=max(1, spec.checkpoint_every // env.num_envs), save_path=str(checkpoints), name_prefix="model",
-        save_replay_buffer=spec.algo == "sac",
-    )]
+    earlier = _wall_before(checkpoints, done_before)
+    every = max(1, spec.checkpoint_every // env.num_envs)
+    callbacks = [
+        CheckpointCallback(save_freq=every, save_path=str(checkpoints), name_prefix="model",
+                           save_replay_buffer=spec.algo == "sac"),
+        _WallClock(checkpoints / "wall.json", every, earlier),
+    ]
     if progress:
         callbacks.append(_Progress(spec.steps))
     start = time.perf_counter()
     if spec.steps > done_before:
         model.learn(total_timesteps=spec.steps - done_before, callback=CallbackList(callbacks),
                     reset_num_timesteps=resume is None, tb_log_name=spec.algo)
-    wall = time.perf_counter() - start
+    wall = earlier + time.perf_counter() - start
     model.save(out / "model.zip")
     from_sb3(model).save(out / "policy.npz")
-    card = _card(spec, out, wall, done_before, model.num_timesteps, env_table, algo_kwargs)
+    card = _card(spec, wall, model.num_timesteps, env_table, algo_kwargs)
+    (out / "card.json").write_text(json.dumps(card, indent=2) + "\n")
     env.close()
     return card
 
 
-def machine() -> str:
-    """This machine's processor and core count, for a card or a results row."""
-    model = platform.processor() or platform.machine()
-    cpuinfo = Path("/proc/cpuinfo")
-    if cpuinfo.is_file():
-        names = [line.split(":", 1)[1].strip() for line in cpuinfo.read_text().splitlines()
-                 if line.startswith("model name")]
-        model = names[0] if names else model
-    return f"{model}, {os.cpu_count()} cores"
-
-
-def _card(
-    spec: TrainSpec, out: Path, wall: float, resumed_at: int, steps: int, env_table: dict[str, Any],
-    algo_kwargs: dict[str, Any],
-) -> dict[str, Any]:
-    """What trained the policy, written to ``out/card.json`` (a run resumed adds its wall time to the last)."""
-    path = out / "card.json"
-    earlier = json.loads(path.read_text())["train_wall_s"] if resumed_at and path.is_file() else 0.0
-    card = {
+def _card(spec: TrainSpec, wall: float, steps: int, env_table: dict[str, Any], algo_kwargs: dict[str, Any]) -> dict:
+    """What trained the policy and how long it took (over every run of a resumed training)."""
+    return {
         **asdict(spec),
-        "command": f"swarm-env train {spec.slot} --algo {spec.algo} --steps {spec.steps} --seed {spec.seed} "
-                   f"--robots {spec.robots}" + (f" --arenas {spec.arenas}" if spec.arenas else ""),
+        "command": f"swarm-env train {spec.slot} --algo {spec.algo} --steps {spec.steps} --seed {spec.seed}"
+                   + (f" --robots {spec.robots}" if spec.slot == "wander" else "")
+                   + (f" --arenas {spec.arenas}" if spec.arenas else ""),
         "env": env_table,
         "hyperparameters": {k: v for k, v in algo_kwargs.items() if isinstance(v, int | float | str | dict | list)},
         "timesteps": steps,
-        "train_wall_s": earlier + wall,
+        "train_wall_s": wall,
         "machine": machine(),
     }
-    path.write_text(json.dumps(card, indent=2) + "\n")
-    return card

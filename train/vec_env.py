@@ -19,7 +19,7 @@ Episodes: a robot's time in the slot is one episode, so ``dones[i]`` is
 set on the step it leaves the slot (``infos[i]["found"]`` when the task
 took it over, the search's success). When an arena's run ends (its task
 done, or ``max_time``: then ``TimeLimit.truncated``), its robots are done
-and the arena starts its next run. The reward is :mod:`train.rewards`.
+and the arena starts its next run. The reward is :mod:`swarm_env.rewards`.
 
 Seeding: arena ``a`` of a VecEnv seeded with ``s`` (``seed=`` or SB3's
 ``env.seed``) starts its runs from seeds drawn by
@@ -29,21 +29,21 @@ so the same seed and actions give the same rollouts, bit for bit.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
 from agents.base import Command, Controller, Knowledge
 from agents.learned import wander_bounds, wander_features
 from swarm_env.config import PUSHING_RECOVERIES, ScenarioConfig
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
+from swarm_env.rewards import WanderCoverage, WanderReward
 from swarm_env.simulator import Simulator
 from train.episode import controller_for
-from train.rewards import WanderCoverage, WanderReward
+from train.vec_base import ArrayVecEnv, check_actions
 
 MASK_REASONS = ("task", "mitigating", "stopped")
 
@@ -56,14 +56,12 @@ class _OpenSlot:
         return np.zeros((len(obs), 2), dtype=obs.dtype)
 
 
-class WanderVecEnv(VecEnv):
+class WanderVecEnv(ArrayVecEnv):
     """Every robot of ``arenas`` copies of a scenario as one sub-env of the wander slot's policy.
 
     ``scenario`` is a registered id (``Foraging-v0`` or ``Transport-v0``),
     ``overrides`` any config override (``n_robots=10``, faults...).
     """
-
-    render_mode = None
 
     def __init__(
         self,
@@ -153,13 +151,7 @@ class WanderVecEnv(VecEnv):
         return self._features.reshape(self.num_envs, -1).copy()
 
     def step_async(self, actions: np.ndarray) -> None:
-        actions = np.asarray(actions, dtype=float)
-        if actions.shape != (self.num_envs, 2):
-            raise ConfigError("actions.shape", actions.shape, f"({self.num_envs}, 2): one action per sub-env")
-        if not np.isfinite(actions).all() or np.abs(actions).max(initial=0.0) > 1.0:
-            raise ConfigError("actions", actions[~np.isfinite(actions) | (np.abs(actions) > 1.0)][:3],
-                              "wheel commands in [-1, 1]")
-        self._actions = actions
+        self._actions = check_actions(actions, self.num_envs, 2)
 
     def step_wait(self) -> VecEnvStepReturn:
         n = self.n_robots
@@ -210,25 +202,3 @@ class WanderVecEnv(VecEnv):
         if over:
             self._start(arena)
         return reward, left, infos
-
-    def close(self) -> None:
-        return None
-
-    def seed(self, seed: int | None = None) -> Sequence[int | None]:
-        """Seed the next :meth:`reset`: arena ``a``'s runs then come from ``SeedSequence([seed, a, run])``."""
-        if seed is not None and not (isinstance(seed, int | np.integer) and seed >= 0):
-            raise ConfigError("seed", seed, "None or an integer >= 0")
-        return super().seed(seed)
-
-    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        return [getattr(self, attr_name)] * len(list(self._get_indices(indices)))
-
-    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
-        setattr(self, attr_name, value)
-
-    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **kwargs: Any) -> list:
-        method = getattr(self, method_name)
-        return [method(*method_args, **kwargs) for _ in self._get_indices(indices)]
-
-    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
-        return [False] * len(list(self._get_indices(indices)))

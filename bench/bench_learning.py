@@ -1,0 +1,85 @@
+"""SB3 PPO training throughput: our wander-slot VecEnv beside PettingZoo MPE2 ``simple_spread_v4``.
+
+Three sides train PPO with the same settings (``train/configs/wander.toml``'s
+``[ppo]`` table: rollout length, minibatch, epochs, network), from scratch,
+for the same number of samples, one after the other in each round:
+
+* ``ours 1x10``: :class:`train.vec_env.WanderVecEnv`, one foraging arena of
+  10 robots (10 sub-envs);
+* ``ours 4x10``: four arenas of 10 robots (40 sub-envs), the training default;
+* ``mpe2``: ``simple_spread_v4`` (3 agents, continuous actions) through
+  SuperSuit's ``pettingzoo_env_to_vec_env_v1`` and ``concat_vec_envs_v1``,
+  13 copies (39 sub-envs). SuperSuit's SB3 VecEnv cannot be seeded, so this
+  side runs unseeded.
+
+Printed: each side's samples per second (median over rounds) and the median
+of the rounds' ratios of ours over MPE2's. Each run appends a row per side
+to ``bench/results.csv`` with the date, the machine and the commit. Needs
+the ``[train]`` and ``[bench]`` extras.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+from results import append_rows
+from train.training import hyperparameters
+
+MPE2_COPIES = 13
+
+
+def ours(arenas: int) -> Callable[[], Any]:
+    from train.vec_env import WanderVecEnv
+
+    return lambda: WanderVecEnv("Foraging-v0", arenas=arenas, seed=0)
+
+
+def mpe2() -> Any:
+    import supersuit
+    from mpe2 import simple_spread_v4
+
+    env = simple_spread_v4.parallel_env(N=3, max_cycles=25, continuous_actions=True)
+    env = supersuit.pettingzoo_env_to_vec_env_v1(env)
+    return supersuit.concat_vec_envs_v1(env, MPE2_COPIES, num_cpus=0, base_class="stable_baselines3")
+
+
+def samples_per_second(make_env: Callable[[], Any], samples: int, seeded: bool) -> float:
+    """PPO (SB3's, with the wander slot's settings) from scratch on ``make_env()`` for ``samples`` samples."""
+    from stable_baselines3 import PPO
+
+    _, settings = hyperparameters("wander", "ppo")
+    env = make_env()
+    model = PPO("MlpPolicy", env, device="cpu", seed=0 if seeded else None, **settings)
+    start = time.perf_counter()
+    model.learn(total_timesteps=samples)
+    elapsed = time.perf_counter() - start
+    env.close()
+    return model.num_timesteps / elapsed
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--samples", type=int, default=60_000)
+    args = parser.parse_args()
+    sides = {"ours 1x10": (ours(1), True), "ours 4x10": (ours(4), True), "mpe2": (mpe2, False)}
+    fps: dict[str, list[float]] = {name: [] for name in sides}
+    for _ in range(args.repeats):
+        for name, (make_env, seeded) in sides.items():
+            fps[name].append(samples_per_second(make_env, args.samples, seeded))
+    print(f"SB3 PPO training, samples/s, median of {args.repeats} rounds of {args.samples} samples each")
+    rows = []
+    for name, values in fps.items():
+        ratio = statistics.median(v / m for v, m in zip(values, fps["mpe2"], strict=True))
+        print(f"  {name:>10}: {statistics.median(values):>8.0f}   x MPE2 {ratio:.2f}")
+        rows.append({"benchmark": "ppo_fps", "side": name, "value": round(statistics.median(values)),
+                     "ratio_to_mpe2": round(ratio, 2), "repeats": args.repeats})
+    append_rows(rows)
+
+
+if __name__ == "__main__":
+    main()
