@@ -10,9 +10,8 @@ strength of its last packet, :func:`estimate_position`) and sees
 own frame, how far that estimate lies from its nearest wall and in which
 direction, and how long the job has run. It returns wheel commands and a
 third value: above 0 for ``RELEASE_STEPS`` steps in a row, it lets go, and
-the task controller gets the robot back (a single step would let an
-untrained policy drop every job at once, before it ever pushed). A job runs
-at least ``MIN_JOB`` seconds and at most ``timeout``.
+the task controller gets the robot back. A job runs at least ``MIN_JOB``
+seconds and at most ``timeout``.
 """
 
 from __future__ import annotations
@@ -34,8 +33,9 @@ N_ACTIONS = 3
 """Left and right wheel commands, and the release value (> 0 ends the job)."""
 RELEASE_STEPS = 8
 """Steps in a row the release value must stay above 0 for the mitigator to let go."""
-MIN_JOB = 1.0
-"""Seconds a job runs before a release counts, so a policy cannot drop a job on its first step."""
+MIN_JOB = 10.0
+"""Seconds a job runs before a release counts: time for the mitigator to reach the faulty robot and push
+it. With 1 s, PPO learned to let go at once, before it had ever pushed (docs/learning.md)."""
 TIMEOUT = 60.0
 """Seconds after which a job ends whatever the policy says."""
 _NORMALS = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]])

@@ -137,10 +137,9 @@ def flat(
     radio: np.ndarray,
     powered: np.ndarray,
 ) -> np.ndarray:
-    """The sensors' part (N, ``layout.base_size``) of the flat float32 observations from each field's values
-    (a disabled sensor's as zeros;
-    ``pointing`` is the compass as ``cos + i sin``), zeroed for unpowered robots: a compiled kernel
-    unless ``SWARM_ENV_COMPILED=0``."""
+    """The sensors' part (N, ``layout.base_size``) of the flat float32 observations, from each field's
+    values (a disabled sensor's as zeros; ``pointing`` is the compass as ``cos + i sin``), zeroed for
+    unpowered robots: a compiled kernel unless ``SWARM_ENV_COMPILED=0``."""
     if compiled.ENABLED:
         obs = np.empty((len(powered), layout.base_size), dtype=np.float32)
         _flat_into(ir, ground, gps, pointing, camera, charge, radio, powered, obs)

@@ -375,7 +375,7 @@ def test_drill_rewards_sum_to_clearance_approach_and_time():
 
 
 def test_drill_release_needs_a_held_signal_and_is_seeded():
-    from swarm_env.learned_mitigation import RELEASE_STEPS
+    from swarm_env.learned_mitigation import MIN_JOB, RELEASE_STEPS
     from train.drill import MitigationVecEnv
 
     env = MitigationVecEnv(arenas=1, seed=1)
@@ -384,16 +384,17 @@ def test_drill_release_needs_a_held_signal_and_is_seeded():
     assert not np.array_equal(first, MitigationVecEnv(arenas=1, seed=2).reset())
     release = np.array([[0.0, 0.0, 1.0]])
     steps, done = 0, np.zeros(1, dtype=bool)
-    while not done[0] and steps < 40:
+    while not done[0] and steps < 400:
         _, _, done, infos = env.step(release)
         steps += 1
-    assert infos[0]["released"] and steps == max(RELEASE_STEPS, 16)
+    first_allowed = int(np.ceil(MIN_JOB / env.config.dt - 1e-9)) + 1
+    assert infos[0]["released"] and steps == max(RELEASE_STEPS, first_allowed)
 
 
 def test_learned_mitigation_in_the_env_dynamics(tmp_path):
     """A policy file in detector.mitigation drives the mitigators of a real run, and its jobs end as the
     policy says: held release, or the timeout."""
-    from swarm_env.learned_mitigation import LearnedMitigation
+    from swarm_env.learned_mitigation import MIN_JOB, LearnedMitigation
     from swarm_env.simulator import Simulator
 
     path = tmp_path / "release.npz"
@@ -410,7 +411,7 @@ def test_learned_mitigation_in_the_env_dynamics(tmp_path):
     assert {e["device"] for e in ends} == {"released"}
     for end in ends:
         begun = next(e for e in starts if e["robot"] == end["robot"] and e["by"] == end["by"])
-        assert end["time"] - begun["time"] == pytest.approx(1.0, abs=0.2)
+        assert end["time"] - begun["time"] == pytest.approx(MIN_JOB, abs=0.2)
     stay = tmp_path / "stay.npz"
     _constant_policy((0.0, 0.0), -1.0).save(stay)
     config = scenario_config("Foraging-v0", **{**overrides, "max_time": 80.0,

@@ -18,8 +18,8 @@ nearest wall shrinks, ``-time`` per step. Summed over a job it is
 ``approach`` term, paid per metre the mitigator closes on the faulty robot
 (a potential, so it sums to the distance closed and leaves the best policy
 as it was, while an untrained one learns to get there). The weights
-price a metre of clearance at 160 s of the mitigator's time (10 against
-0.004 per 0.064 s step): a stopped robot in the arena's interior costs the
+price a metre of clearance at 640 s of the mitigator's time (10 against
+0.001 per 0.064 s step): a stopped robot in the arena's interior costs the
 swarm detours for the rest of a task that runs for many minutes, while a
 job takes tens of seconds.
 
@@ -61,7 +61,7 @@ class MitigationReward:
     """The weights of the drill's reward."""
 
     progress: float = 10.0
-    time: float = 0.004
+    time: float = 0.001
     approach: float = 1.0
 
     def __post_init__(self) -> None:
