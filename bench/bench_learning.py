@@ -26,7 +26,8 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from results import append_rows
+from result_rows import append_rows
+
 from train.training import hyperparameters
 
 MPE2_COPIES = 13
