@@ -504,3 +504,29 @@ def test_single_robot_reward_adds_shaping_to_the_task_reward():
     assert sum(gained) > 0.1
     with pytest.raises(ConfigError, match="reward"):
         gymnasium.make("swarm_env/Foraging-SingleRobot-v0", reward="sparse")
+
+
+def test_slot_parallel_env_observes_only_the_robots_in_the_slot():
+    from train.slot_parallel import WanderSlotParallelEnv
+
+    env = WanderSlotParallelEnv(seed=2, max_time=6.0)
+    obs, _ = env.reset()
+    again, _ = WanderSlotParallelEnv(seed=2, max_time=6.0).reset()
+    assert obs.keys() == again.keys() and all((obs[a] == again[a]).all() for a in obs)
+    steps, ended = 0, False
+    while not ended:
+        acting = set(obs)
+        assert acting == {a for a, i in env._index.items() if env.slots.in_slot[0, i]}
+        obs, rewards, terminations, truncations, _ = env.step({a: braitenberg(obs[a][None, :8])[0] for a in obs})
+        steps += 1
+        ended = all(truncations.values()) or all(terminations.values())
+        if not ended:
+            assert set(rewards) == acting and set(terminations) == set(env.possible_agents)
+    assert steps == round(6.0 / 0.064) and set(obs) == set(env.possible_agents) and env.agents == []
+    with pytest.raises(ConfigError, match="reset"):
+        env.step({})
+    env.reset()
+    outside = next((a for a in env.possible_agents if not env.slots.in_slot[0, env._index[a]]), None)
+    if outside is not None:
+        with pytest.raises(ConfigError, match="actions"):
+            env.step({outside: np.zeros(2, np.float32)})

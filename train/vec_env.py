@@ -19,7 +19,9 @@ Episodes: a robot's time in the slot is one episode, so ``dones[i]`` is
 set on the step it leaves the slot (``infos[i]["found"]`` when the task
 took it over, the search's success). When an arena's run ends (its task
 done, or ``max_time``: then ``TimeLimit.truncated``), its robots are done
-and the arena starts its next run. The reward is :mod:`swarm_env.rewards`.
+and the arena starts its next run (``infos[i]["run_end"]`` says why the run
+ended: ``"task"``, ``"max_time"``, or ``"stopped"`` when no robot can move).
+The reward is :mod:`swarm_env.rewards`.
 
 Seeding: arena ``a`` of a VecEnv seeded with ``s`` (``seed=`` or SB3's
 ``env.seed``) starts its runs from seeds drawn by
@@ -100,6 +102,16 @@ class WanderVecEnv(ArrayVecEnv):
         self._return = np.zeros(self.num_envs)
         self._length = np.zeros(self.num_envs, dtype=np.int64)
         self._actions = np.zeros((self.num_envs, 2))
+
+    @property
+    def in_slot(self) -> np.ndarray:
+        """Which robots of each arena (arenas, n_robots) the policy drives on the next step."""
+        return self._acting.copy()
+
+    @property
+    def runs(self) -> np.ndarray:
+        """How many runs each arena has started (a run that ends starts the next at once)."""
+        return self._runs.copy()
 
     # -- episodes ---------------------------------------------------------
 
@@ -190,6 +202,8 @@ class WanderVecEnv(ArrayVecEnv):
         infos = []
         for i in range(self.n_robots):
             info: dict[str, Any] = {"acted": bool(acted[i]), "masked": reasons[i], "found": bool(found[i])}
+            if over:
+                info["run_end"] = "max_time" if timed_out else ("task" if sim.task.completed else "stopped")
             if left[i]:
                 info["terminal_observation"] = terminal[i].copy()
                 info["TimeLimit.truncated"] = timed_out and bool(acted[i])
