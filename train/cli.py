@@ -301,7 +301,7 @@ def train(
     config: Annotated[Path | None, typer.Option(
         help="a TOML file of hyperparameters (default: train/configs/SLOT.toml)")] = None,
 ) -> None:
-    """Train an SB3 policy for a controller's behaviour slot (needs the [train] extra); a run killed part
+    """Train an SB3 policy for a controller's behaviour slot (needs the train extra); a run killed part
     way goes on from its newest checkpoint when started again with the same --out."""
     from swarm_env.errors import ConfigError
 
@@ -324,7 +324,7 @@ def train(
 def evaluate(
     seeds: Annotated[int, typer.Option(help="seeds 0 to N-1 for every condition and behaviour")] = 20,
     wander: Annotated[Path | None, typer.Option(
-        help="the learned wander policy (.npz, or .zip with the [train] extra; default: the shipped model)")] = None,
+        help="the learned wander policy (.npz, or .zip with the train extra; default: the shipped model)")] = None,
     mitigation: Annotated[Path | None, typer.Option(
         help="the learned mitigation policy (default: the shipped model, where there is one)")] = None,
     out: Annotated[Path, typer.Option(help="folder for the Parquet results, the report, plots and GIFs")] = Path(
@@ -332,10 +332,11 @@ def evaluate(
     backend: Annotated[str, typer.Option(help="local (worker processes) or ray")] = "local",
     workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
     tasks: Annotated[str, typer.Option(help="comma-separated: foraging, transport")] = "foraging,transport",
-    gifs: Annotated[bool, typer.Option(help="also write a GIF of each behaviour")] = True,
+    gifs: Annotated[bool, typer.Option(help="also write a GIF of each wander (10 healthy foragers)")] = True,
 ) -> None:
-    """Run the thesis's controllers with scripted and with learned wander on the same seeds, and write a
-    report beside the thesis's numbers (medians, bootstrap CIs, Mann-Whitney tests, box plots)."""
+    """Run the thesis's controllers scripted, with the learned wander and with the learned mitigation, on
+    the same seeds, and write a report beside the thesis's numbers (medians, bootstrap CIs, Mann-Whitney
+    tests, box plots, a GIF of each wander)."""
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     from swarm_env.errors import ConfigError
     from train import evaluate as evaluation
