@@ -164,10 +164,10 @@ def _sides(runs: pd.DataFrame, condition: Condition) -> dict[str, pd.DataFrame]:
 
 def compare(task: str, runs: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
     """One row per condition, learned behaviour and metric: the scripted and the learned runs side by side,
-    with the thesis's mean for the condition."""
+    with the thesis's mean for the condition. Each bootstrap draws from a generator seeded with ``seed``, so
+    the same runs get the same interval in every row."""
     _, robots, conditions = TASKS[task]
     thesis = thesis_summary()
-    rng = np.random.default_rng(seed)
     rows = []
     for condition in conditions:
         sides = _sides(runs, condition)
@@ -181,7 +181,7 @@ def compare(task: str, runs: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
                 row: dict[str, Any] = {"condition": condition.name, "learned": behaviour.removeprefix("learned_"),
                                        "metric": label}
                 for name, values in (("scripted", scripted), ("learned", learned)):
-                    low, high = bootstrap_ci(values, rng)
+                    low, high = bootstrap_ci(values, np.random.default_rng(seed))
                     row[f"{name} median"] = round(float(np.median(values)), 2)
                     row[f"{name} 95% CI"] = f"{low:.1f}-{high:.1f}"
                 row["thesis mean"] = float(reference[THESIS_COLUMNS[metric]].iloc[0]) if len(reference) else np.nan
