@@ -1,4 +1,4 @@
-"""The mitigation slot filled by a trained policy (docs/learning.md, "The mitigation slot").
+"""The mitigation slot filled by a trained policy (docs/learning.md, "The mitigation drills").
 
 Under ``recovery="push"`` the detector hands each shut-down robot to a
 mitigator (the announcer, or the nearest free robot that heard it). Here a

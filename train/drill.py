@@ -16,8 +16,8 @@ kept off its task: ``progress`` per metre the faulty robot's true gap to its
 nearest wall shrinks, ``-time`` per step. Summed over a job it is
 ``progress * (gap at start - gap at release) - time * steps``, plus an
 ``approach`` term, paid per metre the mitigator closes on the faulty robot
-(a potential, so it sums to the distance closed and leaves the best policy
-as it was, while an untrained one learns to get there). The weights
+(a potential: over a job it sums to the distance closed, and it teaches an
+untrained policy to get there before it can learn to push). The weights
 price a metre of clearance at 640 s of the mitigator's time (10 against
 0.001 per 0.064 s step): a stopped robot in the arena's interior costs the
 swarm detours for the rest of a task that runs for many minutes, while a
