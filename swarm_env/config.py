@@ -71,12 +71,14 @@ def _check_policy(name: str, value: object) -> None:
         raise ConfigError(name, value, allowed)
 
 
-def _check_positive(name: str, value: float) -> None:
+def check_positive(name: str, value: float) -> None:
+    """Refuse anything but a finite number > 0, naming ``name``."""
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
         raise ConfigError(name, value, "a finite number > 0")
 
 
-def _check_non_negative(name: str, value: float) -> None:
+def check_non_negative(name: str, value: float) -> None:
+    """Refuse anything but a finite number >= 0, naming ``name``."""
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
         raise ConfigError(name, value, "a finite number >= 0")
 
@@ -116,7 +118,7 @@ class RobotConfig:
 
     def __post_init__(self) -> None:
         for name in ("radius", "mass", "max_speed", "axle", "motor_force"):
-            _check_positive(f"robot.{name}", getattr(self, name))
+            check_positive(f"robot.{name}", getattr(self, name))
         if not (isinstance(self.unpowered_hold, (int, float)) and 0.0 <= self.unpowered_hold <= 1.0):
             raise ConfigError("robot.unpowered_hold", self.unpowered_hold, "a fraction of the motor force in [0, 1]")
 
@@ -146,8 +148,8 @@ class SensorConfig:
             if name not in SENSOR_NAMES:
                 raise ConfigError("sensors.enabled", name, f"one of {SENSOR_NAMES}")
         for name in ("ir_noise", "ir_gain_spread", "ground_noise", "gps_sigma", "compass_sigma"):
-            _check_non_negative(f"sensors.{name}", getattr(self, name))
-        _check_positive("sensors.camera_range", self.camera_range)
+            check_non_negative(f"sensors.{name}", getattr(self, name))
+        check_positive("sensors.camera_range", self.camera_range)
         if not (isinstance(self.camera_half_fov, (int, float)) and 0 < self.camera_half_fov < math.pi / 2):
             raise ConfigError("sensors.camera_half_fov", self.camera_half_fov, "an angle in (0, pi/2) radians")
 
@@ -176,9 +178,9 @@ class RadioConfig:
     payload_size: int = 16
 
     def __post_init__(self) -> None:
-        _check_positive("radio.range", self.range)
-        _check_non_negative("radio.strength_noise", self.strength_noise)
-        _check_positive("radio.reference_strength", self.reference_strength)
+        check_positive("radio.range", self.range)
+        check_non_negative("radio.strength_noise", self.strength_noise)
+        check_positive("radio.reference_strength", self.reference_strength)
         _check_probability("radio.loss", self.loss)
         _check_int("radio.inbox_capacity", self.inbox_capacity, 1)
         _check_int("radio.hop_limit", self.hop_limit, 0)
@@ -206,9 +208,9 @@ class EnergyConfig:
     load_w: float = 1.7
 
     def __post_init__(self) -> None:
-        _check_positive("energy.capacity_wh", self.capacity_wh)
+        check_positive("energy.capacity_wh", self.capacity_wh)
         for name in ("cpu_w", "radio_w", "motor_w_per_wheel", "load_w"):
-            _check_non_negative(f"energy.{name}", getattr(self, name))
+            check_non_negative(f"energy.{name}", getattr(self, name))
 
 
 @dataclass(frozen=True)
@@ -344,9 +346,9 @@ class DetectorConfig:
             raise ConfigError("detector.contrast", self.contrast, "a fraction in (0, 1)")
         for name in ("tolerance", "memory", "suspicion_memory", "window", "min_displacement", "heading_tolerance",
                      "motor_tolerance", "turn_tolerance", "motion_streak", "silence", "jump_tolerance"):
-            _check_positive(f"detector.{name}", getattr(self, name))
-        _check_non_negative("detector.obstacle_ir", self.obstacle_ir)
-        _check_non_negative("detector.push_clearance", self.push_clearance)
+            check_positive(f"detector.{name}", getattr(self, name))
+        check_non_negative("detector.obstacle_ir", self.obstacle_ir)
+        check_non_negative("detector.push_clearance", self.push_clearance)
         _check_int("detector.push_retries", self.push_retries, 0)
         _check_int("detector.suspicion_streak", self.suspicion_streak, 1)
         _check_int("detector.confirmations", self.confirmations, 1)
@@ -399,9 +401,9 @@ class ZoneConfig:
             raise ConfigError(f"zones[{self.name}].shape", self.shape, "'rect' or 'circle'")
         if self.shape == "rect":
             for i, side in enumerate(self.size):
-                _check_positive(f"zones[{self.name}].size[{i}]", side)
+                check_positive(f"zones[{self.name}].size[{i}]", side)
         else:
-            _check_positive(f"zones[{self.name}].radius", self.radius)
+            check_positive(f"zones[{self.name}].radius", self.radius)
         if not 0.0 <= self.reflectance <= 1.0:
             raise ConfigError(f"zones[{self.name}].reflectance", self.reflectance, "a number in [0, 1]")
 
@@ -428,9 +430,9 @@ class ObjectConfig:
     def __post_init__(self) -> None:
         object.__setattr__(self, "positions", tuple(tuple(map(float, p)) for p in self.positions))
         for name in ("radius", "mass", "collar_width"):
-            _check_positive(f"objects.{name}", getattr(self, name))
+            check_positive(f"objects.{name}", getattr(self, name))
         for name in ("floor_friction", "contact_friction"):
-            _check_non_negative(f"objects.{name}", getattr(self, name))
+            check_non_negative(f"objects.{name}", getattr(self, name))
         if self.colour not in ("red", "blue", "green"):
             raise ConfigError("objects.colour", self.colour, "'red', 'blue' or 'green'")
 
@@ -478,11 +480,11 @@ class ScenarioConfig:
     def __post_init__(self) -> None:
         if self.task not in TASK_NAMES:
             raise ConfigError("task", self.task, f"one of {TASK_NAMES}")
-        _check_positive("arena_size", self.arena_size)
+        check_positive("arena_size", self.arena_size)
         _check_int("n_robots", self.n_robots, 1)
-        _check_positive("dt", self.dt)
+        check_positive("dt", self.dt)
         _check_int("substeps", self.substeps, 1)
-        _check_positive("max_time", self.max_time)
+        check_positive("max_time", self.max_time)
         if self.observation not in OBSERVATION_FORMATS:
             raise ConfigError("observation", self.observation, f"one of {OBSERVATION_FORMATS}")
         self._check_fits()

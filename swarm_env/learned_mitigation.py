@@ -41,6 +41,15 @@ TIMEOUT = 60.0
 _NORMALS = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]])
 
 
+def held_release(
+    releasing: np.ndarray, release_value: np.ndarray, elapsed: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The release rule: each job's count of steps in a row with its release value above 0, and whether it
+    lets go now (``RELEASE_STEPS`` in a row, once the job has run ``MIN_JOB`` seconds)."""
+    releasing = np.where(release_value > 0.0, releasing + 1, 0)
+    return releasing, (releasing >= RELEASE_STEPS) & (elapsed >= MIN_JOB)
+
+
 def nearest_wall(points: np.ndarray, arena_size: float, radius: float) -> tuple[np.ndarray, np.ndarray]:
     """The gap (m) between a robot at each of ``points`` (M, 2) and its nearest wall, and that wall's
     outward normal (M, 2)."""
@@ -106,8 +115,7 @@ class LearnedMitigation:
         features = mitigation_features(sim.ir[self.robot], sim.gps[self.robot], sim.compass[self.robot],
                                        self.target, elapsed, self.arena_size, self.radius, self.timeout)
         actions = self.policy(features)
-        self.releasing = np.where(actions[:, 2] > 0.0, self.releasing + 1, 0)
-        released = (self.releasing >= RELEASE_STEPS) & (elapsed >= MIN_JOB)
+        self.releasing, released = held_release(self.releasing, actions[:, 2], elapsed)
         late = ~released & (elapsed >= self.timeout)
         working = ~(released | late)
         robots, wheels = self.robot[working], actions[working, :2].astype(float)

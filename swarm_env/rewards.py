@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swarm_env.errors import ConfigError
+from swarm_env.config import check_non_negative, check_positive
 
 
 @dataclass(frozen=True)
@@ -38,12 +38,9 @@ class WanderReward:
     cell_size: float = 0.1
 
     def __post_init__(self) -> None:
-        for name in ("cell", "found", "contact", "touch", "cell_size"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and np.isfinite(value) and value >= 0):
-                raise ConfigError(f"reward.{name}", value, "a finite number >= 0")
-        if self.cell_size <= 0:
-            raise ConfigError("reward.cell_size", self.cell_size, "a number > 0")
+        for name in ("cell", "found", "contact", "touch"):
+            check_non_negative(f"reward.{name}", getattr(self, name))
+        check_positive("reward.cell_size", self.cell_size)
 
 
 class WanderCoverage:

@@ -36,17 +36,9 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
-from swarm_env.config import ScenarioConfig
+from swarm_env.config import ScenarioConfig, check_non_negative
 from swarm_env.errors import ConfigError
-from swarm_env.learned_mitigation import (
-    MIN_JOB,
-    N_ACTIONS,
-    N_FEATURES,
-    RELEASE_STEPS,
-    TIMEOUT,
-    mitigation_features,
-    nearest_wall,
-)
+from swarm_env.learned_mitigation import N_ACTIONS, N_FEATURES, TIMEOUT, held_release, mitigation_features, nearest_wall
 from swarm_env.mitigation import estimate_position
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
@@ -66,9 +58,7 @@ class MitigationReward:
 
     def __post_init__(self) -> None:
         for name in ("progress", "time", "approach"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and np.isfinite(value) and value >= 0):
-                raise ConfigError(f"reward.{name}", value, "a finite number >= 0")
+            check_non_negative(f"reward.{name}", getattr(self, name))
 
 
 class MitigationVecEnv(ArrayVecEnv):
@@ -180,11 +170,11 @@ class MitigationVecEnv(ArrayVecEnv):
         dones = np.zeros(self.num_envs, dtype=bool)
         infos: list[dict[str, Any]] = []
         w = self.reward
+        elapsed = np.array([sim.time for sim in self.sims]) - self._started
+        self._releasing, releases = held_release(self._releasing, self._actions[:, 2], elapsed)
         for arena, sim in enumerate(self.sims):
             action = self._actions[arena]
-            elapsed = sim.time - self._started[arena]
-            self._releasing[arena] = self._releasing[arena] + 1 if action[2] > 0.0 else 0
-            released = self._releasing[arena] >= RELEASE_STEPS and elapsed >= MIN_JOB
+            released = bool(releases[arena])
             info: dict[str, Any] = {"acted": True, "masked": None}
             if not released:
                 wheels = np.zeros((2, 2))
