@@ -33,6 +33,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_step.py
 	$(BIN)/python bench/step_breakdown.py
 	$(BIN)/python bench/bench_learning.py
+	$(BIN)/python bench/false_announcements.py --hours 10
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -11,6 +11,9 @@ for the same number of samples, one after the other in each round:
   SuperSuit's ``pettingzoo_env_to_vec_env_v1`` and ``concat_vec_envs_v1``,
   13 copies (39 sub-envs). SuperSuit's SB3 VecEnv cannot be seeded, so this
   side runs unseeded.
+* ``ppo alone``: a VecEnv of the wander slot's 40 sub-envs and spaces that
+  returns zeros and costs nothing, so its figure is PPO's own ceiling on
+  this machine: no env can train faster than it.
 
 Printed: each side's samples per second (median over rounds) and the median
 of the rounds' ratios of ours over MPE2's. Each run appends a row per side
@@ -26,6 +29,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 from result_rows import append_rows
 
 from train.training import hyperparameters
@@ -37,6 +41,26 @@ def ours(arenas: int) -> Callable[[], Any]:
     from train.vec_env import WanderVecEnv
 
     return lambda: WanderVecEnv("Foraging-v0", arenas=arenas, seed=0)
+
+
+def ppo_alone() -> Any:
+    """A VecEnv with the 4 x 10 wander slot's sub-envs and spaces that does no work."""
+    from train.vec_base import ArrayVecEnv
+    from train.vec_env import WanderVecEnv
+
+    class NullVecEnv(ArrayVecEnv):
+        def reset(self) -> Any:
+            return np.zeros((self.num_envs, *self.observation_space.shape), dtype=np.float32)
+
+        def step_async(self, actions: Any) -> None:
+            return None
+
+        def step_wait(self) -> Any:
+            n = self.num_envs
+            return self.reset(), np.zeros(n, dtype=np.float32), np.zeros(n, dtype=bool), [{} for _ in range(n)]
+
+    shape = WanderVecEnv("Foraging-v0", arenas=4, seed=0)
+    return NullVecEnv(shape.num_envs, shape.observation_space, shape.action_space)
 
 
 def mpe2() -> Any:
@@ -67,7 +91,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--samples", type=int, default=60_000)
     args = parser.parse_args()
-    sides = {"ours 1x10": (ours(1), True), "ours 4x10": (ours(4), True), "mpe2": (mpe2, False)}
+    sides = {"ours 1x10": (ours(1), True), "ours 4x10": (ours(4), True), "mpe2": (mpe2, False),
+             "ppo alone": (ppo_alone, True)}
     fps: dict[str, list[float]] = {name: [] for name in sides}
     for _ in range(args.repeats):
         for name, (make_env, seeded) in sides.items():

@@ -16,6 +16,8 @@ import os
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+import numpy as np
+
 from swarm_env import plugins
 from swarm_env.errors import ConfigError
 from swarm_env.faults import FaultSpec, check_faults
@@ -23,11 +25,30 @@ from swarm_env.robot import epuck
 
 SENSOR_NAMES: tuple[str, ...] = ("proximity", "ground", "gps", "compass", "camera", "battery", "radio")
 TASK_NAMES: tuple[str, ...] = ("wander", "foraging", "transport")
+TASK_ZONES: dict[str, tuple[str, ...]] = {
+    "wander": (), "foraging": ("destination",), "transport": ("loading", "collection"),
+}
+"""The floor zones each task reads by name (thesis 3.3 and 6.1)."""
 OBSERVATION_FORMATS: tuple[str, ...] = ("box", "dict")
 RECOVERIES: tuple[str, ...] = ("none", "shutdown", "push", "tandem", "bridge", "remove")
 PUSHING_RECOVERIES: tuple[str, ...] = ("push", "tandem")
 """The recoveries in which healthy robots push a shut-down robot aside (the mitigation slot drives them)."""
 CONFIRMATIONS: tuple[str, ...] = ("witness", "clearing", "relayed")
+MAX_STRENGTH_NOISE = 1.0
+"""The largest ``radio.strength_noise``: a log-normal sigma of 1 already scales a strength by e per sigma."""
+WALL_RADIUS = 0.01
+"""Metres: half the thickness of the arena's walls (pymunk segments of this radius)."""
+MAX_SUBSTEP_TRAVEL = 0.25 * min(epuck.BODY_RADIUS, 2 * WALL_RADIUS)
+"""Metres a robot may drive at top speed in one physics substep: a quarter of the smaller of an e-puck's
+radius and the wall's thickness, so that no robot tunnels through a wall or another robot between two
+collision checks, and the contact solver keeps overlaps under 1 cm in crowds pushing at full force."""
+MAX_DURATION = 1e6
+"""The longest time setting, seconds (11.6 days): steps are counted in 32-bit integers."""
+MAX_ARENA = 100.0
+"""The largest arena side, metres (the thesis's are 1.5 m and 5 m)."""
+PLACEABLE_FRACTION = 0.3
+"""At most this fraction of the floor may be robot: random placement (``starts=None``) then finds
+non-overlapping poses at once, and swarms are already crowded far below it."""
 
 
 ADDED_LATER = {"added_later": True}
@@ -71,30 +92,99 @@ def _check_policy(name: str, value: object) -> None:
         raise ConfigError(name, value, allowed)
 
 
+LARGEST_INT = 2**31 - 1
+"""The largest integer setting: counts and streaks are kept in 32-bit arrays, and no integer may leave
+the range the kernels' 64-bit floats and integers hold exactly."""
+
+
+def is_real(value: object) -> bool:
+    """Whether ``value`` is a finite real number (an int or a float, not a bool, and no int beyond
+    :data:`LARGEST_INT`)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return False
+    return abs(value) <= LARGEST_INT if isinstance(value, int) else math.isfinite(value)
+
+
 def check_positive(name: str, value: float) -> None:
     """Refuse anything but a finite number > 0, naming ``name``."""
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+    if not (is_real(value) and value > 0):
         raise ConfigError(name, value, "a finite number > 0")
 
 
 def check_non_negative(name: str, value: float) -> None:
     """Refuse anything but a finite number >= 0, naming ``name``."""
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+    if not (is_real(value) and value >= 0):
         raise ConfigError(name, value, "a finite number >= 0")
 
 
+def check_duration(name: str, value: float) -> None:
+    """Refuse anything but a time in (0, :data:`MAX_DURATION`] seconds, naming ``name``."""
+    if not (is_real(value) and 0 < value <= MAX_DURATION):
+        raise ConfigError(name, value, f"a time in (0, {MAX_DURATION:g}] s")
+
+
 def _check_probability(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and 0.0 <= value < 1.0):
+    if not (is_real(value) and 0.0 <= value < 1.0):
         raise ConfigError(name, value, "a probability in [0, 1)")
 
 
-def _check_int(name: str, value: int, low: int, high: int | None = None) -> None:
-    ok = isinstance(value, int) and not isinstance(value, bool) and value >= low
-    if ok and high is not None:
-        ok = value <= high
-    if not ok:
-        bound = f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]"
+def _check_bool(name: str, value: object) -> None:
+    if not isinstance(value, bool):
+        raise ConfigError(name, value, "True or False")
+
+
+def _check_point(name: str, value: object, size: int = 2) -> tuple[float, ...]:
+    """``value`` as a tuple of ``size`` finite reals, or a ConfigError naming ``name``."""
+    if isinstance(value, str | bytes) or not hasattr(value, "__len__") or len(value) != size:
+        raise ConfigError(name, value, f"a sequence of {size} finite numbers")
+    if not all(is_real(v) or (isinstance(v, np.floating | np.integer) and math.isfinite(v)) for v in value):
+        raise ConfigError(name, value, f"a sequence of {size} finite numbers")
+    return tuple(float(v) for v in value)
+
+
+def _check_names(name: str, value: object) -> tuple[Any, ...]:
+    """A list or tuple as a tuple (a bare string or a number is refused, not split or wrapped)."""
+    if not isinstance(value, list | tuple):
+        raise ConfigError(name, value, "a list or tuple")
+    return tuple(value)
+
+
+def build(name: str, cls: type, fields: dict[str, Any]) -> Any:
+    """``cls(**fields)`` for a config dataclass, refusing an unknown or a missing field by name first (a
+    bare ``TypeError`` would not say which)."""
+    known = {f.name: f for f in dataclasses.fields(cls)}
+    for key in fields:
+        if key not in known:
+            raise ConfigError(f"{name} key", key, f"one of {sorted(known)}")
+    for key, spec in known.items():
+        required = spec.default is dataclasses.MISSING and spec.default_factory is dataclasses.MISSING
+        if required and key not in fields:
+            raise ConfigError(f"{name}.{key}", "missing", f"a value: {cls.__name__} needs {key}")
+    return cls(**fields)
+
+
+def section(name: str, value: object, cls: type) -> Any:
+    """A nested config section given as ``cls`` or as the plain dict of its fields, or a ConfigError."""
+    if isinstance(value, cls):
+        return value
+    if isinstance(value, dict):
+        return build(name, cls, value)
+    raise ConfigError(name, value, f"a {cls.__name__} or a dict of its fields")
+
+
+def _check_int(name: str, value: int, low: int, high: int = LARGEST_INT) -> None:
+    if not (isinstance(value, int) and not isinstance(value, bool) and low <= value <= high):
+        bound = f"an integer >= {low}" if high == LARGEST_INT else f"an integer in [{low}, {high}]"
         raise ConfigError(name, value, bound)
+
+
+ROBOT_RANGES: dict[str, tuple[float, float]] = {
+    "radius": (0.0, 0.5), "mass": (0.0, 100.0), "max_speed": (0.0, 2.0), "axle": (0.0, 1.0),
+    "motor_force": (0.0, 1000.0),
+}
+"""What a differential-drive robot in these arenas may be, far around the e-puck's 37.5 mm, 150 g, 0.13 m/s
+and 0.25 N: beyond it, pymunk's solver and the sensor models leave the ranges they are built for."""
+ROBOT_UNITS = {"radius": "m", "mass": "kg", "max_speed": "m/s", "axle": "m", "motor_force": "N"}
 
 
 @dataclass(frozen=True)
@@ -117,9 +207,13 @@ class RobotConfig:
     unpowered_hold: float = 0.2
 
     def __post_init__(self) -> None:
-        for name in ("radius", "mass", "max_speed", "axle", "motor_force"):
-            check_positive(f"robot.{name}", getattr(self, name))
-        if not (isinstance(self.unpowered_hold, (int, float)) and 0.0 <= self.unpowered_hold <= 1.0):
+        for name, (low, high) in ROBOT_RANGES.items():
+            value = getattr(self, name)
+            if not (is_real(value) and low < value <= high):
+                raise ConfigError(f"robot.{name}", value, f"a number in ({low:g}, {high:g}] ({ROBOT_UNITS[name]})")
+        if self.axle > 2 * self.radius:
+            raise ConfigError("robot.axle", self.axle, f"at most the body's diameter {2 * self.radius:g} m")
+        if not (is_real(self.unpowered_hold) and 0.0 <= self.unpowered_hold <= 1.0):
             raise ConfigError("robot.unpowered_hold", self.unpowered_hold, "a fraction of the motor force in [0, 1]")
 
 
@@ -142,15 +236,14 @@ class SensorConfig:
     camera_half_fov: float = math.radians(30.0)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.enabled, tuple):
-            object.__setattr__(self, "enabled", tuple(self.enabled))
+        object.__setattr__(self, "enabled", _check_names("sensors.enabled", self.enabled))
         for name in self.enabled:
             if name not in SENSOR_NAMES:
                 raise ConfigError("sensors.enabled", name, f"one of {SENSOR_NAMES}")
         for name in ("ir_noise", "ir_gain_spread", "ground_noise", "gps_sigma", "compass_sigma"):
             check_non_negative(f"sensors.{name}", getattr(self, name))
         check_positive("sensors.camera_range", self.camera_range)
-        if not (isinstance(self.camera_half_fov, (int, float)) and 0 < self.camera_half_fov < math.pi / 2):
+        if not (is_real(self.camera_half_fov) and 0 < self.camera_half_fov < math.pi / 2):
             raise ConfigError("sensors.camera_half_fov", self.camera_half_fov, "an angle in (0, pi/2) radians")
 
     def has(self, sensor: str) -> bool:
@@ -164,7 +257,9 @@ class RadioConfig:
 
     Received strength is ``reference_strength / r**2`` times a log-normal
     factor ``exp(strength_noise * n)``, ``n ~ N(0, 1)``: a relative noise of
-    about ``strength_noise`` that can never make the strength negative.
+    about ``strength_noise`` that can never make the strength negative. It
+    is at most :data:`MAX_STRENGTH_NOISE`, a factor of e per sigma; far
+    larger factors overflow or vanish in floating point.
     """
 
     range: float = 0.4
@@ -180,14 +275,16 @@ class RadioConfig:
     def __post_init__(self) -> None:
         check_positive("radio.range", self.range)
         check_non_negative("radio.strength_noise", self.strength_noise)
+        if self.strength_noise > MAX_STRENGTH_NOISE:
+            raise ConfigError("radio.strength_noise", self.strength_noise,
+                              f"a log-normal sigma in [0, {MAX_STRENGTH_NOISE:g}]")
         check_positive("radio.reference_strength", self.reference_strength)
         _check_probability("radio.loss", self.loss)
         _check_int("radio.inbox_capacity", self.inbox_capacity, 1)
         _check_int("radio.hop_limit", self.hop_limit, 0)
         _check_int("radio.summary_k", self.summary_k, 0)
         _check_int("radio.payload_size", self.payload_size, 0)
-        if not isinstance(self.relays, tuple):
-            object.__setattr__(self, "relays", tuple(self.relays))
+        object.__setattr__(self, "relays", _check_names("radio.relays", self.relays))
 
 
 @dataclass(frozen=True)
@@ -342,21 +439,21 @@ class DetectorConfig:
     mitigation: str | None = field(default=None, metadata=ADDED_LATER)
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.contrast, (int, float)) and 0.0 < self.contrast < 1.0):
+        if not (is_real(self.contrast) and 0.0 < self.contrast < 1.0):
             raise ConfigError("detector.contrast", self.contrast, "a fraction in (0, 1)")
-        for name in ("tolerance", "memory", "suspicion_memory", "window", "min_displacement", "heading_tolerance",
-                     "motor_tolerance", "turn_tolerance", "motion_streak", "silence", "jump_tolerance"):
+        for name in ("tolerance", "min_displacement", "heading_tolerance", "motor_tolerance", "turn_tolerance",
+                     "jump_tolerance"):
             check_positive(f"detector.{name}", getattr(self, name))
+        for name in ("memory", "suspicion_memory", "window", "motion_streak", "silence"):
+            check_duration(f"detector.{name}", getattr(self, name))
         check_non_negative("detector.obstacle_ir", self.obstacle_ir)
         check_non_negative("detector.push_clearance", self.push_clearance)
         _check_int("detector.push_retries", self.push_retries, 0)
         _check_int("detector.suspicion_streak", self.suspicion_streak, 1)
         _check_int("detector.confirmations", self.confirmations, 1)
         _check_int("detector.jump_streak", self.jump_streak, 1)
-        if not isinstance(self.track_check, bool):
-            raise ConfigError("detector.track_check", self.track_check, "True or False")
-        if not isinstance(self.track_alone, bool):
-            raise ConfigError("detector.track_alone", self.track_alone, "True or False")
+        _check_bool("detector.track_check", self.track_check)
+        _check_bool("detector.track_alone", self.track_alone)
         if self.track_alone and not self.track_check:
             raise ConfigError("detector.track_alone", self.track_alone, "False while detector.track_check is False")
         if self.recovery not in RECOVERIES:
@@ -397,15 +494,24 @@ class ZoneConfig:
     colour: tuple[int, int, int] = (150, 200, 150)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise ConfigError("zones[].name", self.name, "a string")
         if self.shape not in ("rect", "circle"):
             raise ConfigError(f"zones[{self.name}].shape", self.shape, "'rect' or 'circle'")
+        object.__setattr__(self, "center", _check_point(f"zones[{self.name}].center", self.center))
+        object.__setattr__(self, "size", _check_point(f"zones[{self.name}].size", self.size))
         if self.shape == "rect":
             for i, side in enumerate(self.size):
                 check_positive(f"zones[{self.name}].size[{i}]", side)
         else:
             check_positive(f"zones[{self.name}].radius", self.radius)
-        if not 0.0 <= self.reflectance <= 1.0:
+        if not (is_real(self.reflectance) and 0.0 <= self.reflectance <= 1.0):
             raise ConfigError(f"zones[{self.name}].reflectance", self.reflectance, "a number in [0, 1]")
+        colour = self.colour
+        if not (isinstance(colour, list | tuple) and len(colour) == 3
+                and all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= 255 for c in colour)):
+            raise ConfigError(f"zones[{self.name}].colour", colour, "three integers in [0, 255] (RGB)")
+        object.__setattr__(self, "colour", tuple(colour))
 
 
 @dataclass(frozen=True)
@@ -428,7 +534,11 @@ class ObjectConfig:
     collar_width: float = 0.03
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "positions", tuple(tuple(map(float, p)) for p in self.positions))
+        positions = _check_names("objects.positions", self.positions)
+        object.__setattr__(
+            self, "positions", tuple(_check_point(f"objects.positions[{i}]", p) for i, p in enumerate(positions))
+        )
+        _check_bool("objects.collar", self.collar)
         for name in ("radius", "mass", "collar_width"):
             check_positive(f"objects.{name}", getattr(self, name))
         for name in ("floor_friction", "contact_friction"):
@@ -478,35 +588,70 @@ class ScenarioConfig:
     diagnosis_observation: bool = field(default=False, metadata=ADDED_LATER)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise ConfigError("name", self.name, "a string")
         if self.task not in TASK_NAMES:
             raise ConfigError("task", self.task, f"one of {TASK_NAMES}")
-        check_positive("arena_size", self.arena_size)
+        if not (is_real(self.arena_size) and 0.0 < self.arena_size <= MAX_ARENA):
+            raise ConfigError("arena_size", self.arena_size, f"a side in (0, {MAX_ARENA:g}] m")
         _check_int("n_robots", self.n_robots, 1)
-        check_positive("dt", self.dt)
-        _check_int("substeps", self.substeps, 1)
-        check_positive("max_time", self.max_time)
+        check_duration("dt", self.dt)
+        _check_int("substeps", self.substeps, 1, 1000)
+        check_duration("max_time", self.max_time)
+        if self.max_time < self.dt:
+            raise ConfigError("max_time", self.max_time, f"at least one step: >= dt={self.dt:g} s")
+        if self.max_time / self.dt > LARGEST_INT:
+            raise ConfigError("max_time", self.max_time, f"at most {LARGEST_INT} steps of dt={self.dt:g} s")
         if self.observation not in OBSERVATION_FORMATS:
             raise ConfigError("observation", self.observation, f"one of {OBSERVATION_FORMATS}")
+        self._check_sections()
+        names = [zone.name for zone in self.zones]
+        for needed in TASK_ZONES[self.task]:
+            if needed not in names:
+                raise ConfigError("zones", tuple(names), f"zones including {needed!r}, which the {self.task} task uses")
+        self._check_substep_travel()
         self._check_fits()
         self._check_starts()
         self._check_objects()
         for relay in self.radio.relays:
             _check_int("radio.relays[]", relay, 0, self.n_robots - 1)
-        if not isinstance(self.faults, tuple):
-            object.__setattr__(self, "faults", tuple(self.faults))
         check_faults(self.faults, self.n_robots)
-        if self.detector is not None and not isinstance(self.detector, DetectorConfig):
-            raise ConfigError("detector", self.detector, "None or a DetectorConfig")
         if self.wander is not None:
             _check_policy("wander", self.wander)
-        if not isinstance(self.diagnosis_observation, bool):
-            raise ConfigError("diagnosis_observation", self.diagnosis_observation, "True or False")
+        _check_bool("diagnosis_observation", self.diagnosis_observation)
+
+    def _check_sections(self) -> None:
+        """Build the nested sections given as plain dicts (the documented override form), and refuse any
+        other type by name."""
+        for name, cls in (("robot", RobotConfig), ("sensors", SensorConfig), ("radio", RadioConfig),
+                          ("energy", EnergyConfig)):
+            object.__setattr__(self, name, section(name, getattr(self, name), cls))
+        if self.objects is not None:
+            object.__setattr__(self, "objects", section("objects", self.objects, ObjectConfig))
+        if self.detector is not None:
+            object.__setattr__(self, "detector", section("detector", self.detector, DetectorConfig))
+        zones = _check_names("zones", self.zones)
+        object.__setattr__(self, "zones", tuple(section(f"zones[{i}]", z, ZoneConfig) for i, z in enumerate(zones)))
+        faults = _check_names("faults", self.faults)
+        object.__setattr__(self, "faults", tuple(section(f"faults[{i}]", f, FaultSpec) for i, f in enumerate(faults)))
+
+    def _check_substep_travel(self) -> None:
+        """Refuse a step the physics cannot resolve: a robot at top speed must drive at most
+        :data:`MAX_SUBSTEP_TRAVEL` per substep (``robot.max_speed * dt / substeps``)."""
+        travel = self.robot.max_speed * self.dt / self.substeps
+        if travel > MAX_SUBSTEP_TRAVEL:
+            needed = math.ceil(self.robot.max_speed * self.dt / MAX_SUBSTEP_TRAVEL)
+            raise ConfigError(
+                "dt, substeps, robot.max_speed", (self.dt, self.substeps, self.robot.max_speed),
+                f"at most {MAX_SUBSTEP_TRAVEL:g} m of travel per substep (robot.max_speed * dt / substeps = "
+                f"{travel:.4g} m): raise substeps to at least {needed}, or lower dt or robot.max_speed",
+            )
 
     def _check_fits(self) -> None:
-        """Refuse swarms that cannot be placed: at most 40 % of the floor may be robot."""
+        """Refuse swarms that cannot be placed: at most :data:`PLACEABLE_FRACTION` of the floor may be robot."""
         footprint = self.n_robots * math.pi * self.robot.radius**2
-        if footprint > 0.4 * self.arena_size**2:
-            most = int(0.4 * self.arena_size**2 / (math.pi * self.robot.radius**2))
+        if footprint > PLACEABLE_FRACTION * self.arena_size**2:
+            most = int(PLACEABLE_FRACTION * self.arena_size**2 / (math.pi * self.robot.radius**2))
             raise ConfigError("n_robots", self.n_robots, f"at most {most} robots fit a {self.arena_size} m arena")
 
     def _check_inside(self, name: str, x: float, y: float, margin: float) -> None:
@@ -516,18 +661,30 @@ class ScenarioConfig:
             )
 
     def _check_starts(self) -> None:
+        """Start rows of (x, y, heading) inside the walls, and no two of the used ones overlapping."""
         if self.starts is None:
             return
-        starts = tuple(tuple(map(float, row)) for row in self.starts)
+        rows = _check_names("starts", self.starts)
+        starts = tuple(_check_point(f"starts[{i}]", row, 3) for i, row in enumerate(rows))
         object.__setattr__(self, "starts", starts)
         if len(starts) < self.n_robots:
             raise ConfigError(
                 "n_robots",
                 self.n_robots,
-                f"at most {len(starts)} robots for this start layout (pass starts=None to place more at random)",
+                f"at most {len(starts)} robots for this start layout (starts=None, or --starts random on the command "
+                "line, places more at random)",
             )
         for i, (x, y, _) in enumerate(starts[: self.n_robots]):
             self._check_inside(f"starts[{i}]", x, y, self.robot.radius)
+        used = np.array(starts[: self.n_robots])
+        gaps = np.hypot(*(used[:, None, :2] - used[None, :, :2]).transpose(2, 0, 1))
+        overlapping = np.argwhere(np.tril(gaps < 2 * self.robot.radius, -1))
+        if len(overlapping):
+            later, earlier = overlapping[0]
+            raise ConfigError(
+                f"starts[{later}]", starts[later],
+                f"a start at least {2 * self.robot.radius:g} m (a robot's diameter) from starts[{earlier}]",
+            )
 
     def _check_objects(self) -> None:
         if self.objects is None:
@@ -549,9 +706,7 @@ class ScenarioConfig:
             current = getattr(self, key)
             if key == "detector" and current is None and isinstance(value, dict):
                 current = DetectorConfig()
-            if key == "faults":
-                value = tuple(FaultSpec(**spec) if isinstance(spec, dict) else spec for spec in value)
-            elif isinstance(value, dict) and dataclasses.is_dataclass(current):
+            if isinstance(value, dict) and dataclasses.is_dataclass(current):
                 section_names = {f.name for f in dataclasses.fields(current)}
                 for sub in value:
                     if sub not in section_names:

@@ -122,6 +122,9 @@ SIGNAL_MARGIN = 0.1
 GPS_MOVE_SIGMAS = 5.0
 """A GPS displacement between two healthy fixes errs by more than this many times ``sqrt(2) * gps_sigma``
 with odds of about 4e-6 (a Rayleigh tail), the margin the silence check adds to a listener's own move."""
+JITTER_FACTOR = 4.0
+"""How many times a healthy GPS track's mean squared second difference a window's must exceed to count
+as jitter: over a window's 31 steps, noise alone never comes near it."""
 _VERDICT = _DISAGREE, _AGREE, _CHECKED, _DOUBTED, _SUSPECT = tuple(range(5))
 """Columns of the per-pair verdict table, row ``observer * N + subject``: the current runs of
 disagreements and agreements, the step of the last check and of the last disagreement, and
@@ -229,6 +232,12 @@ class ExogenousDetector:
         """The range less what a silent robot can drive in ``silence`` steps: a listener whose bound on the
         distance to where it last heard that robot stays within this must still hear it."""
         self.gps_move_margin = GPS_MOVE_SIGMAS * np.sqrt(2.0) * gps_sigma
+        self.jitter_bound = JITTER_FACTOR * 12.0 * gps_sigma**2 + (0.5 * self.step_reach) ** 2
+        """A healthy fix's squared second difference averages ``12 * gps_sigma**2`` (6 per axis); a window
+        whose mean exceeds this bound jittered (the second term covers a track's bends from driving)."""
+        self.contact_reach = 2.0 * robot.radius * (1.0 + SIGNAL_MARGIN)
+        """Two robots whose signal-strength distance is below this may be touching (two radii, plus the
+        strength's error); the motion checks do not judge a window in which a robot was."""
 
     def reset(self, n_robots: int) -> None:
         n = n_robots
@@ -258,6 +267,11 @@ class ExogenousDetector:
         self._moved, self._predicted, self._course = (np.empty(n, dtype=complex) for _ in range(3))
         self._failing = np.empty(n, dtype=bool)
         self._filled = 0
+        self._sent = np.zeros((2, n, 2))
+        """The positions each robot broadcast one and two steps ago (the jitter of its GPS track)."""
+        self._jerk = np.zeros((self.window, n))
+        """The squared second differences of each robot's broadcast positions over the last ``window``
+        steps, a ring indexed by step."""
         self.compass_bad = np.zeros(n, dtype=np.int64)
         self.motor_bad = np.zeros(n, dtype=np.int64)
         self.report_by = np.full((n, n), -1, dtype=np.intp)
@@ -526,8 +540,11 @@ class ExogenousDetector:
         window's sums as a difference of two rows.
         """
         if self._block is None:
-            self._block = np.zeros((MOTION_EVERY + 1, len(content), PAYLOAD_START))
-        self._block[1 + self._filled % MOTION_EVERY] = content[:, :PAYLOAD_START]
+            self._block = np.zeros((MOTION_EVERY + 1, len(content), PAYLOAD_START + 1))
+        row = self._block[1 + self._filled % MOTION_EVERY]
+        row[:, :PAYLOAD_START] = content[:, :PAYLOAD_START]
+        row[:, _CONTACT] = self._touching(packets)
+        self._note_jitter(content[:, GPS])
         self._filled += 1
         if self._filled % MOTION_EVERY:
             return []
@@ -565,9 +582,33 @@ class ExogenousDetector:
             hearers = packets.rx[packets.tx == robot]
             by = int(hearers.min()) if len(hearers) else -1
             device = "compass" if self.compass_bad[robot] >= self.motion_streak else "motors"
+            if self._jerk[:, robot].mean() > self.jitter_bound:
+                device = "gps"
             events.append(Event(time, "suspicion", int(robot), by))
             events += self._announce(time, int(robot), by, device)
         return events
+
+    def _note_jitter(self, sent: np.ndarray) -> None:
+        """Record the squared second difference of each robot's broadcast position this step. Driving bends
+        a track by millimetres a step, and a stuck or weak motor keeps it smooth; a GPS that errs by
+        centimetres from fix to fix makes it jitter. A robot convicted by the motion checks whose track
+        jittered over the window is diagnosed ``gps``: those checks need a working navigation device
+        (thesis 9.2), so their failure is its fault."""
+        jerk = sent - 2.0 * self._sent[0] + self._sent[1]
+        self._jerk[self._filled % self.window] = jerk[:, 0] ** 2 + jerk[:, 1] ** 2
+        self._sent[1] = self._sent[0]
+        self._sent[0] = sent
+
+    def _touching(self, packets: Packets) -> np.ndarray:
+        """(N,) 1.0 for each robot that a direct packet's signal strength puts within :attr:`contact_reach`
+        of another, else 0.0. A robot pushed from where its IR sensors do not look moves faster than its
+        wheels drive it; its motion checks skip such a window, as they skip one in which its IR saw an
+        obstacle. The strength, not the GPS, tells: a faulty GPS would put robots in contact that are not."""
+        touching = np.zeros(self.n_robots)
+        near = packets.d_signal < self.contact_reach
+        touching[packets.rx[near]] = 1.0
+        touching[packets.tx[near]] = 1.0
+        return touching
 
     def _judge_numpy(
         self, delta: np.ndarray, moved: np.ndarray, predicted: np.ndarray, off_course: np.ndarray, tx: np.ndarray
@@ -646,7 +687,8 @@ class ExogenousDetector:
         increments[:, _LAG] = (turn_rate[1:] - turn_rate[:-1]) ** 2 / (2.0 * self._angular_acceleration)
         increments[:, _COMPASS_MOVED] = turn != 0.0
         increments[:, _COMPASS_JUMPED] = np.abs(turn) > self._max_turn
-        increments[:, _OBSTACLE] = block[1:, :, IR].max(axis=2) > self.config.obstacle_ir
+        seen = block[1:, :, IR].max(axis=2) > self.config.obstacle_ir
+        increments[:, _OBSTACLE] = seen | (block[1:, :, _CONTACT] > 0)
         increments[:, _GPS_X:] = 0.0
         totals = self._totals + np.cumsum(increments, axis=0)
         totals[:, _GPS_X:] = block[1:, :, GPS].transpose(0, 2, 1)
@@ -1035,6 +1077,8 @@ _ABS_MATCHES = compiled.ABS_FORM != "other"
 :func:`compiled.cabs` matches."""
 _HEADING, _LEFT, _RIGHT = HEADING, WHEELS.start, WHEELS.start + 1
 _GPS_COLUMN, _IR_START, _IR_STOP = GPS.start, IR.start, IR.stop
+_CONTACT = PAYLOAD_START
+"""The motion block's column past the broadcast fields: 1 where the sender touched a neighbour that step."""
 
 
 @numba.njit(cache=True)
@@ -1072,7 +1116,8 @@ def _fold_compiled(
             increments[_LAG] = spin_up * spin_up / twice_acceleration
             increments[_COMPASS_MOVED] = 1.0 if turn != 0.0 else 0.0
             increments[_COMPASS_JUMPED] = 1.0 if abs(turn) > max_turn else 0.0
-            increments[_OBSTACLE] = 1.0 if now[_IR_START:_IR_STOP].max() > obstacle_ir else 0.0
+            touched = now[_CONTACT] > 0.0 or now[_IR_START:_IR_STOP].max() > obstacle_ir
+            increments[_OBSTACLE] = 1.0 if touched else 0.0
             for row in range(_GPS_X):
                 running[row] = increments[row] if k == 0 else running[row] + increments[row]
                 rows[k, row, robot] = totals[row, robot] + running[row]

@@ -22,10 +22,12 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
-from pettingzoo.utils.conversions import parallel_to_aec
+from pettingzoo.utils.conversions import parallel_to_aec_wrapper
+from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
 from swarm_env.config import ScenarioConfig
-from swarm_env.errors import ConfigError
+from swarm_env.errors import ActionError, ConfigError
+from swarm_env.robot import actuators
 from swarm_env.simulator import Simulator
 
 RENDER_MODES = ("human", "rgb_array")
@@ -96,12 +98,7 @@ class SwarmParallelEnv(ParallelEnv):
         return self._split_obs(obs), self._infos()
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
-        commands = np.zeros((self.config.n_robots, 2))
-        for agent in self.agents:
-            if agent not in actions:
-                raise ConfigError("actions", sorted(actions), f"an action for every live agent; missing {agent!r}")
-            commands[self._index[agent]] = actions[agent]
-        obs, rewards, terminated, truncated = self.sim.step(commands)
+        obs, rewards, terminated, truncated = self.sim.step(self._commands(actions))
         live = self.agents
         rows = slice(None) if len(live) == len(self.possible_agents) else [self._index[a] for a in live]
         obs_out = self._split_obs(obs, live)
@@ -113,6 +110,35 @@ class SwarmParallelEnv(ParallelEnv):
         if self.render_mode == "human":
             self.render()
         return obs_out, rewards_out, term_out, trunc_out, infos
+
+    def check_action(self, agent: str, action: Any) -> np.ndarray:
+        """One agent's action as a (2,) float array, or an :class:`ActionError` naming the agent: two real
+        wheel commands in [-1, 1] (no scalar is broadcast)."""
+        wheels = actuators.real_array(f"actions[{agent!r}]", action, (2,), "left and right wheel commands")
+        if not (np.abs(wheels) <= 1.0).all():
+            raise ActionError(f"actions[{agent!r}]", wheels.tolist(), "wheel commands in [-1, 1]")
+        return wheels
+
+    def _commands(self, actions: dict[str, Any]) -> np.ndarray:
+        """The (N, 2) wheel commands of a PettingZoo action dict, or an :class:`ActionError` naming the agent:
+        an action for each live agent and none for anyone else."""
+        if not self.agents:
+            raise ActionError("step", "with no live agents", "call reset(): every agent is done")
+        if not isinstance(actions, dict):
+            raise ActionError("actions", type(actions).__name__, "a dict from agent name to its (2,) action")
+        commands = np.zeros((self.config.n_robots, 2))
+        for agent in self.agents:
+            if agent not in actions:
+                raise ActionError("actions", sorted(actions), f"an action for every live agent; missing {agent!r}")
+            commands[self._index[agent]] = self.check_action(agent, actions[agent])
+        if len(actions) > len(self.agents):
+            live = set(self.agents)
+            for agent in actions:
+                if agent not in live:
+                    allowed = ("no action: the agent is done" if agent in self._index
+                               else f"one of the live agents {self.agents[:3]}...")
+                    raise ActionError("actions key", agent, allowed)
+        return commands
 
     def _split_obs(self, obs: np.ndarray, agents: list[str] | None = None) -> dict[str, Any]:
         agents = self.agents if agents is None else agents
@@ -181,6 +207,17 @@ class SwarmParallelEnv(ParallelEnv):
             self._renderer = None
 
 
-def aec_env(config: ScenarioConfig, render_mode: str | None = None) -> Any:
-    """The same swarm as a PettingZoo AEC env (``parallel_to_aec``)."""
-    return parallel_to_aec(SwarmParallelEnv(config, render_mode=render_mode))
+class SwarmAECEnv(parallel_to_aec_wrapper):
+    """The swarm as a PettingZoo AEC env (``parallel_to_aec``), each action checked as it is given, so
+    that a bad one is refused at its own agent's turn rather than at the end of the cycle."""
+
+    def step(self, action: Any) -> None:
+        agent = self.agent_selection
+        if not (self.terminations[agent] or self.truncations[agent]):
+            action = self.env.check_action(agent, action)
+        super().step(action)
+
+
+def aec_env(config: ScenarioConfig, render_mode: str | None = None) -> OrderEnforcingWrapper:
+    """The same swarm as a PettingZoo AEC env, order-enforced as ``parallel_to_aec`` gives it."""
+    return OrderEnforcingWrapper(SwarmAECEnv(SwarmParallelEnv(config, render_mode=render_mode)))

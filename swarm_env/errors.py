@@ -18,3 +18,12 @@ class ConfigError(ValueError):
         self.value = value
         self.allowed = allowed
         super().__init__(f"{field}={value!r} is not allowed: {allowed}")
+
+
+class ActionError(ConfigError):
+    """An action (or a seed, or a step call) that the simulator cannot accept at this point.
+
+    Raised at the API boundary, before the step changes any state, with the
+    agent or array entry named; a :class:`ConfigError`, so one ``except``
+    catches both.
+    """

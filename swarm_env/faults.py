@@ -61,6 +61,14 @@ DEVICES: tuple[str, ...] = tuple(MODES)
 ONSETS: tuple[str, ...] = ("fixed", "uniform", "exponential")
 
 
+def _is_real(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _is_index(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
 @dataclass(frozen=True)
 class FaultSpec:
     """One kind of fault, its onset schedule and the robots it strikes."""
@@ -82,17 +90,19 @@ class FaultSpec:
         self._check_magnitude()
         if self.onset not in ONSETS:
             raise ConfigError(f"faults[{self.device}].onset", self.onset, f"one of {ONSETS}")
-        if not (math.isfinite(self.onset_time) and self.onset_time >= 0):
+        if not (_is_real(self.onset_time) and self.onset_time >= 0):
             raise ConfigError(f"faults[{self.device}].onset_time", self.onset_time, "a finite number >= 0 (s)")
         if self.onset == "exponential" and self.onset_time <= 0:
             raise ConfigError(f"faults[{self.device}].onset_time", self.onset_time, "an MTBF > 0 s")
         if (self.robots is None) == (self.count is None):
             raise ConfigError(f"faults[{self.device}].robots/count", (self.robots, self.count), "exactly one of them")
         if self.robots is not None:
+            if not isinstance(self.robots, list | tuple):
+                raise ConfigError(f"faults[{self.device}].robots", self.robots, "a list or tuple of robot indices")
             object.__setattr__(self, "robots", tuple(self.robots))
-            if not self.robots or any(not isinstance(r, int) or r < 0 for r in self.robots):
+            if not self.robots or any(not _is_index(r) for r in self.robots):
                 raise ConfigError(f"faults[{self.device}].robots", self.robots, "robot indices >= 0")
-        elif not isinstance(self.count, int) or self.count < 1:
+        elif not (_is_index(self.count) and self.count >= 1):
             raise ConfigError(f"faults[{self.device}].count", self.count, "an integer >= 1")
 
     def _check_mode(self) -> None:
@@ -113,7 +123,7 @@ class FaultSpec:
         if self.magnitude is None:
             return
         field = f"faults[{self.device}].magnitude"
-        if not (math.isfinite(self.magnitude) and self.magnitude >= 0):
+        if not (_is_real(self.magnitude) and self.magnitude >= 0):
             raise ConfigError(field, self.magnitude, "a finite number >= 0")
         if self.mode in ("loss", "gain") and self.magnitude > 1:
             raise ConfigError(field, self.magnitude, "a fraction in [0, 1]")

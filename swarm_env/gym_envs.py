@@ -21,9 +21,10 @@ from gymnasium import spaces
 
 from swarm_env import plugins
 from swarm_env.config import ScenarioConfig
-from swarm_env.errors import ConfigError
+from swarm_env.errors import ActionError, ConfigError
 from swarm_env.rewards import WanderCoverage, WanderReward
-from swarm_env.simulator import Simulator
+from swarm_env.robot import actuators
+from swarm_env.simulator import Simulator, check_seed
 
 Policy = Callable[[np.ndarray], np.ndarray]
 REWARDS = ("task", "shaped")
@@ -103,15 +104,18 @@ class SingleRobotEnv(_SwarmGymEnv):
         self._obs = np.zeros((config.n_robots, self.sim.layout.size), dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
-        super().reset(seed=seed)
+        super().reset(seed=check_seed(seed))
         self._obs = self.sim.reset(int(self.np_random.integers(2**63)) if seed is None else seed)
         if self.shaping is not None:
             self.shaping.enter(np.ones(1, dtype=bool), self.sim.world.robot_pos[[self.learner]])
         return self._obs[self.learner], self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        wheels = actuators.real_array("action", action, (2,), "the learner's left and right wheel commands")
+        if not (np.abs(wheels) <= 1.0).all():
+            raise ActionError("action", wheels.tolist(), "wheel commands in [-1, 1]")
         actions = np.asarray(self.teammates(self._obs), dtype=float)
-        actions[self.learner] = action
+        actions[self.learner] = wheels
         self._obs, rewards, terminated, truncated = self.sim.step(actions)
         i = self.learner
         reward = float(rewards[i])
@@ -135,7 +139,7 @@ class SwarmBatchEnv(_SwarmGymEnv):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n, 2), dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
-        super().reset(seed=seed)
+        super().reset(seed=check_seed(seed))
         obs = self.sim.reset(int(self.np_random.integers(2**63)) if seed is None else seed)
         return obs, self._info()
 

@@ -23,7 +23,7 @@ import numpy as np
 from swarm_env import compiled, observation, odometry, plugins, radio
 from swarm_env.config import PUSHING_RECOVERIES, SENSOR_NAMES, DetectorConfig, ScenarioConfig
 from swarm_env.diagnosis import Detector, Event, ExogenousDetector
-from swarm_env.errors import ConfigError
+from swarm_env.errors import ActionError, ConfigError
 from swarm_env.faults import FaultInjector
 from swarm_env.learned_mitigation import LearnedMitigation
 from swarm_env.mitigation import Mitigation, PushAside
@@ -40,14 +40,19 @@ _NO_ROBOTS = np.zeros(0, dtype=np.intp)
 
 
 def _check_payload(payload: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    values = np.asarray(payload, dtype=float)
-    if values.shape != shape:
-        raise ConfigError("payload.shape", values.shape, f"{shape}: radio.payload_size floats per robot")
+    values = actuators.real_array("payload", payload, shape, "radio.payload_size floats per robot")
     bad = compiled.first_non_finite(values)
     if bad >= 0:
         robot, slot = divmod(bad, shape[1])
-        raise ConfigError(f"payload[{robot}, {slot}]", float(values[robot, slot]), "a finite number")
+        raise ActionError(f"payload[{robot}, {slot}]", float(values[robot, slot]), "a finite number")
     return values
+
+
+def check_seed(seed: object) -> int | None:
+    """``None`` or a seed for ``numpy.random.default_rng``: an integer >= 0 (bools refused)."""
+    if seed is None or (isinstance(seed, int | np.integer) and not isinstance(seed, bool) and seed >= 0):
+        return seed
+    raise ActionError("seed", seed, "None or an integer >= 0")
 
 
 class Simulator:
@@ -131,7 +136,7 @@ class Simulator:
 
     def reset(self, seed: int | None = None) -> np.ndarray:
         """Start an episode; returns the first observations (N, D)."""
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng(check_seed(seed))
         cfg = self.config
         n = self.n_robots
         starts = self._start_poses()
@@ -190,19 +195,28 @@ class Simulator:
         cfg = self.config
         r = cfg.robot.radius
         gap = 0.01
-        taken = [(x, y, self._radius[-1]) for x, y in self._object_positions]
-        poses = []
-        for _ in range(_PLACEMENT_TRIES):
+        objects = len(self._object_positions)
+        centres = np.empty((objects + self.n_robots, 2))
+        centres[:objects] = self._object_positions
+        clearance = np.full(objects + self.n_robots, 2 * r + gap)
+        """How near a new robot's centre may come to each placed body's: the two radii and the gap."""
+        clearance[:objects] = r + self._radius[-1] + gap if objects else 0.0
+        taken = objects
+        poses = np.empty((self.n_robots, 3))
+        tries = max(_PLACEMENT_TRIES, 50 * self.n_robots)
+        for _ in range(tries):
             x, y = self.rng.uniform(r + gap, cfg.arena_size - r - gap, size=2)
-            if all(math.hypot(x - ox, y - oy) >= r + orad + gap for ox, oy, orad in taken):
-                heading = self.rng.uniform(-math.pi, math.pi)
-                poses.append((x, y, heading))
-                taken.append((x, y, r))
-                if len(poses) == self.n_robots:
-                    return np.array(poses)
-        raise RuntimeError(
-            f"could not place {self.n_robots} robots without overlap in {_PLACEMENT_TRIES} tries; "
-            "use fewer robots or a larger arena"
+            if (np.hypot(centres[:taken, 0] - x, centres[:taken, 1] - y) >= clearance[:taken]).all():
+                robot = taken - objects
+                poses[robot] = x, y, self.rng.uniform(-math.pi, math.pi)
+                centres[taken] = x, y
+                taken += 1
+                if robot + 1 == self.n_robots:
+                    return poses
+        raise ConfigError(
+            "n_robots", self.n_robots,
+            f"a swarm that random placement fits: {taken - objects} robots placed in {tries} tries in this "
+            f"{cfg.arena_size} m arena (use fewer robots, a larger arena or a start layout)",
         )
 
     # -- stepping ---------------------------------------------------------
@@ -229,7 +243,11 @@ class Simulator:
         ``max_time``.
         """
         cfg = self.config
-        assert self.world is not None, "call reset() before step()"
+        if self.world is None:
+            raise ActionError("step", "before reset()", "call reset() first")
+        if self.time >= cfg.max_time - 1e-9:
+            raise ActionError("step", f"at t={self.time:g} s", f"call reset(): the episode reached max_time "
+                              f"{cfg.max_time:g} s")
         if payload is not None:
             self.payload = _check_payload(payload, self.payload.shape)
         powered = self.powered

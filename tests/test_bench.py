@@ -3,6 +3,7 @@ ratios, fingerprints repeat, and the controller comparison runs both steps."""
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -10,6 +11,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
 import bench_step
 import fingerprint
+import pytest
 import step_breakdown
 
 from agents import forager
@@ -89,3 +91,13 @@ def test_the_fault_cases_are_timed_after_every_onset():
     total, alone, over_raw = bench_step.fault_case_rtf("transport12_bridge", steps=3, repeats=1)
     assert 0.0 < total < alone
     assert over_raw > 1.0, "the control step holds the pymunk step and more"
+
+
+def test_the_false_announcement_bench_counts_healthy_robot_hours():
+    import false_announcements
+
+    run = false_announcements.one_run(11, "realistic", 0, 3.0)
+    assert run["robot_hours"] == pytest.approx(11 * math.ceil(3.0 / 0.064) * 0.064 / 3600, rel=1e-9)
+    assert run["devices"] == [] and run["robots"] == []
+    cell = false_announcements.cell(11, "default", 11 * 5.0 / 3600, 3.0, workers=1)
+    assert cell["runs"] == 2 and cell["robot_hours"] >= 11 * 5.0 / 3600 and cell["rate"] == 0.0

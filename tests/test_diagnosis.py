@@ -433,3 +433,44 @@ def test_a_battery_that_runs_flat_beside_a_waiting_partner_is_noticed():
     assert robot["announced_s"] - robot["fault_onset_s"] < 1.1
     assert robot["diagnosis"] == "radio"
     assert result.run["false_announcements"] == 0
+
+
+def _foragers(config, seed, patch=None):
+    """Run the thesis's foragers on ``config``; ``patch(detector)`` alters the detector before the run."""
+    from agents.base import Knowledge
+    from train.episode import controller_for
+
+    sim = Simulator(config)
+    if patch is not None:
+        patch(sim.detector)
+    controller = controller_for(config.task)
+    obs = sim.reset(seed)
+    controller.reset(Knowledge.from_config(config), sim.rng)
+    while True:
+        command = controller.act(obs, sim.radio.inbox)
+        obs, _, terminated, truncated = sim.step(command.wheels, command.payload)
+        if truncated.all() or terminated.all():
+            return sim
+
+
+@pytest.mark.parametrize("contact_seen, announced", [(True, []), (False, [(2, "motors")])])
+def test_a_healthy_robot_shoved_from_its_blind_side_is_not_convicted(contact_seen, announced):
+    """50 foragers in the 1.5 m arena: robot 9 shoves robot 2 for 2 s from where robot 2's IR sensors do not
+    look, so robot 2 moves faster than its wheels drive it. The motion checks skip a window in which the
+    signal strength put a robot in contact with another; without that, robot 2 was convicted of a motor fault."""
+    config = scenario_config("Foraging-v0", n_robots=50, starts=None, max_time=25.0, detector={"recovery": "shutdown"})
+    patch = None if contact_seen else (lambda detector: setattr(detector, "contact_reach", 0.0))
+    sim = _foragers(config, 72, patch)
+    assert [(e.robot, e.device) for e in sim.events if e.kind == "diagnosis"] == announced
+
+
+@pytest.mark.parametrize("jitter_seen, device", [(True, "gps"), (False, "motors")])
+def test_a_gps_fault_near_the_detectability_floor_is_named_gps(jitter_seen, device):
+    """A 0.1 m GPS noise fault passes the distance checks but fails the motion checks, which need a working
+    navigation device (9.2); the jitter of its broadcast track names the GPS rather than the motors."""
+    config = scenario_config("Wander-v0", radio=ARENA_RADIO, detector={}, max_time=12.0,
+                             faults=[{"device": "gps", "mode": "noise", "magnitude": 0.1, "count": 1,
+                                      "onset": "uniform", "onset_time": 20.0}])
+    patch = None if jitter_seen else (lambda detector: setattr(detector, "jitter_bound", np.inf))
+    sim = _foragers(config, 6, patch)
+    assert [(e.robot, e.device) for e in sim.events if e.kind == "diagnosis"] == [(4, device)]

@@ -275,3 +275,34 @@ def test_report_prints_the_confusion_matrix_only_for_sweeps_with_compass_or_moto
 
     assert "macro-F1" in sweep("compass_sweep", "compass", "stuck")
     assert "macro-F1" not in sweep("gps_sweep", "gps", "noise")
+
+
+def test_cli_fault_options_are_checked_even_without_faults():
+    for option, value in (("--fault-type", "gps:wobble"), ("--onset", "soon"), ("--fault-type", "laser")):
+        result = CliRunner().invoke(app, ["run", "foraging", option, value, "--max-time", "1"])
+        assert result.exit_code != 0 and option in result.output, result.output
+
+
+def test_cli_runs_a_large_swarm_at_random_starts_and_sets_any_field():
+    refused = CliRunner().invoke(app, ["run", "foraging", "--robots", "50", "--max-time", "1"])
+    assert refused.exit_code != 0 and "--starts random" in refused.output
+    result = CliRunner().invoke(app, ["run", "foraging", "--robots", "50", "--starts", "random", "--max-time", "2",
+                                      "--set", "radio.range=0.5", "--set", "detector.recovery=push"])
+    assert result.exit_code == 0, result.output
+    assert "foraging, 50 robots" in result.output and "faults: 0/0 detected" in result.output
+    for setting, field in (("radio.rnge=1", "radio key"), ("radio.range=far", "radio.range"),
+                           ("a.b.c=1", "--set"), ("max_time", "--set")):
+        bad = CliRunner().invoke(app, ["run", "foraging", "--set", setting])
+        assert bad.exit_code != 0 and field in bad.output, bad.output
+
+
+def test_set_values_are_read_as_toml_or_else_as_strings():
+    from train.overrides import merge, parse_sets
+
+    sets = parse_sets(["radio.range=0.4", "detector.recovery=push", "max_time=60", "sensors.enabled=['gps']",
+                       "faults=[{device = 'gps', count = 2}]"])
+    assert sets == {"radio": {"range": 0.4}, "detector": {"recovery": "push"}, "max_time": 60,
+                    "sensors": {"enabled": ["gps"]}, "faults": [{"device": "gps", "count": 2}]}
+    assert merge({"radio": {"loss": 0.1}, "n_robots": 5}, sets)["radio"] == {"loss": 0.1, "range": 0.4}
+    with pytest.raises(ConfigError, match="not both"):
+        parse_sets(["radio=5", "radio.range=0.4"])

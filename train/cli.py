@@ -20,6 +20,7 @@ PRESET_HELP = ("a preset: chapter4 to chapter8, detection or diagnosis, or a var
                "or chapter8_witness (train/presets.py lists them)")
 
 SCENARIOS = {"wander": "Wander-v0", "foraging": "Foraging-v0", "transport": "Transport-v0"}
+STARTS = ("layout", "random")
 
 
 @app.command()
@@ -54,20 +55,32 @@ def run(
         str | None, typer.Option(help="the controllers' wander slot: a trained policy's .npz or .zip, or "
                                       "module:Class (default: Braitenberg)")
     ] = None,
+    starts: Annotated[str, typer.Option(
+        help="layout (the thesis's start positions, which hold 20 robots) or random (non-overlapping random "
+             "poses from the seed, for any swarm that fits)")] = "layout",
+    set_: Annotated[list[str] | None, typer.Option(
+        "--set", help="override any config field, KEY=VALUE or SECTION.FIELD=VALUE (repeatable), e.g. "
+                      "--set radio.range=0.4 --set detector.recovery=push")] = None,
 ) -> None:
     """Run one episode with the thesis's controllers and print its metrics (and detection events, with faults)."""
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     from swarm_env.errors import ConfigError
     from swarm_env.registry import scenario_config
     from train.episode import run_episode
+    from train.overrides import merge, parse_sets
 
     if scenario not in SCENARIOS:
         raise typer.BadParameter(f"scenario={scenario!r} is not allowed: one of {sorted(SCENARIOS)}")
+    if starts not in STARTS:
+        raise typer.BadParameter(f"--starts={starts!r} is not allowed: one of {STARTS}")
     overrides = {k: v for k, v in {"n_robots": robots, "max_time": max_time, "wander": wander}.items()
                  if v is not None}
+    if starts == "random":
+        overrides["starts"] = None
     try:
+        spec = fault_spec(faults, fault_type, onset)
         if faults:
-            overrides["faults"] = [fault_spec(faults, fault_type, onset)]
+            overrides["faults"] = [spec]
         if radio_range is not None:
             overrides["radio"] = {"range": radio_range}
         if faults or recovery is not None or track_alone or detector or mitigation:
@@ -75,7 +88,7 @@ def run(
                 "recovery": recovery or "shutdown", "track_alone": track_alone,
                 "implementation": detector, "mitigation": mitigation,
             }
-        config = scenario_config(SCENARIOS[scenario], **overrides)
+        config = scenario_config(SCENARIOS[scenario], **merge(overrides, parse_sets(set_ or [])))
     except ConfigError as error:
         raise typer.BadParameter(str(error)) from error
     result = run_episode(config, seed, frame_every=8 if gif else 0)
@@ -100,21 +113,32 @@ def run(
 
 
 def fault_spec(count: int, fault_type: str, onset: str) -> dict[str, object]:
-    """A fault spec (as a dict) from the ``run`` options; bad values raise ConfigError naming the option."""
+    """A fault spec (as a dict) from the ``run`` options; bad values raise ConfigError naming the option,
+    also when ``count`` is 0 (so a mistyped option never passes unnoticed)."""
+    from swarm_env import plugins
     from swarm_env.errors import ConfigError
-    from swarm_env.faults import MODES
+    from swarm_env.faults import MODES, ONSETS, FaultSpec
 
+    if count < 0:
+        raise ConfigError("--faults", count, "a number of faulty robots >= 0")
     device, _, mode = fault_type.partition(":")
     if device not in MODES:
         raise ConfigError("--fault-type", fault_type, f"DEVICE[:MODE] with DEVICE one of {tuple(MODES)}")
     mode = mode or next(iter(MODES[device]))
+    if mode not in MODES[device] and not plugins.is_path(mode):
+        raise ConfigError("--fault-type", fault_type, f"{device}:MODE with MODE one of {tuple(MODES[device])}, "
+                          "or DEVICE:module:Class")
     kind, _, value = onset.rpartition(":")
     kind = kind or "fixed"
     try:
         onset_time = float(value)
     except ValueError as error:
         raise ConfigError("--onset", onset, "T, uniform:T or exponential:MTBF (seconds)") from error
-    return {"device": device, "mode": mode, "count": count, "onset": kind, "onset_time": onset_time}
+    if kind not in ONSETS:
+        raise ConfigError("--onset", onset, f"T, uniform:T or exponential:MTBF (seconds); kinds {ONSETS}")
+    spec = {"device": device, "mode": mode, "count": max(count, 1), "onset": kind, "onset_time": onset_time}
+    FaultSpec(**spec)
+    return {**spec, "count": count}
 
 
 def _print_detection(result: object) -> None:
@@ -239,7 +263,16 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
     runs for the thesis's orderings are read from ``out``); returns those runs."""
     from train.experiment import stale_runs, stored_runs
     from train.presets import THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
-    from train.report import compare, compare_faults, confusion, detection_table, markdown, misses, orderings
+    from train.report import (
+        compare,
+        compare_faults,
+        confusion,
+        detection_table,
+        diagnosis_by_condition,
+        markdown,
+        misses,
+        orderings,
+    )
 
     runs = store.runs()
     keys = {task.key for task in preset.tasks()}
@@ -268,6 +301,9 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
             matrix, macro_f1 = confusion(robots)
             typer.echo(markdown(matrix.reset_index()))
             typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")
+        if robots["fault_device"].isin(("gps", "compass", "motors")).any():
+            typer.echo("diagnoses by condition:")
+            typer.echo(markdown(diagnosis_by_condition(robots).reset_index()))
     if name in THESIS_ORDERINGS:
         @functools.cache
         def runs_of(experiment: str) -> pd.DataFrame:

@@ -66,6 +66,9 @@
   healthy swarms run for 5 min to count false shutdowns.
 * ``diagnosis``: one compass, motor or GPS fault among 10 wandering robots at
   a random time in [0, 20 s], 20 runs per mode, for the confusion matrix.
+* ``diagnosis_floor``: as ``diagnosis``, with GPS noise faults of 0.1, 0.2
+  and 0.3 m, 50 runs each: whether a GPS fault near the detectability floor
+  is still named ``gps``.
 
 The chapter-5 presets give the radio a range covering the 1.5 m arena: the
 thesis states 0.4 m only for the 5 m transport arena (6.1), and its
@@ -109,6 +112,8 @@ def _transport(count: int, recovery: str) -> dict[str, Any]:
 
 
 GPS_BIASES = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
+FLOOR_GPS_NOISE = (0.1, 0.2, 0.3)
+"""GPS noise faults near the smallest the detector catches (m: the radius of the disc each fix falls in)."""
 DIAGNOSIS_MODES = (
     ("gps", "bias", 0.5), ("gps", "noise", None), ("compass", "bias", None), ("compass", "stuck", None),
     ("motors", "left_stuck", None), ("motors", "right_stuck", None), ("motors", "both_stuck", None),
@@ -177,6 +182,17 @@ PRESETS: dict[str, Experiment] = {
             "gps_noise_1": {**NOISY, "faults": _one("gps", "noise", 1.0, 0.0), "detector": {}, "max_time": 60.0},
             "radio_forge_1": {**NOISY, "faults": _one("radio", "forge", 1.0, 0.0), "detector": {}, "max_time": 60.0},
             "radio_mute": {**NOISY, "faults": _one("radio", "mute", None, 20.0), "detector": {}, "max_time": 60.0},
+        },
+    ),
+    "diagnosis_floor": Experiment(
+        name="diagnosis_floor",
+        scenario="Wander-v0",
+        sizes=(10,),
+        seeds=tuple(range(50)),
+        conditions={
+            f"gps_noise_{m:g}": {"radio": ARENA_RADIO, "faults": _one("gps", "noise", m), "detector": {},
+                                 "max_time": 120.0}
+            for m in FLOOR_GPS_NOISE
         },
     ),
     "diagnosis": Experiment(

@@ -270,6 +270,18 @@ def confusion(
     return matrix.rename_axis(index="true device", columns="diagnosis"), float(np.mean(scores))
 
 
+def diagnosis_by_condition(
+    robots: pd.DataFrame, devices: tuple[str, ...] = ("gps", "compass", "motors")
+) -> pd.DataFrame:
+    """Per condition and true device, how many active faults each diagnosis named (``missed``: not
+    detected): the confusion matrix split by the fault's size, for faults near the detectability floor."""
+    faulty = robots[robots["fault_device"].isin(devices) & robots["fault_onset_s"].notna()]
+    diagnosis = faulty["diagnosis"].where(faulty["diagnosis"] != "", "missed")
+    columns = [*devices, "radio", "missed"]
+    matrix = pd.crosstab([faulty["condition"], faulty["fault_device"]], diagnosis)
+    return matrix.reindex(columns=columns, fill_value=0).rename_axis(columns="diagnosis")
+
+
 def orderings(
     claims: list[Ordering],
     runs_of: Callable[[str], pd.DataFrame],

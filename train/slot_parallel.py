@@ -21,7 +21,8 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from swarm_env.errors import ConfigError
+from swarm_env.errors import ActionError
+from swarm_env.robot.actuators import real_array
 from train.vec_env import WanderVecEnv
 
 
@@ -56,13 +57,13 @@ class WanderSlotParallelEnv(ParallelEnv):
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         if not self.agents:
-            raise ConfigError("step", "after the run ended", "call reset() first")
+            raise ActionError("step", "after the run ended", "call reset() first")
         acting = self.slots.in_slot[0]
         wheels = np.zeros((len(self.possible_agents), 2), dtype=np.float32)
         for agent, action in actions.items():
             if agent not in self._index or not acting[self._index[agent]]:
-                raise ConfigError("actions", agent, "actions only for the agents observed last step")
-            wheels[self._index[agent]] = action
+                raise ActionError("actions key", agent, "actions only for the agents observed last step")
+            wheels[self._index[agent]] = real_array(f"actions[{agent!r}]", action, (2,), "left and right wheels")
         runs = int(self.slots.runs[0])
         features, rewards, _, infos = self.slots.step(wheels)
         over = int(self.slots.runs[0]) != runs

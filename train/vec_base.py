@@ -8,7 +8,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
-from swarm_env.errors import ConfigError
+from swarm_env.errors import ActionError, ConfigError
+from swarm_env.robot.actuators import real_array
 
 
 class ArrayVecEnv(VecEnv):
@@ -40,11 +41,12 @@ class ArrayVecEnv(VecEnv):
 
 
 def check_actions(actions: np.ndarray, num_envs: int, width: int) -> np.ndarray:
-    """The actions as floats, or a ConfigError naming the shape or the values out of [-1, 1]."""
-    actions = np.asarray(actions, dtype=float)
-    if actions.shape != (num_envs, width):
-        raise ConfigError("actions.shape", actions.shape, f"({num_envs}, {width}): one action per sub-env")
-    bad = ~np.isfinite(actions) | (np.abs(actions) > 1.0)
+    """The actions as floats, or an ActionError naming the dtype, the shape or the sub-envs whose values
+    lie outside [-1, 1]."""
+    actions = real_array("actions", actions, (num_envs, width), "one action per sub-env")
+    bad = ~(np.abs(actions) <= 1.0)
     if bad.any():
-        raise ConfigError("actions", actions[bad][:3].tolist(), "finite values in [-1, 1]")
+        rows = np.flatnonzero(bad.any(axis=1))
+        raise ActionError(f"actions[{int(rows[0])}]", actions[rows[0]].tolist(),
+                          f"finite values in [-1, 1] ({len(rows)} sub-envs out of range)")
     return actions

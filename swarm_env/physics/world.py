@@ -18,11 +18,10 @@ import numpy as np
 import pymunk
 
 from swarm_env import compiled
-from swarm_env.config import ObjectConfig, RobotConfig
+from swarm_env.config import WALL_RADIUS, ObjectConfig, RobotConfig
 from swarm_env.physics.batch_io import BodyTable, rows_index
 
 GRAVITY = 9.81
-WALL_RADIUS = 0.01
 COLLISION_SLOP = 1e-3
 """Metres. pymunk's default 0.1 lets robots pass through walls (DESIGN.md)."""
 PARK_DEPTH = 0.5

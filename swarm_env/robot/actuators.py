@@ -16,15 +16,26 @@ import numba
 import numpy as np
 
 from swarm_env import compiled
-from swarm_env.errors import ConfigError
+from swarm_env.errors import ActionError
+
+REAL_KINDS = "fiu"
+"""numpy dtype kinds taken as numbers: floats and integers (not bools, complex numbers, strings or objects)."""
+
+
+def real_array(name: str, values: object, shape: tuple[int, ...], allowed: str) -> np.ndarray:
+    """``values`` as a float array of ``shape``, or an :class:`ActionError` naming ``name``: no scalar or
+    short row is broadcast, and no complex number, string, bool or object converted."""
+    array = np.asarray(values)
+    if array.dtype.kind not in REAL_KINDS:
+        raise ActionError(f"{name}.dtype", str(array.dtype), f"real numbers (float or int): {allowed}")
+    if array.shape != shape:
+        raise ActionError(f"{name}.shape", array.shape, f"{shape}: {allowed}")
+    return array.astype(float, copy=False)
 
 
 def _as_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
-    """``actions`` as a float array, refused unless it is (N, 2)."""
-    commands = np.asarray(actions, dtype=float)
-    if commands.shape != (n_robots, 2):
-        raise ConfigError("actions.shape", commands.shape, f"({n_robots}, 2): left and right wheel per robot")
-    return commands
+    """``actions`` as a float array, refused unless it is (N, 2) of real numbers."""
+    return real_array("actions", actions, (n_robots, 2), "left and right wheel per robot")
 
 
 def check_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
@@ -39,7 +50,7 @@ def check_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
 def _raise_bad(commands: np.ndarray, bad: int) -> NoReturn:
     """Refuse the command at flat index ``bad``, naming its robot and wheel."""
     robot, wheel = divmod(bad, 2)
-    raise ConfigError(f"actions[{robot}, {wheel}]", float(commands[robot, wheel]), "a wheel command in [-1, 1]")
+    raise ActionError(f"actions[{robot}, {wheel}]", float(commands[robot, wheel]), "a wheel command in [-1, 1]")
 
 
 def moving_commands(actions: np.ndarray, n_robots: int, moving: np.ndarray) -> np.ndarray:
