@@ -98,7 +98,8 @@ def main() -> None:
             c = cell(n, noise, args.hours, args.run_s, args.workers)
             print(f"  {n:3d} robots ({n / ARENA**2:4.1f}/m^2), {noise:9}: {c['false']:3d} false in "
                   f"{c['robot_hours']:6.1f} robot-h = {c['rate']:.4f}/h  {c['devices']}  e.g. {c['examples'][:3]}")
-            rows.append({"benchmark": "false_announcements_per_robot_hour", "side": f"{n} robots, {noise} noise",
+            rows.append({"benchmark": "false_announcements_per_robot_hour",
+                         "side": f"{n} robots, {noise} noise, {c['false']} in {c['robot_hours']:.1f} robot-h",
                          "value": round(c["rate"], 4), "repeats": c["runs"]})
     append_rows(rows)
 

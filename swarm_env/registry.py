@@ -8,6 +8,7 @@ PettingZoo ids (``swarm_env.make``): ``Wander-v0``, ``Foraging-v0``,
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -45,17 +46,18 @@ def make(env_id: str, render_mode: str | None = None, api: str = "parallel", **o
     return SwarmParallelEnv(config, render_mode=render_mode)
 
 
-def _gym_entry(view: str, env_id: str) -> Callable[..., gymnasium.Env]:
+def make_gym_view(view: str, scenario: str, render_mode: str | None = None, **kwargs: Any) -> gymnasium.Env:
+    """The Gymnasium entry point of every id: the ``view`` of ``scenario``, with ``learner``, ``teammates``
+    and ``reward`` going to the view and every other keyword to the scenario's config. A module-level
+    function named by string, so that specs serialise and envs pickle."""
     import importlib
 
+    if view not in GYM_VIEWS:
+        raise ConfigError("view", view, f"one of {sorted(GYM_VIEWS)}")
     module, name = GYM_VIEWS[view].split(":")
-
-    def entry(render_mode: str | None = None, **kwargs: Any) -> gymnasium.Env:
-        view_args = {k: kwargs.pop(k) for k in ("learner", "teammates", "reward") if k in kwargs}
-        cls = getattr(importlib.import_module(module), name)
-        return cls(scenario_config(env_id, **kwargs), render_mode=render_mode, **view_args)
-
-    return entry
+    view_args = {k: kwargs.pop(k) for k in ("learner", "teammates", "reward") if k in kwargs}
+    cls = getattr(importlib.import_module(module), name)
+    return cls(scenario_config(scenario, **kwargs), render_mode=render_mode, **view_args)
 
 
 def gym_ids() -> list[str]:
@@ -64,9 +66,17 @@ def gym_ids() -> list[str]:
 
 
 def register_gym_envs() -> None:
-    """Register the single-agent views with Gymnasium (idempotent)."""
-    for env_id in PRESETS:
+    """Register the single-agent views with Gymnasium (idempotent). ``max_episode_steps`` is the preset's
+    ``max_time`` in steps, where the env truncates by itself; with a longer ``max_time`` override, pass a
+    matching ``max_episode_steps`` to ``gymnasium.make`` too."""
+    for env_id, preset in PRESETS.items():
+        config = preset()
         for view in GYM_VIEWS:
             gym_id = f"swarm_env/{env_id.removesuffix('-v0')}-{view}-v0"
             if gym_id not in gymnasium.registry:
-                gymnasium.register(id=gym_id, entry_point=_gym_entry(view, env_id))
+                gymnasium.register(
+                    id=gym_id,
+                    entry_point="swarm_env.registry:make_gym_view",
+                    kwargs={"view": view, "scenario": env_id},
+                    max_episode_steps=math.ceil(config.max_time / config.dt - 1e-9),
+                )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 
 import gymnasium
 import numpy as np
@@ -107,3 +108,29 @@ def test_missing_action_is_an_error():
     env.reset(seed=0)
     with pytest.raises(swarm_env.ConfigError, match="epuck_1"):
         env.step({"epuck_0": np.zeros(2), "epuck_2": np.zeros(2)})
+
+
+def test_the_readme_quick_start_runs_as_written():
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    start = readme.index("## Use")
+    code = readme[readme.index("```python", start) + len("```python"):readme.index("```", readme.index("```python",
+                                                                                                 start) + 9)]
+    namespace: dict = {}
+    exec(compile(code, "README.md", "exec"), namespace)
+    assert namespace["obs"].shape == (10, namespace["env"].sim.layout.size)
+
+
+def test_gymnasium_specs_serialise_envs_pickle_and_episodes_have_a_step_limit():
+    import pickle
+
+    from gymnasium.envs.registration import EnvSpec
+
+    env = gymnasium.make("swarm_env/Foraging-SingleRobot-v0")
+    assert env.spec.max_episode_steps == 9375
+    assert EnvSpec.from_json(env.spec.to_json()) == env.spec
+    env.reset(seed=0)
+    twin = pickle.loads(pickle.dumps(env))
+    action = np.full(2, 0.5, dtype=np.float32)
+    assert env.step(action)[0].tobytes() == twin.step(action)[0].tobytes()
+    named = gymnasium.make("swarm_env:swarm_env/Transport-Swarm-v0", n_robots=4)
+    assert named.spec.max_episode_steps == 56250 and named.unwrapped.config.n_robots == 4

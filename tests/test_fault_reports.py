@@ -150,10 +150,10 @@ def test_cli_run_with_faults_prints_detection_events():
     assert "push jobs" not in result.output and "pushed to" not in result.output, "shut down, not pushed"
     pushed = CliRunner().invoke(app, ["run", "foraging", "--faults", "3", "--radio-range", "2.2", "--max-time", "20",
                                       "--seed", "3", "--recovery", "push"])
-    assert "push jobs ended: 3, 2 with their robot at a wall" in pushed.output, pushed.output
+    assert "push jobs ended: 3; 2 left their robot within 0.03 m of a wall" in pushed.output, pushed.output
     assert pushed.output.count("m from a wall") == 3
-    assert pushed.output.count("(push ended: wall)") + pushed.output.count("(push ended: stall)") + pushed.output.count(
-        "(push ended: timeout)") == 3, pushed.output
+    ends = ("the mitigator reached the wall", "it stalled", "it timed out")
+    assert sum(pushed.output.count(f"(push job ended: {end})") for end in ends) == 3, pushed.output
     bad = CliRunner().invoke(app, ["run", "foraging", "--faults", "3", "--recovery", "teleport"])
     assert bad.exit_code != 0
     assert "detector.recovery" in bad.output
@@ -306,3 +306,10 @@ def test_set_values_are_read_as_toml_or_else_as_strings():
     assert merge({"radio": {"loss": 0.1}, "n_robots": 5}, sets)["radio"] == {"loss": 0.1, "range": 0.4}
     with pytest.raises(ConfigError, match="not both"):
         parse_sets(["radio=5", "radio.range=0.4"])
+
+
+def test_cli_prints_its_version_and_keeps_bracketed_words_in_help():
+    import swarm_env
+
+    assert CliRunner().invoke(app, ["--version"]).output.strip() == f"swarm-env {swarm_env.__version__}"
+    assert "plots extra" in " ".join(CliRunner().invoke(app, ["report", "--help"]).output.split())

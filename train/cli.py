@@ -19,6 +19,22 @@ app = typer.Typer(add_completion=False, help="Simulate the thesis's e-puck swarm
 PRESET_HELP = ("a preset: chapter4 to chapter8, detection or diagnosis, or a variant such as chapter7_braked "
                "or chapter8_witness (train/presets.py lists them)")
 
+def _version(show: bool) -> None:
+    if show:
+        from importlib.metadata import version
+
+        typer.echo(f"swarm-env {version('swarm-env')}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+                                          help="print the version and exit")] = False,
+) -> None:
+    """Simulate the thesis's e-puck swarms."""
+
+
 SCENARIOS = {"wander": "Wander-v0", "foraging": "Foraging-v0", "transport": "Transport-v0"}
 STARTS = ("layout", "random")
 
@@ -91,7 +107,9 @@ def run(
         config = scenario_config(SCENARIOS[scenario], **merge(overrides, parse_sets(set_ or [])))
     except ConfigError as error:
         raise typer.BadParameter(str(error)) from error
-    result = run_episode(config, seed, frame_every=8 if gif else 0)
+    if not compiled_before():
+        typer.echo("compiling the simulator's kernels: the first run on a machine takes about half a minute more")
+    result = run_episode(config, seed, frame_every=8 if gif else 0, progress=True)
     r = result.run
     typer.echo(f"{scenario}, {r['n_robots']} robots, seed {seed}: {r['outcome']} at {r['time_s']:.1f} s "
                f"({r['objects_delivered']} objects delivered; {r['wall_s']:.1f} s wall)")
@@ -108,8 +126,16 @@ def run(
     if gif:
         import imageio.v3 as iio
 
+        typer.echo(f"writing the GIF ({len(result.frames)} frames)...")
         iio.imwrite(gif, result.frames, duration=int(1000 * 8 * config.dt / 4), loop=0)
         typer.echo(f"GIF: {gif} ({len(result.frames)} frames)")
+
+
+def compiled_before() -> bool:
+    """Whether numba's cache already holds kernels of this install (its index files sit beside the sources)."""
+    import swarm_env
+
+    return any(Path(swarm_env.__file__).parent.glob("**/__pycache__/*.nbi"))
 
 
 def fault_spec(count: int, fault_type: str, onset: str) -> dict[str, object]:
@@ -141,8 +167,16 @@ def fault_spec(count: int, fault_type: str, onset: str) -> dict[str, object]:
     return {**spec, "count": count}
 
 
+PUSH_ENDS = {"wall": "the mitigator reached the wall", "stall": "it stalled", "timeout": "it timed out",
+             "stopped": "the mitigator stopped", "released": "the policy let go"}
+"""How ``run`` words each reason a push job ends (``mitigation.END_REASONS``): a job that ends at the wall
+may have lost its robot on the way, which the wall gap beside it tells."""
+
+
 def _print_detection(result: object) -> None:
     import json
+
+    from train.detection import PUSHED_TO_WALL
 
     run = result.run
     for event in json.loads(run["events"]):
@@ -156,7 +190,8 @@ def _print_detection(result: object) -> None:
         f"({run['false_per_robot_hour']:.3f} per robot-hour)"
     )
     if run["pushes_ended"]:
-        typer.echo(f"push jobs ended: {run['pushes_ended']}, {run['pushes_to_wall']} with their robot at a wall")
+        typer.echo(f"push jobs ended: {run['pushes_ended']}; {run['pushes_to_wall']} left their robot within "
+                   f"{PUSHED_TO_WALL:g} m of a wall")
     for name in ("suspicion_latency_s", "announcement_latency_s", "shutdown_latency_s"):
         values = ", ".join(f"{v:.2f}" for v in run[name])
         typer.echo(f"{name.replace('_', ' ')}: {values or '-'}")
@@ -167,7 +202,7 @@ def _print_detection(result: object) -> None:
                 f"diagnosed {row['diagnosis'] or '-'}, GPS distance {row['gps_distance_m']:.1f} m "
                 f"against {row['distance_m']:.1f} m true"
                 + ("" if math.isnan(row["push_end_s"]) else f", pushed to {row['push_wall_gap_m']:.2f} m from a wall"
-                   f" (push ended: {row['push_end_reason'] or '-'})")
+                   f" (push job ended: {PUSH_ENDS.get(row['push_end_reason'], '-')})")
             )
 
 
@@ -197,7 +232,7 @@ def report(
         help="report seeds 0 to N-1 instead of the preset's, in the tables and the orderings")] = None,
     plot: Annotated[Path | None, typer.Option(
         help="also write box plots of the completion times beside the thesis's means to this file "
-        "(.png, .svg or .pdf; needs the [plots] extra)")] = None,
+        "(.png, .svg or .pdf; needs the plots extra)")] = None,
 ) -> None:
     """Print the tables of a sweep from the results on disk, running nothing (a sweep may be unfinished)."""
     from swarm_env.errors import ConfigError

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
 from agents.base import Command, Controller, Knowledge, Policy, ReportsStats
 from agents.forager import Forager
@@ -49,6 +50,10 @@ CONTROLLERS: dict[str, Callable[[Policy | None], Controller]] = {
 }
 
 
+PROGRESS_EVERY = 64
+"""Steps between updates of ``run_episode``'s progress bar."""
+
+
 def controller_for(task: str, wander: Policy | None = None) -> Controller:
     """The thesis's scripted controller for a task, with ``wander`` in its wander slot (``None``: Braitenberg).
 
@@ -73,8 +78,10 @@ def run_episode(
     controller: Controller | None = None,
     frame_every: int = 0,
     labels: dict[str, Any] | None = None,
+    progress: bool = False,
 ) -> EpisodeResult:
-    """Run one episode to completion or ``max_time``; ``frame_every > 0`` records rgb frames."""
+    """Run one episode to completion or ``max_time``; ``frame_every > 0`` records rgb frames, and
+    ``progress`` shows a bar of simulated seconds."""
     sim = Simulator(config)
     controller = controller or controller_for(config.task, wander_slot(config))
     obs = sim.reset(seed)
@@ -86,15 +93,20 @@ def run_episode(
 
         renderer = Renderer(config, human=False)
         frames.append(renderer.draw(sim))
+    bar = tqdm(total=round(config.max_time, 1), unit="sim s", disable=not progress, leave=False,
+               bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
     start = time.perf_counter()
     while True:
         command = controller.act(obs, sim.radio.inbox)
         obs, _, terminated, truncated = sim.step(command.wheels, command.payload)
         if renderer is not None and sim.steps % frame_every == 0:
             frames.append(renderer.draw(sim))
+        if progress and sim.steps % PROGRESS_EVERY == 0:
+            bar.update(sim.time - bar.n)
         if sim.task.completed or truncated.all() or terminated.all():
             break
     wall = time.perf_counter() - start
+    bar.close()
     if renderer is not None:
         renderer.close()
     return _result(config, seed, sim, controller, wall, labels or {}, frames)
