@@ -24,11 +24,6 @@ from swarm_env.faults import FaultSpec, check_faults
 from swarm_env.robot import epuck
 
 SENSOR_NAMES: tuple[str, ...] = ("proximity", "ground", "gps", "compass", "camera", "battery", "radio")
-TASK_NAMES: tuple[str, ...] = ("wander", "foraging", "transport")
-TASK_ZONES: dict[str, tuple[str, ...]] = {
-    "wander": (), "foraging": ("destination",), "transport": ("loading", "collection"),
-}
-"""The floor zones each task reads by name (thesis 3.3 and 6.1)."""
 OBSERVATION_FORMATS: tuple[str, ...] = ("box", "dict")
 RECOVERIES: tuple[str, ...] = ("none", "shutdown", "push", "tandem", "bridge", "remove")
 PUSHING_RECOVERIES: tuple[str, ...] = ("push", "tandem")
@@ -590,8 +585,8 @@ class ScenarioConfig:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
             raise ConfigError("name", self.name, "a string")
-        if self.task not in TASK_NAMES:
-            raise ConfigError("task", self.task, f"one of {TASK_NAMES}")
+        if not isinstance(self.task, str):
+            raise ConfigError("task", self.task, "a task name (a scenario's, swarm_env/tasks/)")
         if not (is_real(self.arena_size) and 0.0 < self.arena_size <= MAX_ARENA):
             raise ConfigError("arena_size", self.arena_size, f"a side in (0, {MAX_ARENA:g}] m")
         _check_int("n_robots", self.n_robots, 1)
@@ -605,10 +600,6 @@ class ScenarioConfig:
         if self.observation not in OBSERVATION_FORMATS:
             raise ConfigError("observation", self.observation, f"one of {OBSERVATION_FORMATS}")
         self._check_sections()
-        names = [zone.name for zone in self.zones]
-        for needed in TASK_ZONES[self.task]:
-            if needed not in names:
-                raise ConfigError("zones", tuple(names), f"zones including {needed!r}, which the {self.task} task uses")
         self._check_substep_travel()
         self._check_fits()
         self._check_starts()

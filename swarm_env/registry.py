@@ -1,9 +1,9 @@
 """Scenario ids for ``swarm_env.make`` and Gymnasium ids for the single-agent views.
 
-PettingZoo ids (``swarm_env.make``): ``Wander-v0``, ``Foraging-v0``,
-``Transport-v0``. Gymnasium ids (``gymnasium.make``, registered on
-``import swarm_env``): ``swarm_env/<Scenario>-SingleRobot-v0`` and
-``swarm_env/<Scenario>-Swarm-v0``.
+PettingZoo ids (``swarm_env.make``): one per scenario that ``swarm_env/tasks/``
+declares (``Wander-v0``, ``Foraging-v0``, ``Transport-v0``). Gymnasium ids
+(``gymnasium.make``, registered on ``import swarm_env``):
+``swarm_env/<Scenario>-SingleRobot-v0`` and ``swarm_env/<Scenario>-Swarm-v0``.
 """
 
 from __future__ import annotations
@@ -16,13 +16,10 @@ import gymnasium
 
 from swarm_env.config import ScenarioConfig
 from swarm_env.errors import ConfigError
-from swarm_env.tasks import foraging, transport, wander
+from swarm_env.tasks import SCENARIOS, check_task
 
-PRESETS: dict[str, Callable[..., ScenarioConfig]] = {
-    "Wander-v0": wander.config,
-    "Foraging-v0": foraging.config,
-    "Transport-v0": transport.config,
-}
+PRESETS: dict[str, Callable[..., ScenarioConfig]] = {env_id: scenario.config for env_id, scenario in SCENARIOS.items()}
+"""Every scenario's preset by PettingZoo id, as ``swarm_env/tasks/`` declares them."""
 APIS = ("parallel", "aec")
 GYM_VIEWS = {"SingleRobot": "swarm_env.gym_envs:SingleRobotEnv", "Swarm": "swarm_env.gym_envs:SwarmBatchEnv"}
 
@@ -31,7 +28,9 @@ def scenario_config(env_id: str, **overrides: Any) -> ScenarioConfig:
     """The validated config of a registered scenario with ``overrides`` applied."""
     if env_id not in PRESETS:
         raise ConfigError("id", env_id, f"one of {sorted(PRESETS)}")
-    return PRESETS[env_id](**overrides)
+    config = PRESETS[env_id](**overrides)
+    check_task(config)
+    return config
 
 
 def make(env_id: str, render_mode: str | None = None, api: str = "parallel", **overrides: Any) -> Any:

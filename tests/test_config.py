@@ -7,6 +7,7 @@ import pytest
 
 import swarm_env
 from swarm_env.config import DetectorConfig, ObjectConfig, RadioConfig, RobotConfig, ScenarioConfig, SensorConfig
+from swarm_env.simulator import Simulator
 
 
 @pytest.mark.parametrize(
@@ -19,7 +20,7 @@ from swarm_env.config import DetectorConfig, ObjectConfig, RadioConfig, RobotCon
         (lambda: SensorConfig(gps_sigma=-1.0), "sensors.gps_sigma", "-1.0"),
         (lambda: ScenarioConfig(arena_size=0.3, n_robots=50), "n_robots", "50"),
         (lambda: ScenarioConfig(n_robots=1, starts=((2.0, 0.5, 0.0),)), "starts[0]", "(2.0, 0.5)"),
-        (lambda: ScenarioConfig(task="dance"), "task", "'dance'"),
+        (lambda: Simulator(ScenarioConfig(task="dance")), "task", "'dance'"),
         (lambda: ScenarioConfig(dt=0.0), "dt", "0.0"),
         (lambda: ScenarioConfig(objects=ObjectConfig(positions=((-1.0, 0.5),))), "objects.positions[0]", "(-1.0"),
         (lambda: ScenarioConfig(n_robots=3, radio=RadioConfig(relays=(5,))), "radio.relays[]", "5"),

@@ -223,6 +223,7 @@ def test_cli_report_reads_an_unfinished_sweep_without_running_it(tmp_path: Path,
     assert len(ResultStore(tmp_path / "small").done()) == 12, "report must not run the missing tasks"
     missing = CliRunner().invoke(app, ["report", "small", "--out", str(tmp_path / "elsewhere")])
     assert missing.exit_code != 0 and "has no results for small" in missing.output
+    assert "swarm-env experiment small" in " ".join(missing.output.replace("│", " ").split())
 
 
 def test_every_preset_runs_seeds_from_zero_so_seeds_n_extends_it():

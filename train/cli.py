@@ -35,13 +35,13 @@ def _options(
     """Simulate the thesis's e-puck swarms."""
 
 
-SCENARIOS = {"wander": "Wander-v0", "foraging": "Foraging-v0", "transport": "Transport-v0"}
 STARTS = ("layout", "random")
 
 
 @app.command()
 def run(
-    scenario: Annotated[str, typer.Argument(help="wander, foraging or transport")],
+    scenario: Annotated[str, typer.Argument(
+        help="a scenario by name: wander, foraging, transport, or any other that swarm_env/tasks/ declares")],
     robots: Annotated[int | None, typer.Option(help="swarm size (default: the preset's)")] = None,
     seed: Annotated[int, typer.Option()] = 0,
     max_time: Annotated[float | None, typer.Option(help="time cap, simulated seconds")] = None,
@@ -82,11 +82,13 @@ def run(
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     from swarm_env.errors import ConfigError
     from swarm_env.registry import scenario_config
+    from swarm_env.tasks import SCENARIOS
     from train.episode import run_episode
     from train.overrides import merge, parse_sets
 
-    if scenario not in SCENARIOS:
-        raise typer.BadParameter(f"scenario={scenario!r} is not allowed: one of {sorted(SCENARIOS)}")
+    ids = {found.name: env_id for env_id, found in SCENARIOS.items()}
+    if scenario not in ids:
+        raise typer.BadParameter(f"scenario={scenario!r} is not allowed: one of {sorted(ids)}")
     if starts not in STARTS:
         raise typer.BadParameter(f"--starts={starts!r} is not allowed: one of {STARTS}")
     overrides = {k: v for k, v in {"n_robots": robots, "max_time": max_time, "wander": wander}.items()
@@ -104,7 +106,7 @@ def run(
                 "recovery": recovery or "shutdown", "track_alone": track_alone,
                 "implementation": detector, "mitigation": mitigation,
             }
-        config = scenario_config(SCENARIOS[scenario], **merge(overrides, parse_sets(set_ or [])))
+        config = scenario_config(ids[scenario], **merge(overrides, parse_sets(set_ or [])))
     except ConfigError as error:
         raise typer.BadParameter(str(error)) from error
     if not compiled_before():
@@ -247,7 +249,8 @@ def report(
             raise typer.BadParameter(str(error)) from error
     folder = out / preset.name
     if not (folder / "runs").is_dir():
-        raise typer.BadParameter(f"out={str(out)!r} is not allowed: it has no results for {name} ({folder})")
+        raise typer.BadParameter(f"out={str(out)!r} is not allowed: it has no results for {name} ({folder}); "
+                                 f"run `swarm-env experiment {name} --out {out}` first")
     runs = _print_tables(name, preset, ResultStore(folder), out)
     if plot is not None and len(runs):
         _plot(name, preset, runs, plot)
@@ -270,7 +273,9 @@ def _plot(name: str, preset: Experiment, runs: pd.DataFrame, path: Path) -> None
         typer.echo(f"detection plot of {len(groups)} conditions: {path}")
         return
     table = THESIS_TABLES.get(name)
-    task = "foraging" if preset.scenario == "Foraging-v0" else "transport"
+    from swarm_env.tasks import SCENARIOS
+
+    task = SCENARIOS[preset.scenario].task
     groups = completion_groups(runs, table, THESIS_CONDITIONS.get(name), task)
     where = f" (Table {table})" if table else ""
     draw(groups, f"{name}: completion time, ours beside the thesis's means{where}",
@@ -321,7 +326,9 @@ def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) 
                    "preset gives now, or carry no config digest; rerun them into another --out to be sure")
     if name in THESIS_TABLES:
         typer.echo(markdown(compare(runs, THESIS_TABLES[name])))
-    task = "foraging" if preset.scenario == "Foraging-v0" else "transport"
+    from swarm_env.tasks import SCENARIOS
+
+    task = SCENARIOS[preset.scenario].task
     if name in THESIS_CONDITIONS:
         typer.echo(markdown(compare_faults(runs, THESIS_CONDITIONS[name], task)))
     if "faults_active" in runs:

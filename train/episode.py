@@ -10,7 +10,6 @@ knows) and integrated from each robot's GPS readings, as the thesis did
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -18,14 +17,13 @@ import numpy as np
 from tqdm import tqdm
 
 from agents.base import Command, Controller, Knowledge, Policy, ReportsStats
-from agents.forager import Forager
 from agents.learned import wander_slot
-from agents.transporter import PairTransporter
 from agents.wander import BraitenbergWander
+from swarm_env import plugins
 from swarm_env.config import ScenarioConfig
-from swarm_env.errors import ConfigError
 from swarm_env.radio import Inbox
 from swarm_env.simulator import Simulator
+from swarm_env.tasks import for_task
 from train.detection import events_json, robot_detection, run_detection
 
 
@@ -43,24 +41,17 @@ class WanderController:
         return Command(wheels=self.policy(obs), payload=self.payload)
 
 
-CONTROLLERS: dict[str, Callable[[Policy | None], Controller]] = {
-    "wander": WanderController,
-    "foraging": Forager,
-    "transport": PairTransporter,
-}
-
-
 PROGRESS_EVERY = 64
 """Steps between updates of ``run_episode``'s progress bar."""
 
 
 def controller_for(task: str, wander: Policy | None = None) -> Controller:
-    """The thesis's scripted controller for a task, with ``wander`` in its wander slot (``None``: Braitenberg).
-
-    The wander task's controller is the slot alone."""
-    if task not in CONTROLLERS:
-        raise ConfigError("task", task, f"one of {sorted(CONTROLLERS)}")
-    return CONTROLLERS[task](wander)
+    """The scripted controller of the scenario that runs ``task`` (its ``SCENARIO.controller``), with
+    ``wander`` in its wander slot (``None``: Braitenberg). A scenario without one is the wander slot alone."""
+    scenario = for_task(task)
+    if scenario.controller is None:
+        return WanderController(wander)
+    return plugins.resolve(scenario.controller, f"{scenario.id} controller", ("reset", "act"))(wander)
 
 
 @dataclass

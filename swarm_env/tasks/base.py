@@ -7,9 +7,13 @@ what it means for the scenario: rewards, completion and task metrics
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+
+from swarm_env.config import ScenarioConfig
 
 if TYPE_CHECKING:
     from swarm_env.simulator import Simulator
@@ -34,3 +38,29 @@ def delivered_at(delivery_time: np.ndarray) -> dict[int, float]:
     """Object index -> delivery time (s), for the objects delivered so far."""
     done = np.flatnonzero(~np.isnan(delivery_time))
     return {int(i): float(delivery_time[i]) for i in done}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What a module of ``swarm_env/tasks/`` declares, as its module-level ``SCENARIO``, to be found.
+
+    ``id`` is the PettingZoo id (``Foraging-v0``; the Gymnasium ids and the
+    CLI name, ``foraging``, follow from it), ``task`` the ``config.task``
+    it runs, ``config`` the preset (overrides -> validated config),
+    ``task_class`` the task logic, ``zones`` the floor zones it reads by
+    name, and ``controller`` the ``"module:Class"`` of its scripted
+    controller, built with the wander slot's policy (``None``: the wander
+    slot alone drives every robot).
+    """
+
+    id: str
+    task: str
+    config: Callable[..., ScenarioConfig]
+    task_class: Callable[[], Task]
+    zones: tuple[str, ...] = ()
+    controller: str | None = None
+
+    @property
+    def name(self) -> str:
+        """The command-line name: the id without its version, in lower case."""
+        return self.id.rsplit("-v", 1)[0].lower()

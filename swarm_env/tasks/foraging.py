@@ -19,6 +19,7 @@ import numpy as np
 from swarm_env import compiled
 from swarm_env.config import ObjectConfig, ScenarioConfig, ZoneConfig
 from swarm_env.physics.zones import inside_zone
+from swarm_env.tasks.base import Scenario
 from swarm_env.tasks.base import delivered_at as _delivered_at
 from swarm_env.tasks.layouts import robot_starts
 
@@ -110,3 +111,13 @@ def _deliveries_compiled(
             delivery_time[c] = time
             n_new += 1
     return n_new
+
+
+SCENARIO = Scenario(
+    id="Foraging-v0",
+    task="foraging",
+    config=config,
+    task_class=ForagingTask,
+    zones=("destination",),
+    controller="agents.forager:Forager",
+)

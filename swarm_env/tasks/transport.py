@@ -25,6 +25,7 @@ import numpy as np
 from swarm_env import compiled
 from swarm_env.config import ObjectConfig, ScenarioConfig, ZoneConfig
 from swarm_env.physics.zones import inside_zone
+from swarm_env.tasks.base import Scenario
 from swarm_env.tasks.base import delivered_at as _delivered_at
 from swarm_env.tasks.layouts import object_positions, robot_starts
 
@@ -136,3 +137,13 @@ def _progress_compiled(
             delivery_time[c] = time
             n_collected += 1
     return n_loaded, n_collected
+
+
+SCENARIO = Scenario(
+    id="Transport-v0",
+    task="transport",
+    config=config,
+    task_class=TransportTask,
+    zones=("loading", "collection"),
+    controller="agents.transporter:PairTransporter",
+)

@@ -17,6 +17,7 @@ import numpy as np
 
 from swarm_env import compiled
 from swarm_env.config import ScenarioConfig
+from swarm_env.tasks.base import Scenario
 
 if TYPE_CHECKING:
     from swarm_env.simulator import Simulator
@@ -73,3 +74,13 @@ def config(**overrides: Any) -> ScenarioConfig:
         max_time=600.0,
     )
     return base.with_overrides(**overrides)
+
+
+SCENARIO = Scenario(
+    id="Wander-v0",
+    task="wander",
+    config=config,
+    task_class=WanderTask,
+    zones=(),
+    controller=None,
+)
