@@ -320,6 +320,11 @@ class Simulator:
         self.met_at[src[waiting[src] & healthy[dst]]] = self.time
         self._update_unmet()
 
+    @property
+    def pushes(self) -> dict[int, int]:
+        """Each mitigator now pushing a robot aside, and that robot (a copy: for drawing and reports)."""
+        return dict(self._pushing)
+
     def shutdown(self, robots: np.ndarray | list[int]) -> None:
         """Switch robots off for the rest of the episode: no motion, no radio."""
         robots = np.asarray(robots, dtype=int)
