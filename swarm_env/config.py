@@ -179,6 +179,9 @@ ROBOT_RANGES: dict[str, tuple[float, float]] = {
 }
 """What a differential-drive robot in these arenas may be, far around the e-puck's 37.5 mm, 150 g, 0.13 m/s
 and 0.25 N: beyond it, pymunk's solver and the sensor models leave the ranges they are built for."""
+MAX_MOTOR_ACCELERATION = 35.0
+"""The most the motors may accelerate a robot, m/s^2 (``motor_force / mass``; the e-puck's is 1.7): past it,
+robots in a crowd pushing at full force overlap by 1 cm or more, however small the step."""
 ROBOT_UNITS = {"radius": "m", "mass": "kg", "max_speed": "m/s", "axle": "m", "motor_force": "N"}
 
 
@@ -208,6 +211,12 @@ class RobotConfig:
                 raise ConfigError(f"robot.{name}", value, f"a number in ({low:g}, {high:g}] ({ROBOT_UNITS[name]})")
         if self.axle > 2 * self.radius:
             raise ConfigError("robot.axle", self.axle, f"at most the body's diameter {2 * self.radius:g} m")
+        if self.motor_force > MAX_MOTOR_ACCELERATION * self.mass:
+            raise ConfigError(
+                "robot.motor_force", self.motor_force,
+                f"at most {MAX_MOTOR_ACCELERATION * self.mass:g} N for a {self.mass:g} kg robot: motors that "
+                f"accelerate it beyond {MAX_MOTOR_ACCELERATION:g} m/s^2 push robots 1 cm or more into each other",
+            )
         if not (is_real(self.unpowered_hold) and 0.0 <= self.unpowered_hold <= 1.0):
             raise ConfigError("robot.unpowered_hold", self.unpowered_hold, "a fraction of the motor force in [0, 1]")
 

@@ -107,5 +107,5 @@ def test_cli_refuses_to_plot_a_sweep_with_neither_times_nor_faults(tmp_path: Pat
     monkeypatch.setitem(presets.PRESETS, "roam", roam)
     run_experiment(roam, tmp_path, workers=1, progress=False)
     result = CliRunner().invoke(app, ["report", "roam", "--out", str(tmp_path), "--plot", str(tmp_path / "r.png")])
-    assert result.exit_code != 0 and "never complete" in result.output
+    assert result.exit_code != 0 and "never complete" in " ".join(result.output.replace("│", " ").split())
     assert not (tmp_path / "r.png").exists()

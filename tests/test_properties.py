@@ -3,8 +3,8 @@ random invalid configs are always refused with a named ConfigError.
 
 Invariants, for every valid config and actions: no NaN or infinity in an observation, no robot outside
 the walls, no overlap of 1 cm or more, the same seed giving the same bits, and the compiled kernels
-giving the numpy references' bits. The CI runs ``EXAMPLES`` examples of each; the ``slow`` variants run
-``FUZZ_EXAMPLES``.
+giving the numpy references' bits. The CI runs ``EXAMPLES`` examples of each, the same ones every time
+(derandomised); the ``slow`` variants draw ``FUZZ_EXAMPLES`` new ones each run.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def valid_scenarios(draw: st.DrawFn) -> tuple[dict, int]:
         "dt": dt,
         "substeps": substeps,
         "max_time": 1000.0,
-        "robot": {"max_speed": max_speed, "motor_force": draw(st.floats(0.05, 20.0)),
+        "robot": {"max_speed": max_speed, "motor_force": draw(st.floats(0.05, 5.0)),
                   "unpowered_hold": draw(st.floats(0.0, 1.0))},
         "sensors": {"gps_sigma": draw(st.floats(0.0, 0.05)), "compass_sigma": draw(st.floats(0.0, 0.1)),
                     "ir_noise": draw(st.floats(0.0, 0.3))},
@@ -90,7 +90,8 @@ def check_invariants(overrides: dict, seed: int) -> None:
     assert first == other, "the compiled kernels and the numpy references gave different bits"
 
 
-@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(valid_scenarios())
 def test_valid_configs_and_actions_keep_the_invariants(case: tuple[dict, int]) -> None:
     check_invariants(*case)
@@ -147,7 +148,8 @@ def check_refused_or_runs(overrides: dict) -> None:
             break
 
 
-@settings(max_examples=10 * EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=10 * EXAMPLES, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(bad_overrides())
 def test_a_random_bad_field_is_refused_by_name_or_the_config_runs(overrides: dict) -> None:
     check_refused_or_runs(overrides)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import math
 import os
 from pathlib import Path
@@ -227,6 +226,30 @@ def experiment(
 
 
 @app.command()
+def reproduce(
+    seeds: Annotated[int | None, typer.Option(help="seeds 0 to N-1 per condition (default: the thesis's 10)")] = None,
+    quick: Annotated[bool, typer.Option(
+        help="a quick look: 2 seeds per condition, every run capped at 1800 s (weak evidence)")] = False,
+    out: Annotated[Path, typer.Option(help="folder for the Parquet results and the report")] = Path("results"),
+    backend: Annotated[str, typer.Option(help="local (worker processes) or ray")] = "local",
+    workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
+    address: Annotated[str | None, typer.Option(help="Ray cluster address (default: RAY_ADDRESS or local)")] = None,
+) -> None:
+    """Run (or resume) every chapter's sweep, then write one report, Markdown and HTML, that opens with a
+    verdict on each of the thesis's orderings."""
+    from swarm_env.errors import ConfigError
+    from train.reproduce import chapter_presets, collect, run_chapters, write_report
+
+    try:
+        presets = chapter_presets(seeds, quick)
+    except ConfigError as error:
+        raise typer.BadParameter(str(error)) from error
+    run_chapters(presets, out, backend=backend, workers=workers, ray_address=address)
+    md_path, html_path = write_report(collect(presets, out), out)
+    typer.echo(f"report: {html_path} (and {md_path})")
+
+
+@app.command()
 def report(
     name: Annotated[str, typer.Argument(help=PRESET_HELP)],
     out: Annotated[Path, typer.Option(help="folder for the Parquet results")] = Path("results"),
@@ -257,30 +280,13 @@ def report(
 
 
 def _plot(name: str, preset: Experiment, runs: pd.DataFrame, path: Path) -> None:
-    """Completion-time box plots of a sweep's runs, one box per size (size sweeps) or condition; for a
-    wander sweep, whose task never completes, its detection rates and latencies instead."""
-    from train.plots import completion_groups, detection_groups, draw, draw_detection
-    from train.presets import THESIS_CONDITIONS, THESIS_TABLES
+    from swarm_env.errors import ConfigError
+    from train.sweep_tables import plot_sweep
 
-    if preset.scenario == "Wander-v0":
-        groups = detection_groups(runs) if "faults_active" in runs else []
-        if not groups:
-            raise typer.BadParameter(f"plot={str(path)!r} is not allowed: {name}'s wander runs never complete "
-                                     "and have no faults, so there is neither a time nor a detection to plot")
-        false, hours = int(runs["false_announcements"].sum()), float(runs["healthy_robot_hours"].sum())
-        draw_detection(groups, f"{name}: faults announced, and how fast ({false} false announcements in "
-                       f"{hours:.0f} healthy robot-hours)", path)
-        typer.echo(f"detection plot of {len(groups)} conditions: {path}")
-        return
-    table = THESIS_TABLES.get(name)
-    from swarm_env.tasks import SCENARIOS
-
-    task = SCENARIOS[preset.scenario].task
-    groups = completion_groups(runs, table, THESIS_CONDITIONS.get(name), task)
-    where = f" (Table {table})" if table else ""
-    draw(groups, f"{name}: completion time, ours beside the thesis's means{where}",
-         "robots" if table else "condition", path)
-    typer.echo(f"box plots of {len(groups)} groups: {path}")
+    try:
+        typer.echo(plot_sweep(name, preset, runs, path))
+    except ConfigError as error:
+        raise typer.BadParameter(str(error)) from error
 
 
 def _preset(name: str, seeds: int | None) -> Experiment:
@@ -301,68 +307,23 @@ def _preset(name: str, seeds: int | None) -> Experiment:
 def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -> pd.DataFrame:
     """Our tables beside the thesis's, for the preset's runs found in ``store`` (other experiments'
     runs for the thesis's orderings are read from ``out``); returns those runs."""
-    from train.experiment import stale_runs, stored_runs
-    from train.presets import THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
-    from train.report import (
-        compare,
-        compare_faults,
-        confusion,
-        detection_table,
-        diagnosis_by_condition,
-        markdown,
-        misses,
-        orderings,
-    )
+    from train.report import markdown
+    from train.sweep_tables import sweep_tables
 
-    runs = store.runs()
-    keys = {task.key for task in preset.tasks()}
-    runs = runs[runs["key"].isin(keys)] if len(runs) else runs
-    typer.echo(f"{len(runs)} of {len(keys)} runs on disk")
-    if not len(runs):
-        return runs
-    stale = stale_runs(preset, store)
-    if stale:
-        typer.echo(f"warning: {len(stale)} of them (e.g. {stale[0]}) were made with other settings than the "
-                   "preset gives now, or carry no config digest; rerun them into another --out to be sure")
-    if name in THESIS_TABLES:
-        typer.echo(markdown(compare(runs, THESIS_TABLES[name])))
-    from swarm_env.tasks import SCENARIOS
-
-    task = SCENARIOS[preset.scenario].task
-    if name in THESIS_CONDITIONS:
-        typer.echo(markdown(compare_faults(runs, THESIS_CONDITIONS[name], task)))
-    if "faults_active" in runs:
-        typer.echo(markdown(detection_table(runs)))
-        robots = store.robots()
-        robots = robots[robots["key"].isin(keys)]
-        missed = misses(robots, runs)
-        if len(missed):
-            typer.echo("faults not announced:")
-            typer.echo(markdown(missed))
-        if robots["fault_device"].isin(("compass", "motors")).any():
-            matrix, macro_f1 = confusion(robots)
-            typer.echo(markdown(matrix.reset_index()))
-            typer.echo(f"macro-F1 over gps / compass / motors: {macro_f1:.3f}")
-        if robots["fault_device"].isin(("gps", "compass", "motors")).any():
-            typer.echo("diagnoses by condition:")
-            typer.echo(markdown(diagnosis_by_condition(robots).reset_index()))
-    if name in THESIS_ORDERINGS:
-        @functools.cache
-        def runs_of(experiment: str) -> pd.DataFrame:
-            """An experiment's runs of the preset's seeds, read once however many sides name it."""
-            return _of_seeds(stored_runs(out, experiment), preset)
-
-        table = orderings(THESIS_ORDERINGS[name], runs_of, THESIS_CONDITIONS, task)
-        if len(table):
-            typer.echo(markdown(table))
-    typer.echo(f"wall time of the runs: {runs['wall_s'].sum():.0f} s of compute")
-    return runs
-
-
-def _of_seeds(runs: pd.DataFrame, preset: Experiment) -> pd.DataFrame:
-    """The runs of ``preset``'s seeds: an ordering compares the same seeds on both sides, however many
-    another experiment has on disk."""
-    return runs[runs["seed"].isin(preset.seeds)] if len(runs) else runs
+    found = sweep_tables(name, preset, store, out)
+    typer.echo(f"{len(found.runs)} of {found.expected} runs on disk")
+    if found.stale:
+        typer.echo(f"warning: {len(found.stale)} of them (e.g. {found.stale[0]}) were made with other settings "
+                   "than the preset gives now, or carry no config digest; rerun them into another --out to be sure")
+    for caption, table in found.tables:
+        typer.echo(f"{caption}:")
+        typer.echo(markdown(table))
+    if found.orderings is not None:
+        typer.echo("the thesis's orderings:")
+        typer.echo(markdown(found.orderings))
+    for note in found.notes:
+        typer.echo(note)
+    return found.runs
 
 
 @app.command()

@@ -1,0 +1,155 @@
+"""``swarm-env reproduce``: every chapter of the thesis through the experiment runner, and one report.
+
+The report is written twice from the same content, as Markdown (``report.md``) and as a self-contained
+HTML page (``report.html``, its box plots embedded as PNG data). It opens with the claims table: each of
+the thesis's orderings (``train.presets.THESIS_ORDERINGS``) with its verdict, ``reproduced`` (our
+test agrees with the thesis), ``not reproduced`` (our data go the other way) or ``inconclusive``
+(our test is not significant), and its evidence. Then, chapter by chapter, our tables beside the
+thesis's and the box plots of the completion times beside its means. Every number comes from the
+results files under ``out`` and the thesis's own tables.
+"""
+
+from __future__ import annotations
+
+import base64
+import dataclasses
+import html
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from swarm_env.errors import ConfigError
+from train.experiment import Experiment, ResultStore, run_experiment
+from train.presets import PRESETS
+from train.report import markdown
+from train.sweep_tables import SweepTables, plot_sweep, sweep_tables
+
+CHAPTERS = ("chapter4", "chapter5", "chapter6", "chapter7", "chapter8")
+"""The thesis's experiments, in its order."""
+QUICK_SEEDS = 2
+QUICK_CAP_S = 1800.0
+"""``--quick``: seeds per condition, and the time cap of every run (the transport's runs take up to 2 h)."""
+VERDICTS = {"yes": "reproduced", "no": "not reproduced", "not significant": "inconclusive"}
+"""Our verdict on a thesis ordering, from the ``holds`` column of ``train.report.orderings``."""
+
+
+@dataclass
+class Chapter:
+    """One chapter's preset, its tables and the PNG of its box plots (``None`` when nothing completed)."""
+
+    name: str
+    tables: SweepTables
+    plot: Path | None
+
+
+def chapter_presets(seeds: int | None = None, quick: bool = False) -> dict[str, Experiment]:
+    """The chapters' presets: their own seeds, ``seeds`` seeds from 0, or the quick variant (few seeds,
+    every run capped at :data:`QUICK_CAP_S`)."""
+    presets = {}
+    for name in CHAPTERS:
+        preset = PRESETS[name]
+        count = QUICK_SEEDS if quick and seeds is None else seeds
+        if count is not None:
+            if count < 1:
+                raise ConfigError("seeds", count, "at least 1")
+            preset = dataclasses.replace(preset, seeds=tuple(range(count)))
+        if quick:
+            conditions = {c: {**o, "max_time": min(o.get("max_time", QUICK_CAP_S), QUICK_CAP_S)}
+                          for c, o in preset.conditions.items()}
+            preset = dataclasses.replace(preset, conditions=conditions)
+        presets[name] = preset
+    return presets
+
+
+def run_chapters(presets: dict[str, Experiment], out: Path, backend: str = "local", workers: int | None = None,
+                 ray_address: str | None = None) -> None:
+    """Run (or resume) every chapter's sweep into ``out``."""
+    for preset in presets.values():
+        run_experiment(preset, out, backend=backend, workers=workers, ray_address=ray_address)
+
+
+def collect(presets: dict[str, Experiment], out: Path) -> list[Chapter]:
+    """Each chapter's tables from the results under ``out``, and its box plots drawn to ``out/report/``."""
+    folder = out / "report"
+    folder.mkdir(parents=True, exist_ok=True)
+    chapters = []
+    for name, preset in presets.items():
+        store_folder = out / preset.name
+        if not (store_folder / "runs").is_dir():
+            raise ConfigError("out", str(out), f"a folder with results for {name}: run `swarm-env reproduce` "
+                              f"or `swarm-env experiment {name} --out {out}` first")
+        tables = sweep_tables(name, preset, ResultStore(store_folder), out)
+        plot = None
+        if len(tables.runs) and tables.runs["completed"].any():
+            plot = folder / f"{name}.png"
+            plot_sweep(name, preset, tables.runs, plot)
+        chapters.append(Chapter(name, tables, plot))
+    return chapters
+
+
+def claims(chapters: list[Chapter]) -> pd.DataFrame:
+    """The claims table: every thesis ordering with our verdict and its evidence."""
+    rows = []
+    for chapter in chapters:
+        table = chapter.tables.orderings
+        if table is None:
+            continue
+        for _, row in table.iterrows():
+            rows.append({
+                "chapter": chapter.name,
+                "claim": row["thesis ordering"],
+                "verdict": VERDICTS.get(row["holds"], row["holds"]),
+                "thesis ratio": row["thesis ratio"],
+                "our mean ratio": row["our mean ratio"],
+                "p": row["p"],
+                "runs": row["runs"],
+            })
+    return pd.DataFrame(rows)
+
+
+def write_report(chapters: list[Chapter], out: Path) -> tuple[Path, Path]:
+    """``out/report/report.md`` and ``out/report/report.html`` from the chapters' tables and plots."""
+    folder = out / "report"
+    folder.mkdir(parents=True, exist_ok=True)
+    table = claims(chapters)
+    md = ["# The thesis, reproduced", "", "## Claims", "", markdown(table) if len(table) else "(no orderings yet)"]
+    page = [f"<h1>The thesis, reproduced</h1><h2>Claims</h2>{_html_table(table)}"]
+    for chapter in chapters:
+        found = chapter.tables
+        md += ["", f"## {chapter.name}", "", f"{len(found.runs)} of {found.expected} runs on disk."]
+        page.append(f"<h2>{chapter.name}</h2><p>{len(found.runs)} of {found.expected} runs on disk.</p>")
+        for caption, frame in found.tables:
+            md += ["", f"### {caption}", "", markdown(frame)]
+            page.append(f"<h3>{html.escape(caption)}</h3>{_html_table(frame)}")
+        if found.orderings is not None:
+            md += ["", "### the thesis's orderings", "", markdown(found.orderings)]
+            page.append(f"<h3>the thesis's orderings</h3>{_html_table(found.orderings)}")
+        if chapter.plot is not None:
+            md += ["", f"![{chapter.name}]({chapter.plot.name})"]
+            data = base64.b64encode(chapter.plot.read_bytes()).decode("ascii")
+            page.append(f'<img alt="{chapter.name}" src="data:image/png;base64,{data}">')
+        md += ["", *found.notes]
+        page.append("".join(f"<p>{html.escape(note)}</p>" for note in found.notes))
+    md_path, html_path = folder / "report.md", folder / "report.html"
+    md_path.write_text("\n".join(md) + "\n")
+    html_path.write_text(_PAGE.format(body="\n".join(page)))
+    return md_path, html_path
+
+
+def _html_table(frame: pd.DataFrame) -> str:
+    return frame.to_html(index=False, border=0, na_rep="-") if len(frame) else "<p>(none)</p>"
+
+
+_PAGE = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>swarm_env: the thesis, reproduced</title>
+<style>
+body {{ font-family: sans-serif; margin: 2em; max-width: 80em; }}
+table {{ border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.85em; }}
+th, td {{ border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: left; }}
+img {{ max-width: 100%; }}
+</style></head>
+<body>
+{body}
+</body></html>
+"""
