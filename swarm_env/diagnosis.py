@@ -61,7 +61,11 @@ The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
    the motors change the robot's spin (at most torque / inertia, designer
    knowledge of the e-puck); blamed only while the compass check passes.
    The compass and motor checks also catch faults the distance check
-   cannot see.
+   cannot see. They skip a window in which the sender's IR saw an
+   obstacle or a packet's strength put it in contact with another robot
+   (a shove from a side its IR sensors miss), and a robot they convict
+   whose broadcast track jittered is diagnosed ``gps``: they need a
+   working navigation device.
 5. **Silence.** A robot that nobody hears for ``silence`` seconds, although
    its nearest listener when it was last heard must still be within radio
    range of it, has a faulty radio or a flat battery, and is announced. The
@@ -124,7 +128,7 @@ GPS_MOVE_SIGMAS = 5.0
 with odds of about 4e-6 (a Rayleigh tail), the margin the silence check adds to a listener's own move."""
 JITTER_FACTOR = 4.0
 """How many times a healthy GPS track's mean squared second difference a window's must exceed to count
-as jitter: over a window's 31 steps, noise alone never comes near it."""
+as jitter: averaged over a window's 31 steps, a healthy track's stays well below it."""
 _VERDICT = _DISAGREE, _AGREE, _CHECKED, _DOUBTED, _SUSPECT = tuple(range(5))
 """Columns of the per-pair verdict table, row ``observer * N + subject``: the current runs of
 disagreements and agreements, the step of the last check and of the last disagreement, and
