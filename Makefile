@@ -20,7 +20,7 @@ $(TEST_STAMP): $(STAMP)
 	$(BIN)/pip install --quiet -e '.[dev,rllib]'
 	touch $(TEST_STAMP)
 
-# The quick reproduction: every chapter at 2 seeds, runs capped at 1800 s, and the report.
+# The quick reproduction: every chapter at 2 seeds, runs capped at 1200 s, and the report.
 demo: $(STAMP)
 	SDL_VIDEODRIVER=dummy $(BIN)/swarm-env reproduce --quick --out results
 

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from train.cli import app
 from train.experiment import ResultStore, run_experiment
 from train.presets import PRESETS, THESIS_ORDERINGS
-from train.reproduce import chapter_presets, claims, collect, write_report
+from train.reproduce import QUICK_CAP_S, chapter_presets, claims, collect, write_report
 
 CHROMIUM = "/usr/bin/chromium"
 
@@ -87,7 +87,7 @@ def _has_playwright() -> bool:
 def test_reproduce_without_results_names_the_command_and_quick_caps_every_run(tmp_path: Path):
     quick = chapter_presets(quick=True)
     assert all(p.seeds == (0, 1) for p in quick.values())
-    assert all(o["max_time"] <= 1800.0 for p in quick.values() for o in p.conditions.values())
+    assert all(o["max_time"] <= QUICK_CAP_S for p in quick.values() for o in p.conditions.values())
     assert chapter_presets(seeds=3)["chapter7"].seeds == (0, 1, 2)
     with pytest.raises(Exception, match="swarm-env experiment chapter4"):
         collect(chapter_presets(), tmp_path)

@@ -229,7 +229,7 @@ def experiment(
 def reproduce(
     seeds: Annotated[int | None, typer.Option(help="seeds 0 to N-1 per condition (default: the thesis's 10)")] = None,
     quick: Annotated[bool, typer.Option(
-        help="a quick look: 2 seeds per condition, every run capped at 1800 s (weak evidence)")] = False,
+        help="a quick look: 2 seeds per condition, every run capped at 1200 s (weak evidence)")] = False,
     out: Annotated[Path, typer.Option(help="folder for the Parquet results and the report")] = Path("results"),
     backend: Annotated[str, typer.Option(help="local (worker processes) or ray")] = "local",
     workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,

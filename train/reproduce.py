@@ -28,7 +28,7 @@ from train.sweep_tables import SweepTables, plot_sweep, sweep_tables
 CHAPTERS = ("chapter4", "chapter5", "chapter6", "chapter7", "chapter8")
 """The thesis's experiments, in its order."""
 QUICK_SEEDS = 2
-QUICK_CAP_S = 1800.0
+QUICK_CAP_S = 1200.0
 """``--quick``: seeds per condition, and the time cap of every run (the transport's runs take up to 2 h)."""
 VERDICTS = {"yes": "reproduced", "no": "not reproduced", "not significant": "inconclusive"}
 """Our verdict on a thesis ordering, from the ``holds`` column of ``train.report.orderings``."""
