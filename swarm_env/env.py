@@ -114,10 +114,7 @@ class SwarmParallelEnv(ParallelEnv):
     def check_action(self, agent: str, action: Any) -> np.ndarray:
         """One agent's action as a (2,) float array, or an :class:`ActionError` naming the agent: two real
         wheel commands in [-1, 1] (no scalar is broadcast)."""
-        wheels = actuators.real_array(f"actions[{agent!r}]", action, (2,), "left and right wheel commands")
-        if not (np.abs(wheels) <= 1.0).all():
-            raise ActionError(f"actions[{agent!r}]", wheels.tolist(), "wheel commands in [-1, 1]")
-        return wheels
+        return actuators.check_wheels(f"actions[{agent!r}]", action)
 
     def _commands(self, actions: dict[str, Any]) -> np.ndarray:
         """The (N, 2) wheel commands of a PettingZoo action dict, or an :class:`ActionError` naming the agent:

@@ -21,7 +21,7 @@ from gymnasium import spaces
 
 from swarm_env import plugins
 from swarm_env.config import ScenarioConfig
-from swarm_env.errors import ActionError, ConfigError
+from swarm_env.errors import ConfigError
 from swarm_env.rewards import WanderCoverage, WanderReward
 from swarm_env.robot import actuators
 from swarm_env.simulator import Simulator, check_seed
@@ -111,11 +111,8 @@ class SingleRobotEnv(_SwarmGymEnv):
         return self._obs[self.learner], self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
-        wheels = actuators.real_array("action", action, (2,), "the learner's left and right wheel commands")
-        if not (np.abs(wheels) <= 1.0).all():
-            raise ActionError("action", wheels.tolist(), "wheel commands in [-1, 1]")
         actions = np.asarray(self.teammates(self._obs), dtype=float)
-        actions[self.learner] = wheels
+        actions[self.learner] = actuators.check_wheels("action", action)
         self._obs, rewards, terminated, truncated = self.sim.step(actions)
         i = self.learner
         reward = float(rewards[i])

@@ -163,9 +163,9 @@ def fault_spec(count: int, fault_type: str, onset: str) -> dict[str, object]:
         raise ConfigError("--onset", onset, "T, uniform:T or exponential:MTBF (seconds)") from error
     if kind not in ONSETS:
         raise ConfigError("--onset", onset, f"T, uniform:T or exponential:MTBF (seconds); kinds {ONSETS}")
-    spec = {"device": device, "mode": mode, "count": max(count, 1), "onset": kind, "onset_time": onset_time}
-    FaultSpec(**spec)
-    return {**spec, "count": count}
+    spec = {"device": device, "mode": mode, "count": count, "onset": kind, "onset_time": onset_time}
+    FaultSpec(**{**spec, "count": max(count, 1)})
+    return spec
 
 
 PUSH_ENDS = {"wall": "the mitigator reached the wall", "stall": "it stalled", "timeout": "it timed out",

@@ -22,7 +22,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from swarm_env.errors import ActionError
-from swarm_env.robot.actuators import real_array
+from swarm_env.robot.actuators import check_wheels
 from train.vec_env import WanderVecEnv
 
 
@@ -63,7 +63,7 @@ class WanderSlotParallelEnv(ParallelEnv):
         for agent, action in actions.items():
             if agent not in self._index or not acting[self._index[agent]]:
                 raise ActionError("actions key", agent, "actions only for the agents observed last step")
-            wheels[self._index[agent]] = real_array(f"actions[{agent!r}]", action, (2,), "left and right wheels")
+            wheels[self._index[agent]] = check_wheels(f"actions[{agent!r}]", action)
         runs = int(self.slots.runs[0])
         features, rewards, _, infos = self.slots.step(wheels)
         over = int(self.slots.runs[0]) != runs

@@ -33,6 +33,15 @@ def real_array(name: str, values: object, shape: tuple[int, ...], allowed: str) 
     return array.astype(float, copy=False)
 
 
+def check_wheels(name: str, action: object) -> np.ndarray:
+    """One robot's action as a (2,) float array, or an :class:`ActionError` naming ``name``: two real
+    wheel commands in [-1, 1] (no scalar is broadcast, nothing is clamped)."""
+    wheels = real_array(name, action, (2,), "left and right wheel commands")
+    if not (np.abs(wheels) <= 1.0).all():
+        raise ActionError(name, wheels.tolist(), "wheel commands in [-1, 1]")
+    return wheels
+
+
 def _as_commands(actions: np.ndarray, n_robots: int) -> np.ndarray:
     """``actions`` as a float array, refused unless it is (N, 2) of real numbers."""
     return real_array("actions", actions, (n_robots, 2), "left and right wheel per robot")
