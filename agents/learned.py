@@ -1,6 +1,6 @@
 """The controllers' wander slot filled by a trained policy (``swarm_env.policy``, numpy only).
 
-The policy sees :func:`wander_features`, not the whole observation: what the
+The policy sees :class:`WanderFeatures`, not the whole observation: what the
 wander slot needs to search (IR, ground, GPS scaled by the arena, compass,
 camera), in the same units in a 1.5 m or a 5 m arena, so a policy trained in
 one arena can drive in the other.
@@ -20,14 +20,28 @@ WANDER_FIELDS = ("ir", "ground", "gps", "compass", "camera")
 """The observation fields the wander slot's policy reads, in order."""
 
 
-def wander_features(obs: np.ndarray, layout: ObservationLayout, arena_size: float) -> np.ndarray:
-    """The wander slot's input, (N, 18) float32: the ``WANDER_FIELDS`` columns of ``obs`` (N, D), with the
-    GPS mapped so that the arena's walls sit at -1 and 1."""
-    columns = [obs[:, layout.slices[name]] for name in WANDER_FIELDS]
-    features = np.concatenate(columns, axis=1).astype(np.float32)
-    gps = layout.fields["ir"].size + layout.fields["ground"].size
-    features[:, gps : gps + 2] = features[:, gps : gps + 2] * np.float32(2.0 / arena_size) - np.float32(1.0)
-    return features
+class WanderFeatures:
+    """The wander slot's input, (N, 18) float32, from observations (N, D): the ``WANDER_FIELDS`` columns,
+    with the GPS mapped so that the arena's walls sit at -1 and 1.
+
+    The fields lead the observation side by side, in
+    :class:`~swarm_env.observation.ObservationLayout`'s order, so one slice
+    takes them all; it is found once, here, because the VecEnvs call this
+    every step.
+    """
+
+    def __init__(self, layout: ObservationLayout, arena_size: float) -> None:
+        self.columns = slice(0, sum(layout.fields[name].size for name in WANDER_FIELDS))
+        gps = layout.fields["gps"].start
+        self.gps = slice(gps, gps + 2)
+        self.scale = np.float32(2.0 / arena_size)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        features = obs[:, self.columns].astype(np.float32)
+        gps = features[:, self.gps]
+        gps *= self.scale
+        gps -= np.float32(1.0)
+        return features
 
 
 def wander_bounds(layout: ObservationLayout) -> tuple[np.ndarray, np.ndarray]:
@@ -44,11 +58,10 @@ class LearnedWander:
 
     def __init__(self, policy: MlpPolicy, layout: ObservationLayout, arena_size: float) -> None:
         self.policy = policy
-        self.layout = layout
-        self.arena_size = arena_size
+        self.features = WanderFeatures(layout, arena_size)
 
     def __call__(self, observations: np.ndarray) -> np.ndarray:
-        return self.policy(wander_features(np.asarray(observations), self.layout, self.arena_size))
+        return self.policy(self.features(np.asarray(observations)))
 
 
 def wander_slot(config: ScenarioConfig) -> Policy | None:

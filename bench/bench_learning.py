@@ -15,6 +15,12 @@ for the same number of samples, one after the other in each round:
   returns zeros and costs nothing, so its figure is PPO's own ceiling on
   this machine: no env can train faster than it.
 
+Then, outside training, it times the 4 x 10 VecEnv's own step under random
+actions, and its four simulators' steps alone under the same wheels, per
+sample. Beside PPO's own cost per sample (from ``ppo alone``) these show
+where a training sample's time goes, and the ceiling a VecEnv that cost
+nothing beyond the simulator's step would reach (``free wrapper``).
+
 Printed: each side's samples per second (median over rounds) and the median
 of the rounds' ratios of ours over MPE2's. Each run appends a row per side
 to ``bench/results.csv`` with the date, the machine and the commit. Needs
@@ -86,6 +92,29 @@ def samples_per_second(make_env: Callable[[], Any], samples: int, seeded: bool) 
     return model.num_timesteps / elapsed
 
 
+def step_costs(samples: int) -> tuple[float, float]:
+    """Seconds per sample of the 4 x 10 VecEnv's step under uniform random actions, and of its simulators'
+    steps alone under the same wheel commands."""
+    from train.vec_env import WanderVecEnv
+
+    env = WanderVecEnv("Foraging-v0", arenas=4, seed=0)
+    env.reset()
+    steps = samples // env.num_envs
+    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (steps, env.num_envs, 2)).astype(np.float32)
+    start = time.perf_counter()
+    for action in actions:
+        env.step(action)
+    vec = (time.perf_counter() - start) / (steps * env.num_envs)
+    for arena, sim in enumerate(env.sims):
+        sim.reset(arena)
+    wheels = actions.astype(float).reshape(steps, env.arenas, env.n_robots, 2)
+    start = time.perf_counter()
+    for step in wheels:
+        for sim, arena_wheels in zip(env.sims, step, strict=True):
+            sim.step(arena_wheels)
+    return vec, (time.perf_counter() - start) / (steps * env.num_envs)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
@@ -104,6 +133,17 @@ def main() -> None:
         print(f"  {name:>10}: {statistics.median(values):>8.0f}   x MPE2 {ratio:.2f}")
         rows.append({"benchmark": "ppo_fps", "side": name, "value": round(statistics.median(values)),
                      "ratio_to_mpe2": round(ratio, 2), "repeats": args.repeats})
+    ppo = 1.0 / statistics.median(fps["ppo alone"])
+    costs = [step_costs(args.samples) for _ in range(args.repeats)]
+    vec = statistics.median(c[0] for c in costs)
+    sim = statistics.median(c[1] for c in costs)
+    trained = 1.0 / statistics.median(fps["ours 4x10"])
+    print(f"A 4x10 training sample, as shares of its time: PPO {ppo / trained:.2f}, VecEnv step {vec / trained:.2f} "
+          f"(simulator step {sim / trained:.2f}), the rest {(trained - ppo - vec) / trained:.2f}")
+    ceiling = 1.0 / (ppo + sim) / statistics.median(fps["mpe2"])
+    print(f"  free wrapper (PPO + simulator step alone): x MPE2 {ceiling:.2f}")
+    rows.append({"benchmark": "ppo_fps", "side": "free wrapper", "value": round(1.0 / (ppo + sim)),
+                 "ratio_to_mpe2": round(ceiling, 2), "repeats": args.repeats})
     append_rows(rows)
 
 

@@ -54,7 +54,9 @@ class WanderCoverage:
 
     def cells(self, position: np.ndarray) -> np.ndarray:
         """The cell index of each position (N, 2), clipped to the grid (a robot sits inside the walls)."""
-        index = np.floor(position / self.reward.cell_size).astype(np.intp).clip(0, self.side - 1)
+        index = np.floor(position / self.reward.cell_size).astype(np.intp)
+        np.minimum(index, self.side - 1, out=index)
+        np.maximum(index, 0, out=index)
         return index[:, 0] * self.side + index[:, 1]
 
     def enter(self, robots: np.ndarray, position: np.ndarray) -> None:

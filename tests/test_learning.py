@@ -15,7 +15,7 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3.common.vec_env import VecCheckNan, VecMonitor
 from typer.testing import CliRunner
 
-from agents.learned import LearnedWander, wander_features
+from agents.learned import LearnedWander, WanderFeatures
 from agents.wander import braitenberg
 from swarm_env.errors import ConfigError
 from swarm_env.policy import MlpPolicy, load_policy
@@ -283,9 +283,22 @@ def test_wander_features_scale_the_gps_to_the_arena():
     obs = np.zeros((2, layout.size), dtype=np.float32)
     obs[:, layout.slices["gps"]] = [[0.0, 1.5], [0.75, 0.75]]
     obs[:, layout.slices["ir"]] = 0.25
-    features = wander_features(obs, layout, 1.5)
+    features = WanderFeatures(layout, 1.5)(obs)
     np.testing.assert_allclose(features[:, 11:13], [[-1.0, 1.0], [0.0, 0.0]])
     np.testing.assert_array_equal(features[:, :8], 0.25)
+
+
+def test_wander_features_are_the_wander_fields_in_order():
+    """The one slice the features take holds exactly the WANDER_FIELDS' columns, in order."""
+    from agents.learned import WANDER_FIELDS
+
+    layout = config_layout()
+    obs = np.random.default_rng(0).uniform(size=(3, layout.size)).astype(np.float32)
+    expected = np.concatenate([obs[:, layout.slices[name]] for name in WANDER_FIELDS], axis=1)
+    features = WanderFeatures(layout, 2.0)(obs)
+    gps = layout.fields["gps"].start
+    expected[:, gps : gps + 2] = expected[:, gps : gps + 2] * np.float32(1.0) - np.float32(1.0)
+    np.testing.assert_array_equal(features, expected)
 
 
 def test_evaluation_numbers_come_from_its_runs():

@@ -38,7 +38,7 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
 from agents.base import Command, Controller, Knowledge
-from agents.learned import wander_bounds, wander_features
+from agents.learned import WanderFeatures, wander_bounds
 from swarm_env.config import PUSHING_RECOVERIES, ScenarioConfig
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
@@ -48,6 +48,7 @@ from train.episode import controller_for
 from train.vec_base import ArrayVecEnv, check_actions
 
 MASK_REASONS = ("task", "mitigating", "stopped")
+_REASONS = (None, *MASK_REASONS)
 
 
 class _OpenSlot:
@@ -88,6 +89,7 @@ class WanderVecEnv(ArrayVecEnv):
         self.coverage = [WanderCoverage(self.reward, self.n_robots, self.config.arena_size) for _ in range(arenas)]
         self._knowledge = Knowledge.from_config(self.config)
         low, high = wander_bounds(self._knowledge.layout)
+        self._wander_features = WanderFeatures(self._knowledge.layout, self.config.arena_size)
         super().__init__(
             arenas * self.n_robots,
             spaces.Box(low, high, dtype=np.float32),
@@ -97,7 +99,8 @@ class WanderVecEnv(ArrayVecEnv):
         self._runs = np.zeros(arenas, dtype=np.int64)
         self._commands: list[Command] = [Command(np.zeros((self.n_robots, 2)), np.zeros(0))] * arenas
         self._acting = np.zeros((arenas, self.n_robots), dtype=bool)
-        self._reason = np.full((arenas, self.n_robots), None, dtype=object)
+        self._reason = np.zeros((arenas, self.n_robots), dtype=np.int8)
+        """Why each robot is masked, as an index into ``_REASONS``."""
         self._features = np.zeros((arenas, self.n_robots, low.size), dtype=np.float32)
         self._return = np.zeros(self.num_envs)
         self._length = np.zeros(self.num_envs, dtype=np.int64)
@@ -143,11 +146,10 @@ class WanderVecEnv(ArrayVecEnv):
             self.coverage[arena].enter(entering, sim.world.robot_pos)
         self._acting[arena] = acting
         reason = self._reason[arena]
-        reason[:] = None
-        reason[~acting] = MASK_REASONS[0]
-        reason[mitigating] = MASK_REASONS[1]
-        reason[~moving] = MASK_REASONS[2]
-        self._features[arena] = wander_features(obs, self._knowledge.layout, self.config.arena_size)
+        np.logical_not(acting, out=reason, casting="unsafe")
+        reason[mitigating] = 2
+        reason[~moving] = 3
+        self._features[arena] = self._wander_features(obs)
 
     # -- VecEnv -----------------------------------------------------------
 
@@ -189,7 +191,7 @@ class WanderVecEnv(ArrayVecEnv):
         timed_out = bool(truncated.all() and not sim.task.completed)
         if over:
             found = np.zeros(self.n_robots, dtype=bool)
-            features = wander_features(obs, self._knowledge.layout, self.config.arena_size)
+            features = self._wander_features(obs)
         else:
             self._plan(arena, obs)
             found = acted & ~controller.wandering() & sim.powered & ~sim.halted
@@ -199,20 +201,24 @@ class WanderVecEnv(ArrayVecEnv):
         base = arena * self.n_robots
         self._return[base : base + self.n_robots] += reward
         self._length[base : base + self.n_robots] += acted
-        infos = []
-        for i in range(self.n_robots):
-            info: dict[str, Any] = {"acted": bool(acted[i]), "masked": reasons[i], "found": bool(found[i])}
-            if over:
-                info["run_end"] = "max_time" if timed_out else ("task" if sim.task.completed else "stopped")
-            if left[i]:
-                info["terminal_observation"] = terminal[i].copy()
-                info["TimeLimit.truncated"] = timed_out and bool(acted[i])
-                if acted[i]:
-                    j = base + i
-                    info["episode"] = {"r": float(self._return[j]), "l": int(self._length[j]), "t": sim.time}
-                self._return[base + i] = 0.0
-                self._length[base + i] = 0
-            infos.append(info)
+        acted_list = acted.tolist()
+        infos: list[dict[str, Any]] = [
+            {"acted": a, "masked": _REASONS[m], "found": f}
+            for a, m, f in zip(acted_list, reasons.tolist(), found.tolist(), strict=True)
+        ]
+        if over:
+            run_end = "max_time" if timed_out else ("task" if sim.task.completed else "stopped")
+            for info in infos:
+                info["run_end"] = run_end
+        for i in np.flatnonzero(left).tolist():
+            info = infos[i]
+            info["terminal_observation"] = terminal[i].copy()
+            info["TimeLimit.truncated"] = timed_out and acted_list[i]
+            j = base + i
+            if acted_list[i]:
+                info["episode"] = {"r": float(self._return[j]), "l": int(self._length[j]), "t": sim.time}
+            self._return[j] = 0.0
+            self._length[j] = 0
         if over:
             self._start(arena)
         return reward, left, infos
