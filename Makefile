@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 TEST_STAMP := $(VENV)/.installed-rllib
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test bench lint graph clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -38,6 +38,10 @@ bench: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
+
+# The import graph by layer; fails on a loop or an upward import.
+graph: $(BIN)/python
+	$(BIN)/python .ci/import_graph.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache

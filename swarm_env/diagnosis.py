@@ -110,7 +110,7 @@ from swarm_env.config import DetectorConfig, RobotConfig
 from swarm_env.radio import GPS, HEADING, HOPS, IR, ORIGIN, PAYLOAD_START, RX, WHEELS
 
 if TYPE_CHECKING:
-    from swarm_env.simulator import Simulator
+    from swarm_env.views import SwarmView
 
 DIAGNOSES: tuple[str, ...] = ("gps", "compass", "motors", "radio")
 """What the detector can name as the failed device."""
@@ -206,7 +206,7 @@ class Detector(Protocol):
     def reset(self, n_robots: int) -> None:
         """Forget everything for a new episode."""
 
-    def step(self, sim: Simulator, content: np.ndarray) -> list[Event]:
+    def step(self, view: SwarmView, content: np.ndarray) -> list[Event]:
         """Check this step's packets (``content``: what each robot broadcast); return new events."""
 
 
@@ -294,15 +294,15 @@ class ExogenousDetector:
 
     # -- the step ---------------------------------------------------------
 
-    def step(self, sim: Simulator, content: np.ndarray) -> list[Event]:
-        t = sim.steps
-        inbox = sim.radio.inbox
+    def step(self, view: SwarmView, content: np.ndarray) -> list[Event]:
+        t = view.steps
+        inbox = view.inbox
         packets = self._direct_packets(inbox)
-        events = self._confirm(t, sim.time, inbox, packets)
-        new, silent = self._check_packets(t, sim.gps, packets)
-        events += self._suspicions(sim.time, packets, new)
-        events += self._check_motion(sim.time, content, packets)
-        events += self._silence(sim.time, inbox, silent, sim.powered)
+        events = self._confirm(t, view.time, inbox, packets)
+        new, silent = self._check_packets(t, view.gps, packets)
+        events += self._suspicions(view.time, packets, new)
+        events += self._check_motion(view.time, content, packets)
+        events += self._silence(view.time, inbox, silent, view.powered)
         return events
 
     def _direct_packets(self, inbox: Any) -> Packets:

@@ -5,7 +5,7 @@ mitigator (the announcer, or the nearest free robot that heard it). Here a
 policy trained by ``swarm-env train mitigation`` drives the mitigator
 instead of the thesis's scripted push (5.4, :class:`PushAside`). It starts
 from the same estimate of where the faulty robot is (bearing and signal
-strength of its last packet, :func:`estimate_position`) and sees
+strength of its last packet, ``SwarmView.locate``) and sees
 :func:`mitigation_features`: its own IR, GPS and compass, the estimate in its
 own frame, how far that estimate lies from its nearest wall and in which
 direction, and how long the job has run. It returns wheel commands and a
@@ -22,11 +22,10 @@ import numpy as np
 
 from swarm_env.config import ScenarioConfig
 from swarm_env.errors import ConfigError
-from swarm_env.mitigation import estimate_position
 from swarm_env.policy import MlpPolicy
 
 if TYPE_CHECKING:
-    from swarm_env.simulator import Simulator
+    from swarm_env.views import SwarmView
 
 N_FEATURES = 18
 N_ACTIONS = 3
@@ -97,22 +96,22 @@ class LearnedMitigation:
         self.ended_by: dict[int, str] = {}
         """Why each mitigator's last job ended: ``released``, ``timeout`` or ``stopped``."""
 
-    def assign(self, sim: Simulator, mitigator: int, faulty: int) -> None:
+    def assign(self, view: SwarmView, mitigator: int, faulty: int) -> None:
         self.robot = np.append(self.robot, mitigator)
-        self.target = np.vstack((self.target, estimate_position(sim, mitigator, faulty)))
-        self.started = np.append(self.started, sim.time)
+        self.target = np.vstack((self.target, view.locate(mitigator, faulty)))
+        self.started = np.append(self.started, view.time)
         self.releasing = np.append(self.releasing, 0)
 
     def busy(self) -> np.ndarray:
         return self.robot.copy()
 
-    def act(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
-        moving = sim.powered[self.robot] & ~sim.halted[self.robot]
+    def act(self, view: SwarmView) -> tuple[np.ndarray, np.ndarray]:
+        moving = view.powered[self.robot] & ~view.halted[self.robot]
         self._end(~moving, "stopped")
         if not len(self.robot):
             return self.robot.copy(), np.zeros((0, 2))
-        elapsed = sim.time - self.started
-        features = mitigation_features(sim.ir[self.robot], sim.gps[self.robot], sim.compass[self.robot],
+        elapsed = view.time - self.started
+        features = mitigation_features(view.ir[self.robot], view.gps[self.robot], view.compass[self.robot],
                                        self.target, elapsed, self.arena_size, self.radius, self.timeout)
         actions = self.policy(features)
         self.releasing, released = held_release(self.releasing, actions[:, 2], elapsed)

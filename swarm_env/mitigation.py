@@ -48,11 +48,9 @@ from swarm_env.robot.epuck import IR_BEARING, IR_FRONT, IR_TOUCH
 from swarm_env.robot.navigation import wrap_angle
 
 if TYPE_CHECKING:
-    from swarm_env.simulator import Simulator
+    from swarm_env.views import SwarmView
 
 APPROACH, ALIGN, PUSH, BACK_OFF, DONE = range(5)
-BEARING_SIGMA = 0.05
-"""Radians: noise on the receiver's emitter direction."""
 _TURN_GAIN = 0.8
 WALL_SPACING = 0.05
 """Metres between the candidate wall spots a mitigator weighs, besides the feet of the perpendiculars."""
@@ -88,26 +86,14 @@ class Mitigation(Protocol):
     :class:`PushAside` does); the simulator then logs that reason with the job's ``mitigation_end`` event.
     """
 
-    def assign(self, sim: Simulator, mitigator: int, faulty: int) -> None:
+    def assign(self, view: SwarmView, mitigator: int, faulty: int) -> None:
         """Start a job: ``mitigator`` deals with the shut-down robot ``faulty``."""
 
-    def act(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
+    def act(self, view: SwarmView) -> tuple[np.ndarray, np.ndarray]:
         """(robots (M,), wheels (M, 2)) for every mitigator still at work."""
 
     def busy(self) -> np.ndarray:
         """The robots now at work on a job."""
-
-
-def estimate_position(sim: Simulator, mitigator: int, faulty: int) -> np.ndarray:
-    """Where ``mitigator`` puts ``faulty`` from the last packet it had from it: the receiver's emitter
-    direction (``BEARING_SIGMA`` of noise on the true bearing) and the signal-strength distance (eq. 5.2,
-    with the radio's strength noise), from its own GPS fix."""
-    truth = sim.world.robot_pos
-    offset = truth[faulty] - truth[mitigator]
-    strength_error = np.exp(sim.config.radio.strength_noise * sim.rng.standard_normal() / 2)
-    distance = float(np.hypot(*offset) * strength_error)
-    bearing = float(np.arctan2(offset[1], offset[0])) + BEARING_SIGMA * float(sim.rng.standard_normal())
-    return sim.gps[mitigator] + distance * np.array([np.cos(bearing), np.sin(bearing)])
 
 
 def _wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:
@@ -168,23 +154,23 @@ class PushAside:
         self.helper_since = np.zeros(0)
         self.helper_started = np.zeros(0)
 
-    def assign(self, sim: Simulator, mitigator: int, faulty: int) -> None:
-        estimate = estimate_position(sim, mitigator, faulty)
+    def assign(self, view: SwarmView, mitigator: int, faulty: int) -> None:
+        estimate = view.locate(mitigator, faulty)
         direction, wall = self.push_towards(estimate)
         self.robot = np.append(self.robot, mitigator)
         self.target = np.vstack((self.target, estimate))
         self.direction = np.vstack((self.direction, direction))
         self.wall = np.vstack((self.wall, wall))
         self.phase = np.append(self.phase, APPROACH)
-        self.since = np.append(self.since, sim.time)
-        self.started = np.append(self.started, sim.time)
+        self.since = np.append(self.since, view.time)
+        self.started = np.append(self.started, view.time)
         self.best = np.append(self.best, np.inf)
         self.felt = np.vstack((self.felt, estimate))
-        self.felt_at = np.append(self.felt_at, sim.time)
+        self.felt_at = np.append(self.felt_at, view.time)
         self.touched = np.append(self.touched, False)
         self.tries = np.append(self.tries, self.retries)
 
-    def assist(self, sim: Simulator, helper: int, mitigator: int) -> None:
+    def assist(self, view: SwarmView, helper: int, mitigator: int) -> None:
         """Start a helper job: ``helper`` pushes ``mitigator`` from behind for as long as its job pushes.
 
         The helper takes the mitigator's push line each step (so it follows a
@@ -195,8 +181,8 @@ class PushAside:
         self.helper = np.append(self.helper, helper)
         self.helped = np.append(self.helped, mitigator)
         self.helper_phase = np.append(self.helper_phase, APPROACH)
-        self.helper_since = np.append(self.helper_since, sim.time)
-        self.helper_started = np.append(self.helper_started, sim.time)
+        self.helper_since = np.append(self.helper_since, view.time)
+        self.helper_started = np.append(self.helper_started, view.time)
 
     def push_towards(self, estimate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The push direction and the wall's outward normal for a faulty robot estimated at ``estimate``.
@@ -238,16 +224,16 @@ class PushAside:
     def busy(self) -> np.ndarray:
         return np.concatenate((self.robot[self.phase != DONE], self.helper[self.helper_phase != DONE]))
 
-    def act(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
-        robots, commands = self._act_jobs(sim)
+    def act(self, view: SwarmView) -> tuple[np.ndarray, np.ndarray]:
+        robots, commands = self._act_jobs(view)
         if not len(self.helper):
             return robots, commands
-        helpers, helping = self._act_helpers(sim)
+        helpers, helping = self._act_helpers(view)
         return np.concatenate((robots, helpers)), np.concatenate((commands, helping))
 
-    def _act_jobs(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
+    def _act_jobs(self, view: SwarmView) -> tuple[np.ndarray, np.ndarray]:
         """The mitigators' commands."""
-        keep = (self.phase != DONE) & sim.powered[self.robot] & ~sim.halted[self.robot]
+        keep = (self.phase != DONE) & view.powered[self.robot] & ~view.halted[self.robot]
         self._note_ends((self.phase < BACK_OFF) & ~keep, "stopped")
         for name in ("robot", "target", "direction", "wall", "phase", "since", "started", "best", "felt", "felt_at",
                      "touched", "tries"):
@@ -255,14 +241,14 @@ class PushAside:
         if not len(self.robot):
             return self.robot, np.zeros((0, 2))
         r = self.radius
-        gps, heading = sim.gps[self.robot], sim.compass[self.robot]
-        ir = sim.ir[self.robot]
-        now = sim.time
+        gps, heading = view.gps[self.robot], view.compass[self.robot]
+        ir = view.ir[self.robot]
+        now = view.time
         wall_gap = self._wall_gap(gps)
         if self.retries:
-            inbox = sim.radio.inbox
+            inbox = view.inbox
             heard = np.where(inbox.valid[self.robot, :, None], inbox.content[self.robot][:, :, GPS], np.inf)
-            self._feel(gps, heading, ir, sim.camera[self.robot], heard, now)
+            self._feel(gps, heading, ir, view.camera[self.robot], heard, now)
             self._retry(wall_gap, now)
         behind = self.target - self.direction * (2 * r + SPOT_GAP)
         to_behind = behind - gps
@@ -325,16 +311,16 @@ class PushAside:
             commands[phase == state] = wheels[phase == state]
         return commands
 
-    def _act_helpers(self, sim: Simulator) -> tuple[np.ndarray, np.ndarray]:
+    def _act_helpers(self, view: SwarmView) -> tuple[np.ndarray, np.ndarray]:
         """The helpers' commands (:meth:`assist`), after the mitigators' jobs have moved on this step."""
-        keep = (self.helper_phase != DONE) & sim.powered[self.helper] & ~sim.halted[self.helper]
+        keep = (self.helper_phase != DONE) & view.powered[self.helper] & ~view.halted[self.helper]
         self.helper, self.helped = self.helper[keep], self.helped[keep]
         self.helper_phase, self.helper_since = self.helper_phase[keep], self.helper_since[keep]
         self.helper_started = self.helper_started[keep]
         if not len(self.helper):
             return self.helper, np.zeros((0, 2))
-        r, now = self.radius, sim.time
-        job_of = np.full(sim.n_robots, -1, dtype=np.intp)
+        r, now = self.radius, view.time
+        job_of = np.full(view.n_robots, -1, dtype=np.intp)
         job_of[self.robot] = np.arange(len(self.robot))
         job = job_of[self.helped]
         lead = np.maximum(job, 0)
@@ -343,8 +329,8 @@ class PushAside:
             target, direction = self.target[lead], self.direction[lead]
         else:
             lead_phase = np.full(len(job), DONE)
-            target, direction = sim.gps[self.helper], np.tile([1.0, 0.0], (len(job), 1))
-        gps, heading, ir = sim.gps[self.helper], sim.compass[self.helper], sim.ir[self.helper]
+            target, direction = view.gps[self.helper], np.tile([1.0, 0.0], (len(job), 1))
+        gps, heading, ir = view.gps[self.helper], view.compass[self.helper], view.ir[self.helper]
         behind = target - direction * (2 * r + SPOT_GAP + 2 * r + HELPER_GAP)
         to_behind = behind - gps
         arrived = np.hypot(to_behind[:, 0], to_behind[:, 1]) < 0.03

@@ -34,6 +34,7 @@ from swarm_env.policy import load_policy
 from swarm_env.radio import GPS, Radio
 from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity, sensing
 from swarm_env.tasks import make_task
+from swarm_env.views import SwarmView, TaskView
 
 _PLACEMENT_TRIES = 10_000
 _NO_ROBOTS = np.zeros(0, dtype=np.intp)
@@ -70,6 +71,10 @@ class Simulator:
     ) -> None:
         self.config = config
         self.n_robots = config.n_robots
+        self.swarm_view = SwarmView(self)
+        """What the detector and the mitigation read of this swarm (``views``)."""
+        self.task_view = TaskView(self)
+        """What the task reads."""
         self.layout = observation.ObservationLayout(config)
         self.zones = ZoneMap(config.zones, epuck.FLOOR_REFLECTANCE)
         self.task = make_task(config)
@@ -100,7 +105,8 @@ class Simulator:
         self.recovery = config.detector.recovery if config.detector is not None else "shutdown"
         if self.recovery == "tandem" and mitigation is not None and not hasattr(mitigation, "assist"):
             raise ConfigError(
-                "mitigation", type(mitigation).__name__, "one with an assist(sim, helper, mitigator) method, for tandem"
+                "mitigation", type(mitigation).__name__,
+                "one with an assist(view, helper, mitigator) method, for tandem",
             )
         self._mitigation = mitigation
         self._enabled = {name: config.sensors.has(name) for name in SENSOR_NAMES}
@@ -181,7 +187,7 @@ class Simulator:
         self._update_powered()
         self._sense()
         self._diagnose()
-        self.task.reset(self)
+        self.task.reset(self.task_view)
         return self.observe()
 
     def _start_poses(self) -> np.ndarray:
@@ -254,7 +260,7 @@ class Simulator:
         moving = powered & ~self.halted
         self.commands = actuators.moving_commands(actions, self.n_robots, moving)
         if self.detector is not None and self.recovery in PUSHING_RECOVERIES:
-            robots, wheels = self.mitigation.act(self)
+            robots, wheels = self.mitigation.act(self.swarm_view)
             self.commands[robots] = actuators.check_commands(wheels, len(robots))
             if self._pushing:
                 self._note_push_ends()
@@ -275,7 +281,7 @@ class Simulator:
             before, self.world.robot_pos, gps_before, self.gps, self.powered, self.distance, self.gps_distance
         )
         self._diagnose()
-        rewards = self.task.step(self)
+        rewards = self.task.step(self.task_view)
         terminated = ~self.powered | self.halted | self.task.completed
         truncated = (np.ones if self.time >= cfg.max_time - 1e-9 else np.zeros)(self.n_robots, dtype=bool)
         return self.observe(), rewards, terminated, truncated
@@ -352,7 +358,7 @@ class Simulator:
         events, self._push_ends = self._push_ends, []
         if len(pending):
             events += self._recover(pending)
-        events += self.detector.step(self, self._content)
+        events += self.detector.step(self.swarm_view, self._content)
         self.step_events = events
         self.events += events
 
@@ -381,7 +387,7 @@ class Simulator:
             if self.recovery in PUSHING_RECOVERIES:
                 mitigator = self._mitigator(int(robot))
                 if mitigator >= 0:
-                    self.mitigation.assign(self, mitigator, int(robot))
+                    self.mitigation.assign(self.swarm_view, mitigator, int(robot))
                     self._pushing[mitigator] = int(robot)
                     events.append(Event(self.time, "mitigation", int(robot), mitigator))
                     if self.recovery == "tandem":
@@ -407,7 +413,7 @@ class Simulator:
         helper = self._mitigator(faulty)
         if helper < 0:
             return []
-        self.mitigation.assist(self, helper, mitigator)
+        self.mitigation.assist(self.swarm_view, helper, mitigator)
         return [Event(self.time, "push_helper", faulty, helper)]
 
     def _mitigator(self, faulty: int) -> int:

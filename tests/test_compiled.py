@@ -277,14 +277,14 @@ def _scattered_bookkeeping(monkeypatch, scenario: str, task_class: type, arena: 
     rng = np.random.default_rng(seed)
     tasks = [task_class(), task_class()]
     for task in tasks:
-        task.reset(sim)
+        task.reset(sim.task_view)
     for step in range(steps):
         sim.world.object_pos = rng.uniform(0.0, arena, sim.world.object_pos.shape)
         sim.time = step * 0.064
         rewards = []
         for task, enabled in zip(tasks, (True, False), strict=True):
             monkeypatch.setattr(compiled, "ENABLED", enabled)
-            rewards.append(task.step(sim))
+            rewards.append(task.step(sim.task_view))
         assert np.array_equal(*rewards)
         assert np.array_equal(tasks[0].delivery_time, tasks[1].delivery_time, equal_nan=True)
         assert tasks[0].completed == tasks[1].completed

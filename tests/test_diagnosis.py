@@ -87,12 +87,12 @@ class CountingDetector:
         self.announcer = np.full(n_robots, -1)
         self.calls = 0
 
-    def step(self, sim, content):
+    def step(self, view, content):
         self.calls += 1
-        if sim.steps == 5:
+        if view.steps == 5:
             self.announced[0] = True
             self.announcer[0] = 1
-            return [Event(sim.time, "announcement", 0, 1)]
+            return [Event(view.time, "announcement", 0, 1)]
         return []
 
 
@@ -156,9 +156,9 @@ class _HandFedRig:
             body[row, 1 + GPS.start : 1 + GPS.stop] = (gps if sent is None else sent)[tx]
             slot[row] = sum(1 for other, _ in pairs[:row] if other == rx)
         self.inbox.fill(header, body, slot, self.radio.reference_strength)
-        sim = SimpleNamespace(steps=t, time=t * self.DT, radio=SimpleNamespace(inbox=self.inbox), gps=gps,
-                              powered=np.ones(self.n, dtype=bool))
-        self.events += self.detector.step(sim, np.zeros((self.n, self.width)) if content is None else content)
+        view = SimpleNamespace(steps=t, time=t * self.DT, inbox=self.inbox, gps=gps,
+                               powered=np.ones(self.n, dtype=bool))
+        self.events += self.detector.step(view, np.zeros((self.n, self.width)) if content is None else content)
 
 
 @pytest.mark.parametrize("suspicion_memory, announced", [(3600.0, True), (0.5, False)])

@@ -32,12 +32,12 @@ class Oracle:
         self.announced = np.zeros(n_robots, dtype=bool)
         self.announcer = np.full(n_robots, -1)
 
-    def step(self, sim, content):
-        truth = sim.faults
-        due = truth.robot[truth.active & (sim.time >= truth.onset + DELAY)] if truth.any else []
-        new = [int(robot) for robot in due if not self.announced[robot]]
+    def step(self, view, content):
+        faults = view.ground_truth()["faults"]
+        due = [f["robot"] for f in faults if f["active"] and view.time >= f["onset_s"] + DELAY]
+        new = [robot for robot in due if not self.announced[robot]]
         self.announced[new] = True
-        return [Event(sim.time, "announcement", robot) for robot in new]
+        return [Event(view.time, "announcement", robot) for robot in new]
 
 
 class BackAway:
@@ -46,10 +46,10 @@ class BackAway:
     def __init__(self, config):
         self.jobs = {}
 
-    def assign(self, sim, mitigator, faulty):
+    def assign(self, view, mitigator, faulty):
         self.jobs[mitigator] = 10
 
-    def act(self, sim):
+    def act(self, view):
         robots = np.array(sorted(self.jobs), dtype=np.intp)
         self.jobs = {robot: left - 1 for robot, left in self.jobs.items() if left > 1}
         return robots, np.full((len(robots), 2), -0.5)

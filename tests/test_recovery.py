@@ -169,7 +169,7 @@ def test_tandem_needs_a_mitigation_that_takes_helpers():
     config = scenario_config("Wander-v0", n_robots=4, detector={"recovery": "tandem"})
 
     class Alone:
-        def assign(self, sim, mitigator, faulty):
+        def assign(self, view, mitigator, faulty):
             pass
 
     with pytest.raises(ConfigError, match="mitigation"):
@@ -270,7 +270,7 @@ def test_a_robot_caught_beside_the_loading_circle_is_pushed_clear_of_it(clearanc
 def _pushing(retries, felt_ago, gps=(1.0, 0.75), ir_front=0.0):
     """A push-aside job in its push phase on a 1.5 m arena: mitigator 0 pushes east from ``gps``, last
     touched its robot (felt at (1.3, 0.75)) ``felt_ago`` seconds ago, its ps0 reading ``ir_front``; and
-    the fake simulator state its ``act`` reads."""
+    the fake view its ``act`` reads."""
     push = PushAside(1.5, 0.0375, retries=retries)
     now = 10.0
     push.robot, push.target = np.array([0]), np.array([[1.1, 0.75]])
@@ -282,9 +282,9 @@ def _pushing(retries, felt_ago, gps=(1.0, 0.75), ir_front=0.0):
     ir = np.zeros((1, 8))
     ir[0, 0] = ir_front
     inbox = SimpleNamespace(valid=np.zeros((1, 4), dtype=bool), content=np.zeros((1, 4, 20)))
-    sim = SimpleNamespace(time=now, gps=np.array([gps]), compass=np.array([0.0]), ir=ir, camera=np.zeros((1, 3)),
-                          radio=SimpleNamespace(inbox=inbox), powered=np.array([True]), halted=np.array([False]))
-    return push, sim
+    view = SimpleNamespace(time=now, gps=np.array([gps]), compass=np.array([0.0]), ir=ir, camera=np.zeros((1, 3)),
+                           inbox=inbox, powered=np.array([True]), halted=np.array([False]))
+    return push, view
 
 
 def test_each_push_job_says_why_it_ended():
@@ -338,8 +338,8 @@ def test_a_push_that_reaches_the_wall_alone_starts_again_but_one_with_its_robot_
     push.act(sim)
     assert push.phase.tolist() == [mitigation.APPROACH], "what it touches under a close red blob is an object"
     push, sim = _pushing(retries=1, felt_ago=0.5, gps=at_wall, ir_front=0.5)
-    sim.radio.inbox.valid[0, 2] = True
-    sim.radio.inbox.content[0, 2, :2] = (at_wall[0] + 0.07, 0.77)
+    sim.inbox.valid[0, 2] = True
+    sim.inbox.content[0, 2, :2] = (at_wall[0] + 0.07, 0.77)
     push.act(sim)
     assert push.phase.tolist() == [mitigation.APPROACH], "what it touches where a packet puts its sender is that robot"
 

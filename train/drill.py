@@ -5,7 +5,7 @@ default, its zones and containers in place) holds two robots: a shut-down
 robot, braked with the scenario's ``robot.unpowered_hold``, at a random spot
 clear of the containers, and its mitigator at a random bearing within radio
 range of it. The mitigator starts from the estimate the mitigation slot gets
-(``swarm_env.mitigation.estimate_position``) and drives from the policy's
+(``swarm_env.views.SwarmView.locate``) and drives from the policy's
 action (:mod:`swarm_env.learned_mitigation`: two wheels and a release); a
 drill ends when it releases or at the job's timeout, and the arena sets up
 the next one.
@@ -39,7 +39,6 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepR
 from swarm_env.config import ScenarioConfig, check_non_negative
 from swarm_env.errors import ConfigError
 from swarm_env.learned_mitigation import N_ACTIONS, N_FEATURES, TIMEOUT, held_release, mitigation_features, nearest_wall
-from swarm_env.mitigation import estimate_position
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
 from train.vec_base import ArrayVecEnv, check_actions
@@ -125,7 +124,7 @@ class MitigationVecEnv(ArrayVecEnv):
         sim.reset(int(rng.integers(2**62)))
         sim.shutdown([FAULTY])
         self._drills[arena] += 1
-        self._target[arena] = estimate_position(sim, MITIGATOR, FAULTY)
+        self._target[arena] = sim.swarm_view.locate(MITIGATOR, FAULTY)
         self._started[arena] = sim.time
         self._gap[arena] = self._faulty_gap(sim)
         self._reach[arena] = self._distance(sim)

@@ -16,7 +16,7 @@ import numpy as np
 from swarm_env.config import ScenarioConfig
 
 if TYPE_CHECKING:
-    from swarm_env.simulator import Simulator
+    from swarm_env.views import TaskView
 
 
 class Task(Protocol):
@@ -24,10 +24,10 @@ class Task(Protocol):
 
     completed: bool
 
-    def reset(self, sim: Simulator) -> None:
+    def reset(self, view: TaskView) -> None:
         """Start a new episode on a freshly reset simulator."""
 
-    def step(self, sim: Simulator) -> np.ndarray:
+    def step(self, view: TaskView) -> np.ndarray:
         """Update the task after a step and return each robot's reward, (N,)."""
 
     def info(self) -> dict[str, Any]:

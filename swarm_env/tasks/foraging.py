@@ -24,7 +24,7 @@ from swarm_env.tasks.base import delivered_at as _delivered_at
 from swarm_env.tasks.layouts import robot_starts
 
 if TYPE_CHECKING:
-    from swarm_env.simulator import Simulator
+    from swarm_env.views import TaskView
 
 ARENA_SIZE = 1.5
 OBJECT_POSITIONS = ((0.3, 0.5), (0.75, 0.3), (1.2, 0.6), (0.25, 1.1), (0.7, 1.05), (1.05, 1.0))
@@ -61,23 +61,23 @@ class ForagingTask:
         self.delivered = np.zeros(0, dtype=bool)
         self.delivery_time = np.zeros(0)
 
-    def reset(self, sim: Simulator) -> None:
+    def reset(self, view: TaskView) -> None:
         self.completed = False
-        self.delivered = np.zeros(sim.world.n_objects, dtype=bool)
-        self.delivery_time = np.full(sim.world.n_objects, np.nan)
-        self._zone = sim.zones.index("destination")
+        self.delivered = np.zeros(view.n_objects, dtype=bool)
+        self.delivery_time = np.full(view.n_objects, np.nan)
+        self._zone = view.zones.index("destination")
 
-    def step(self, sim: Simulator) -> np.ndarray:
+    def step(self, view: TaskView) -> np.ndarray:
         """Mark the cylinders delivered this step (in place); every robot's reward, the number delivered."""
         if compiled.ENABLED:
             n_new = _deliveries_compiled(
-                sim.world.object_pos, *sim.zones.geometry, self._zone, self.delivered, self.delivery_time, sim.time
+                view.object_positions, *view.zones.geometry, self._zone, self.delivered, self.delivery_time, view.time
             )
         else:
-            n_new = self.deliveries_numpy(sim.zones.contains(sim.world.object_pos), sim.time)
+            n_new = self.deliveries_numpy(view.zones.contains(view.object_positions), view.time)
         if n_new or not len(self.delivered):
             self.completed = np.count_nonzero(self.delivered) == len(self.delivered)
-        return np.full(sim.n_robots, float(n_new))
+        return np.full(view.n_robots, float(n_new))
 
     def deliveries_numpy(self, inside: np.ndarray, time: float) -> int:
         """The numpy reference of the step's kernel: ``inside`` is (cylinders, zones) from

@@ -30,7 +30,7 @@ from swarm_env.tasks.base import delivered_at as _delivered_at
 from swarm_env.tasks.layouts import object_positions, robot_starts
 
 if TYPE_CHECKING:
-    from swarm_env.simulator import Simulator
+    from swarm_env.views import TaskView
 
 ARENA_SIZE = 5.0
 LOADING = ZoneConfig(
@@ -71,27 +71,27 @@ class TransportTask:
         self.collected = np.zeros(0, dtype=bool)
         self.delivery_time = np.zeros(0)
 
-    def reset(self, sim: Simulator) -> None:
-        n = sim.world.n_objects
+    def reset(self, view: TaskView) -> None:
+        n = view.n_objects
         self.completed = False
         self.loaded = np.zeros(n, dtype=bool)
         self.collected = np.zeros(n, dtype=bool)
         self.delivery_time = np.full(n, np.nan)
-        self._loading = sim.zones.index("loading")
-        self._collection = sim.zones.index("collection")
+        self._loading = view.zones.index("loading")
+        self._collection = view.zones.index("collection")
 
-    def step(self, sim: Simulator) -> np.ndarray:
+    def step(self, view: TaskView) -> np.ndarray:
         """Mark the containers loaded and collected this step (in place); every robot's reward."""
         if compiled.ENABLED:
             n_loaded, n_collected = _progress_compiled(
-                sim.world.object_pos, *sim.zones.geometry, self._loading, self._collection, self.loaded,
-                self.collected, self.delivery_time, sim.time,
+                view.object_positions, *view.zones.geometry, self._loading, self._collection, self.loaded,
+                self.collected, self.delivery_time, view.time,
             )
         else:
-            n_loaded, n_collected = self.progress_numpy(sim.zones.contains(sim.world.object_pos), sim.time)
+            n_loaded, n_collected = self.progress_numpy(view.zones.contains(view.object_positions), view.time)
         if n_collected or not len(self.collected):
             self.completed = np.count_nonzero(self.collected) == len(self.collected)
-        return np.full(sim.n_robots, 0.5 * n_loaded + float(n_collected))
+        return np.full(view.n_robots, 0.5 * n_loaded + float(n_collected))
 
     def progress_numpy(self, inside: np.ndarray, time: float) -> tuple[int, int]:
         """The numpy reference of the step's kernel: ``inside`` is (containers, zones) from

@@ -20,7 +20,7 @@ from swarm_env.config import ScenarioConfig
 from swarm_env.tasks.base import Scenario
 
 if TYPE_CHECKING:
-    from swarm_env.simulator import Simulator
+    from swarm_env.views import TaskView
 
 
 class WanderTask:
@@ -28,13 +28,13 @@ class WanderTask:
 
     completed = False
 
-    def reset(self, sim: Simulator) -> None:
+    def reset(self, view: TaskView) -> None:
         self.completed = False
 
-    def step(self, sim: Simulator) -> np.ndarray:
+    def step(self, view: TaskView) -> np.ndarray:
         if compiled.ENABLED:
-            return _fitness_compiled(sim.commands, sim.ir, sim.powered)
-        return fitness_numpy(sim.commands, sim.ir, sim.powered)
+            return _fitness_compiled(view.commands, view.ir, view.powered)
+        return fitness_numpy(view.commands, view.ir, view.powered)
 
     def info(self) -> dict[str, Any]:
         return {}
