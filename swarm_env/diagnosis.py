@@ -106,7 +106,8 @@ import numba
 import numpy as np
 
 from swarm_env import compiled
-from swarm_env.config import DetectorConfig, RobotConfig
+from swarm_env.config import ScenarioConfig
+from swarm_env.errors import ConfigError
 from swarm_env.radio import GPS, HEADING, HOPS, IR, ORIGIN, PAYLOAD_START, RX, WHEELS
 
 if TYPE_CHECKING:
@@ -213,9 +214,12 @@ class Detector(Protocol):
 class ExogenousDetector:
     """The thesis's detector, vectorised over robots and packets."""
 
-    def __init__(
-        self, config: DetectorConfig, dt: float, robot: RobotConfig, radio_range: float, gps_sigma: float
-    ) -> None:
+    def __init__(self, scenario: ScenarioConfig) -> None:
+        """Built from the scenario config, as a detector of one's own is (``detector.implementation``)."""
+        if scenario.detector is None:
+            raise ConfigError("detector", None, "a DetectorConfig: the exogenous detector reads its settings")
+        config, dt, robot = scenario.detector, scenario.dt, scenario.robot
+        radio_range, gps_sigma = scenario.radio.range, scenario.sensors.gps_sigma
         max_speed, axle = robot.max_speed, robot.axle
         self.config = config
         self.axle = axle

@@ -22,7 +22,8 @@ import numpy as np
 
 from swarm_env.config import ScenarioConfig
 from swarm_env.errors import ConfigError
-from swarm_env.policy import MlpPolicy
+from swarm_env.plugins import POLICY_FILES
+from swarm_env.policy import MlpPolicy, load_policy
 
 if TYPE_CHECKING:
     from swarm_env.views import SwarmView
@@ -80,7 +81,14 @@ def mitigation_features(
 class LearnedMitigation:
     """A trained policy in the mitigation slot, one job per mitigator (``swarm_env.mitigation.Mitigation``)."""
 
-    def __init__(self, config: ScenarioConfig, policy: MlpPolicy, timeout: float = TIMEOUT) -> None:
+    def __init__(self, config: ScenarioConfig, policy: MlpPolicy | None = None, timeout: float = TIMEOUT) -> None:
+        """Built from the scenario config, as a mitigation of one's own is: the policy is the file that
+        ``detector.mitigation`` names, unless one is handed in."""
+        if policy is None:
+            name = config.detector.mitigation if config.detector is not None else None
+            if name is None or not name.endswith(POLICY_FILES):
+                raise ConfigError("detector.mitigation", name, f"a trained policy's file ({', '.join(POLICY_FILES)})")
+            policy = load_policy(name)
         if policy.n_inputs != N_FEATURES:
             raise ConfigError("detector.mitigation", f"a policy of {policy.n_inputs} inputs",
                               f"a mitigation policy: {N_FEATURES} inputs, {N_ACTIONS} outputs")

@@ -42,9 +42,11 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
+from swarm_env.config import ScenarioConfig
+from swarm_env.errors import ConfigError
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.radio import GPS
-from swarm_env.robot.epuck import IR_BEARING, IR_FRONT, IR_TOUCH
+from swarm_env.robot.epuck import FLOOR_REFLECTANCE, IR_BEARING, IR_FRONT, IR_TOUCH
 from swarm_env.robot.navigation import wrap_angle
 
 if TYPE_CHECKING:
@@ -74,6 +76,8 @@ HELPER_GAP = 0.08
 LOST_AFTER = 1.5
 """Seconds a push may go on with no front sensor touching anything before the robot counts as lost (the
 mitigator starts about 4 cm behind its estimate, so the first touch comes within about half a second)."""
+TIMEOUT = 90.0
+"""Seconds after which a push job ends, whatever it has reached."""
 CENTRING_GAIN = 0.6
 """While pushing, turn towards the side whose front IR sensors (ps0-ps1 right, ps6-ps7 left) see more,
 so the faulty robot stays centred ahead although its position was only estimated."""
@@ -103,29 +107,25 @@ def _wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:
 class PushAside:
     """Push the faulty robot to the nearest wall spot clear of the task zones, one job per mitigator.
 
-    ``zones`` and ``clearance`` (``DetectorConfig.push_clearance``) say
-    which spots are clear; with no zones, or a clearance of 0, every spot
-    is, and the push goes straight at the nearest wall. ``retries``
-    (``DetectorConfig.push_retries``) is how many times a job may start
+    The scenario's zones and ``DetectorConfig.push_clearance`` say which
+    spots are clear; with no zones, or a clearance of 0, every spot is, and
+    the push goes straight at the nearest wall. ``DetectorConfig.push_retries``
+    is how many times a job may start
     again from where it last felt the robot; with 0 a job ends the first
     time its mitigator stalls or reaches the wall, robot or no robot.
     """
 
-    def __init__(
-        self,
-        arena_size: float,
-        robot_radius: float,
-        zones: ZoneMap | None = None,
-        clearance: float = 0.0,
-        timeout: float = 90.0,
-        retries: int = 0,
-    ) -> None:
-        self.arena_size = arena_size
-        self.radius = robot_radius
-        self.zones = zones
-        self.clearance = clearance
-        self.timeout = timeout
-        self.retries = retries
+    def __init__(self, config: ScenarioConfig) -> None:
+        """Built from the scenario config, as a mitigation of one's own is (``detector.mitigation``)."""
+        detector = config.detector
+        if detector is None:
+            raise ConfigError("detector", None, "a DetectorConfig: push-aside reads its clearance and retries")
+        self.arena_size = config.arena_size
+        self.radius = config.robot.radius
+        self.zones = ZoneMap(config.zones, FLOOR_REFLECTANCE)
+        self.clearance = detector.push_clearance
+        self.timeout = TIMEOUT
+        self.retries = detector.push_retries
         self.robot = np.zeros(0, dtype=np.intp)
         self.target = np.zeros((0, 2))
         self.direction = np.zeros((0, 2))
@@ -213,7 +213,7 @@ class PushAside:
         distances = np.concatenate((gaps, length[steep]))
         directions = np.concatenate((normals, direction[steep]))
         walls = np.concatenate((normals, spot_normals[steep]))
-        if self.zones is not None and self.zones.zones and self.clearance > 0.0:
+        if self.zones.zones and self.clearance > 0.0:
             clear = self.zones.distance(candidates).min(axis=1) >= self.clearance
             if not clear.any():
                 clear = np.arange(len(distances)) < len(feet)

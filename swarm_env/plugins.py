@@ -24,6 +24,14 @@ POLICY_FILES: tuple[str, ...] = (".npz", ".zip")
 """How a saved policy's file name ends (``agents.learned.load_policy``)."""
 
 
+BUILT_IN_DETECTOR = "swarm_env.diagnosis:ExogenousDetector"
+"""The detector built when ``detector.implementation`` names none: the thesis's (5.2)."""
+BUILT_IN_MITIGATION = "swarm_env.mitigation:PushAside"
+"""The mitigation built when ``detector.mitigation`` names none: the thesis's push-aside (5.4)."""
+LEARNED_MITIGATION = "swarm_env.learned_mitigation:LearnedMitigation"
+"""The mitigation built when ``detector.mitigation`` names a trained policy's file."""
+
+
 def is_path(name: str) -> bool:
     """Whether ``name`` is an import path ("module:Class") rather than a built-in name."""
     return ":" in name

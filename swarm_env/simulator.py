@@ -22,15 +22,13 @@ import numpy as np
 
 from swarm_env import compiled, observation, odometry, plugins, radio
 from swarm_env.config import PUSHING_RECOVERIES, SENSOR_NAMES, DetectorConfig, ScenarioConfig
-from swarm_env.diagnosis import Detector, Event, ExogenousDetector
+from swarm_env.diagnosis import Detector, Event
 from swarm_env.errors import ActionError, ConfigError
 from swarm_env.faults import FaultInjector
-from swarm_env.learned_mitigation import LearnedMitigation
-from swarm_env.mitigation import Mitigation, PushAside
+from swarm_env.mitigation import Mitigation
 from swarm_env.neighbours import Neighbours, PairBuffers
 from swarm_env.physics.world import World
 from swarm_env.physics.zones import ZoneMap
-from swarm_env.policy import load_policy
 from swarm_env.radio import GPS, Radio
 from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity, sensing
 from swarm_env.tasks import make_task
@@ -120,23 +118,21 @@ class Simulator:
         compass faults apply after it, as after the devices read one by one."""
 
     def _new_detector(self, detector: DetectorConfig) -> Detector:
-        """The config's detector: its ``implementation`` built from the scenario config, or the thesis's."""
-        cfg = self.config
-        if detector.implementation is not None:
-            return plugins.resolve(detector.implementation, "detector.implementation", plugins.DETECTOR)(cfg)
-        return ExogenousDetector(detector, cfg.dt, cfg.robot, cfg.radio.range, cfg.sensors.gps_sigma)
+        """The config's detector, ``implementation`` or else the thesis's, built from the scenario config
+        (a built-in detector is built exactly as one of one's own is)."""
+        path = detector.implementation or plugins.BUILT_IN_DETECTOR
+        return plugins.resolve(path, "detector.implementation", plugins.DETECTOR)(self.config)
 
     def _new_mitigation(self, detector: DetectorConfig) -> Mitigation:
-        """A fresh push-aside for an episode: the config's ``mitigation`` (a trained policy's file, or a class
-        built from the scenario config), or the thesis's."""
-        cfg = self.config
-        if detector.mitigation is not None and detector.mitigation.endswith(plugins.POLICY_FILES):
-            return LearnedMitigation(cfg, load_policy(detector.mitigation))
-        if detector.mitigation is not None:
-            return plugins.resolve(detector.mitigation, "detector.mitigation", plugins.MITIGATION)(cfg)
-        return PushAside(
-            cfg.arena_size, cfg.robot.radius, self.zones, detector.push_clearance, retries=detector.push_retries
-        )
+        """A fresh mitigation for an episode, built from the scenario config as the detector is: the class
+        ``detector.mitigation`` names, the learned mitigation for a trained policy's file, or the thesis's
+        push-aside."""
+        name = detector.mitigation
+        if name is None:
+            path = plugins.BUILT_IN_MITIGATION
+        else:
+            path = plugins.LEARNED_MITIGATION if name.endswith(plugins.POLICY_FILES) else name
+        return plugins.resolve(path, "detector.mitigation", plugins.MITIGATION)(self.config)
 
     # -- episode ----------------------------------------------------------
 

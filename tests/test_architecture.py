@@ -109,3 +109,28 @@ def test_plug_ins_and_tasks_get_read_only_views_not_the_simulator(monkeypatch):
         view.time = 0.0
     np.testing.assert_array_equal(view.gps, sim.gps)
     assert view.time == sim.time and view.steps == sim.steps
+
+
+def test_the_built_in_detector_and_push_aside_are_built_as_plug_ins_are():
+    """Naming the thesis's detector and push-aside by path, as a part of one's own is named, runs the
+    same episode, bit for bit, as leaving the slots empty."""
+    from swarm_env import plugins
+    from swarm_env.diagnosis import ExogenousDetector
+    from swarm_env.mitigation import PushAside
+
+    def run(**named):
+        config = scenario_config("Foraging-v0", faults=[{"device": "gps", "count": 2}], max_time=40.0,
+                                 radio={"range": 2.2}, detector={"recovery": "push", **named})
+        sim = Simulator(config)
+        sim.reset(3)
+        for _ in range(500):
+            sim.step(np.zeros((sim.n_robots, 2)))
+        return sim
+
+    default = run()
+    named = run(implementation=plugins.BUILT_IN_DETECTOR, mitigation=plugins.BUILT_IN_MITIGATION)
+    assert type(default.detector) is type(named.detector) is ExogenousDetector
+    assert type(default.mitigation) is type(named.mitigation) is PushAside
+    assert [e.row() for e in default.events] == [e.row() for e in named.events]
+    assert "mitigation" in [e.kind for e in default.events]
+    assert default.world.robot_pos.tobytes() == named.world.robot_pos.tobytes()

@@ -649,9 +649,7 @@ def test_the_compiled_direct_packet_filter_equals_the_numpy_one(monkeypatch):
     )
     sim = Simulator(config)
     sim.reset(6)
-    detector = ExogenousDetector(
-        DetectorConfig(), config.dt, config.robot, config.radio.range, config.sensors.gps_sigma
-    )
+    detector = ExogenousDetector(config.with_overrides(detector=DetectorConfig()))
     detector.reset(12)
     actions = np.random.default_rng(6).uniform(-1.0, 1.0, (12, 2))
     dropped = 0

@@ -123,14 +123,13 @@ class _HandFedRig:
     DT = 0.064
 
     def __init__(self, true_pos: np.ndarray, **detector) -> None:
-        from swarm_env.config import DetectorConfig, RadioConfig, RobotConfig, SensorConfig
+        from swarm_env.config import DetectorConfig, ScenarioConfig
         from swarm_env.diagnosis import ExogenousDetector
         from swarm_env.radio import Inbox, content_width
 
-        self.radio = RadioConfig()
-        self.detector = ExogenousDetector(
-            DetectorConfig(**detector), self.DT, RobotConfig(), self.radio.range, SensorConfig().gps_sigma
-        )
+        config = ScenarioConfig(dt=self.DT, detector=DetectorConfig(**detector))
+        self.radio = config.radio
+        self.detector = ExogenousDetector(config)
         self.n = len(true_pos)
         self.detector.reset(self.n)
         self.width = content_width(self.radio.payload_size)

@@ -158,9 +158,7 @@ def test_the_detector_checks_only_packets_heard_from_their_origin(quiet):
     xs = [0.5, 0.85, 1.2]
     for relays in ((1,), ()):
         sim = _sim(quiet, xs, relays=relays)
-        detector = ExogenousDetector(
-            DetectorConfig(), sim.config.dt, sim.config.robot, sim.config.radio.range, sim.config.sensors.gps_sigma
-        )
+        detector = ExogenousDetector(sim.config.with_overrides(detector=DetectorConfig()))
         detector.reset(3)
         for _ in range(4):
             sim.step(np.zeros((3, 2)))

@@ -219,8 +219,8 @@ def test_each_push_job_s_end_is_logged_with_where_it_left_its_robot():
 
 
 def _transport_push_aside(clearance):
-    config = scenario_config("Transport-v0")
-    return config, PushAside(config.arena_size, config.robot.radius, ZoneMap(config.zones, 0.5), clearance)
+    config = scenario_config("Transport-v0", detector={"recovery": "push", "push_clearance": clearance})
+    return config, PushAside(config)
 
 
 def test_push_aside_without_clearance_pushes_straight_at_the_nearest_wall():
@@ -271,7 +271,7 @@ def _pushing(retries, felt_ago, gps=(1.0, 0.75), ir_front=0.0):
     """A push-aside job in its push phase on a 1.5 m arena: mitigator 0 pushes east from ``gps``, last
     touched its robot (felt at (1.3, 0.75)) ``felt_ago`` seconds ago, its ps0 reading ``ir_front``; and
     the fake view its ``act`` reads."""
-    push = PushAside(1.5, 0.0375, retries=retries)
+    push = PushAside(scenario_config("Wander-v0", detector={"recovery": "push", "push_retries": retries}))
     now = 10.0
     push.robot, push.target = np.array([0]), np.array([[1.1, 0.75]])
     push.direction, push.wall = np.array([[1.0, 0.0]]), np.array([[1.0, 0.0]])
