@@ -132,7 +132,7 @@ def main() -> None:
         ratio = statistics.median(v / m for v, m in zip(values, fps["mpe2"], strict=True))
         print(f"  {name:>10}: {statistics.median(values):>8.0f}   x MPE2 {ratio:.2f}")
         rows.append({"benchmark": "ppo_fps", "side": name, "value": round(statistics.median(values)),
-                     "ratio_to_mpe2": round(ratio, 2), "repeats": args.repeats})
+                     "unit": "samples/s", "ratio": round(ratio, 2), "ratio_to": "mpe2", "repeats": args.repeats})
     ppo = 1.0 / statistics.median(fps["ppo alone"])
     costs = [step_costs(args.samples) for _ in range(args.repeats)]
     vec = statistics.median(c[0] for c in costs)
@@ -143,7 +143,7 @@ def main() -> None:
     ceiling = 1.0 / (ppo + sim) / statistics.median(fps["mpe2"])
     print(f"  free wrapper (PPO + simulator step alone): x MPE2 {ceiling:.2f}")
     rows.append({"benchmark": "ppo_fps", "side": "free wrapper", "value": round(1.0 / (ppo + sim)),
-                 "ratio_to_mpe2": round(ceiling, 2), "repeats": args.repeats})
+                 "unit": "samples/s", "ratio": round(ceiling, 2), "ratio_to": "mpe2", "repeats": args.repeats})
     append_rows(rows)
 
 

@@ -28,7 +28,8 @@ equality allows), and what the two controllers' kernels save against
 their numpy steps (``agents/*_kernels.py``, timed the same way), and,
 where ``compiled.LIBM_MATH`` lets the controllers run as one kernel, what
 that saves against their four. Machines here are shared and noisy: compare
-the ratios, not the absolute numbers.
+the ratios, not the absolute numbers. Each run appends its figures to
+``bench/results.csv`` with the date, the machine and the commit.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ from collections.abc import Callable
 
 import numpy as np
 import pymunk
+from result_rows import append_rows
 
 from swarm_env.config import ScenarioConfig
 from swarm_env.env import SwarmParallelEnv
@@ -295,6 +297,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=REPEATS)
     parser.add_argument("--robots", type=int, nargs="+", default=[12, 100, 1000])
     args = parser.parse_args()
+    rows: list[dict[str, object]] = []
+
+    def note(benchmark: str, side: str, value: float, unit: str, ratio: float | None = None, to: str = "") -> None:
+        rows.append({"benchmark": benchmark, "side": side, "value": round(value, 3), "unit": unit,
+                     "ratio": None if ratio is None else round(ratio, 3), "ratio_to": to, "repeats": args.repeats})
+
     print(f"median of {args.repeats} rounds; robot-steps/s (step time over raw pymunk's, median round)")
     print(f"{'robots':>7} {'pymunk us':>10} {'array us':>10} {'array rs/s':>11} {'x pymunk':>9} "
           f"{'dicts us':>10} {'dicts rs/s':>11} {'x pymunk':>9}")
@@ -305,26 +313,34 @@ def main() -> None:
         print(f"{n:>7} {r['pymunk'] * 1e6:>10.1f} {r['array'] * 1e6:>10.1f} {n / r['array']:>11.0f} "
               f"{r['x_array']:>9.1f} {r['dicts'] * 1e6:>10.1f} {n / r['dicts']:>11.0f} "
               f"{r['x_dicts']:>9.1f}")
+        note("step", f"raw pymunk, {n} robots", n / r["pymunk"], "robot-steps/s")
+        note("step", f"array API, {n} robots", n / r["array"], "robot-steps/s", r["x_array"], "raw pymunk step")
+        note("step", f"PettingZoo dicts, {n} robots", n / r["dicts"], "robot-steps/s", r["x_dicts"], "raw pymunk step")
     if 12 in results:
         r = results[12]
         print(f"real-time factor at 12 robots: array {r['dt'] / r['array']:.0f}x, dicts {r['dt'] / r['dicts']:.0f}x")
+        note("real_time_factor", "array API, 12 robots", r["dt"] / r["array"], "x real time")
     if 100 in results and 1000 in results:
         ratio = (results[1000]["array"] / 1000) / (results[100]["array"] / 100)
         print(f"per-robot cost at 1000 robots / at 100 robots: {ratio:.2f}")
+        note("per_robot_cost", "1000 robots", ratio, "x", ratio, "100 robots, per robot")
     print("pymunk alone: the same bodies as bare circles / with our drive and floor joints")
     for n in (12, 1000):
         without, with_joints, ratio = drive_joint_cost(n, args.repeats)
         print(f"  {n:>5} robots: {without * 1e6:.0f} us / {with_joints * 1e6:.0f} us, median round {ratio:.2f}x; "
               f"our pymunk step alone caps the array API at {n / with_joints / 1e3:.0f} k robot-steps/s")
+        note("drive_joints", f"{n} robots", n / with_joints, "robot-steps/s", ratio, "bare circles' pymunk step")
     print("exogenous detector (no faults, every packet checked): step without / with it")
     for n in (12, 1000):
         without, with_detector, ratio = detector_overhead(n, args.repeats)
         print(f"  {n:>5} robots: {without * 1e6:.0f} us / {with_detector * 1e6:.0f} us, "
               f"median round {100 * (ratio - 1):+.0f} %")
+        note("detector_cost", f"{n} robots", with_detector * 1e6, "us/step", ratio, "step without the detector")
     print("compiled kernels: step with the numpy references / with the kernels")
     for n in (12, 1000):
         reference, kernels, ratio = compiled_saving(n, args.repeats)
         print(f"  {n:>5} robots: {reference * 1e6:.0f} us / {kernels * 1e6:.0f} us, median round {ratio:.2f}x")
+        note("kernel_saving", f"{n} robots", kernels * 1e6, "us/step", ratio, "numpy references' step")
     print("real-time factor with the thesis controllers, one core (controller + simulator; simulator alone),")
     print("  and the control step over raw pymunk's on the same bodies, timed in the same rounds:")
     import swarm_env
@@ -333,23 +349,29 @@ def main() -> None:
         config = swarm_env.scenario_config(scenario_id, n_robots=n)
         total, alone, over_raw = controller_rtf(config, 0, steps=500, repeats=args.repeats)
         print(f"  {scenario_id} {n} robots: {total:.0f}x ({alone:.0f}x), {over_raw:.1f}x raw pymunk")
+        note("controller_rtf", f"{scenario_id} {n} robots", total, "x real time", over_raw, "raw pymunk step")
     for case, label in (("transport12_shutdown", "4 GPS faults shut down"), ("transport12_bridge", "6 relay bridges")):
         total, alone, over_raw = fault_case_rtf(case, steps=200, repeats=args.repeats)
         print(f"  Transport-v0 12 robots, {label}: {total:.0f}x ({alone:.0f}x), {over_raw:.1f}x raw pymunk")
+        note("controller_rtf", f"Transport-v0 12 robots, {label}", total, "x real time", over_raw, "raw pymunk step")
     print("thesis controllers: control step with the controller's numpy step / with its kernels")
     for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
         reference, kernels, ratio = controller_saving(scenario_id, n, args.repeats)
         print(f"  {scenario_id} {n} robots: {reference * 1e6:.0f} us / {kernels * 1e6:.0f} us, "
               f"median round {ratio:.2f}x")
+        note("controller_kernel_saving", f"{scenario_id} {n} robots", kernels * 1e6, "us/step", ratio,
+             "controller's numpy step")
     from swarm_env import compiled
 
     if not compiled.LIBM_MATH:
         print("thesis controllers: four kernels each (numpy's sin, cos and arctan2 are not libm's here)")
-        return
-    print("thesis controllers: control step with four kernels / with the one-kernel step (compiled.LIBM_MATH)")
-    for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
-        split, one, ratio = controller_saving(scenario_id, n, args.repeats, "LIBM_MATH")
-        print(f"  {scenario_id} {n} robots: {split * 1e6:.0f} us / {one * 1e6:.0f} us, median round {ratio:.2f}x")
+    else:
+        print("thesis controllers: control step with four kernels / with the one-kernel step (compiled.LIBM_MATH)")
+        for scenario_id, n in (("Foraging-v0", 10), ("Transport-v0", 12)):
+            split, one, ratio = controller_saving(scenario_id, n, args.repeats, "LIBM_MATH")
+            print(f"  {scenario_id} {n} robots: {split * 1e6:.0f} us / {one * 1e6:.0f} us, median round {ratio:.2f}x")
+            note("one_kernel_saving", f"{scenario_id} {n} robots", one * 1e6, "us/step", ratio, "four kernels")
+    append_rows(rows)
 
 
 if __name__ == "__main__":

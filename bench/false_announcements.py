@@ -100,7 +100,7 @@ def main() -> None:
                   f"{c['robot_hours']:6.1f} robot-h = {c['rate']:.4f}/h  {c['devices']}  e.g. {c['examples'][:3]}")
             rows.append({"benchmark": "false_announcements_per_robot_hour",
                          "side": f"{n} robots, {noise} noise, {c['false']} in {c['robot_hours']:.1f} robot-h",
-                         "value": round(c["rate"], 4), "repeats": c["runs"]})
+                         "value": round(c["rate"], 4), "unit": "per robot-hour", "repeats": c["runs"]})
     append_rows(rows)
 
 

@@ -11,7 +11,9 @@ from typing import Any
 from train.machine import machine
 
 RESULTS = Path(__file__).with_name("results.csv")
-COLUMNS = ("date", "machine", "commit", "benchmark", "side", "value", "ratio_to_mpe2", "repeats")
+COLUMNS = ("date", "machine", "commit", "benchmark", "side", "value", "unit", "ratio", "ratio_to", "repeats")
+"""One figure a row: ``value`` in ``unit``; ``ratio`` is the median of the rounds' ratios of this side to
+``ratio_to``, timed in the same rounds (empty where the figure has none)."""
 
 
 def commit() -> str:

@@ -101,3 +101,23 @@ def test_the_false_announcement_bench_counts_healthy_robot_hours():
     assert run["devices"] == [] and run["robots"] == []
     cell = false_announcements.cell(11, "default", 11 * 5.0 / 3600, 3.0, workers=1)
     assert cell["runs"] == 2 and cell["robot_hours"] >= 11 * 5.0 / 3600 and cell["rate"] == 0.0
+
+
+def test_result_rows_are_dated_machine_tagged_and_append(tmp_path):
+    import csv
+    import datetime
+
+    import result_rows
+
+    path = tmp_path / "results.csv"
+    result_rows.append_rows([{"benchmark": "step", "side": "array API, 12 robots", "value": 1.5, "unit": "x"}], path)
+    result_rows.append_rows([{"benchmark": "step", "side": "raw pymunk", "value": 2.0, "ratio": 0.5,
+                              "ratio_to": "array API"}], path)
+    rows = list(csv.DictReader(path.open()))
+    assert tuple(rows[0]) == result_rows.COLUMNS
+    assert [row["side"] for row in rows] == ["array API, 12 robots", "raw pymunk"]
+    assert rows[0]["date"] == datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d")
+    assert rows[0]["machine"] and rows[0]["commit"]
+    assert rows[1]["ratio"] == "0.5" and rows[1]["ratio_to"] == "array API"
+    with pytest.raises(ValueError):
+        result_rows.append_rows([{"benchmark": "step", "speed": 1.0}], path)
