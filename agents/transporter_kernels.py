@@ -1,9 +1,8 @@
 """Compiled kernels of the pair transporter's step, equal bit for bit to its numpy methods.
 
 The numpy step of :class:`agents.transporter.PairTransporter` is some two
-hundred array calls on a dozen robots, and it cost about 1.7 ms at 12
-robots, nearly twice the simulator's own step (docs/performance.md, "The
-controllers compiled"). Every rule of the state machine reads only the robot's own
+hundred array calls on a dozen robots, several times the simulator's own
+step (``make bench`` prints the saving). Every rule of the state machine reads only the robot's own
 memory, observation and inbox, so the step is a loop over robots, rule by
 rule in the numpy order.
 

@@ -344,7 +344,7 @@ class DetectorConfig:
     rarely, but a robot with a biased GPS can be cleared by a neighbour
     across its offset and so convict a healthy one, and a suspicion that
     noise raised between two healthy robots becomes an announcement as soon
-    as either meets a third (docs/faults-measured.md has the measured rates).
+    as either meets a third (docs/faults.md, "Known limits", has the measured rates).
 
     Track check: a broadcast position that moves from one packet to the
     next by more than the robot can drive in between (its top speed) plus

@@ -32,7 +32,7 @@ faulty robot no longer blocks the others: a clearance of 0, the default. In
 the 5 m arena the nearest side of a robot at the loading or collection
 circle is the strip of wall beside the circle, where pushed robots pinned a
 swept container against the wall (chapter 7, 6 faults, seed 5); a clearance
-keeps them out of it (docs/faults-measured.md has what that changed). A learned
+keeps them out of it (the ``*_zone_clear`` presets). A learned
 policy can take the slot by implementing :class:`Mitigation`.
 """
 

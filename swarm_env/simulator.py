@@ -1,9 +1,10 @@
 """The array API: one swarm, stepped with an (N, 2) array of wheel commands.
 
 This is the simulator beneath the PettingZoo and Gymnasium adapters, and
-what training and experiments should call directly (building dicts alone
-costs about 1 us per agent per step, DESIGN.md). State is a struct of
-arrays over robots; one step runs, in order (DESIGN.md, "One step"):
+what training and experiments should call directly (the PettingZoo dicts
+cost extra per agent per step; ``make bench`` prints how much). State is a
+struct of arrays over robots; one step runs, in order
+(docs/architecture.md):
 
 actions -> mitigation -> motor faults -> actuators -> physics -> battery
 -> fault onsets -> sensors (with their faults) -> radio -> detector

@@ -399,7 +399,7 @@ def test_a_relayed_report_is_dropped_when_its_accuser_no_longer_doubts(cleared, 
 def test_track_alone_catches_a_chapter7_fault_the_thesis_protocol_leaves_in_suspicion(track_alone, announced):
     """Chapter 7, 6 faults, shut down, seed 28: robot 10's GPS fails at 605.2 s beside two healthy robots,
     which suspect it at once, but neither meets a robot it trusts before the task ends at 721 s, so the
-    thesis's protocol never confirms it (measured over fifty seeds, docs/faults-measured.md). Its track
+    thesis's protocol never confirms it (measured over fifty seeds). Its track
     jumps, so with ``track_alone`` its first accuser announces it within a second. The shutdown
     conditions run the same on every CPU seen so far (``bench.fingerprint``)."""
     from train.presets import PRESETS

@@ -6,8 +6,8 @@ One box per group of runs: per swarm size for the thesis's size sweeps
 the thesis's mean (a red diamond); under it, how many of the group's runs
 hit the time cap. Capped runs count at the cap in the box, as they do in the
 tables' medians and means. The thesis gives means only, so a diamond far
-outside a box is a disagreement worth reading about in docs/tasks-measured.md or
-docs/faults-measured.md, not a plotting error.
+outside a box is a disagreement worth reading about in docs/tasks.md or
+docs/faults.md, not a plotting error.
 
 A wander sweep, whose task never completes (the ``detection`` and
 ``diagnosis`` presets), is drawn as a detection figure instead: per condition,

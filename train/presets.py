@@ -25,8 +25,7 @@
 * ``chapter5_witness``, ``chapter7_witness``, ``chapter8_witness``,
   ``detection_witness`` and ``diagnosis_witness``: the fault conditions of
   chapters 5, 7 and 8, and every detection and diagnosis condition, with
-  the stricter confirmation rule that was the default until 2026-12-16
-  (``detector.confirmation = "witness"``: the third robot must doubt the
+  the stricter confirmation rule (``detector.confirmation = "witness"``: the third robot must doubt the
   suspect itself, with no relayed suspicion reports).
 * ``chapter5_zone_clear`` and ``chapter7_zone_clear``: the pushed-aside
   conditions of chapters 5 and 7 with faulty robots pushed to wall spots
@@ -49,7 +48,7 @@
   and single-pusher runs under the same hold, and with removal.
 * ``chapter7_no_track`` and ``chapter8_no_track``: the fault conditions of
   chapters 7 and 8 with the detector's track check off
-  (``detector.track_check``, the default until 2026-12-21): an accuser then
+  (``detector.track_check``): an accuser then
   always needs a second accuser, however the suspect's broadcast position
   jumps. ``chapter5_track_alone``, ``chapter7_track_alone``,
   ``chapter8_track_alone`` and ``detection_track_alone``: the fault
@@ -228,7 +227,7 @@ VARIANTS = {
 thesis's looser confirmation rule, confirmation by witnesses alone, without relayed suspicion
 reports, faulty robots pushed to wall spots 0.3 m clear of the task zones instead of the nearest
 wall, pushes that start again, up to twice, from where they lost the robot, the detector
-without its track check (the default until 2026-12-21), and with the track check's evidence
+without its track check, and with the track check's evidence
 convicting alone (not in the thesis). Each override merges into the condition's own config
 section."""
 

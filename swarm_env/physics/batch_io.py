@@ -1,8 +1,8 @@
 """Bulk reads and writes of pymunk bodies and contacts through ``pymunk.batch``.
 
 ``pymunk.batch`` is experimental, so it is used only here. It moves the
-state of every body in one call (45-50x faster than a Python loop at 1,000
-robots, DESIGN.md). Its rows follow the space's own body order, which this
+state of every body in one call, where a Python loop over bodies would
+dominate the step at 1,000 robots. Its rows follow the space's own body order, which this
 module maps to ours once, at set-up, from the body ids. Summing the contact
 impulses per body runs as a compiled kernel equal bit for bit to its numpy
 reference (``swarm_env/compiled.py``).

@@ -6,7 +6,7 @@ to a kinematic control body by a pivot joint (linear) and a gear joint
 is the motor's traction limit. Setting the control body's velocity is then a
 wheel command that the body follows only as far as its motors can push, so a
 robot against a wall or a heavy container stalls instead of sinking into it
-(DESIGN.md: overwriting body velocities lets bodies overlap by 1-3 cm).
+(overwriting body velocities instead lets bodies overlap by 1-3 cm).
 
 Cylinders are slowed by the floor the same way: a pivot and a gear joint to
 the static body with ``max_force = mu * m * g`` act as Coulomb friction.
@@ -23,7 +23,7 @@ from swarm_env.physics.batch_io import BodyTable, rows_index
 
 GRAVITY = 9.81
 COLLISION_SLOP = 1e-3
-"""Metres. pymunk's default 0.1 lets robots pass through walls (DESIGN.md)."""
+"""Metres. pymunk's default 0.1 lets robots pass through walls."""
 PARK_DEPTH = 0.5
 """Metres below the arena's bottom edge where removed robots are parked (:meth:`World.remove`)."""
 PARK_SPACING = 0.1

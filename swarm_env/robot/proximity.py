@@ -9,7 +9,7 @@ then the value saturates at the ADC's 4095 and is divided by it, so the
 observation lies in [0, 1] (1 = touching).
 
 Rays are cast against circles and the four walls, not with pymunk's own
-ray queries, which are 10-28x slower (DESIGN.md). Points and directions are
+ray queries, which cost many times more per ray. Points and directions are
 complex numbers ``x + iy``, so a rotation by the heading is one
 multiplication. :func:`sense` runs a compiled kernel that repeats its numpy
 path (:func:`free_distance_numpy`, then :func:`read`) operation for operation
