@@ -1,4 +1,4 @@
-"""The import graph of ``swarm_env``, ``agents`` and ``train``, by layer, with its loops and upward imports.
+"""The import graph of ``swarm_env``, ``swarm_env.agents`` and ``swarm_env.train`` by layer, with loops.
 
 Every import counts, wherever it stands (module level, inside a function, or
 under ``TYPE_CHECKING``), since each is a dependency a reader must follow.
@@ -18,6 +18,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("swarm_env", "agents", "train")
+"""The source folders: ``agents/`` and ``train/`` hold the ``swarm_env.agents`` and ``swarm_env.train``
+subpackages."""
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("foundation", ("swarm_env.errors", "swarm_env.compiled", "swarm_env.kernel_cache", "swarm_env.plugins")),
     ("models", ("swarm_env.config", "swarm_env.physics", "swarm_env.robot", "swarm_env.radio",
@@ -26,16 +28,18 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
                 "swarm_env.views")),
     ("slots", ("swarm_env.diagnosis", "swarm_env.mitigation", "swarm_env.learned_mitigation", "swarm_env.tasks")),
     ("simulator", ("swarm_env.simulator",)),
-    ("controllers", ("agents",)),
+    ("controllers", ("swarm_env.agents",)),
     ("api", ("swarm_env.env", "swarm_env.gym_envs", "swarm_env.registry", "swarm_env.render", "swarm_env.demo",
              "swarm_env")),
-    ("tools", ("train",)),
+    ("tools", ("swarm_env.train",)),
 )
 """The layers, bottom first: a module may import its own layer's modules and lower ones."""
 
 
 def module_name(path: Path) -> str:
     parts = path.relative_to(ROOT).with_suffix("").parts
+    if parts[0] != "swarm_env":
+        parts = ("swarm_env", *parts)
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 

@@ -24,10 +24,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents import forager_kernels as kernels
-from agents import messages
-from agents.base import Command, Knowledge, Policy
-from agents.forager_rules import (
+from swarm_env import compiled
+from swarm_env.agents import forager_kernels as kernels
+from swarm_env.agents import messages
+from swarm_env.agents.base import Command, Knowledge, Policy
+from swarm_env.agents.forager_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
     APPROACH,
@@ -46,7 +47,7 @@ from agents.forager_rules import (
     TURNS,
     WANDER,
 )
-from agents.perception import (
+from swarm_env.agents.perception import (
     Glimpse,
     Senses,
     circle_to,
@@ -56,8 +57,7 @@ from agents.perception import (
     steer_to,
     wheels,
 )
-from agents.wander import BraitenbergWander
-from swarm_env import compiled
+from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
 
 

@@ -22,8 +22,8 @@ import math
 import numba
 import numpy as np
 
-from agents import messages
-from agents.forager_rules import (
+from swarm_env.agents import messages
+from swarm_env.agents.forager_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
     APPROACH,
@@ -42,8 +42,8 @@ from agents.forager_rules import (
     TURNS,
     WANDER,
 )
-from agents.messages import IN_KIND, IN_X, IN_Y
-from agents.perception import (
+from swarm_env.agents.messages import IN_KIND, IN_X, IN_Y
+from swarm_env.agents.perception import (
     FACING_TOLERANCE,
     TURN_GAIN,
     angles_into,
@@ -280,7 +280,7 @@ def act(
     payload: np.ndarray,
 ) -> None:
     """The whole step as one kernel, where ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and
-    ``atan2`` into it: the observation read as ``agents.perception.Glimpse`` reads it, then the four
+    ``atan2`` into it: the observation read as ``swarm_env.agents.perception.Glimpse`` reads it, then the four
     kernels above with those taken between them, in the order of ``Forager._act_split``. ``command``
     comes in holding the wander behaviour's command and ``payload`` zeroed; ``low`` is the lowest
     pushing point's coordinate (the highest is ``arena_size - low``)."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.base import state_set
+from swarm_env.agents.base import state_set
 
 WANDER, APPROACH, ALIGN, PUSH, BACK_OFF = range(5)
 STATE_NAMES = ("wander", "approach", "align", "push", "back_off")

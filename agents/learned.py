@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.base import Policy
 from swarm_env import plugins
+from swarm_env.agents.base import Policy
 from swarm_env.config import ScenarioConfig
 from swarm_env.observation import ObservationLayout
 from swarm_env.policy import MlpPolicy, load_policy

@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from agents.base import Knowledge
+from swarm_env.agents.base import Knowledge
 from swarm_env.compiled import remainder
 from swarm_env.robot.navigation import wrap_angle
 

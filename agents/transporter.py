@@ -40,10 +40,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents import messages
-from agents import transporter_kernels as kernels
-from agents.base import Command, Knowledge, Policy
-from agents.perception import (
+from swarm_env import compiled
+from swarm_env.agents import messages
+from swarm_env.agents import transporter_kernels as kernels
+from swarm_env.agents.base import Command, Knowledge, Policy
+from swarm_env.agents.perception import (
     Glimpse,
     Senses,
     circle_to,
@@ -54,7 +55,7 @@ from agents.perception import (
     steer_to,
     wheels,
 )
-from agents.transporter_rules import (
+from swarm_env.agents.transporter_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
     APPROACH,
@@ -99,8 +100,7 @@ from agents.transporter_rules import (
     WAIT_TIMEOUT,
     WANDER,
 )
-from agents.wander import BraitenbergWander
-from swarm_env import compiled
+from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
 from swarm_env.robot.epuck import IR_FRONT, IR_TOUCH
 

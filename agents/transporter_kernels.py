@@ -1,6 +1,6 @@
 """Compiled kernels of the pair transporter's step, equal bit for bit to its numpy methods.
 
-The numpy step of :class:`agents.transporter.PairTransporter` is some two
+The numpy step of :class:`swarm_env.agents.transporter.PairTransporter` is some two
 hundred array calls on a dozen robots, several times the simulator's own
 step (``make bench`` prints the saving). Every rule of the state machine reads only the robot's own
 memory, observation and inbox, so the step is a loop over robots, rule by
@@ -11,7 +11,7 @@ and ``sin`` round as the C library's, which numba calls, :func:`act` runs
 the whole step as one kernel. Elsewhere (numpy's ``arctan2`` uses SIMD
 code on AVX-512 machines that rounds differently) those stay in numpy, and
 the step runs as four kernels, split where the next rule needs an angle or
-its cosine, after ``agents.perception.Glimpse`` has read the observation
+its cosine, after ``swarm_env.agents.perception.Glimpse`` has read the observation
 (with its own small kernel for the camera blob's angle and width):
 
 1. :func:`decide`: camera tracking, wandering, finding, partnering and the
@@ -36,9 +36,9 @@ import math
 import numba
 import numpy as np
 
-from agents import messages
-from agents.messages import IN_KIND, IN_LAG, IN_LANE, IN_PEER, IN_READY, IN_SEEN, IN_TX, IN_TY, IN_X, IN_Y
-from agents.perception import (
+from swarm_env.agents import messages
+from swarm_env.agents.messages import IN_KIND, IN_LAG, IN_LANE, IN_PEER, IN_READY, IN_SEEN, IN_TX, IN_TY, IN_X, IN_Y
+from swarm_env.agents.perception import (
     FACING_TOLERANCE,
     TURN_GAIN,
     angles_into,
@@ -49,7 +49,7 @@ from agents.perception import (
     wheels_into,
     wrap_one,
 )
-from agents.transporter_rules import (
+from swarm_env.agents.transporter_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
     APPROACH,
@@ -123,7 +123,7 @@ def _phase_towards(tx: float, ty: float, goals: np.ndarray) -> int:
 
 @numba.njit(inline="always")
 def _next_lane(lane: float) -> float:
-    """``agents.transporter._next_lane`` of one lane."""
+    """``swarm_env.agents.transporter._next_lane`` of one lane."""
     current = 0
     for j in range(1, len(LANES)):
         if abs(LANES[j] - lane) < abs(LANES[current] - lane):
@@ -188,7 +188,7 @@ def decide(
     relay.
 
     The camera's blob is placed as ``Senses.blob_position`` places it, from the sine of half its width and
-    the cosine and sine of its bearing (``agents.perception.glance``). Fills ``peer_slot`` and ``peer_heard``
+    the cosine and sine of its bearing (``swarm_env.agents.perception.glance``). Fills ``peer_slot`` and ``peer_heard``
     (``Heard.latest_from`` of the peer the step began with), the goal point ``goal`` (N, 2), ``towards`` =
     goal - target and ``aim`` = target - GPS.
     """
@@ -597,7 +597,7 @@ def act(
     payload: np.ndarray,
 ) -> int:
     """The whole step as one kernel, where ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and
-    ``atan2`` into it: the observation read as ``agents.perception.Glimpse`` reads it, then the four
+    ``atan2`` into it: the observation read as ``swarm_env.agents.perception.Glimpse`` reads it, then the four
     kernels above with those angles and their cosines and sines taken between them, in the order of
     ``PairTransporter._act_split``. ``command`` comes in holding the wander behaviour's command and
     ``payload`` zeroed; returns the help requests answered through a relay."""

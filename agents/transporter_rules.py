@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.base import state_set
+from swarm_env.agents.base import state_set
 
 WANDER, APPROACH, ALIGN, WAIT, JOIN, PUSH, REGROUP, BACK_OFF = range(8)
 STATE_NAMES = ("wander", "approach", "align", "wait", "join", "push", "regroup", "back_off")

@@ -18,8 +18,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from agents.perception import column_pair
 from swarm_env import compiled
+from swarm_env.agents.perception import column_pair
 from swarm_env.robot import epuck
 
 OFFSET = 500.0

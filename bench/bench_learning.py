@@ -4,7 +4,7 @@ Three sides train PPO with the same settings (``train/configs/wander.toml``'s
 ``[ppo]`` table: rollout length, minibatch, epochs, network), from scratch,
 for the same number of samples, one after the other in each round:
 
-* ``ours 1x10``: :class:`train.vec_env.WanderVecEnv`, one foraging arena of
+* ``ours 1x10``: :class:`swarm_env.train.vec_env.WanderVecEnv`, one foraging arena of
   10 robots (10 sub-envs);
 * ``ours 4x10``: four arenas of 10 robots (40 sub-envs), the training default;
 * ``mpe2``: ``simple_spread_v4`` (3 agents, continuous actions) through
@@ -38,21 +38,21 @@ from typing import Any
 import numpy as np
 from result_rows import append_rows
 
-from train.training import hyperparameters
+from swarm_env.train.training import hyperparameters
 
 MPE2_COPIES = 13
 
 
 def ours(arenas: int) -> Callable[[], Any]:
-    from train.vec_env import WanderVecEnv
+    from swarm_env.train.vec_env import WanderVecEnv
 
     return lambda: WanderVecEnv("Foraging-v0", arenas=arenas, seed=0)
 
 
 def ppo_alone() -> Any:
     """A VecEnv with the 4 x 10 wander slot's sub-envs and spaces that does no work."""
-    from train.vec_base import ArrayVecEnv
-    from train.vec_env import WanderVecEnv
+    from swarm_env.train.vec_base import ArrayVecEnv
+    from swarm_env.train.vec_env import WanderVecEnv
 
     class NullVecEnv(ArrayVecEnv):
         def reset(self) -> Any:
@@ -95,7 +95,7 @@ def samples_per_second(make_env: Callable[[], Any], samples: int, seeded: bool) 
 def step_costs(samples: int) -> tuple[float, float]:
     """Seconds per sample of the 4 x 10 VecEnv's step under uniform random actions, and of its simulators'
     steps alone under the same wheel commands."""
-    from train.vec_env import WanderVecEnv
+    from swarm_env.train.vec_env import WanderVecEnv
 
     env = WanderVecEnv("Foraging-v0", arenas=4, seed=0)
     env.reset()

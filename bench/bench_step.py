@@ -189,8 +189,8 @@ def controller_rtf(
     of the control step's time over raw pymunk's on the same bodies). Each round also times ``steps`` raw
     pymunk steps of a twin simulator's space (the same bodies, left where its reset put them), so that a
     slow round shows as a slow machine rather than a slow step."""
-    from agents.base import Knowledge
-    from train.episode import controller_for
+    from swarm_env.agents.base import Knowledge
+    from swarm_env.train.episode import controller_for
 
     sim = Simulator(config)
     obs = sim.reset(seed)
@@ -264,9 +264,9 @@ def controller_saving(
     ``ENABLED`` compares the controller's numpy step with its kernels; ``LIBM_MATH`` its four kernels
     with its one-kernel step. The simulator keeps the switch as it was throughout."""
     import swarm_env
-    from agents.base import Knowledge
     from swarm_env import compiled
-    from train.episode import controller_for
+    from swarm_env.agents.base import Knowledge
+    from swarm_env.train.episode import controller_for
 
     config = swarm_env.scenario_config(scenario_id, n_robots=n_robots)
     sim = Simulator(config)

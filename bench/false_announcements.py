@@ -38,10 +38,10 @@ def one_run(n_robots: int, noise: str, seed: int, max_time: float) -> dict[str, 
     """One healthy run: its robot-hours and the device named by each announcement."""
     import numpy as np
 
-    from agents.base import Knowledge
+    from swarm_env.agents.base import Knowledge
     from swarm_env.registry import scenario_config
     from swarm_env.simulator import Simulator
-    from train.episode import controller_for
+    from swarm_env.train.episode import controller_for
 
     overrides = {**NOISE[noise], "n_robots": n_robots, "starts": None, "max_time": max_time,
                  "detector": {"recovery": "shutdown"}}

@@ -22,11 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from agents.base import Knowledge
+from swarm_env.agents.base import Knowledge
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
-from train.episode import controller_for
-from train.presets import NOISY
+from swarm_env.train.episode import controller_for
+from swarm_env.train.presets import NOISY
 
 FAULTS_EARLY = {"device": "gps", "mode": "noise", "onset": "uniform", "onset_time": 60.0}
 CASES: dict[str, tuple[str, int, int, int, dict[str, Any]]] = {

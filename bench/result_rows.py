@@ -8,7 +8,7 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
-from train.machine import machine
+from swarm_env.train.machine import machine
 
 RESULTS = Path(__file__).with_name("results.csv")
 COLUMNS = ("date", "machine", "commit", "benchmark", "side", "value", "unit", "ratio", "ratio_to", "repeats")

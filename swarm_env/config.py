@@ -564,7 +564,7 @@ class ScenarioConfig:
     ``swarm-env train wander`` (``.npz``, or SB3's ``.zip`` with the
     ``[train]`` extra), or ``"module:Class"``, a class built as
     ``Class(scenario_config)`` whose instances map observations (N, D) to
-    wheel commands (N, 2) (``agents.base.Policy``).
+    wheel commands (N, 2) (``swarm_env.agents.base.Policy``).
 
     ``diagnosis_observation`` adds the observation's ``diagnosis`` field
     (docs/spaces.md): what each robot itself knows of the fault protocol,

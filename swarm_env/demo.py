@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 import swarm_env
-from agents.wander import BraitenbergWander
+from swarm_env.agents.wander import BraitenbergWander
 
 
 def main(seconds: float = 60.0, seed: int = 11) -> None:

@@ -34,13 +34,13 @@ def _teammate_policy(name: str | Policy, config: ScenarioConfig) -> Policy:
     if callable(name):
         return name
     if name == "braitenberg":
-        from agents.wander import BraitenbergWander
+        from swarm_env.agents.wander import BraitenbergWander
 
         return BraitenbergWander()
     if name == "idle":
         return lambda obs: np.zeros((len(obs), 2))
     if isinstance(name, str) and name.endswith(plugins.POLICY_FILES):
-        from agents.learned import wander_slot
+        from swarm_env.agents.learned import wander_slot
 
         return wander_slot(config.with_overrides(wander=name))
     raise ConfigError(

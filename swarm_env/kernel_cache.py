@@ -6,7 +6,7 @@ modules (a controller's tuning constants in ``agents/*_rules.py``, say) and
 the helpers it inlines (``swarm_env/compiled.py``, ``agents/perception.py``).
 After an edit to one of those, the stale kernel would load from the cache
 and quietly disagree with its numpy reference. So for kernels defined in
-this project (``swarm_env`` and ``agents``) the stamp here covers the
+this project (``swarm_env`` and its controllers, ``swarm_env.agents``) the stamp here covers the
 defining file and every project module it imports, directly or through
 other project modules; an edit to any of them recompiles the kernel on its
 next use.
@@ -25,21 +25,31 @@ from typing import Any
 
 from numba.core import caching
 
-PACKAGES = ("swarm_env", "agents")
-"""The top-level packages whose kernels are stamped by their imports."""
+FOLDERS = ("swarm_env", "agents")
+"""The folders under :data:`ROOT` whose kernels are stamped by their imports: the ``swarm_env`` package
+and the controllers, ``swarm_env.agents``, whose sources sit in the repository's top-level ``agents/``
+(and inside ``swarm_env/`` once installed from a wheel)."""
 ROOT = Path(__file__).resolve().parent.parent
-"""The folder holding those packages (the repository, or site-packages when installed)."""
+"""The folder holding those folders (the repository, or site-packages when installed)."""
+SUBPACKAGES = ("agents", "train")
+"""The ``swarm_env`` subpackages whose sources sit at the repository's top level."""
 
 
 def _module_file(name: str, root: Path) -> Path | None:
-    """The source file of project module ``name`` under ``root``, or None when it is not one."""
+    """The source file of project module ``name`` under ``root``, or None when it is not one.
+
+    ``swarm_env.agents.x`` is ``root/agents/x.py`` in the repository and ``root/swarm_env/agents/x.py``
+    in a wheel's install; both are tried."""
     parts = name.split(".")
-    if parts[0] not in PACKAGES:
+    if parts[0] != "swarm_env":
         return None
-    base = root.joinpath(*parts)
-    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
-        if candidate.is_file():
-            return candidate
+    bases = [root.joinpath(*parts)]
+    if len(parts) > 1 and parts[1] in SUBPACKAGES:
+        bases.append(root.joinpath(*parts[1:]))
+    for base in bases:
+        for candidate in (base.with_suffix(".py"), base / "__init__.py"):
+            if candidate.is_file():
+                return candidate
     return None
 
 
@@ -92,7 +102,7 @@ def stamp(path: Path, root: Path = ROOT) -> tuple[tuple[str, str], ...]:
 def in_project(py_file: str) -> bool:
     """Whether a kernel's defining file lies in one of the project's packages."""
     path = Path(py_file).resolve()
-    return any(path.is_relative_to(ROOT / package) for package in PACKAGES)
+    return any(path.is_relative_to(ROOT / folder) for folder in FOLDERS)
 
 
 class _ProjectStamp:

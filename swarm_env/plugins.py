@@ -19,9 +19,9 @@ DETECTOR: tuple[str, ...] = ("reset", "step")
 MITIGATION: tuple[str, ...] = ("assign", "act", "busy")
 """What a mitigation class must have (``mitigation.Mitigation``)."""
 POLICY: tuple[str, ...] = ("__call__",)
-"""What a behaviour-slot policy class must have (``agents.base.Policy``)."""
+"""What a behaviour-slot policy class must have (``swarm_env.agents.base.Policy``)."""
 POLICY_FILES: tuple[str, ...] = (".npz", ".zip")
-"""How a saved policy's file name ends (``agents.learned.load_policy``)."""
+"""How a saved policy's file name ends (``swarm_env.agents.learned.load_policy``)."""
 
 
 BUILT_IN_DETECTOR = "swarm_env.diagnosis:ExogenousDetector"

@@ -26,7 +26,7 @@ def _graph_module():
 def test_the_import_graph_has_no_loop_and_no_upward_import():
     graph = _graph_module()
     edges = graph.graph()
-    assert {"swarm_env.simulator", "agents.forager", "train.cli"} <= set(edges)
+    assert {"swarm_env.simulator", "swarm_env.agents.forager", "swarm_env.train.cli"} <= set(edges)
     assert "swarm_env.views" in edges["swarm_env.simulator"]
     assert graph.loops(edges) == []
     assert graph.upward(edges) == []
@@ -134,3 +134,19 @@ def test_the_built_in_detector_and_push_aside_are_built_as_plug_ins_are():
     assert [e.row() for e in default.events] == [e.row() for e in named.events]
     assert "mitigation" in [e.kind for e in default.events]
     assert default.world.robot_pos.tobytes() == named.world.robot_pos.tobytes()
+
+
+def test_a_user_s_own_train_and_agents_do_not_shadow_the_package(tmp_path):
+    """The controllers and the tools install as ``swarm_env.agents`` and ``swarm_env.train``, so a user's
+    ``train.py``, ``train/`` or ``agents/`` in the working folder leaves ``swarm-env`` working."""
+    import subprocess
+    import sys
+
+    for folder in ("train", "agents"):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / "__init__.py").write_text("raise SystemExit('shadowed')\n")
+    (tmp_path / "train.py").write_text("raise SystemExit('shadowed')\n")
+    result = subprocess.run([sys.executable, "-m", "swarm_env.train.cli", "--version"], cwd=tmp_path,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert "swarm-env" in result.stdout

@@ -69,7 +69,7 @@ def gym_step(view: str, value: object) -> None:
 
 
 def vec_step(value: object) -> None:
-    from train.vec_env import WanderVecEnv
+    from swarm_env.train.vec_env import WanderVecEnv
 
     env = WanderVecEnv("Foraging-v0")
     env.reset()

@@ -14,8 +14,8 @@ import fingerprint
 import pytest
 import step_breakdown
 
-from agents import forager
 from swarm_env import compiled
+from swarm_env.agents import forager
 
 
 def test_breakdown_shares_nest_and_timers_are_removed():

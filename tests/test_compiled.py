@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import swarm_env
-from agents import forager, forager_rules, messages, perception, transporter, transporter_rules
-from agents import wander as wander_agent
-from agents.base import Knowledge
 from swarm_env import compiled, neighbours, observation, odometry, radio
+from swarm_env.agents import forager, forager_rules, messages, perception, transporter, transporter_rules
+from swarm_env.agents import wander as wander_agent
+from swarm_env.agents.base import Knowledge
 from swarm_env.config import EnergyConfig, RadioConfig, ScenarioConfig, ZoneConfig
 from swarm_env.errors import ConfigError
 from swarm_env.physics import batch_io
@@ -21,7 +21,7 @@ from swarm_env.physics.zones import ZoneMap
 from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity, sensing
 from swarm_env.simulator import Simulator
 from swarm_env.tasks import foraging, transport, wander
-from train.episode import controller_for
+from swarm_env.train.episode import controller_for
 
 
 @numba.njit

@@ -7,7 +7,7 @@ import pickle
 import numpy as np
 
 import swarm_env
-from agents.wander import BraitenbergWander
+from swarm_env.agents.wander import BraitenbergWander
 
 
 def _trajectory(seed: int, steps: int) -> np.ndarray:
@@ -56,10 +56,10 @@ def test_a_pickled_env_restores_and_its_copies_run_alike():
 
 
 def _transport_poses(detector: dict | None, steps: int) -> np.ndarray:
-    from agents.base import Knowledge
+    from swarm_env.agents.base import Knowledge
     from swarm_env.registry import scenario_config
     from swarm_env.simulator import Simulator
-    from train.episode import controller_for
+    from swarm_env.train.episode import controller_for
 
     config = scenario_config("Transport-v0", n_robots=12, detector=detector)
     sim = Simulator(config)

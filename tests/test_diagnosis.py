@@ -8,8 +8,8 @@ import pytest
 from swarm_env.diagnosis import Event
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
-from train.episode import run_episode
-from train.presets import NOISY
+from swarm_env.train.episode import run_episode
+from swarm_env.train.presets import NOISY
 
 ARENA_RADIO = {"range": 2.2}
 
@@ -402,7 +402,7 @@ def test_track_alone_catches_a_chapter7_fault_the_thesis_protocol_leaves_in_susp
     thesis's protocol never confirms it (measured over fifty seeds). Its track
     jumps, so with ``track_alone`` its first accuser announces it within a second. The shutdown
     conditions run the same on every CPU seen so far (``bench.fingerprint``)."""
-    from train.presets import PRESETS
+    from swarm_env.train.presets import PRESETS
 
     overrides = PRESETS["chapter7"].conditions["gps6_shut_down"]
     detector = {**overrides["detector"], "track_alone": track_alone}
@@ -422,7 +422,7 @@ def test_a_battery_that_runs_flat_beside_a_waiting_partner_is_noticed():
     partner, which stands almost still. Assuming both robots drove apart, the silence check reached only
     0.127 m and never noticed it; taking the partner's own move from its GPS, it announces robot 2's
     radio 16 steps (1.02 s) after its last packet."""
-    from train.presets import PRESETS
+    from swarm_env.train.presets import PRESETS
 
     overrides = PRESETS["chapter7"].conditions["gps6_shut_down"]
     result = run_episode(scenario_config("Transport-v0", n_robots=12, **overrides), 5)
@@ -436,8 +436,8 @@ def test_a_battery_that_runs_flat_beside_a_waiting_partner_is_noticed():
 
 def _foragers(config, seed, patch=None):
     """Run the thesis's foragers on ``config``; ``patch(detector)`` alters the detector before the run."""
-    from agents.base import Knowledge
-    from train.episode import controller_for
+    from swarm_env.agents.base import Knowledge
+    from swarm_env.train.episode import controller_for
 
     sim = Simulator(config)
     if patch is not None:

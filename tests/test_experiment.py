@@ -15,8 +15,8 @@ import pytest
 from typer.testing import CliRunner
 
 import swarm_env
-from train.cli import app
-from train.experiment import Experiment, ResultStore, run_experiment
+from swarm_env.train.cli import app
+from swarm_env.train.experiment import Experiment, ResultStore, run_experiment
 
 SMALL = Experiment(
     name="small",
@@ -29,7 +29,7 @@ SMALL = Experiment(
 SCRIPT = textwrap.dedent(
     """
     import sys, time
-    from train import experiment as ex
+    from swarm_env.train import experiment as ex
     from tests_small import SMALL
     def slow(task):
         time.sleep(0.3)
@@ -45,7 +45,7 @@ def _keys(store: ResultStore) -> list[str]:
 
 def test_killed_sweep_resumes_with_each_row_exactly_once(tmp_path: Path):
     (tmp_path / "tests_small.py").write_text(
-        "from train.experiment import Experiment\n"
+        "from swarm_env.train.experiment import Experiment\n"
         f"SMALL = Experiment(name={SMALL.name!r}, scenario={SMALL.scenario!r}, sizes={SMALL.sizes!r}, "
         f"seeds={SMALL.seeds!r}, conditions={SMALL.conditions!r})\n"
     )
@@ -79,7 +79,7 @@ def test_rerunning_a_finished_sweep_adds_nothing(tmp_path: Path):
 
     def counting(task):
         calls.append(task.key)
-        from train.experiment import run_task
+        from swarm_env.train.experiment import run_task
 
         return run_task(task)
 
@@ -94,7 +94,7 @@ def test_a_resume_refuses_runs_made_under_other_defaults(tmp_path: Path, monkeyp
     """A changed default leaves the keys alone; the stored config digest is what tells the runs apart."""
     import dataclasses
 
-    from train import experiment as ex
+    from swarm_env.train import experiment as ex
 
     tiny = Experiment(name="tiny", scenario="Wander-v0", sizes=(2,), seeds=(0, 1), conditions={"c": {"max_time": 1}})
     store = run_experiment(tiny, tmp_path, workers=1, progress=False)
@@ -112,7 +112,7 @@ def test_a_resume_refuses_runs_made_under_other_defaults(tmp_path: Path, monkeyp
     with pytest.raises(swarm_env.ConfigError, match=r"out=.*2 .*made with other settings"):
         run_experiment(tiny, tmp_path, workers=1, progress=False)
 
-    from train import presets
+    from swarm_env.train import presets
 
     monkeypatch.setitem(presets.PRESETS, "tiny", tiny)
     result = CliRunner().invoke(app, ["report", "tiny", "--out", str(tmp_path)])
@@ -128,7 +128,7 @@ def test_a_field_added_later_leaves_the_stored_digests_alone_until_it_is_set():
     import json
 
     from swarm_env.registry import scenario_config
-    from train.experiment import config_digest
+    from swarm_env.train.experiment import config_digest
 
     config = scenario_config("Transport-v0", detector={"recovery": "push"})
     before = dataclasses.asdict(config)
@@ -144,7 +144,7 @@ def test_a_resume_refuses_runs_stored_without_a_digest(tmp_path: Path):
     store = run_experiment(tiny, tmp_path, workers=1, progress=False)
     (path,) = (tmp_path / "old" / "runs").glob("*.parquet")
     pd.read_parquet(path).drop(columns="config_digest").to_parquet(path, index=False)
-    from train.experiment import stale_runs
+    from swarm_env.train.experiment import stale_runs
 
     assert stale_runs(tiny, store) == [path.stem]
     with pytest.raises(swarm_env.ConfigError, match="no config digest"):
@@ -187,16 +187,16 @@ def test_cli_run_prints_outcome_and_metrics(tmp_path: Path):
     (["--faults", "1", "--recovery", "push", "--track-alone"], ("push", True)),
 ])
 def test_cli_run_sets_the_detector_from_its_options(monkeypatch, options, detector):
-    import train.episode
+    import swarm_env.train.episode
 
     seen = []
-    real = train.episode.run_episode
+    real = swarm_env.train.episode.run_episode
 
     def spy(config, seed, **kwargs):
         seen.append(config)
         return real(config, seed, **kwargs)
 
-    monkeypatch.setattr(train.episode, "run_episode", spy)
+    monkeypatch.setattr(swarm_env.train.episode, "run_episode", spy)
     result = CliRunner().invoke(app, ["run", "wander", "--robots", "4", "--max-time", "1", *options])
     assert result.exit_code == 0, result.output
     got = seen[0].detector
@@ -212,7 +212,7 @@ def test_cli_rejects_unknown_scenario():
 def test_cli_report_reads_an_unfinished_sweep_without_running_it(tmp_path: Path, monkeypatch):
     import dataclasses
 
-    from train import presets
+    from swarm_env.train import presets
 
     monkeypatch.setitem(presets.PRESETS, "small", SMALL)
     half = dataclasses.replace(SMALL, seeds=SMALL.seeds[:3])
@@ -227,15 +227,15 @@ def test_cli_report_reads_an_unfinished_sweep_without_running_it(tmp_path: Path,
 
 
 def test_every_preset_runs_seeds_from_zero_so_seeds_n_extends_it():
-    from train.presets import PRESETS
+    from swarm_env.train.presets import PRESETS
 
     for name, preset in PRESETS.items():
         assert preset.seeds == tuple(range(len(preset.seeds))), name
 
 
 def test_cli_seeds_extend_a_sweep_and_the_orderings_compare_the_reported_seeds(tmp_path: Path, monkeypatch):
-    from train import presets
-    from train.report import Ordering
+    from swarm_env.train import presets
+    from swarm_env.train.report import Ordering
 
     small = Experiment(name="small", scenario="Wander-v0", sizes=(2,), seeds=(0, 1),
                        conditions={"short": {"max_time": 2.0}, "shorter": {"max_time": 1.0}})

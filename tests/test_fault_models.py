@@ -14,7 +14,7 @@ from swarm_env.errors import ConfigError
 from swarm_env.faults import FaultSpec
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
-from train.cli import fault_spec
+from swarm_env.train.cli import fault_spec
 
 STARTS = ((0.3, 0.3, 0.0), (0.6, 0.3, 0.0), (0.9, 0.3, 0.0), (0.3, 0.8, 0.0), (0.9, 0.8, 0.0))
 EXAMPLES = "swarm_env.fault_examples"

@@ -10,10 +10,10 @@ import pytest
 from typer.testing import CliRunner
 
 from swarm_env.errors import ConfigError
-from train.cli import app, fault_spec
-from train.experiment import Experiment, run_experiment
-from train.presets import PRESETS, THESIS_CONDITIONS
-from train.report import compare_faults, confusion, detection_table
+from swarm_env.train.cli import app, fault_spec
+from swarm_env.train.experiment import Experiment, run_experiment
+from swarm_env.train.presets import PRESETS, THESIS_CONDITIONS
+from swarm_env.train.report import compare_faults, confusion, detection_table
 
 
 def test_fault_presets_are_valid_and_sized_as_the_thesis():
@@ -27,7 +27,7 @@ def test_fault_presets_are_valid_and_sized_as_the_thesis():
 
 
 def test_every_thesis_ordering_compares_runs_its_presets_make():
-    from train.presets import THESIS_ORDERINGS
+    from swarm_env.train.presets import THESIS_ORDERINGS
 
     for orderings in THESIS_ORDERINGS.values():
         for ordering in orderings:
@@ -161,7 +161,7 @@ def test_cli_run_with_faults_prints_detection_events():
 
 def test_announcing_a_robot_whose_battery_ran_flat_is_a_detection():
     from swarm_env.diagnosis import Event
-    from train.detection import robot_detection, run_detection
+    from swarm_env.train.detection import robot_detection, run_detection
 
     events = [Event(10.0, "silence", 2, 1), Event(10.0, "announcement", 2, 1), Event(10.0, "diagnosis", 2, 1, "radio")]
     flat = [float("nan"), float("nan"), 9.0, float("nan")]
@@ -177,8 +177,8 @@ def _times(condition: str, times: list[float]) -> pd.DataFrame:
 
 def _orderings_of(chapter: str, stored: dict[str, pd.DataFrame]) -> pd.DataFrame:
     """The orderings table of one chapter's thesis claims over hand-made stored runs."""
-    from train.presets import THESIS_ORDERINGS
-    from train.report import orderings
+    from swarm_env.train.presets import THESIS_ORDERINGS
+    from swarm_env.train.report import orderings
 
     return orderings(THESIS_ORDERINGS[chapter], lambda e: stored.get(e, pd.DataFrame()),
                      THESIS_CONDITIONS, "transport")
@@ -203,8 +203,8 @@ def test_thesis_orderings_are_tested_not_just_compared(slow_times, holds):
 
 def test_unannounced_faults_are_listed_with_why_they_escaped():
     from swarm_env.diagnosis import Event
-    from train.detection import events_json, robot_detection, run_detection
-    from train.report import misses
+    from swarm_env.train.detection import events_json, robot_detection, run_detection
+    from swarm_env.train.report import misses
 
     nan = float("nan")
     faults = [{"robot": r, "device": "gps", "mode": "noise", "magnitude": 1.0, "onset_s": 10.0, "active": True}
@@ -230,7 +230,7 @@ def test_unannounced_faults_are_listed_with_why_they_escaped():
 
 def test_the_detection_table_counts_the_push_jobs_that_left_their_robot_at_a_wall():
     from swarm_env.diagnosis import Event
-    from train.detection import robot_detection, run_detection
+    from swarm_env.train.detection import robot_detection, run_detection
 
     nan = float("nan")
     faults = [{"robot": r, "device": "gps", "mode": "noise", "magnitude": 1.0, "onset_s": 0.0, "active": True}
@@ -261,7 +261,7 @@ def test_a_similar_claim_holds_only_without_a_difference(bridge_times, holds):
 
 
 def test_report_prints_the_confusion_matrix_only_for_sweeps_with_compass_or_motor_faults(tmp_path: Path, monkeypatch):
-    from train import presets
+    from swarm_env.train import presets
 
     def sweep(name: str, device: str, mode: str) -> str:
         experiment = Experiment(name, "Wander-v0", sizes=(4,), seeds=(0,), conditions={"c": {
@@ -297,7 +297,7 @@ def test_cli_runs_a_large_swarm_at_random_starts_and_sets_any_field():
 
 
 def test_set_values_are_read_as_toml_or_else_as_strings():
-    from train.overrides import merge, parse_sets
+    from swarm_env.train.overrides import merge, parse_sets
 
     sets = parse_sets(["radio.range=0.4", "detector.recovery=push", "max_time=60", "sensors.enabled=['gps']",
                        "faults=[{device = 'gps', count = 2}]"])

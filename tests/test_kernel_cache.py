@@ -8,9 +8,8 @@ from pathlib import Path
 
 from numba.core.dispatcher import Dispatcher
 
-import agents
 import swarm_env
-from swarm_env import kernel_cache
+from swarm_env import agents, kernel_cache
 
 
 def _cached_kernels() -> list[Dispatcher]:
@@ -47,9 +46,11 @@ def test_the_stamp_changes_with_an_imported_module_and_not_with_others(tmp_path)
     package = tmp_path / "agents"
     package.mkdir()
     (package / "__init__.py").write_text("")
-    (package / "kernel.py").write_text("from agents.rules import LIMIT\nfrom agents import helpers\n")
+    (package / "kernel.py").write_text(
+        "from swarm_env.agents.rules import LIMIT\nfrom swarm_env.agents import helpers\n"
+    )
     (package / "rules.py").write_text("LIMIT = 1.0\n")
-    (package / "helpers.py").write_text("from agents.deeper import SCALE\n")
+    (package / "helpers.py").write_text("from swarm_env.agents.deeper import SCALE\n")
     (package / "deeper.py").write_text("SCALE = 2.0\n")
     (package / "unrelated.py").write_text("OTHER = 3.0\n")
     kernel = package / "kernel.py"

@@ -15,17 +15,17 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3.common.vec_env import VecCheckNan, VecMonitor
 from typer.testing import CliRunner
 
-from agents.learned import LearnedWander, WanderFeatures
-from agents.wander import braitenberg
+from swarm_env.agents.learned import LearnedWander, WanderFeatures
+from swarm_env.agents.wander import braitenberg
 from swarm_env.errors import ConfigError
 from swarm_env.policy import MlpPolicy, load_policy
 from swarm_env.registry import scenario_config
-from train import evaluate
-from train.cli import app
-from train.episode import run_episode
-from train.masked import MaskedPPO, MaskedReplayBuffer, MaskedRolloutBuffer
-from train.training import TrainSpec, latest_checkpoint
-from train.vec_env import MASK_REASONS, WanderVecEnv
+from swarm_env.train import evaluate
+from swarm_env.train.cli import app
+from swarm_env.train.episode import run_episode
+from swarm_env.train.masked import MaskedPPO, MaskedReplayBuffer, MaskedRolloutBuffer
+from swarm_env.train.training import TrainSpec, latest_checkpoint
+from swarm_env.train.vec_env import MASK_REASONS, WanderVecEnv
 
 SHIPPED = evaluate.SHIPPED_WANDER
 TINY = """
@@ -290,7 +290,7 @@ def test_wander_features_scale_the_gps_to_the_arena():
 
 def test_wander_features_are_the_wander_fields_in_order():
     """The one slice the features take holds exactly the WANDER_FIELDS' columns, in order."""
-    from agents.learned import WANDER_FIELDS
+    from swarm_env.agents.learned import WANDER_FIELDS
 
     layout = config_layout()
     obs = np.random.default_rng(0).uniform(size=(3, layout.size)).astype(np.float32)
@@ -344,9 +344,9 @@ def test_a_saved_policy_runs_without_torch():
         "        if name.split('.')[0] in ('torch', 'stable_baselines3'):\n"
         "            raise ImportError(name)\n"
         "sys.meta_path.insert(0, Block())\n"
-        "import swarm_env, train.evaluate\n"
+        "import swarm_env, swarm_env.train.evaluate\n"
         "from swarm_env.registry import scenario_config\n"
-        "from train.episode import run_episode\n"
+        "from swarm_env.train.episode import run_episode\n"
         f"config = scenario_config('Foraging-v0', wander={str(SHIPPED)!r}, max_time=2.0)\n"
         "print(run_episode(config, 0).run['steps'], 'torch' in sys.modules)\n"
     )
@@ -364,7 +364,7 @@ def _constant_policy(wheels: tuple[float, float], release: float) -> MlpPolicy:
 
 
 def test_drill_rewards_sum_to_clearance_approach_and_time():
-    from train.drill import FAULTY, MITIGATOR, MitigationReward, MitigationVecEnv
+    from swarm_env.train.drill import FAULTY, MITIGATOR, MitigationReward, MitigationVecEnv
 
     env = MitigationVecEnv(arenas=2, seed=3)
     env.reset()
@@ -389,7 +389,7 @@ def test_drill_rewards_sum_to_clearance_approach_and_time():
 
 def test_drill_release_needs_a_held_signal_and_is_seeded():
     from swarm_env.learned_mitigation import MIN_JOB, RELEASE_STEPS
-    from train.drill import MitigationVecEnv
+    from swarm_env.train.drill import MitigationVecEnv
 
     env = MitigationVecEnv(arenas=1, seed=1)
     first = env.reset()
@@ -520,7 +520,7 @@ def test_single_robot_reward_adds_shaping_to_the_task_reward():
 
 
 def test_slot_parallel_env_observes_only_the_robots_in_the_slot():
-    from train.slot_parallel import WanderSlotParallelEnv
+    from swarm_env.train.slot_parallel import WanderSlotParallelEnv
 
     env = WanderSlotParallelEnv(seed=2, max_time=6.0)
     obs, _ = env.reset()

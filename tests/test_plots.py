@@ -11,10 +11,10 @@ import pytest
 from typer.testing import CliRunner
 
 from swarm_env.errors import ConfigError
-from train.cli import app
-from train.experiment import Experiment
-from train.plots import Group, check_path, completion_groups, detection_groups, draw, draw_detection
-from train.presets import THESIS_CONDITIONS
+from swarm_env.train.cli import app
+from swarm_env.train.experiment import Experiment
+from swarm_env.train.plots import Group, check_path, completion_groups, detection_groups, draw, draw_detection
+from swarm_env.train.presets import THESIS_CONDITIONS
 
 
 def _runs(rows: list[tuple[str, int, float, bool]]) -> pd.DataFrame:
@@ -58,8 +58,8 @@ def test_a_figure_is_written_and_bad_paths_are_refused(tmp_path: Path):
 
 
 def test_cli_report_writes_the_plot_of_a_stored_sweep(tmp_path: Path, monkeypatch):
-    from train import presets
-    from train.experiment import run_experiment
+    from swarm_env.train import presets
+    from swarm_env.train.experiment import run_experiment
 
     tiny = Experiment(name="tiny_forage", scenario="Foraging-v0", sizes=(1, 2), seeds=(0, 1),
                       conditions={"no_faults": {"max_time": 3.0}})
@@ -99,8 +99,8 @@ def test_detection_conditions_with_active_faults_get_their_rates_and_latencies(t
 
 
 def test_cli_refuses_to_plot_a_sweep_with_neither_times_nor_faults(tmp_path: Path, monkeypatch):
-    from train import presets
-    from train.experiment import run_experiment
+    from swarm_env.train import presets
+    from swarm_env.train.experiment import run_experiment
 
     roam = Experiment(name="roam", scenario="Wander-v0", sizes=(2,), seeds=(0,),
                       conditions={"short": {"max_time": 1.0}})

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
-from train.cli import app
+from swarm_env.train.cli import app
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "plugins.md"
 STARTS = ((0.3, 0.3, 0.0), (0.45, 0.3, 0.0), (0.6, 0.3, 0.0), (0.3, 0.5, 0.0), (0.6, 0.5, 0.0), (0.45, 0.6, 0.0))

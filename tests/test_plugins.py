@@ -13,7 +13,7 @@ from swarm_env.diagnosis import Event
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
-from train.cli import app
+from swarm_env.train.cli import app
 
 STARTS = ((0.3, 0.3, 0.0), (0.45, 0.3, 0.0), (0.6, 0.3, 0.0), (0.3, 0.5, 0.0), (0.6, 0.5, 0.0))
 ORACLE = f"{__name__}:Oracle"

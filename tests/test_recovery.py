@@ -15,7 +15,7 @@ from swarm_env.physics.zones import ZoneMap
 from swarm_env.registry import scenario_config
 from swarm_env.robot import epuck
 from swarm_env.simulator import Simulator
-from train.episode import run_episode
+from swarm_env.train.episode import run_episode
 
 # Robots 0 and 2 are 0.6 m apart, out of each other's 0.4 m range; 1 and 3 sit between them.
 BRIDGE_STARTS = ((0.5, 0.5, 0.0), (0.8, 0.5, 0.0), (1.1, 0.5, 0.0), (0.8, 0.75, 0.0))
@@ -197,8 +197,8 @@ def test_each_push_job_s_end_is_logged_with_where_it_left_its_robot():
     assert all(0.0 <= row["push_wall_gap_m"] < 0.75 for row in pushed.values())
     # Replay the run to the first job's end: the job lets go at the start of the next step, and the gap is
     # the pushed robot's true one then.
-    from agents.base import Knowledge
-    from train.episode import controller_for
+    from swarm_env.agents.base import Knowledge
+    from swarm_env.train.episode import controller_for
 
     sim = Simulator(config)
     obs = sim.reset(0)
@@ -367,8 +367,8 @@ def test_zone_containment_is_the_same_for_an_arena_of_one_shape_and_of_both():
 
 
 def _final_wall_gaps(config, seed):
-    from agents.base import Knowledge
-    from train.episode import controller_for
+    from swarm_env.agents.base import Knowledge
+    from swarm_env.train.episode import controller_for
 
     sim = Simulator(config)
     obs = sim.reset(seed)

@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from train.cli import app
-from train.experiment import ResultStore, run_experiment
-from train.presets import PRESETS, THESIS_ORDERINGS
-from train.reproduce import QUICK_CAP_S, chapter_presets, claims, collect, write_report
+from swarm_env.train.cli import app
+from swarm_env.train.experiment import ResultStore, run_experiment
+from swarm_env.train.presets import PRESETS, THESIS_ORDERINGS
+from swarm_env.train.reproduce import QUICK_CAP_S, chapter_presets, claims, collect, write_report
 
 CHROMIUM = "/usr/bin/chromium"
 

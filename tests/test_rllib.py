@@ -16,7 +16,7 @@ except ImportError:
 
 
 def test_one_rllib_ppo_iteration_on_the_wander_slot():
-    from train.rllib_wander import train
+    from swarm_env.train.rllib_wander import train
 
     try:
         history = train(1, seed=0, train_batch=400, max_time=8.0)

@@ -13,7 +13,7 @@ import pytest
 
 from swarm_env.errors import ConfigError
 from swarm_env.tasks import SCENARIOS, for_task
-from train.episode import controller_for
+from swarm_env.train.episode import controller_for
 
 ROOT = Path(__file__).resolve().parents[1]
 TOY = '''"""A toy scenario: three robots wander a 1 m arena for 5 s."""
@@ -52,14 +52,17 @@ def test_the_thesis_scenarios_are_found_with_their_controllers():
 
 
 def test_a_new_file_in_tasks_is_a_scenario_everywhere(tmp_path: Path) -> None:
-    for package in ("swarm_env", "agents", "train"):
-        shutil.copytree(ROOT / package, tmp_path / package, ignore=shutil.ignore_patterns("__pycache__", "models"))
+    """In a copy of the package laid out as a wheel installs it (``agents`` and ``train`` inside)."""
+    ignore = shutil.ignore_patterns("__pycache__", "models")
+    shutil.copytree(ROOT / "swarm_env", tmp_path / "swarm_env", ignore=ignore)
+    for subpackage in ("agents", "train"):
+        shutil.copytree(ROOT / subpackage, tmp_path / "swarm_env" / subpackage, ignore=ignore)
     (tmp_path / "swarm_env" / "tasks" / "toy_patrol.py").write_text(TOY)
     env = {**os.environ, "PYTHONPATH": str(tmp_path), "SWARM_ENV_COMPILED": "0", "SDL_VIDEODRIVER": "dummy"}
     made = subprocess.run([sys.executable, "-c", USE], cwd=tmp_path, env=env, capture_output=True, text=True)
     assert made.returncode == 0, made.stderr
     assert made.stdout.split() == ["made", "3", "79"]
-    run = subprocess.run([sys.executable, "-m", "train.cli", "run", "toypatrol", "--max-time", "1"], cwd=tmp_path,
-                         env=env, capture_output=True, text=True)
+    run = subprocess.run([sys.executable, "-m", "swarm_env.train.cli", "run", "toypatrol", "--max-time", "1"],
+                         cwd=tmp_path, env=env, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert "toypatrol, 3 robots, seed 0" in run.stdout

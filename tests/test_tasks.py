@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 import swarm_env
-from agents import messages, transporter
-from agents.base import Knowledge
-from agents.forager import ALIGN, APPROACH, PUSH, Forager
-from agents.perception import Senses
+from swarm_env.agents import messages, transporter
+from swarm_env.agents.base import Knowledge
+from swarm_env.agents.forager import ALIGN, APPROACH, PUSH, Forager
+from swarm_env.agents.perception import Senses
 from swarm_env.simulator import Simulator
-from train.episode import run_episode
+from swarm_env.train.episode import run_episode
 
 
 @pytest.mark.parametrize("seed", range(5))

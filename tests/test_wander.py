@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 import swarm_env
-from agents.wander import BraitenbergWander
+from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.env import SwarmParallelEnv
 
 

@@ -12,7 +12,7 @@ import typer
 if TYPE_CHECKING:
     import pandas as pd
 
-    from train.experiment import Experiment, ResultStore
+    from swarm_env.train.experiment import Experiment, ResultStore
 
 app = typer.Typer(add_completion=False, help="Simulate the thesis's e-puck swarms.")
 PRESET_HELP = ("a preset: chapter4 to chapter8, detection or diagnosis, or a variant such as chapter7_braked "
@@ -82,8 +82,8 @@ def run(
     from swarm_env.errors import ConfigError
     from swarm_env.registry import scenario_config
     from swarm_env.tasks import SCENARIOS
-    from train.episode import run_episode
-    from train.overrides import merge, parse_sets
+    from swarm_env.train.episode import run_episode
+    from swarm_env.train.overrides import merge, parse_sets
 
     ids = {found.name: env_id for env_id, found in SCENARIOS.items()}
     if scenario not in ids:
@@ -177,7 +177,7 @@ may have lost its robot on the way, which the wall gap beside it tells."""
 def _print_detection(result: object) -> None:
     import json
 
-    from train.detection import PUSHED_TO_WALL
+    from swarm_env.train.detection import PUSHED_TO_WALL
 
     run = result.run
     for event in json.loads(run["events"]):
@@ -218,7 +218,7 @@ def experiment(
         help="run seeds 0 to N-1 instead of the preset's (fewer, or more to extend a sweep on disk)")] = None,
 ) -> None:
     """Run (or resume) a thesis sweep and print our table beside the thesis's."""
-    from train.experiment import run_experiment
+    from swarm_env.train.experiment import run_experiment
 
     preset = _preset(name, seeds)
     store = run_experiment(preset, out, backend=backend, workers=workers, ray_address=address)
@@ -238,7 +238,7 @@ def reproduce(
     """Run (or resume) every chapter's sweep, then write one report, Markdown and HTML, that opens with a
     verdict on each of the thesis's orderings."""
     from swarm_env.errors import ConfigError
-    from train.reproduce import chapter_presets, collect, run_chapters, write_report
+    from swarm_env.train.reproduce import chapter_presets, collect, run_chapters, write_report
 
     try:
         presets = chapter_presets(seeds, quick)
@@ -261,8 +261,8 @@ def report(
 ) -> None:
     """Print the tables of a sweep from the results on disk, running nothing (a sweep may be unfinished)."""
     from swarm_env.errors import ConfigError
-    from train.experiment import ResultStore
-    from train.plots import check_path
+    from swarm_env.train.experiment import ResultStore
+    from swarm_env.train.plots import check_path
 
     preset = _preset(name, seeds)
     if plot is not None:
@@ -281,7 +281,7 @@ def report(
 
 def _plot(name: str, preset: Experiment, runs: pd.DataFrame, path: Path) -> None:
     from swarm_env.errors import ConfigError
-    from train.sweep_tables import plot_sweep
+    from swarm_env.train.sweep_tables import plot_sweep
 
     try:
         typer.echo(plot_sweep(name, preset, runs, path))
@@ -292,7 +292,7 @@ def _plot(name: str, preset: Experiment, runs: pd.DataFrame, path: Path) -> None
 def _preset(name: str, seeds: int | None) -> Experiment:
     import dataclasses
 
-    from train.presets import PRESETS
+    from swarm_env.train.presets import PRESETS
 
     if name not in PRESETS:
         raise typer.BadParameter(f"name={name!r} is not allowed: one of {sorted(PRESETS)}")
@@ -307,8 +307,8 @@ def _preset(name: str, seeds: int | None) -> Experiment:
 def _print_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -> pd.DataFrame:
     """Our tables beside the thesis's, for the preset's runs found in ``store`` (other experiments'
     runs for the thesis's orderings are read from ``out``); returns those runs."""
-    from train.report import markdown
-    from train.sweep_tables import sweep_tables
+    from swarm_env.train.report import markdown
+    from swarm_env.train.sweep_tables import sweep_tables
 
     found = sweep_tables(name, preset, store, out)
     typer.echo(f"{len(found.runs)} of {found.expected} runs on disk")
@@ -345,8 +345,8 @@ def train(
     from swarm_env.errors import ConfigError
 
     try:
-        from train.training import TrainSpec
-        from train.training import train as run_training
+        from swarm_env.train.training import TrainSpec
+        from swarm_env.train.training import train as run_training
     except ImportError as error:
         raise typer.BadParameter(f"training needs the [train] extra: pip install -e '.[train]' ({error})") from error
     try:
@@ -378,7 +378,7 @@ def evaluate(
     tests, box plots, a GIF of each wander)."""
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     from swarm_env.errors import ConfigError
-    from train import evaluate as evaluation
+    from swarm_env.train import evaluate as evaluation
 
     policy = wander or evaluation.SHIPPED_WANDER
     if mitigation is None and evaluation.SHIPPED_MITIGATION.is_file():

@@ -23,7 +23,7 @@ price a metre of clearance at 640 s of the mitigator's time (10 against
 swarm detours for the rest of a task that runs for many minutes, while a
 job takes tens of seconds.
 
-Seeding as in :mod:`train.vec_env`: drill ``k`` of arena ``a`` of a VecEnv
+Seeding as in :mod:`swarm_env.train.vec_env`: drill ``k`` of arena ``a`` of a VecEnv
 seeded ``s`` comes from ``SeedSequence([s, a, k])``.
 """
 
@@ -41,7 +41,7 @@ from swarm_env.errors import ConfigError
 from swarm_env.learned_mitigation import N_ACTIONS, N_FEATURES, TIMEOUT, held_release, mitigation_features, nearest_wall
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
-from train.vec_base import ArrayVecEnv, check_actions
+from swarm_env.train.vec_base import ArrayVecEnv, check_actions
 
 FAULTY, MITIGATOR = 0, 1
 _PLACEMENT_TRIES = 1000

@@ -16,15 +16,15 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from agents.base import Command, Controller, Knowledge, Policy, ReportsStats
-from agents.learned import wander_slot
-from agents.wander import BraitenbergWander
 from swarm_env import plugins
+from swarm_env.agents.base import Command, Controller, Knowledge, Policy, ReportsStats
+from swarm_env.agents.learned import wander_slot
+from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.config import ScenarioConfig
 from swarm_env.radio import Inbox
 from swarm_env.simulator import Simulator
 from swarm_env.tasks import for_task
-from train.detection import events_json, robot_detection, run_detection
+from swarm_env.train.detection import events_json, robot_detection, run_detection
 
 
 class WanderController:

@@ -34,9 +34,9 @@ import pandas as pd
 from scipy.stats import mannwhitneyu
 
 from swarm_env.errors import ConfigError
-from train.experiment import Experiment, ResultStore, run_experiment
-from train.presets import ARENA_RADIO, FAULT_FREE_TRANSPORT_S
-from train.report import markdown, thesis_summary
+from swarm_env.train.experiment import Experiment, ResultStore, run_experiment
+from swarm_env.train.presets import ARENA_RADIO, FAULT_FREE_TRANSPORT_S
+from swarm_env.train.report import markdown, thesis_summary
 
 MODELS = Path(__file__).parent / "models"
 SHIPPED_WANDER = MODELS / "wander_ppo.npz"
@@ -212,7 +212,7 @@ def speedups(task: str, runs: pd.DataFrame) -> dict[str, float]:
 
 def box_plots(task: str, runs: pd.DataFrame, path: Path) -> None:
     """Completion times of every behaviour in each condition, with the thesis's mean."""
-    from train.plots import Group, draw
+    from swarm_env.train.plots import Group, draw
 
     _, robots, conditions = TASKS[task]
     thesis = thesis_summary()
@@ -231,7 +231,7 @@ def gifs(wander: Path, out: Path, seed: int = 0) -> list[Path]:
     import imageio.v3 as iio
 
     from swarm_env.registry import scenario_config
-    from train.episode import run_episode
+    from swarm_env.train.episode import run_episode
 
     written = []
     every = 8

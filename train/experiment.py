@@ -38,7 +38,7 @@ from swarm_env import plugins
 from swarm_env.config import ScenarioConfig, settings
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
-from train.episode import run_episode
+from swarm_env.train.episode import run_episode
 
 BACKENDS = ("local", "ray")
 

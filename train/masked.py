@@ -1,6 +1,6 @@
 """PPO and SAC that learn only from the samples whose action was used.
 
-In a behaviour-slot VecEnv (:mod:`train.vec_env`) every robot is a sub-env,
+In a behaviour-slot VecEnv (:mod:`swarm_env.train.vec_env`) every robot is a sub-env,
 but at any step some robots are not in the slot: the state machine, the
 mitigation slot or a shutdown drives them, and the action the policy gave
 them was thrown away. Their steps carry ``infos[i]["acted"] = False``.

@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from swarm_env.errors import ConfigError
-from train.report import run_latencies, thesis_row, thesis_summary
+from swarm_env.train.report import run_latencies, thesis_row, thesis_summary
 
 FORMATS = (".png", ".svg", ".pdf")
 """File types a figure can be written as (matplotlib picks the format from the suffix)."""
@@ -59,7 +59,7 @@ def completion_groups(
     ``table`` names a thesis size-sweep table (``"4.1"``, ``"6.1"``): one box per swarm size of the
     healthy runs. Otherwise one box per condition and size, beside the thesis's mean where
     ``conditions`` maps the condition to its thesis condition and number of faulty robots
-    (``train.presets.THESIS_CONDITIONS``; ``None`` for a sweep the thesis did not run, whose
+    (``swarm_env.train.presets.THESIS_CONDITIONS``; ``None`` for a sweep the thesis did not run, whose
     conditions then keep the order the runs list them in).
     """
     thesis = thesis_summary()

@@ -79,8 +79,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from train.experiment import Experiment
-from train.report import Ordering
+from swarm_env.train.experiment import Experiment
+from swarm_env.train.report import Ordering
 
 SEEDS = tuple(range(10))
 FAULT_FREE_TRANSPORT_S = 1174.0

@@ -2,7 +2,7 @@
 
 The report is written twice from the same content, as Markdown (``report.md``) and as a self-contained
 HTML page (``report.html``, its box plots embedded as PNG data). It opens with the claims table: each of
-the thesis's orderings (``train.presets.THESIS_ORDERINGS``) with its verdict, ``reproduced`` (our
+the thesis's orderings (``swarm_env.train.presets.THESIS_ORDERINGS``) with its verdict, ``reproduced`` (our
 test agrees with the thesis), ``not reproduced`` (our data go the other way) or ``inconclusive``
 (our test is not significant), and its evidence. Then, chapter by chapter, our tables beside the
 thesis's and the box plots of the completion times beside its means. Every number comes from the
@@ -20,10 +20,10 @@ from pathlib import Path
 import pandas as pd
 
 from swarm_env.errors import ConfigError
-from train.experiment import Experiment, ResultStore, run_experiment
-from train.presets import PRESETS
-from train.report import markdown
-from train.sweep_tables import SweepTables, plot_sweep, sweep_tables
+from swarm_env.train.experiment import Experiment, ResultStore, run_experiment
+from swarm_env.train.presets import PRESETS
+from swarm_env.train.report import markdown
+from swarm_env.train.sweep_tables import SweepTables, plot_sweep, sweep_tables
 
 CHAPTERS = ("chapter4", "chapter5", "chapter6", "chapter7", "chapter8")
 """The thesis's experiments, in its order."""
@@ -31,7 +31,7 @@ QUICK_SEEDS = 2
 QUICK_CAP_S = 1200.0
 """``--quick``: seeds per condition, and the time cap of every run (the transport's runs take up to 2 h)."""
 VERDICTS = {"yes": "reproduced", "no": "not reproduced", "not significant": "inconclusive"}
-"""Our verdict on a thesis ordering, from the ``holds`` column of ``train.report.orderings``."""
+"""Our verdict on a thesis ordering, from the ``holds`` column of ``swarm_env.train.report.orderings``."""
 
 
 @dataclass

@@ -1,13 +1,13 @@
 """The wander slot trained with RLlib PPO, for users who outgrow one machine (the ``[rllib]`` extra).
 
-RLlib reads the slot through PettingZoo: :class:`train.slot_parallel.WanderSlotParallelEnv`
+RLlib reads the slot through PettingZoo: :class:`swarm_env.train.slot_parallel.WanderSlotParallelEnv`
 under RLlib's ``ParallelPettingZooEnv``, every robot mapped to one shared
 policy (``wander``), the same reward and masking as the SB3 VecEnv. On one
 machine it runs its env runners as local processes; on a cluster,
 ``ray.init(address=...)`` (or ``RAY_ADDRESS``) before :func:`train`, and
 more ``env_runners``, spread the sampling::
 
-    python -m train.rllib_wander --iterations 50 --env-runners 2 --out results/rllib/wander
+    python -m swarm_env.train.rllib_wander --iterations 50 --env-runners 2 --out results/rllib/wander
 
 Each iteration prints its sampled steps and the mean return of the
 episodes it finished; ``--out`` saves the algorithm's checkpoint at the end.
@@ -31,7 +31,7 @@ def config(
     from ray.rllib.env.wrappers.pettingzoo_env import ParallelPettingZooEnv
     from ray.tune.registry import register_env
 
-    from train.slot_parallel import WanderSlotParallelEnv
+    from swarm_env.train.slot_parallel import WanderSlotParallelEnv
 
     def make(env_config: dict[str, Any]) -> ParallelPettingZooEnv:
         worker_seed = seed + int(getattr(env_config, "worker_index", 0))

@@ -2,7 +2,7 @@
 
 Multi-agent libraries that read PettingZoo (RLlib through
 ``ParallelPettingZooEnv``, say) get the same task as SB3 does from
-:class:`train.vec_env.WanderVecEnv`, which this wraps with one arena: the
+:class:`swarm_env.train.vec_env.WanderVecEnv`, which this wraps with one arena: the
 thesis's controller runs every robot, and the policy drives those in the
 wander state. Each step's observations hold only the robots the policy
 drives next, so a robot outside the slot neither acts nor yields a sample;
@@ -23,7 +23,7 @@ from pettingzoo import ParallelEnv
 
 from swarm_env.errors import ActionError
 from swarm_env.robot.actuators import check_wheels
-from train.vec_env import WanderVecEnv
+from swarm_env.train.vec_env import WanderVecEnv
 
 
 class WanderSlotParallelEnv(ParallelEnv):

@@ -15,9 +15,9 @@ import pandas as pd
 
 from swarm_env.errors import ConfigError
 from swarm_env.tasks import SCENARIOS
-from train.experiment import Experiment, ResultStore, stale_runs, stored_runs
-from train.presets import THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
-from train.report import (
+from swarm_env.train.experiment import Experiment, ResultStore, stale_runs, stored_runs
+from swarm_env.train.presets import THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
+from swarm_env.train.report import (
     compare,
     compare_faults,
     confusion,
@@ -94,7 +94,7 @@ def plot_sweep(name: str, preset: Experiment, runs: pd.DataFrame, path: Path) ->
     """Completion-time box plots of a sweep's runs, one box per size (size sweeps) or condition, beside
     the thesis's means; for a wander sweep, whose task never completes, its detection rates and
     latencies instead. Returns what was drawn, in words."""
-    from train.plots import completion_groups, detection_groups, draw, draw_detection
+    from swarm_env.train.plots import completion_groups, detection_groups, draw, draw_detection
 
     if preset.scenario == "Wander-v0":
         groups = detection_groups(runs) if "faults_active" in runs else []

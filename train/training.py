@@ -8,7 +8,7 @@ A run writes into its output folder:
   to the same total of steps;
 * ``tb/``: TensorBoard logs (``tensorboard --logdir OUT/tb``);
 * at the end, ``model.zip`` (SB3), ``policy.npz`` (the deterministic actor
-  in numpy, which ``agents.learned`` runs without torch) and ``card.json``
+  in numpy, which ``swarm_env.agents.learned`` runs without torch) and ``card.json``
   (what trained it, how long it took).
 
 Hyperparameters come from ``train/configs/<slot>.toml``: an ``[env]`` table
@@ -33,10 +33,10 @@ from tqdm import tqdm
 
 from swarm_env.errors import ConfigError
 from swarm_env.policy import from_sb3
-from train.drill import MitigationVecEnv
-from train.machine import machine
-from train.masked import MaskedPPO, MaskedReplayBuffer
-from train.vec_env import WanderVecEnv
+from swarm_env.train.drill import MitigationVecEnv
+from swarm_env.train.machine import machine
+from swarm_env.train.masked import MaskedPPO, MaskedReplayBuffer
+from swarm_env.train.vec_env import WanderVecEnv
 
 SLOTS = ("wander", "mitigation")
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": MaskedPPO, "sac": SAC}

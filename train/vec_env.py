@@ -10,7 +10,7 @@ policy's action, and every other robot does what the thesis's controller
 
 Masking: a robot outside the slot neither acts (its action is ignored) nor
 learns (its step has ``infos[i]["acted"] = False``, which
-:mod:`train.masked` leaves out of every update). ``infos[i]["masked"]``
+:mod:`swarm_env.train.masked` leaves out of every update). ``infos[i]["masked"]``
 says why: ``"task"`` (the state machine has it), ``"mitigating"`` (the
 mitigation slot drives it) or ``"stopped"`` (shut down, halted as a relay
 or flat).
@@ -37,15 +37,15 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
-from agents.base import Command, Controller, Knowledge
-from agents.learned import WanderFeatures, wander_bounds
+from swarm_env.agents.base import Command, Controller, Knowledge
+from swarm_env.agents.learned import WanderFeatures, wander_bounds
 from swarm_env.config import PUSHING_RECOVERIES, ScenarioConfig
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
 from swarm_env.rewards import WanderCoverage, WanderReward
 from swarm_env.simulator import Simulator
-from train.episode import controller_for
-from train.vec_base import ArrayVecEnv, check_actions
+from swarm_env.train.episode import controller_for
+from swarm_env.train.vec_base import ArrayVecEnv, check_actions
 
 MASK_REASONS = ("task", "mitigating", "stopped")
 _REASONS = (None, *MASK_REASONS)

@@ -119,5 +119,5 @@ SCENARIO = Scenario(
     config=config,
     task_class=ForagingTask,
     zones=("destination",),
-    controller="agents.forager:Forager",
+    controller="swarm_env.agents.forager:Forager",
 )

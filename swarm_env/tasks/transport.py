@@ -145,5 +145,5 @@ SCENARIO = Scenario(
     config=config,
     task_class=TransportTask,
     zones=("loading", "collection"),
-    controller="agents.transporter:PairTransporter",
+    controller="swarm_env.agents.transporter:PairTransporter",
 )
