@@ -26,8 +26,9 @@ radio      ``mute``: sends nothing (still receives), ``loss``: extra
 power      ``death``: the battery empties at once
 ========== ============================================================
 
-A spec may instead name a fault model of one's own by import path
-(``mode="mylab.faults:Slip"``, ``swarm_env/fault_models.py``) on the GPS, compass, motors or IR.
+Each mode is a fault model (``swarm_env/fault_modes.py``), and a spec may instead name a fault
+model of one's own by import path (``mode="mylab.faults:Slip"``, ``swarm_env/fault_models.py``),
+on any device.
 A spec without a ``mode`` gets its device's first one (for the GPS, the thesis's noise fault).
 Onsets are ``fixed`` (at ``onset_time``), ``uniform`` (in [0, onset_time]) or ``exponential``
 (mean ``onset_time``, an MTBF). A spec names its ``robots`` or asks for ``count`` robots drawn at
@@ -41,22 +42,18 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-import numba
 import numpy as np
 
-from swarm_env import compiled, fault_models, plugins
+from swarm_env import fault_models, plugins
 from swarm_env.errors import ConfigError
+from swarm_env.fault_models import FaultModel, Onset
+from swarm_env.fault_modes import BUILT_IN
 from swarm_env.robot.navigation import wrap_angle
 
 MODES: dict[str, dict[str, float]] = {
-    "gps": {"noise": 1.0, "bias": 0.5, "drift": 0.05, "freeze": 0.0},
-    "compass": {"bias": math.pi / 2, "stuck": 0.0},
-    "motors": {"left_stuck": 0.0, "right_stuck": 0.0, "both_stuck": 0.0, "gain": 0.4},
-    "proximity": {"stuck_low": 0.0, "stuck_high": 0.0, "random": 0.0},
-    "radio": {"mute": 0.0, "loss": 0.9, "forge": 1.0},
-    "power": {"death": 0.0},
+    device: {name: model.default_magnitude for name, model in modes.items()} for device, modes in BUILT_IN.items()
 }
-"""Each device's fault modes and their default magnitudes."""
+"""Each device's built-in modes and their default magnitudes."""
 DEVICES: tuple[str, ...] = tuple(MODES)
 ONSETS: tuple[str, ...] = ("fixed", "uniform", "exponential")
 
@@ -67,6 +64,11 @@ def _is_real(value: object) -> bool:
 
 def _is_index(value: object) -> bool:
     return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
+def model_of(device: str, mode: str) -> type[FaultModel]:
+    """The fault-model class of a device's mode: a built-in one by name, or one of one's own by path."""
+    return fault_models.load(mode, device) if plugins.is_path(mode) else BUILT_IN[device][mode]
 
 
 @dataclass(frozen=True)
@@ -107,38 +109,35 @@ class FaultSpec:
 
     def _check_mode(self) -> None:
         """Refuse a mode that is neither one of the device's built-in ones nor a fault model for it."""
-        field, plugged = f"faults[{self.device}].mode", tuple(fault_models.PLUGGABLE)
+        field = f"faults[{self.device}].mode"
         if not isinstance(self.mode, str):
             raise ConfigError(field, self.mode, "a mode name or a 'module:Class' fault model")
-        if not plugins.is_path(self.mode):
-            if self.mode not in MODES[self.device]:
-                raise ConfigError(field, self.mode, f"one of {tuple(MODES[self.device])}, or 'module:Class'")
-        elif self.device not in plugged:
-            raise ConfigError(field, self.mode, f"a built-in mode (fault models plug into {plugged})")
-        else:
-            fault_models.load(self.mode, self.device)
+        if not plugins.is_path(self.mode) and self.mode not in MODES[self.device]:
+            raise ConfigError(field, self.mode, f"one of {tuple(MODES[self.device])}, or 'module:Class'")
+        self.model()
+
+    def model(self) -> type[FaultModel]:
+        """The fault-model class of the spec's mode."""
+        return model_of(self.device, self.mode)
 
     def _check_magnitude(self) -> None:
-        """Refuse a magnitude below 0, or above what the mode (a fraction) or the fault model allows."""
+        """Refuse a magnitude below 0, or above what the mode's model allows."""
         if self.magnitude is None:
             return
         field = f"faults[{self.device}].magnitude"
         if not (_is_real(self.magnitude) and self.magnitude >= 0):
             raise ConfigError(field, self.magnitude, "a finite number >= 0")
-        if self.mode in ("loss", "gain") and self.magnitude > 1:
-            raise ConfigError(field, self.magnitude, "a fraction in [0, 1]")
-        largest = fault_models.max_magnitude(self.mode, self.device) if plugins.is_path(self.mode) else math.inf
+        largest = fault_models.max_magnitude(self.model())
         if self.magnitude > largest:
-            raise ConfigError(field, self.magnitude, f"at most {largest:g} for {self.mode}")
+            allowed = f"at most {largest:g} for {self.mode}" if plugins.is_path(self.mode) else "a fraction in [0, 1]"
+            raise ConfigError(field, self.magnitude, allowed)
 
     @property
     def size(self) -> float:
         """The magnitude, or the mode's default."""
         if self.magnitude is not None:
             return float(self.magnitude)
-        if plugins.is_path(self.mode):
-            return float(fault_models.load(self.mode, self.device).default_magnitude)
-        return MODES[self.device][self.mode]
+        return float(self.model().default_magnitude)
 
     @property
     def n_robots(self) -> int:
@@ -165,33 +164,6 @@ def check_faults(faults: tuple[FaultSpec, ...], n_robots: int) -> None:
 _NO_ROWS = np.zeros(0, dtype=np.intp)
 _NO_ROWS.flags.writeable = False
 """The rows of a (device, mode) with no active fault (shared, so read-only)."""
-
-
-def _xy(offset: np.ndarray) -> np.ndarray:
-    """Complex offsets (K,) as (K, 2) columns x and y: what ``np.column_stack((offset.real,
-    offset.imag))`` gives, without its general machinery."""
-    xy = np.empty((len(offset), 2))
-    xy[:, 0] = offset.real
-    xy[:, 1] = offset.imag
-    return xy
-
-
-@numba.njit(cache=True)
-def _add_noise_compiled(
-    gps: np.ndarray,
-    robot: np.ndarray,
-    rows: np.ndarray,
-    magnitude: np.ndarray,
-    depth: np.ndarray,
-    direction: np.ndarray,
-) -> None:
-    """The GPS noise fault's offsets (``magnitude * sqrt(depth)`` along ``direction``, a point uniform in
-    the disc) added to the faulty robots' readings in place, rounded as the numpy path rounds them (each
-    robot has at most one fault, so no reading is offset twice)."""
-    for k in range(rows.shape[0]):
-        offset = compiled.cmul(complex(magnitude[rows[k]] * np.sqrt(depth[k]), 0.0), direction[k])
-        gps[robot[rows[k]], 0] += offset.real
-        gps[robot[rows[k]], 1] += offset.imag
 
 
 def gps_fault(count: int, onset: str = "fixed", onset_time: float = 0.0, magnitude: float | None = None) -> FaultSpec:
@@ -227,16 +199,21 @@ class FaultInjector:
         self.onset = np.array([self._onset(s, rng) for s in specs])
         self.direction = np.exp(1j * rng.uniform(-np.pi, np.pi, size=len(specs)))
         self.active = np.zeros(len(specs), dtype=bool)
-        self.frozen_gps = np.zeros((len(specs), 2))
-        self.frozen_compass = np.zeros(len(specs))
         groups: dict[tuple[str, str], list[int]] = {}
         for row, key in enumerate(zip(self.device, self.mode, strict=True)):
             groups.setdefault(key, []).append(row)
         self._groups = {key: np.array(rows, dtype=np.intp) for key, rows in groups.items()}
-        self._models = {
-            key: fault_models.load(key[1], key[0])() for key in groups if plugins.is_path(key[1])
+        self._order = {
+            device: [(device, mode) for mode in modes if (device, mode) in groups]
+            + [key for key in groups if key[0] == device and plugins.is_path(key[1])]
+            for device, modes in BUILT_IN.items()
         }
-        """A fresh instance of each fault model the specs name, so what it keeps lasts one episode."""
+        """Each device's (device, mode) groups in the order their models act: the built-in modes in
+        :data:`~swarm_env.fault_modes.BUILT_IN`'s order, then the models of one's own in spec order."""
+        self._models: dict[tuple[str, str], FaultModel] = {
+            key: model_of(*key)() for keys in self._order.values() for key in keys
+        }
+        """A fresh instance of each mode's model, so what it keeps lasts one episode."""
         self.time = 0.0
         """The time of the last ``update``: what the fault models' ``since_onset`` counts to."""
         self._active_rows: dict[tuple[str, str], np.ndarray] = {}
@@ -277,23 +254,23 @@ class FaultInjector:
                 key: rows[self.active[rows]] for key, rows in self._groups.items() if self.active[rows].any()
             }
             self._active_devices = {device for device, _ in self._active_rows}
-            for row in starting:
-                robot = self.robot[row]
-                if self.device[row] == "power":
-                    battery[robot] = 0.0
-                elif self.mode[row] == "mute":
-                    self.sending[robot] = False
-                elif self.mode[row] == "loss":
-                    self.extra_loss[robot] = self.magnitude[row]
+            self._start(starting, battery)
         return starting
 
-    def freeze(self, gps: np.ndarray, compass: np.ndarray, starting: np.ndarray) -> None:
-        """Remember the readings that frozen and stuck devices keep from their onset."""
-        if not len(starting):
-            return
-        for row in starting:
-            self.frozen_gps[row] = gps[self.robot[row]]
-            self.frozen_compass[row] = compass[self.robot[row]]
+    def _start(self, starting: np.ndarray, battery: np.ndarray) -> None:
+        """Hand each model with a ``start`` the robots whose faults began now, with what those may switch."""
+        begun = np.zeros(len(self.active), dtype=bool)
+        begun[starting] = True
+        swarm = Onset(battery, self.sending, self.extra_loss)
+        for key, model in self._models.items():
+            rows = self._groups[key]
+            rows = rows[begun[rows]]
+            if not len(rows) or not hasattr(model, "start"):
+                continue
+            before = battery.copy()
+            model.start(self.robot[rows], self.magnitude[rows], self.direction[rows], swarm)
+            if plugins.is_path(key[1]):
+                fault_models.check_onset(key[1], swarm, before)
 
     def alters(self, device: str) -> bool:
         """Whether a fault of ``device`` is active now."""
@@ -305,37 +282,15 @@ class FaultInjector:
         if not self.alters("motors"):
             return commands
         commands = commands.copy()
-        for mode, wheels in (("left_stuck", [0]), ("right_stuck", [1]), ("both_stuck", [0, 1])):
-            rows = self._rows("motors", mode)
-            if len(rows):
-                commands[np.ix_(self.robot[rows], wheels)] = 0.0
-        rows = self._rows("motors", "gain")
-        commands[self.robot[rows]] *= self.magnitude[rows, None]
-        self._apply_models("motors", commands, rng)
+        self._apply("motors", commands, rng)
         return commands
 
-    def gps(self, gps: np.ndarray, time: float, rng: np.random.Generator) -> np.ndarray:
+    def gps(self, gps: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """GPS readings with navigation faults applied (``gps`` itself while none is active)."""
         if not self.alters("gps"):
             return gps
         gps = gps.copy()
-        rows = self._rows("gps", "noise")
-        if len(rows):
-            depth = rng.random(len(rows))
-            direction = np.exp(1j * rng.uniform(-np.pi, np.pi, size=len(rows)))
-            if compiled.ENABLED:
-                _add_noise_compiled(gps, self.robot, rows, self.magnitude, depth, direction)
-            else:
-                gps[self.robot[rows]] += _xy(self.magnitude[rows] * np.sqrt(depth) * direction)
-        for mode in ("bias", "drift"):
-            rows = self._rows("gps", mode)
-            if len(rows):
-                scale = self.magnitude[rows] * ((time - self.onset[rows]) if mode == "drift" else 1.0)
-                gps[self.robot[rows]] += _xy(scale * self.direction[rows])
-        rows = self._rows("gps", "freeze")
-        if len(rows):
-            gps[self.robot[rows]] = self.frozen_gps[rows]
-        self._apply_models("gps", gps, rng)
+        self._apply("gps", gps, rng)
         return gps
 
     def compass(self, compass: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -344,11 +299,7 @@ class FaultInjector:
         if not self.alters("compass"):
             return compass
         compass = compass.copy()
-        rows = self._rows("compass", "bias")
-        compass[self.robot[rows]] = np.angle(np.exp(1j * (compass[self.robot[rows]] + self.magnitude[rows])))
-        rows = self._rows("compass", "stuck")
-        compass[self.robot[rows]] = self.frozen_compass[rows]
-        for robots in self._apply_models("compass", compass, rng):
+        for robots in self._apply("compass", compass, rng):
             compass[robots] = wrap_angle(compass[robots])
         return compass
 
@@ -357,35 +308,32 @@ class FaultInjector:
         if not self.alters("proximity"):
             return ir
         ir = ir.copy()
-        ir[self.robot[self._rows("proximity", "stuck_low")]] = 0.0
-        ir[self.robot[self._rows("proximity", "stuck_high")]] = 1.0
-        rows = self._rows("proximity", "random")
-        if len(rows):
-            ir[self.robot[rows]] = rng.random((len(rows), ir.shape[1]))
-        self._apply_models("proximity", ir, rng)
+        self._apply("proximity", ir, rng)
         return ir
 
-    def _apply_models(self, device: str, values: np.ndarray, rng: np.random.Generator) -> list[np.ndarray]:
-        """Let each active fault model of ``device`` alter its robots' ``values`` in place (in spec
-        order, after the built-in modes), check what it left, and return the robots of each."""
-        struck = []
-        for (model_device, path), model in self._models.items():
-            rows = self._rows(model_device, path) if model_device == device else _NO_ROWS
-            if len(rows):
-                robots = self.robot[rows]
-                model.apply(values, robots, self.magnitude[rows], self.time - self.onset[rows], rng)
-                fault_models.check_output(path, device, values, robots)
-                struck.append(robots)
-        return struck
-
-    def broadcast_gps(self, gps: np.ndarray) -> np.ndarray:
+    def broadcast_gps(self, gps: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """The positions robots put in their packets: forgers lie, the rest send their GPS."""
-        rows = self._rows("radio", "forge") if self.any else ()
-        if not len(rows):
+        if not self.alters("radio"):
             return gps
         gps = gps.copy()
-        gps[self.robot[rows]] += _xy(self.magnitude[rows] * self.direction[rows])
+        self._apply("radio", gps, rng)
         return gps
+
+    def _apply(self, device: str, values: np.ndarray, rng: np.random.Generator) -> list[np.ndarray]:
+        """Let each active model of ``device`` with an ``apply`` alter its robots' ``values`` in place, in
+        :attr:`_order`; check what each model of one's own left, and return its robots."""
+        struck = []
+        for key in self._order[device]:
+            rows = self._rows(*key)
+            model = self._models[key]
+            if not len(rows) or not hasattr(model, "apply"):
+                continue
+            robots = self.robot[rows]
+            model.apply(values, robots, self.magnitude[rows], self.time - self.onset[rows], rng)
+            if plugins.is_path(key[1]):
+                fault_models.check_output(key[1], device, values, robots)
+                struck.append(robots)
+        return struck
 
     def truth(self) -> list[dict[str, Any]]:
         """Ground truth: one row per faulty robot."""

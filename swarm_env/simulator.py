@@ -492,14 +492,13 @@ class Simulator:
 
     def _navigation_faults(self) -> None:
         """The GPS and compass faults on this step's readings (frozen devices keep their onset's)."""
-        self.faults.freeze(self.gps, self.compass, self._starting)
         low, high = self._gps_bounds
-        self.gps = self.faults.gps(self.gps, self.time, self.rng).clip(low, high)
+        self.gps = self.faults.gps(self.gps, self.rng).clip(low, high)
         self.compass = self.faults.compass(self.compass, self.rng)
 
     def _packet_content(self) -> np.ndarray:
         """What each robot broadcasts: its GPS (a forger's lie), compass, commanded wheels, IR, payload."""
-        gps = self.faults.broadcast_gps(self.gps) if self.faults.any else self.gps
+        gps = self.faults.broadcast_gps(self.gps, self.rng) if self.faults.any else self.gps
         return radio.pack(gps, self.compass, self.commands, self.ir, self.payload)
 
     def observe(self) -> np.ndarray:

@@ -324,11 +324,12 @@ def test_the_compiled_gps_noise_fault_equals_the_numpy_one(monkeypatch):
     injector.update(0.0, np.ones(30))
     gps = np.random.default_rng(17).uniform(0.0, 5.0, (30, 2))
     for step in range(50):
+        injector.update(0.064 * step, np.ones(30))
         readings = []
         for enabled in (True, False):
             monkeypatch.setattr(compiled, "ENABLED", enabled)
             rng = np.random.default_rng(step)
-            readings.append((injector.gps(gps, 0.064 * step, rng).tobytes(), rng.random()))
+            readings.append((injector.gps(gps, rng).tobytes(), rng.random()))
         assert readings[0] == readings[1]
     assert readings[0][0] != gps.tobytes()
 

@@ -46,6 +46,46 @@ class HugeDefault(BrokenIR):
     max_magnitude: ClassVar[float] = 1.0
 
 
+class PowerByApply:
+    device: ClassVar[str] = "power"
+    default_magnitude: ClassVar[float] = 0.5
+
+    def apply(self, values, robots, magnitude, since_onset, rng):
+        """Never called: the battery has no reading to apply to."""
+
+
+class HalfBattery:
+    """A power fault of one's own: at onset the battery loses ``magnitude`` of its charge."""
+
+    device: ClassVar[str] = "power"
+    default_magnitude: ClassVar[float] = 0.5
+    max_magnitude: ClassVar[float] = 1.0
+
+    def start(self, robots, magnitude, direction, swarm):
+        swarm.battery[robots] *= 1.0 - magnitude
+
+
+class Charger(HalfBattery):
+    """A power fault no battery could have: it charges."""
+
+    def start(self, robots, magnitude, direction, swarm):
+        swarm.battery[robots] *= 2.0
+
+
+class Whisper:
+    """A radio fault of one's own: the transmitter loses what it sends with probability ``magnitude``, and
+    broadcasts its position rounded to the nearest 0.5 m."""
+
+    device: ClassVar[str] = "radio"
+    default_magnitude: ClassVar[float] = 0.5
+
+    def start(self, robots, magnitude, direction, swarm):
+        swarm.extra_loss[robots] = magnitude
+
+    def apply(self, values, robots, magnitude, since_onset, rng):
+        values[robots] = np.round(values[robots] * 2.0) / 2.0
+
+
 def _config(spec, **overrides):
     return scenario_config("Wander-v0", n_robots=len(STARTS), starts=STARTS, faults=[spec], **overrides)
 
@@ -67,8 +107,9 @@ def _drive(sim, wheels, steps):
         ("gps", "no_such_module:Model", "faults[gps].mode", "importable"),
         ("gps", f"{EXAMPLES}:NoSuchModel", "faults[gps].mode", "importable"),
         ("gps", f"{EXAMPLES}:CompassDrift", "faults[gps].mode", "device 'gps'"),
-        ("radio", f"{EXAMPLES}:GpsDropout", "faults[radio].mode", "built-in mode"),
-        ("gps", f"{__name__}:NotAModel", "faults[gps].mode", "has no apply"),
+        ("radio", f"{EXAMPLES}:GpsDropout", "faults[radio].mode", "device 'radio'"),
+        ("gps", f"{__name__}:NotAModel", "faults[gps].mode", "apply, start or both"),
+        ("power", f"{__name__}:PowerByApply", "faults[power].mode", "with start"),
         ("gps", f"{__name__}:NoDevice", "faults[gps].mode", "has no device"),
         ("proximity", f"{__name__}:HugeDefault", f"{__name__}:HugeDefault.default_magnitude", "[0, 1]"),
     ],
@@ -164,3 +205,40 @@ def test_a_config_with_a_model_runs_the_same_in_a_fresh_worker_process():
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
         remote = pool.submit(_final_positions, config).result()
     assert np.array_equal(remote, _final_positions(config))
+
+
+def test_every_built_in_mode_is_a_fault_model_in_the_one_registry():
+    from swarm_env.fault_modes import BUILT_IN
+    from swarm_env.faults import MODES, model_of
+
+    assert set(BUILT_IN) == {"gps", "compass", "motors", "proximity", "radio", "power"}
+    for device, modes in BUILT_IN.items():
+        assert list(modes) == list(MODES[device])
+        for mode, model in modes.items():
+            assert model.device == device and model_of(device, mode) is model
+            assert hasattr(model, "apply") or hasattr(model, "start")
+            assert MODES[device][mode] == model.default_magnitude
+
+
+def test_power_and_radio_faults_of_one_s_own_plug_in():
+    spec = {"device": "power", "mode": f"{__name__}:HalfBattery", "robots": (1,), "onset_time": 1.0}
+    sim = _sim(spec)
+    _drive(sim, (0.5, 0.5), 20)
+    before = sim.battery.copy()
+    _drive(sim, (0.5, 0.5), 10)
+    drop = before - sim.battery
+    assert sim.battery[1] < 0.55 * sim.battery[0], "robot 1 lost half its charge at onset"
+    assert drop[1] == pytest.approx(drop[0], rel=0.2), "and drains as the others do after it"
+    spec = {"device": "radio", "mode": f"{__name__}:Whisper", "robots": (2,), "onset_time": 0.5}
+    sim = _sim(spec)
+    _drive(sim, (0.3, 0.3), 40)
+    assert sim.radio.extra_loss[2] == 0.5 and not sim.radio.extra_loss[[0, 1, 3, 4]].any()
+    sent = sim._packet_content()[2, :2]
+    assert np.array_equal(sent, np.round(sim.gps[2] * 2.0) / 2.0), "robot 2 broadcasts its rounded position"
+
+
+def test_a_power_fault_that_charges_a_battery_is_refused():
+    spec = {"device": "power", "mode": f"{__name__}:Charger", "robots": (1,), "onset_time": 0.5}
+    sim = _sim(spec)
+    with pytest.raises(ConfigError, match="battery for robot 1"):
+        _drive(sim, (0.5, 0.5), 20)
