@@ -275,11 +275,9 @@ class ExogenousDetector:
         self._moved, self._predicted, self._course = (np.empty(n, dtype=complex) for _ in range(3))
         self._failing = np.empty(n, dtype=bool)
         self._filled = 0
-        self._sent = np.zeros((2, n, 2))
-        """The positions each robot broadcast one and two steps ago (the jitter of its GPS track)."""
-        self._jerk = np.zeros((self.window, n))
-        """The squared second differences of each robot's broadcast positions over the last ``window``
-        steps, a ring indexed by step."""
+        self._track = np.zeros((self.window + 2, n, 2))
+        """The positions each robot broadcast over the last ``window + 2`` steps, a ring indexed by step
+        (zeros before the first): what the jitter of its GPS track is taken from (:meth:`_jitter`)."""
         self.compass_bad = np.zeros(n, dtype=np.int64)
         self.motor_bad = np.zeros(n, dtype=np.int64)
         self.report_by = np.full((n, n), -1, dtype=np.intp)
@@ -552,7 +550,7 @@ class ExogenousDetector:
         row = self._block[1 + self._filled % MOTION_EVERY]
         row[:, :PAYLOAD_START] = content[:, :PAYLOAD_START]
         row[:, _CONTACT] = self._touching(packets)
-        self._note_jitter(content[:, GPS])
+        self._note_track(content[:, GPS])
         self._filled += 1
         if self._filled % MOTION_EVERY:
             return []
@@ -590,22 +588,30 @@ class ExogenousDetector:
             hearers = packets.rx[packets.tx == robot]
             by = int(hearers.min()) if len(hearers) else -1
             device = "compass" if self.compass_bad[robot] >= self.motion_streak else "motors"
-            if self._jerk[:, robot].mean() > self.jitter_bound:
+            if self._jitter(robot) > self.jitter_bound:
                 device = "gps"
             events.append(Event(time, "suspicion", int(robot), by))
             events += self._announce(time, int(robot), by, device)
         return events
 
-    def _note_jitter(self, sent: np.ndarray) -> None:
-        """Record the squared second difference of each robot's broadcast position this step. Driving bends
-        a track by millimetres a step, and a stuck or weak motor keeps it smooth; a GPS that errs by
-        centimetres from fix to fix makes it jitter. A robot convicted by the motion checks whose track
-        jittered over the window is diagnosed ``gps``: those checks need a working navigation device
-        (thesis 9.2), so their failure is its fault."""
-        jerk = sent - 2.0 * self._sent[0] + self._sent[1]
-        self._jerk[self._filled % self.window] = jerk[:, 0] ** 2 + jerk[:, 1] ** 2
-        self._sent[1] = self._sent[0]
-        self._sent[0] = sent
+    def _note_track(self, sent: np.ndarray) -> None:
+        """Keep this step's broadcast positions (``_track``), for :meth:`_jitter`."""
+        self._track[self._filled % len(self._track)] = sent
+
+    def _jitter(self, robot: int) -> float:
+        """The mean, over the last ``window`` steps, of the squared second difference of ``robot``'s broadcast
+        position. Driving bends a track by millimetres a step, and a stuck or weak motor keeps it smooth; a
+        GPS that errs by centimetres from fix to fix makes it jitter. A robot convicted by the motion checks
+        whose track jittered over the window is diagnosed ``gps``: those checks need a working navigation
+        device (thesis 9.2), so their failure is its fault. Taken only for a convicted robot, from the
+        positions the ring keeps."""
+        ring = len(self._track)
+        jerk = np.zeros((self.window, self.n_robots))
+        for step in range(self._filled - self.window, self._filled):
+            sent, before, earlier = (self._track[(step - back) % ring] for back in (0, 1, 2))
+            second = sent - 2.0 * before + earlier
+            jerk[step % self.window] = second[:, 0] ** 2 + second[:, 1] ** 2
+        return float(jerk[:, robot].mean())
 
     def _touching(self, packets: Packets) -> np.ndarray:
         """(N,) 1.0 for each robot that a direct packet's signal strength puts within :attr:`contact_reach`
@@ -614,8 +620,9 @@ class ExogenousDetector:
         obstacle. The strength, not the GPS, tells: a faulty GPS would put robots in contact that are not."""
         touching = np.zeros(self.n_robots)
         near = packets.d_signal < self.contact_reach
-        touching[packets.rx[near]] = 1.0
-        touching[packets.tx[near]] = 1.0
+        if np.count_nonzero(near):
+            touching[packets.rx[near]] = 1.0
+            touching[packets.tx[near]] = 1.0
         return touching
 
     def _judge_numpy(
