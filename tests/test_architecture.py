@@ -150,3 +150,7 @@ def test_a_user_s_own_train_and_agents_do_not_shadow_the_package(tmp_path):
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert "swarm-env" in result.stdout
+    data = ("from swarm_env.train.report import thesis_summary; from swarm_env.tasks.layouts import robot_starts; "
+            "print(len(thesis_summary()) > 0)")
+    result = subprocess.run([sys.executable, "-c", data], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0 and result.stdout.strip() == "True", result.stderr

@@ -201,6 +201,22 @@ def test_thesis_orderings_are_tested_not_just_compared(slow_times, holds):
     assert row["holds"] == holds
 
 
+def test_each_ordering_carries_its_interval_and_effect_size_from_its_runs():
+    fast, slow = [1000.0, 1100.0, 1200.0], [2000.0, 2200.0, 2400.0]
+    table = _orderings_of("chapter7", {"chapter7": pd.concat([_times("no_faults", fast),
+                                                              _times("gps4_shut_down", slow)])})
+    row = table.iloc[0]
+    assert row["our mean ratio"] == 2.0
+    assert row["Cliff's delta"] == 1.0, "every slow run is slower than every fast one"
+    low, high = (float(x) for x in row["95 % CI"].split("-"))
+    assert 2000.0 / 1200.0 - 0.01 <= low <= 2.0 <= high <= 2400.0 / 1000.0 + 0.01
+    assert _orderings_of("chapter7", {"chapter7": pd.concat([_times("no_faults", fast),
+                                                             _times("gps4_shut_down", slow)])}).equals(table)
+    mixed = _orderings_of("chapter7", {"chapter7": pd.concat([_times("no_faults", fast),
+                                                              _times("gps4_shut_down", [900.0, 1150.0, 1300.0])])})
+    assert mixed.iloc[0]["Cliff's delta"] == round((-3 + 1 + 3) / 9, 2), "pairs: 900 loses 3, 1150 wins 2 of 3"
+
+
 def test_unannounced_faults_are_listed_with_why_they_escaped():
     from swarm_env.diagnosis import Event
     from swarm_env.train.detection import events_json, robot_detection, run_detection
@@ -313,3 +329,23 @@ def test_cli_prints_its_version_and_keeps_bracketed_words_in_help():
 
     assert CliRunner().invoke(app, ["--version"]).output.strip() == f"swarm-env {swarm_env.__version__}"
     assert "plots extra" in " ".join(CliRunner().invoke(app, ["report", "--help"]).output.split())
+
+
+def test_the_thesis_s_regressions_are_fitted_to_the_completed_runs():
+    from swarm_env.train.report import REGRESSION_PAIRS, regressions
+
+    rng = np.random.default_rng(0)
+    time = np.array([300.0, 420.0, 510.0, 640.0, 700.0, 900.0])
+    runs = pd.DataFrame({"condition": "no_faults", "n_robots": 10, "completed": True, "time_s": time,
+                         "distance_per_robot_m": 0.05 * time + 2.0,
+                         "energy_per_robot_j": 1.1 * time + rng.normal(0.0, 40.0, len(time))})
+    capped = runs.iloc[:1].assign(completed=False, time_s=7200.0, distance_per_robot_m=1.0)
+    table = regressions(pd.concat([runs, capped]), "4.4", (("no_faults", 10), ("shut_down", 10)))
+    assert len(table) == 2 * len(REGRESSION_PAIRS)
+    line = table.iloc[0]
+    assert (line["runs"], line["slope"], line["intercept"], line["R^2"]) == (6, 0.05, 2.0, 1.0), \
+        "the capped run is left out, and an exact line is found exactly"
+    noisy = table.iloc[1]
+    r = np.corrcoef(time, runs["energy_per_robot_j"])[0, 1]
+    assert noisy["R^2"] == pytest.approx(r**2, abs=1e-3) and noisy["R^2"] < 1.0
+    assert table[table["condition"] == "shut_down"]["R^2"].isna().all(), "no runs: no line"

@@ -13,7 +13,15 @@ from typer.testing import CliRunner
 from swarm_env.train.cli import app
 from swarm_env.train.experiment import ResultStore, run_experiment
 from swarm_env.train.presets import PRESETS, THESIS_ORDERINGS
-from swarm_env.train.reproduce import QUICK_CAP_S, chapter_presets, claims, collect, write_report
+from swarm_env.train.reproduce import (
+    QUICK_CAP_S,
+    chapter_presets,
+    claims,
+    collect,
+    film,
+    reliability_figure,
+    write_report,
+)
 
 CHROMIUM = "/usr/bin/chromium"
 
@@ -35,7 +43,7 @@ def report(tmp_path_factory):
     for preset in presets.values():
         run_experiment(preset, out, workers=1, progress=False)
     chapters = collect(presets, out)
-    md_path, html_path = write_report(chapters, out)
+    md_path, html_path = write_report(chapters, out, film(presets, out), reliability_figure(out))
     return out, presets, chapters, md_path, html_path
 
 
@@ -52,6 +60,23 @@ def test_the_report_numbers_are_those_of_the_runs(report):
     for _, row in table.iterrows():
         assert f"| {row['claim']} | {row['verdict']} |" in text
     assert (out / "report" / "chapter4.png").is_file() and (out / "report" / "chapter5.png").is_file()
+
+
+def test_the_report_s_lines_and_latencies_are_those_of_the_runs(report):
+    import numpy as np
+
+    out, _, chapters, md_path, _ = report
+    text = md_path.read_text()
+    runs = ResultStore(out / "chapter4").runs()
+    done = runs[(runs["n_robots"] == 10) & runs["completed"]]
+    if len(done) >= 3:
+        r = np.corrcoef(done["time_s"], done["distance_per_robot_m"])[0, 1]
+        assert f"| {round(r**2, 3)} |" in text, "Figure 4.4's time-distance R^2"
+    chapter5 = next(c for c in chapters if c.name == "chapter5")
+    assert [caption for caption, _ in chapter5.figures] == ["detection latency"]
+    assert all(path.is_file() for _, path in chapter5.figures)
+    assert "## The scenarios" in text and "## Reliability (thesis 2.5)" in text
+    assert (out / "report" / "chapter5_pushed_aside.gif").is_file()
 
 
 def test_the_html_report_opens_whole_in_a_browser(report):
@@ -71,9 +96,11 @@ def test_the_html_report_opens_whole_in_a_browser(report):
         tables = page.eval_on_selector_all("table", "els => els.length")
         headings = page.eval_on_selector_all("h2", "els => els.map(e => e.textContent)")
         browser.close()
-    assert len(images) == 2 and all(width > 0 for width in images)
+    figures = sum((c.plot is not None) + len(c.figures) for c in chapters)
+    assert len(images) == figures + 2 + 1, "box plots, latencies, a film and its snapshot, the reliability curve"
+    assert all(width > 0 for width in images)
     assert tables == expected_tables
-    assert headings == ["Claims", "chapter4", "chapter5"]
+    assert headings == ["Claims", "The scenarios", "Reliability (thesis 2.5)", "chapter4", "chapter5"]
 
 
 def _has_playwright() -> bool:

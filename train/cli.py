@@ -238,14 +238,14 @@ def reproduce(
     """Run (or resume) every chapter's sweep, then write one report, Markdown and HTML, that opens with a
     verdict on each of the thesis's orderings."""
     from swarm_env.errors import ConfigError
-    from swarm_env.train.reproduce import chapter_presets, collect, run_chapters, write_report
+    from swarm_env.train.reproduce import chapter_presets, collect, film, reliability_figure, run_chapters, write_report
 
     try:
         presets = chapter_presets(seeds, quick)
     except ConfigError as error:
         raise typer.BadParameter(str(error)) from error
     run_chapters(presets, out, backend=backend, workers=workers, ray_address=address)
-    md_path, html_path = write_report(collect(presets, out), out)
+    md_path, html_path = write_report(collect(presets, out), out, film(presets, out), reliability_figure(out))
     typer.echo(f"report: {html_path} (and {md_path})")
 
 

@@ -37,6 +37,7 @@ from swarm_env.errors import ConfigError
 from swarm_env.train.experiment import Experiment, ResultStore, run_experiment
 from swarm_env.train.presets import ARENA_RADIO, FAULT_FREE_TRANSPORT_S
 from swarm_env.train.report import markdown, thesis_summary
+from swarm_env.train.stats import bootstrap_ci, cliffs_delta
 
 MODELS = Path(__file__).parent / "models"
 SHIPPED_WANDER = MODELS / "wander_ppo.npz"
@@ -49,7 +50,6 @@ METRICS = {
 THESIS_COLUMNS = {"time_s": "sim_time_s", "distance_per_robot_m": "distance_m", "energy_per_robot_j": "energy_j"}
 BEHAVIOURS = ("scripted", "learned_wander", "learned_mitigation")
 LEARNED = BEHAVIOURS[1:]
-BOOTSTRAP = 2000
 
 
 @dataclass(frozen=True)
@@ -134,21 +134,6 @@ def run(
         store = run_experiment(experiment, out, backend=backend, workers=workers)
         runs[task] = store.runs()
     return runs
-
-
-def bootstrap_ci(values: np.ndarray, rng: np.random.Generator, level: float = 0.95) -> tuple[float, float]:
-    """The percentile bootstrap interval of the median."""
-    values = np.asarray(values, dtype=float)
-    medians = np.median(rng.choice(values, size=(BOOTSTRAP, len(values)), replace=True), axis=1)
-    tail = (1.0 - level) / 2.0
-    low, high = np.quantile(medians, [tail, 1.0 - tail])
-    return float(low), float(high)
-
-
-def cliffs_delta(learned: np.ndarray, scripted: np.ndarray) -> float:
-    """P(learned > scripted) - P(learned < scripted) over all pairs of runs."""
-    diff = np.subtract.outer(np.asarray(learned, dtype=float), np.asarray(scripted, dtype=float))
-    return float((np.sign(diff)).mean())
 
 
 def _thesis_reference(thesis: pd.DataFrame, condition: Condition, robots: int) -> pd.DataFrame:

@@ -119,7 +119,7 @@ def detection_groups(runs: pd.DataFrame) -> list[Detection]:
     return groups
 
 
-def _figure(width: float) -> Any:
+def new_figure(width: float) -> Any:
     """A matplotlib ``Figure`` (``Any``: matplotlib is optional), or a clear error without the [plots] extra."""
     try:
         from matplotlib.figure import Figure
@@ -131,7 +131,7 @@ def _figure(width: float) -> Any:
 def draw_detection(groups: list[Detection], title: str, path: Path) -> None:
     """Write a detection sweep's rates and latencies to ``path``."""
     check_path(path)
-    figure = _figure(max(8.0, 1.1 * len(groups) + 3.0))
+    figure = new_figure(max(8.0, 1.1 * len(groups) + 3.0))
     rates, delays = figure.subplots(1, 2)
     positions = np.arange(1, len(groups) + 1)
     labels = [g.label for g in groups]
@@ -158,7 +158,7 @@ def draw_detection(groups: list[Detection], title: str, path: Path) -> None:
 def draw(groups: list[Group], title: str, xlabel: str, path: Path) -> None:
     """Write the box plots of ``groups`` to ``path`` (PNG, SVG or PDF, from the suffix)."""
     check_path(path)
-    figure = _figure(max(6.0, 0.9 * len(groups) + 2.0))
+    figure = new_figure(max(6.0, 0.9 * len(groups) + 2.0))
     axes = figure.subplots()
     positions = np.arange(1, len(groups) + 1)
     axes.boxplot([g.times for g in groups], positions=positions, widths=0.6, showfliers=True)
@@ -170,4 +170,24 @@ def draw(groups: list[Group], title: str, xlabel: str, path: Path) -> None:
     axes.set_ylabel("completion time, s")
     axes.set_title(title)
     axes.legend(loc="upper left", fontsize=8)
+    figure.savefig(path)
+
+
+def draw_latencies(latencies: dict[str, list[float]], title: str, path: Path) -> None:
+    """Histograms of each condition's onset-to-shutdown latencies on log-spaced bins (they run from a
+    fraction of a second, with a robot in range at onset, to minutes, before one comes by)."""
+    check_path(path)
+    figure = new_figure(8.0)
+    axes = figure.subplots()
+    values = [v for group in latencies.values() for v in group if v > 0]
+    bins = np.logspace(np.log10(min(values)), np.log10(max(values)), 30) if values else 10
+    for label, group in latencies.items():
+        positive = [v for v in group if v > 0]
+        if positive:
+            axes.hist(positive, bins=bins, histtype="step", linewidth=1.5, label=f"{label} ({len(positive)})")
+    axes.set_xscale("log")
+    axes.set_xlabel("fault onset to shutdown, s")
+    axes.set_ylabel("faults")
+    axes.set_title(title)
+    axes.legend(loc="upper right", fontsize=8)
     figure.savefig(path)

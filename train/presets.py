@@ -287,6 +287,14 @@ PRESETS.update({
 
 THESIS_TABLES = {"chapter4": "4.1", "chapter6": "6.1"}
 """The thesis's per-robot mean table for each fault-free preset."""
+THESIS_REGRESSIONS: dict[str, tuple[str, tuple[tuple[str, int], ...]]] = {
+    "chapter4": ("4.4", (("no_faults", 10),)),
+    "chapter5": ("5.4", (("no_faults", 10), ("shut_down", 10))),
+    "chapter6": ("6.7", (("no_faults", 12),)),
+    "chapter7": ("7.3", (("no_faults", 12), ("gps4_shut_down", 12))),
+}
+"""For each preset the thesis fits lines to: its figure, and the (condition, swarm size) of each panel
+row (the healthy swarm, and the one with failures, shut down)."""
 
 THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
     "chapter5": {

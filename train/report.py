@@ -26,6 +26,8 @@ import numpy as np
 import pandas as pd
 from scipy.stats import mannwhitneyu
 
+from swarm_env.train.stats import cliffs_delta, ratio_ci
+
 Side = tuple[str, str, int]
 """One side of an ordering: (experiment, condition, swarm size)."""
 SIGNIFICANCE = 0.05
@@ -43,7 +45,7 @@ class Ordering(NamedTuple):
 
 def thesis_summary() -> pd.DataFrame:
     """The thesis's chapter mean tables (summary.csv of the thesis data)."""
-    with resources.files("train").joinpath("data/thesis_summary.csv").open() as f:
+    with resources.files("swarm_env.train").joinpath("data/thesis_summary.csv").open() as f:
         return pd.read_csv(f)
 
 
@@ -75,6 +77,32 @@ def compare(runs: pd.DataFrame, table: str, condition: str = "no_faults") -> pd.
             "power/robot W": round(float(group["power_per_robot_w"].mean()), 2),
         }
         rows.append(row)
+    return pd.DataFrame(rows)
+
+
+REGRESSION_PAIRS = (("time_s", "distance_per_robot_m"), ("time_s", "energy_per_robot_j"),
+                    ("distance_per_robot_m", "energy_per_robot_j"))
+"""The thesis's three panels per row of figures 4.4, 5.4, 6.7 and 7.3: time against distance, time against
+energy, distance against energy (per robot, over the completed runs)."""
+
+
+def regressions(runs: pd.DataFrame, figure: str, groups: tuple[tuple[str, int], ...]) -> pd.DataFrame:
+    """Least-squares lines through the completed runs of each (condition, size) group, one row per panel of
+    the thesis's ``figure``: slope, intercept and R^2 (1 - residual over total sum of squares)."""
+    rows = []
+    for condition, n in groups:
+        done = runs[(runs["condition"] == condition) & (runs["n_robots"] == n) & runs["completed"]]
+        for x_name, y_name in REGRESSION_PAIRS:
+            x, y = done[x_name].to_numpy(dtype=float), done[y_name].to_numpy(dtype=float)
+            row = {"figure": figure, "condition": condition, "robots": n, "x": x_name, "y": y_name,
+                   "runs": len(x), "slope": np.nan, "intercept": np.nan, "R^2": np.nan}
+            if len(x) >= 3 and np.ptp(x) > 0:
+                slope, intercept = np.polyfit(x, y, 1)
+                residual = float(((y - (slope * x + intercept)) ** 2).sum())
+                total = float(((y - y.mean()) ** 2).sum())
+                row.update(slope=round(float(slope), 4), intercept=round(float(intercept), 2),
+                           **{"R^2": round(1.0 - residual / total, 3) if total > 0 else np.nan})
+            rows.append(row)
     return pd.DataFrame(rows)
 
 
@@ -288,8 +316,10 @@ def orderings(
     thesis_conditions: dict[str, dict[str, tuple[str, int]]],
     task: str,
 ) -> pd.DataFrame:
-    """One row per thesis ordering: mean-time ratios slower / faster, ours and the thesis's, our median
-    ratio, and a Mann-Whitney p.
+    """One row per thesis ordering: mean-time ratios slower / faster, ours and the thesis's, a percentile
+    bootstrap 95 % interval of ours (seeded, so a report rebuilt from the same runs gives the same one),
+    our median ratio, Cliff's delta of the slower side's times against the faster's (the effect size),
+    and a Mann-Whitney p.
 
     ``runs_of(experiment)`` gives an experiment's runs (an empty frame when none are on disk). A
     "slower" claim holds when our ratio is above 1 with a one-sided p < ``SIGNIFICANCE``; a "similar"
@@ -311,6 +341,7 @@ def orderings(
         if not (len(fast) and len(slow)):
             continue
         ratio = slow.mean() / fast.mean()
+        low, high = ratio_ci(slow, fast, np.random.default_rng(0))
         if similar:
             p = float(mannwhitneyu(slow, fast, alternative="two-sided").pvalue)
             verdict = "yes" if p >= SIGNIFICANCE else "no"
@@ -322,7 +353,9 @@ def orderings(
             "runs": f"{len(fast)} / {len(slow)}",
             "thesis ratio": round(references[1] / references[0], 2),
             "our mean ratio": round(float(ratio), 2),
+            "95 % CI": f"{low:.2f}-{high:.2f}",
             "our median ratio": round(float(np.median(slow) / np.median(fast)), 2),
+            "Cliff's delta": round(cliffs_delta(slow, fast), 2),
             "test": "two-sided (similar)" if similar else "one-sided (slower)",
             "p": round(p, 3),
             "holds": verdict,

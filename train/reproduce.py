@@ -20,9 +20,13 @@ from pathlib import Path
 import pandas as pd
 
 from swarm_env.errors import ConfigError
-from swarm_env.train.experiment import Experiment, ResultStore, run_experiment
+from swarm_env.train.episode import run_episode
+from swarm_env.train.experiment import Experiment, ResultStore, Task, run_experiment
+from swarm_env.train.plots import draw_latencies
 from swarm_env.train.presets import PRESETS
-from swarm_env.train.report import markdown
+from swarm_env.train.reliability import THESIS_EXAMPLE
+from swarm_env.train.reliability import draw as draw_reliability
+from swarm_env.train.report import markdown, run_latencies
 from swarm_env.train.sweep_tables import SweepTables, plot_sweep, sweep_tables
 
 CHAPTERS = ("chapter4", "chapter5", "chapter6", "chapter7", "chapter8")
@@ -34,13 +38,23 @@ VERDICTS = {"yes": "reproduced", "no": "not reproduced", "not significant": "inc
 """Our verdict on a thesis ordering, from the ``holds`` column of ``swarm_env.train.report.orderings``."""
 
 
+FILMS = (
+    ("foraging, 3 GPS faults pushed aside", "chapter5", "pushed_aside", 10, 40.0, 12),
+    ("transport, 4 GPS faults shut down", "chapter7", "gps4_shut_down", 12, 600.0, 150),
+)
+"""The scenarios filmed for the report: caption, preset, condition, robots, seconds filmed and steps
+between frames (seed 0 of the preset's condition)."""
+
+
 @dataclass
 class Chapter:
-    """One chapter's preset, its tables and the PNG of its box plots (``None`` when nothing completed)."""
+    """One chapter's preset, its tables, the PNG of its box plots (``None`` when nothing completed) and
+    its other figures (caption, PNG)."""
 
     name: str
     tables: SweepTables
     plot: Path | None
+    figures: list[tuple[str, Path]] = dataclasses.field(default_factory=list)
 
 
 def chapter_presets(seeds: int | None = None, quick: bool = False) -> dict[str, Experiment]:
@@ -84,8 +98,66 @@ def collect(presets: dict[str, Experiment], out: Path) -> list[Chapter]:
         if len(tables.runs) and tables.runs["completed"].any():
             plot = folder / f"{name}.png"
             plot_sweep(name, preset, tables.runs, plot)
-        chapters.append(Chapter(name, tables, plot))
+        chapter = Chapter(name, tables, plot)
+        latencies = _latencies(tables.runs)
+        if latencies:
+            path = folder / f"{name}_latency.png"
+            draw_latencies(latencies, f"{name}: fault onset to shutdown, by condition", path)
+            chapter.figures.append(("detection latency", path))
+        chapters.append(chapter)
     return chapters
+
+
+def _latencies(runs: pd.DataFrame) -> dict[str, list[float]]:
+    """Each condition's onset-to-shutdown latencies, from its runs' rows (none for a fault-free sweep)."""
+    if not len(runs) or "shutdown_latency_s" not in runs:
+        return {}
+    found = {condition: run_latencies(group["shutdown_latency_s"]) for condition, group in runs.groupby("condition")}
+    return {condition: values for condition, values in found.items() if values}
+
+
+@dataclass
+class Film:
+    """A scenario's short GIF and its last frame as a PNG snapshot."""
+
+    caption: str
+    gif: Path
+    snapshot: Path
+
+
+def film(presets: dict[str, Experiment], out: Path) -> list[Film]:
+    """A GIF and a snapshot of each of :data:`FILMS` whose preset is in ``presets``, drawn by the renderer
+    (robots by state, faulty GPS readings beside their robots, radio links, legend, scale bar)."""
+    import imageio.v3 as iio
+
+    folder = out / "report"
+    folder.mkdir(parents=True, exist_ok=True)
+    films = []
+    for caption, name, condition, n, seconds, every in FILMS:
+        if name not in presets:
+            continue
+        preset = presets[name]
+        task = Task(preset.name, preset.scenario, condition, preset.conditions[condition], n, 0)
+        config = task.config()
+        config = config.with_overrides(max_time=min(seconds, config.max_time))
+        frames = run_episode(config, 0, frame_every=every).frames
+        stem = folder / f"{name}_{condition}"
+        gif, snapshot = stem.with_suffix(".gif"), stem.with_suffix(".png")
+        iio.imwrite(gif, frames, duration=250, loop=0)
+        iio.imwrite(snapshot, frames[-1])
+        films.append(Film(f"{caption}, the first {config.max_time:g} s of seed 0", gif, snapshot))
+    return films
+
+
+def reliability_figure(out: Path) -> tuple[str, Path]:
+    """Eq. 2.3's k-out-of-N curve for Figure 2.7's swarm beside the fault injector's, and its caption."""
+    example = THESIS_EXAMPLE
+    path = out / "report" / "reliability.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    gap = draw_reliability(path, example["k"], example["n"], example["mtbf"], example["horizon"])
+    caption = (f"k-out-of-N reliability (eq. 2.3, Figure 2.7's k = {example['k']}, N = {example['n']}, MTBF = "
+               f"{example['mtbf']:g} s) against the fault injector's exponential onsets; largest gap {gap:.3f}")
+    return caption, path
 
 
 def claims(chapters: list[Chapter]) -> pd.DataFrame:
@@ -102,19 +174,34 @@ def claims(chapters: list[Chapter]) -> pd.DataFrame:
                 "verdict": VERDICTS.get(row["holds"], row["holds"]),
                 "thesis ratio": row["thesis ratio"],
                 "our mean ratio": row["our mean ratio"],
+                "95 % CI": row["95 % CI"],
+                "Cliff's delta": row["Cliff's delta"],
                 "p": row["p"],
                 "runs": row["runs"],
             })
     return pd.DataFrame(rows)
 
 
-def write_report(chapters: list[Chapter], out: Path) -> tuple[Path, Path]:
-    """``out/report/report.md`` and ``out/report/report.html`` from the chapters' tables and plots."""
+def write_report(chapters: list[Chapter], out: Path, films: list[Film] | None = None,
+                 reliability: tuple[str, Path] | None = None) -> tuple[Path, Path]:
+    """``out/report/report.md`` and ``out/report/report.html`` from the chapters' tables and figures, the
+    scenarios' films and the reliability curve."""
     folder = out / "report"
     folder.mkdir(parents=True, exist_ok=True)
     table = claims(chapters)
     md = ["# The thesis, reproduced", "", "## Claims", "", markdown(table) if len(table) else "(no orderings yet)"]
     page = [f"<h1>The thesis, reproduced</h1><h2>Claims</h2>{_html_table(table)}"]
+    if films:
+        md += ["", "## The scenarios"]
+        page.append("<h2>The scenarios</h2>")
+        for shown in films:
+            md += ["", shown.caption, "", f"![{shown.caption}]({shown.gif.name}) ![snapshot]({shown.snapshot.name})"]
+            page.append(f"<p>{html.escape(shown.caption)}</p>{_image(shown.gif, shown.caption, 'gif')}"
+                        f"{_image(shown.snapshot, 'snapshot: ' + shown.caption)}")
+    if reliability is not None:
+        caption, path = reliability
+        md += ["", "## Reliability (thesis 2.5)", "", caption, "", f"![reliability]({path.name})"]
+        page.append(f"<h2>Reliability (thesis 2.5)</h2><p>{html.escape(caption)}</p>{_image(path, 'reliability')}")
     for chapter in chapters:
         found = chapter.tables
         md += ["", f"## {chapter.name}", "", f"{len(found.runs)} of {found.expected} runs on disk."]
@@ -127,14 +214,22 @@ def write_report(chapters: list[Chapter], out: Path) -> tuple[Path, Path]:
             page.append(f"<h3>the thesis's orderings</h3>{_html_table(found.orderings)}")
         if chapter.plot is not None:
             md += ["", f"![{chapter.name}]({chapter.plot.name})"]
-            data = base64.b64encode(chapter.plot.read_bytes()).decode("ascii")
-            page.append(f'<img alt="{chapter.name}" src="data:image/png;base64,{data}">')
+            page.append(_image(chapter.plot, chapter.name))
+        for caption, path in chapter.figures:
+            md += ["", f"### {caption}", "", f"![{caption}]({path.name})"]
+            page.append(f"<h3>{html.escape(caption)}</h3>{_image(path, caption)}")
         md += ["", *found.notes]
         page.append("".join(f"<p>{html.escape(note)}</p>" for note in found.notes))
     md_path, html_path = folder / "report.md", folder / "report.html"
     md_path.write_text("\n".join(md) + "\n")
     html_path.write_text(_PAGE.format(body="\n".join(page)))
     return md_path, html_path
+
+
+def _image(path: Path, alt: str, kind: str = "png") -> str:
+    """An ``<img>`` holding ``path``'s bytes, so the page stands alone."""
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    return f'<img alt="{html.escape(alt)}" src="data:image/{kind};base64,{data}">'
 
 
 def _html_table(frame: pd.DataFrame) -> str:

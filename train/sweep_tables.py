@@ -16,7 +16,7 @@ import pandas as pd
 from swarm_env.errors import ConfigError
 from swarm_env.tasks import SCENARIOS
 from swarm_env.train.experiment import Experiment, ResultStore, stale_runs, stored_runs
-from swarm_env.train.presets import THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_TABLES
+from swarm_env.train.presets import THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_REGRESSIONS, THESIS_TABLES
 from swarm_env.train.report import (
     compare,
     compare_faults,
@@ -25,6 +25,7 @@ from swarm_env.train.report import (
     diagnosis_by_condition,
     misses,
     orderings,
+    regressions,
 )
 
 
@@ -64,6 +65,10 @@ def sweep_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -
     if name in THESIS_CONDITIONS:
         result.tables.append(("ours beside the thesis's, by condition",
                               compare_faults(runs, THESIS_CONDITIONS[name], task)))
+    if name in THESIS_REGRESSIONS:
+        figure, groups = THESIS_REGRESSIONS[name]
+        result.tables.append((f"lines fitted as in the thesis's Figure {figure} (per robot, completed runs)",
+                              regressions(runs, figure, groups)))
     if "faults_active" in runs:
         result.tables.append(("detection", detection_table(runs)))
         robots = store.robots()
