@@ -1,100 +1,23 @@
 """The exogenous fault detector: robots diagnose each other over the radio (thesis 5.2, 7.4, 9.2).
 
-The thesis's protocol, made precise (the numbers are :class:`DetectorConfig`):
+Each robot checks every packet it hears directly: the distance between the sender's broadcast GPS
+position and its own (eq. 5.1) against the distance the signal strength gives (eq. 5.2). Runs of
+disagreement make it suspect the sender; a third robot that it trusts and that doubts the same robot
+(or a relayed report of such a doubt, or the suspect's implausibly jumping track) confirms, and the
+suspect is announced, diagnosed (navigation, radio, compass or motors, in the thesis's order) and
+shut down, pushed aside or made a relay by the recovery the config names. Compass and motor checks
+over each sender's broadcast stream catch what the distance check cannot see, and a robot nobody
+hears although a listener must still be in range of it is announced for its radio.
 
-1. **Distance check.** Every packet a robot receives directly gives two
-   distances to its sender: ``d_nav`` from the two GPS positions (eq. 5.1;
-   the sender's from the packet, the receiver's its own reading) and
-   ``d_signal`` from the received strength (eq. 5.2). They agree when they
-   match to the contrast rate (80 %, 5.2) or within ``tolerance`` metres.
-   Each robot keeps, per peer, its run of consecutive agreements and
-   disagreements and when it last checked; after ``suspicion_streak``
-   disagreements in a row it suspects the peer (and, the check being
-   symmetric, the peer soon suspects it back). It stores the suspicion, and
-   the evidence, until as many agreements in a row clear it or no
-   disagreement has come for ``suspicion_memory`` seconds, so a witness met
-   long after the suspect has driven off can still settle it.
-2. **Confirmation.** A robot A that suspects B asks the robots it hears. A
-   third robot C confirms when C suspects B too, and A and C trust each
-   other (each one's last ``suspicion_streak`` checks of the other agreed);
-   then A is cleared and B is announced faulty. With
-   ``confirmation="clearing"`` the trust alone suffices, as the thesis
-   words it: A's passing check with C clears A, so B is the faulty one.
-   If C cannot tell, a fourth robot may (every robot A hears is asked at
-   once). The question goes out in A's packet and C's answer returns in
-   C's next one, so the exchange costs one step of radio delay: A uses its
-   own and C's verdicts as they stood when C sent the packet A just got.
-   With ``confirmation="relayed"`` (the default) the exchange also carries
-   hearsay, the thesis's broadcast suspicion reports (5.2): a robot holds
-   one report per suspect, "D doubted B at step k", learned from a robot it
-   trusts, who doubted B itself or held the report. A's standing
-   suspicion of B and a fresh report of another accuser convict B, so two
-   accusers that never meet each other can still agree. A report is dropped when its holder
-   hears the accuser itself no longer doubt B, and lapses with
-   ``suspicion_memory``. ``confirmation="witness"`` goes without the
-   hearsay. With ``track_check`` (the default, under either rule) an
-   accuser that heard B's broadcast position jump further than B can drive
-   (``jump_streak`` packets in a row, each beyond the top speed's reach
-   plus ``jump_tolerance``) holds evidence against B alone, so C's trust
-   suffices, as in ``clearing``: the thesis's 1 m GPS noise makes such
-   jumps, while a bias, a drift, a frozen fix or a forged offset moves
-   plausibly and still needs the second accuser. ``track_alone`` (not in
-   the thesis) lets the evidence convict with no third robot at all.
-3. **Announcement and shutdown.** The announcement is broadcast to the
-   swarm, which from then on ignores the faulty robot's packets. The faulty
-   robot shuts down (or, for the relay bridge, stops moving and only
-   relays) the first step it hears a healthy robot after the announcement.
-4. **Device diagnosis** (9.2), in the thesis's order. Navigation: the
-   distance check failed; but a robot whose own checks of its accusers pass
-   while theirs of it fail is lying about its position, diagnosed ``radio``
-   (a forged broadcast), unless its accuser heard its track jump: a 1 m
-   noisy fix agrees with a neighbour three times in a row now and then,
-   and a jumping fix is the navigation device's. Compass, only for a
-   sender nobody suspects (its navigation is validated): the heading of
-   the sender's GPS displacement over ``window`` against its broadcast
-   compass; a compass
-   that reads exactly the same all window while the robot is told to turn
-   is stuck, and one that turns faster than the wheels can turn the robot
-   has jumped. Motors: the distance its broadcast wheel commands predict
-   against the length of its GPS displacement, and the turn they predict
-   against the turn its compass measured, allowing for the turn lost while
-   the motors change the robot's spin (at most torque / inertia, designer
-   knowledge of the e-puck); blamed only while the compass check passes.
-   The compass and motor checks also catch faults the distance check
-   cannot see. They skip a window in which the sender's IR saw an
-   obstacle or a packet's strength put it in contact with another robot
-   (a shove from a side its IR sensors miss), and a robot they convict
-   whose broadcast track jittered is diagnosed ``gps``: they need a
-   working navigation device.
-5. **Silence.** A robot that nobody hears for ``silence`` seconds, although
-   its nearest listener when it was last heard must still be within radio
-   range of it, has a faulty radio or a flat battery, and is announced. The
-   listener bounds the distance now by the one it last read (with a margin
-   for the strength's error), plus how far it moved itself since, plus how
-   far the silent robot can have driven at top speed. It takes its own
-   move from its GPS displacement (plus a margin for two fixes' noise)
-   when its last check of the silent robot agreed, which vouches for its
-   GPS then, but never as more than it can drive at top speed, which it
-   assumes when that check failed. A listener that waits beside a robot
-   whose battery runs flat so notices it from up to 0.21 m with the 0.4 m
-   radio, where assuming that both robots drove apart allows 0.12 m. (Its
-   wheel commands are no bound: a transporter pushing a stalled container
-   commands full speed and stands still.) Only a listener that still
-   listens, and whose inbox was not full (it may have dropped the
-   packets), can tell.
+``docs/faults.md`` ("The detector") states the protocol rule by rule, with every number's
+:class:`~swarm_env.config.DetectorConfig` field and why it is what it is.
 
-Every neighbour that hears a sender's packets gets the same broadcast
-stream, so the motion checks are computed once per sender over that stream,
-and count only while at least ``confirmations + 1`` robots hear it (the
-suspicion and its confirmation). ``motion_streak`` seconds of failing
-windows, judged every ``MOTION_EVERY`` steps, convict. Per-pair verdicts
-are (N, N) arrays updated only where packets arrived, so a step costs
-O(packets). The distance check, the track check, the silence bookkeeping, the hearsay, the
-confirmation of standing suspicions and the motion checks' fold and
-judgement run as compiled kernels, equal bit for bit to the numpy methods
-beside them (``swarm_env/compiled.py``); the motion
-checks' ``cos``, ``sin`` and ``angle`` stay in numpy, whose rounding of
-them depends on the CPU.
+Every neighbour hears a sender's one broadcast stream, so the motion checks run once per sender.
+Per-pair verdicts are (N, N) arrays touched only where packets arrived, so a step costs O(packets).
+The distance and track checks, the silence bookkeeping, the hearsay, the confirmation and the motion
+checks' fold and judgement run as compiled kernels, equal bit for bit to the numpy methods beside
+them; the motion checks' ``cos``, ``sin`` and ``angle`` stay in numpy, whose rounding of them depends
+on the CPU.
 """
 
 from __future__ import annotations

@@ -90,6 +90,23 @@ def test_rerunning_a_finished_sweep_adds_nothing(tmp_path: Path):
     assert len(ResultStore(tmp_path / "tiny").runs()) == 2
 
 
+def test_every_sweep_logs_a_dated_machine_tagged_row(tmp_path: Path):
+    import datetime
+
+    from swarm_env.train.experiment import sweep_log
+    from swarm_env.train.machine import machine
+
+    tiny = Experiment(name="tiny", scenario="Wander-v0", sizes=(2,), seeds=(0, 1), conditions={"c": {"max_time": 1}})
+    run_experiment(tiny, tmp_path, workers=1, progress=False)
+    run_experiment(tiny, tmp_path, workers=1, progress=False)
+    log = sweep_log(tmp_path / "tiny")
+    assert list(log["runs_made"]) == [2, 0] and list(log["runs_on_disk"]) == [2, 2]
+    assert (log["machine"] == machine()).all() and log["commit"].notna().all()
+    today = datetime.datetime.now(datetime.UTC).date().isoformat()
+    assert all(str(date).startswith(today) for date in log["date"])
+    assert (log["wall_s"] >= 0).all()
+
+
 def test_a_resume_refuses_runs_made_under_other_defaults(tmp_path: Path, monkeypatch):
     """A changed default leaves the keys alone; the stored config digest is what tells the runs apart."""
     import dataclasses
@@ -256,3 +273,20 @@ def test_cli_seeds_extend_a_sweep_and_the_orderings_compare_the_reported_seeds(t
     assert "6 of 6 runs on disk" in fewer.output and "| 3 / 3 |" in fewer.output
     none = CliRunner().invoke(app, ["report", "small", "--out", str(tmp_path), "--seeds", "0"])
     assert none.exit_code != 0 and "seeds=0 is not allowed: at least 1" in none.output
+
+
+def test_several_experiments_share_one_pool_and_give_the_rows_each_would_alone(tmp_path: Path):
+    from swarm_env.train.experiment import run_experiments, sweep_log
+
+    first = Experiment(name="first", scenario="Wander-v0", sizes=(2,), seeds=(0, 1), conditions={"c": {"max_time": 1}})
+    second = Experiment(name="second", scenario="Wander-v0", sizes=(3,), seeds=(0,), conditions={"d": {"max_time": 2}})
+    run_experiments([first, second], tmp_path / "shared", workers=2, progress=False)
+    for experiment in (first, second):
+        run_experiment(experiment, tmp_path / "alone", workers=1, progress=False)
+        shared = ResultStore(tmp_path / "shared" / experiment.name).runs().sort_values("key")
+        alone = ResultStore(tmp_path / "alone" / experiment.name).runs().sort_values("key")
+        columns = [c for c in shared.columns if c != "wall_s"]
+        pd.testing.assert_frame_equal(shared[columns].reset_index(drop=True), alone[columns].reset_index(drop=True))
+        assert list(sweep_log(tmp_path / "shared" / experiment.name)["runs_made"]) == [len(alone)]
+    run_experiments([first, second], tmp_path / "shared", workers=2, progress=False)
+    assert list(sweep_log(tmp_path / "shared" / "first")["runs_made"]) == [2, 0], "a resume makes nothing new"

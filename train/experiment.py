@@ -21,9 +21,12 @@ is for those.
 
 from __future__ import annotations
 
+import csv
+import datetime
 import hashlib
 import json
 import os
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -34,11 +37,13 @@ import pandas as pd
 import pyarrow.parquet as pq
 from tqdm import tqdm
 
+import swarm_env
 from swarm_env import plugins
 from swarm_env.config import ScenarioConfig, settings
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
 from swarm_env.train.episode import run_episode
+from swarm_env.train.machine import commit, machine
 
 BACKENDS = ("local", "ray")
 
@@ -191,6 +196,7 @@ def run_experiment(
     check_stored_configs(experiment, store)
     done = store.done()
     todo = [task for task in experiment.tasks() if task.key not in done]
+    start = time.perf_counter()
     bar = tqdm(total=len(todo), desc=experiment.name, unit="run", disable=not progress)
     if backend == "ray":
         _run_on_ray(todo, store, bar, ray_address, runner)
@@ -205,7 +211,70 @@ def run_experiment(
                 store.write(futures[future].key, *future.result())
                 bar.update()
     bar.close()
+    log_sweep(store, backend, workers, len(todo), time.perf_counter() - start)
     return store
+
+
+SWEEP_LOG = "sweeps.csv"
+"""Each experiment folder's log: one row per ``run_experiment``, dated and machine-tagged."""
+
+
+def log_sweep(store: ResultStore, backend: str, workers: int | None, made: int, wall_s: float) -> None:
+    """Append to the store's :data:`SWEEP_LOG` when and where this sweep ran, on what code, and what it made."""
+    path = store.folder / SWEEP_LOG
+    row = {"date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"), "machine": machine(),
+           "commit": commit(), "version": swarm_env.__version__, "backend": backend,
+           "workers": workers or (os.cpu_count() if backend == "local" else ""), "runs_made": made,
+           "runs_on_disk": len(store.done()), "wall_s": round(wall_s, 1)}
+    store.folder.mkdir(parents=True, exist_ok=True)
+    new = not path.is_file()
+    with open(path, "a", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(row))
+        if new:
+            writer.writeheader()
+        writer.writerow(row)
+
+
+def sweep_log(folder: Path) -> pd.DataFrame:
+    """An experiment folder's sweep log (empty when it has none)."""
+    path = Path(folder) / SWEEP_LOG
+    return pd.read_csv(path) if path.is_file() else pd.DataFrame()
+
+
+def run_experiments(experiments: list[Experiment], out: Path, workers: int | None = None,
+                    progress: bool = True) -> None:
+    """Run (or resume) several experiments' tasks through one pool of worker processes, the most costly
+    first (the longest caps on the largest swarms), so that no core idles at the
+    end of one experiment while another still has runs to make; each run is written to its own
+    experiment's store as it finishes, and each experiment logs its sweep."""
+    stores, todo = {}, []
+    for experiment in experiments:
+        store = ResultStore(Path(out) / experiment.name)
+        check_stored_configs(experiment, store)
+        stores[experiment.name] = store
+        done = store.done()
+        todo += [task for task in experiment.tasks() if task.key not in done]
+    todo.sort(key=_cost, reverse=True)
+    start = time.perf_counter()
+    made = dict.fromkeys(stores, 0)
+    bar = tqdm(total=len(todo), desc=", ".join(stores), unit="run", disable=not progress)
+    with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+        futures = {pool.submit(run_task, task): task for task in todo}
+        for future in as_completed(futures):
+            task = futures[future]
+            stores[task.experiment].write(task.key, *future.result())
+            made[task.experiment] += 1
+            bar.update()
+    bar.close()
+    wall = time.perf_counter() - start
+    for name, store in stores.items():
+        log_sweep(store, "local", workers, made[name], wall)
+
+
+def _cost(task: Task) -> float:
+    """A task's largest compute, for ordering: its cap in simulated seconds times its robots."""
+    config = task.config()
+    return config.max_time * config.n_robots
 
 
 def stale_runs(experiment: Experiment, store: ResultStore) -> list[str]:

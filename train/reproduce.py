@@ -14,6 +14,7 @@ from __future__ import annotations
 import base64
 import dataclasses
 import html
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,7 +22,7 @@ import pandas as pd
 
 from swarm_env.errors import ConfigError
 from swarm_env.train.episode import run_episode
-from swarm_env.train.experiment import Experiment, ResultStore, Task, run_experiment
+from swarm_env.train.experiment import Experiment, ResultStore, Task, run_experiment, run_experiments
 from swarm_env.train.plots import draw_latencies
 from swarm_env.train.presets import PRESETS
 from swarm_env.train.reliability import THESIS_EXAMPLE
@@ -78,7 +79,11 @@ def chapter_presets(seeds: int | None = None, quick: bool = False) -> dict[str, 
 
 def run_chapters(presets: dict[str, Experiment], out: Path, backend: str = "local", workers: int | None = None,
                  ray_address: str | None = None) -> None:
-    """Run (or resume) every chapter's sweep into ``out``."""
+    """Run (or resume) every chapter's sweep into ``out``: locally through one pool for all chapters
+    (``run_experiments``), on Ray chapter by chapter (Ray schedules their runs itself)."""
+    if backend == "local" and (workers or os.cpu_count() or 1) > 1:
+        run_experiments(list(presets.values()), out, workers=workers)
+        return
     for preset in presets.values():
         run_experiment(preset, out, backend=backend, workers=workers, ray_address=ray_address)
 

@@ -15,7 +15,7 @@ import pandas as pd
 
 from swarm_env.errors import ConfigError
 from swarm_env.tasks import SCENARIOS
-from swarm_env.train.experiment import Experiment, ResultStore, stale_runs, stored_runs
+from swarm_env.train.experiment import Experiment, ResultStore, stale_runs, stored_runs, sweep_log
 from swarm_env.train.presets import THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_REGRESSIONS, THESIS_TABLES
 from swarm_env.train.report import (
     compare,
@@ -92,6 +92,11 @@ def sweep_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -
         if len(table):
             result.orderings = table
     result.notes.append(f"wall time of the runs: {runs['wall_s'].sum():.0f} s of compute")
+    log = sweep_log(store.folder)
+    if len(log):
+        last = log.iloc[-1]
+        result.notes.append(f"made in {len(log)} sweep(s), the last on {last['date']} on {last['machine']}, "
+                            f"commit {last['commit']}: {last['runs_made']} runs in {last['wall_s']:g} s")
     return result
 
 
