@@ -287,6 +287,7 @@ def test_several_experiments_share_one_pool_and_give_the_rows_each_would_alone(t
         alone = ResultStore(tmp_path / "alone" / experiment.name).runs().sort_values("key")
         columns = [c for c in shared.columns if c != "wall_s"]
         pd.testing.assert_frame_equal(shared[columns].reset_index(drop=True), alone[columns].reset_index(drop=True))
-        assert list(sweep_log(tmp_path / "shared" / experiment.name)["runs_made"]) == [len(alone)]
+        log = sweep_log(tmp_path / "shared" / experiment.name)
+        assert list(log["runs_made"]) == [len(alone)] and list(log["pool"]) == ["first second"]
     run_experiments([first, second], tmp_path / "shared", workers=2, progress=False)
     assert list(sweep_log(tmp_path / "shared" / "first")["runs_made"]) == [2, 0], "a resume makes nothing new"

@@ -219,13 +219,15 @@ SWEEP_LOG = "sweeps.csv"
 """Each experiment folder's log: one row per ``run_experiment``, dated and machine-tagged."""
 
 
-def log_sweep(store: ResultStore, backend: str, workers: int | None, made: int, wall_s: float) -> None:
-    """Append to the store's :data:`SWEEP_LOG` when and where this sweep ran, on what code, and what it made."""
+def log_sweep(store: ResultStore, backend: str, workers: int | None, made: int, wall_s: float,
+              pool: str = "") -> None:
+    """Append to the store's :data:`SWEEP_LOG` when and where this sweep ran, on what code, and what it made;
+    ``pool`` names the experiments whose runs shared its workers (and so its wall time), if any."""
     path = store.folder / SWEEP_LOG
     row = {"date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"), "machine": machine(),
            "commit": commit(), "version": swarm_env.__version__, "backend": backend,
            "workers": workers or (os.cpu_count() if backend == "local" else ""), "runs_made": made,
-           "runs_on_disk": len(store.done()), "wall_s": round(wall_s, 1)}
+           "runs_on_disk": len(store.done()), "wall_s": round(wall_s, 1), "pool": pool}
     store.folder.mkdir(parents=True, exist_ok=True)
     new = not path.is_file()
     with open(path, "a", newline="") as handle:
@@ -268,7 +270,7 @@ def run_experiments(experiments: list[Experiment], out: Path, workers: int | Non
     bar.close()
     wall = time.perf_counter() - start
     for name, store in stores.items():
-        log_sweep(store, "local", workers, made[name], wall)
+        log_sweep(store, "local", workers, made[name], wall, pool=" ".join(stores))
 
 
 def _cost(task: Task) -> float:

@@ -95,8 +95,10 @@ def sweep_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -
     log = sweep_log(store.folder)
     if len(log):
         last = log.iloc[-1]
+        pool = last.get("pool", "")
+        shared = f", in one pool with {pool}" if isinstance(pool, str) and " " in pool else ""
         result.notes.append(f"made in {len(log)} sweep(s), the last on {last['date']} on {last['machine']}, "
-                            f"commit {last['commit']}: {last['runs_made']} runs in {last['wall_s']:g} s")
+                            f"commit {last['commit']}: {last['runs_made']} runs in {last['wall_s']:g} s{shared}")
     return result
 
 
