@@ -2,10 +2,13 @@
 
 A detector, a mitigation and a task each take one of these views in place of
 the :class:`~swarm_env.simulator.Simulator`, so that a part of one's own
-reads exactly what a built-in part reads and cannot change the state behind
-the step's back. The view is built once per simulator and follows it from
-step to step; its arrays are the simulator's own, valid until the next step.
-Read them and do not write them (copy what must be kept).
+reads exactly what a built-in part reads, and has no attribute to set, no
+method that steps or shuts down, and no ground truth but the copy
+:meth:`SwarmView.ground_truth` hands out. The view is built once per
+simulator and follows it from step to step; its arrays are the simulator's
+own, valid until the next step, and not write-protected (a numba kernel
+would compile anew for a read-only array): read them and do not write them,
+and copy what must be kept.
 
 * :class:`SwarmView`, for detectors (``diagnosis.Detector``) and
   mitigations (``mitigation.Mitigation``): what the robots sense (their
