@@ -267,9 +267,10 @@ class FaultInjector:
             rows = rows[begun[rows]]
             if not len(rows) or not hasattr(model, "start"):
                 continue
-            before = battery.copy()
+            own = plugins.is_path(key[1])
+            before = battery.copy() if own else battery
             model.start(self.robot[rows], self.magnitude[rows], self.direction[rows], swarm)
-            if plugins.is_path(key[1]):
+            if own:
                 fault_models.check_onset(key[1], swarm, before)
 
     def alters(self, device: str) -> bool:

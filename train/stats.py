@@ -6,8 +6,6 @@ the same results files gives the same intervals.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 
 BOOTSTRAP = 2000
@@ -21,15 +19,11 @@ def bootstrap_ci(values: np.ndarray, rng: np.random.Generator, level: float = 0.
     return _interval(medians, level)
 
 
-def ratio_ci(
-    slow: np.ndarray, fast: np.ndarray, rng: np.random.Generator, level: float = 0.95,
-    statistic: Callable[..., np.ndarray] = np.mean,
-) -> tuple[float, float]:
-    """The percentile bootstrap interval of ``statistic(slow) / statistic(fast)``, each side resampled
-    on its own."""
+def ratio_ci(slow: np.ndarray, fast: np.ndarray, rng: np.random.Generator, level: float = 0.95) -> tuple[float, float]:
+    """The percentile bootstrap interval of ``mean(slow) / mean(fast)``, each side resampled on its own."""
     slow, fast = np.asarray(slow, dtype=float), np.asarray(fast, dtype=float)
-    top = statistic(rng.choice(slow, size=(BOOTSTRAP, len(slow)), replace=True), axis=1)
-    bottom = statistic(rng.choice(fast, size=(BOOTSTRAP, len(fast)), replace=True), axis=1)
+    top = rng.choice(slow, size=(BOOTSTRAP, len(slow)), replace=True).mean(axis=1)
+    bottom = rng.choice(fast, size=(BOOTSTRAP, len(fast)), replace=True).mean(axis=1)
     return _interval(top / bottom, level)
 
 
