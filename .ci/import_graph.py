@@ -21,7 +21,8 @@ PACKAGES = ("swarm_env", "agents", "train")
 """The source folders: ``agents/`` and ``train/`` hold the ``swarm_env.agents`` and ``swarm_env.train``
 subpackages."""
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("foundation", ("swarm_env.errors", "swarm_env.compiled", "swarm_env.kernel_cache", "swarm_env.plugins")),
+    ("foundation", ("swarm_env.errors", "swarm_env.settings", "swarm_env.compiled", "swarm_env.kernel_cache",
+                    "swarm_env.plugins")),
     ("models", ("swarm_env.config", "swarm_env.physics", "swarm_env.robot", "swarm_env.radio",
                 "swarm_env.neighbours", "swarm_env.odometry", "swarm_env.faults", "swarm_env.fault_models",
                 "swarm_env.fault_modes", "swarm_env.fault_examples", "swarm_env.policy", "swarm_env.observation",

@@ -11,6 +11,14 @@ the nearer obstacle; with equal readings (an obstacle dead ahead) the
 per-sensor gain spread and noise decide the side, which is the left/right
 randomness the thesis reports (Table A.4). Speeds saturate at the motor
 limit (1000 units).
+
+The offset is eq. A.1's 500 units (6.5 cm/s with nothing in sight) for
+the transporters, whose thesis runs covered 0.047-0.051 m of distance per
+second of task (Tables D.1-D.15), as ours do with it. The thesis's
+foragers covered 0.098-0.104 m/s at every swarm size (Tables B.1-B.12: one
+robot that pushes most of the time and twenty that mostly wander alike),
+faster than 500 units lets any robot drive, so the foragers wander with
+:data:`FORAGING_OFFSET`, a free speed of 0.10 m/s.
 """
 
 from __future__ import annotations
@@ -23,6 +31,11 @@ from swarm_env.agents.perception import column_pair
 from swarm_env.robot import epuck
 
 OFFSET = 500.0
+"""Eq. A.1's offset, e-puck speed units."""
+FORAGING_FREE_SPEED = 0.10
+"""m/s: a forager's wander speed with nothing in sight, the thesis's foragers' distance over time."""
+FORAGING_OFFSET = FORAGING_FREE_SPEED / epuck.MAX_SPEED * epuck.SPEED_UNITS
+"""The wheel speed of :data:`FORAGING_FREE_SPEED`, e-puck speed units."""
 MAX_SPEED = 1000.0
 
 
@@ -70,8 +83,9 @@ def braitenberg_numpy(ir: np.ndarray, offset: float = OFFSET, max_speed: float =
 class BraitenbergWander:
     """The wander behaviour as a policy over flat observations (N, D)."""
 
-    def __init__(self, ir_slice: slice = slice(0, epuck.N_IR)) -> None:
+    def __init__(self, ir_slice: slice = slice(0, epuck.N_IR), offset: float = OFFSET) -> None:
         self.ir_slice = ir_slice
+        self.offset = offset
 
     def __call__(self, observations: np.ndarray) -> np.ndarray:
-        return braitenberg(np.asarray(observations)[:, self.ir_slice])
+        return braitenberg(np.asarray(observations)[:, self.ir_slice], self.offset)

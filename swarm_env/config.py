@@ -22,6 +22,7 @@ from swarm_env import plugins
 from swarm_env.errors import ConfigError
 from swarm_env.faults import FaultSpec, check_faults
 from swarm_env.robot import epuck
+from swarm_env.settings import ADDED_LATER
 
 SENSOR_NAMES: tuple[str, ...] = ("proximity", "ground", "gps", "compass", "camera", "battery", "radio")
 OBSERVATION_FORMATS: tuple[str, ...] = ("box", "dict")
@@ -44,27 +45,6 @@ MAX_ARENA = 100.0
 PLACEABLE_FRACTION = 0.3
 """At most this fraction of the floor may be robot: random placement (``starts=None``) then finds
 non-overlapping poses at once, and swarms are already crowded far below it."""
-
-
-ADDED_LATER = {"added_later": True}
-"""Metadata of a field added after runs were stored, whose default keeps what those runs did:
-:func:`settings` leaves it out while it holds its default, so the runs' config digests still match."""
-
-
-def settings(value: Any) -> Any:
-    """A config as plain data for hashing: ``dataclasses.asdict``, less the fields added later that hold
-    their defaults (:data:`ADDED_LATER`)."""
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {
-            f.name: settings(getattr(value, f.name))
-            for f in dataclasses.fields(value)
-            if not f.metadata.get("added_later") or getattr(value, f.name) != f.default
-        }
-    if isinstance(value, list | tuple):
-        return type(value)(settings(item) for item in value)
-    if isinstance(value, dict):
-        return {key: settings(item) for key, item in value.items()}
-    return value
 
 
 def _check_path(name: str, value: object, members: tuple[str, ...]) -> None:
@@ -189,12 +169,16 @@ ROBOT_UNITS = {"radius": "m", "mass": "kg", "max_speed": "m/s", "axle": "m", "mo
 class RobotConfig:
     """Physical e-puck parameters (thesis 3.2.1, Tables 3.1-3.2).
 
-    ``unpowered_hold`` is the fraction of the motor force with which the
-    wheels of a robot that is shut down, bridging or flat resist being
-    pushed. The default 0.2 stands for the detent torque of unpowered
-    stepper motors, so a healthy robot can push a dead one aside; 1.0 is a
-    robot whose stopped motors brake with their full force, as a Webots
-    e-puck whose controller sets its wheel speeds to zero does.
+    Two fractions of the motor force say how hard a stopped robot's wheels
+    resist being pushed. ``stopped_hold`` is for a robot shut down or
+    bridging with its motors still powered and held at zero speed, as a
+    Webots e-puck whose controller sets its wheel speeds to zero: 1.0, full
+    braking. ``unpowered_hold`` is for motors without power, a flat battery
+    or a robot switched off to be pushed aside: 0.2, the detent torque of
+    unpowered stepper motors. One e-puck moves another that brakes with its
+    full force by a few centimetres a second, yet the thesis's mitigators
+    push faulty robots to the side (5.4, 7.4); a pushed robot's motors are
+    therefore switched off, which the thesis does not describe.
     """
 
     radius: float = epuck.BODY_RADIUS
@@ -203,6 +187,7 @@ class RobotConfig:
     axle: float = epuck.AXLE
     motor_force: float = epuck.MOTOR_FORCE
     unpowered_hold: float = 0.2
+    stopped_hold: float = 1.0
 
     def __post_init__(self) -> None:
         for name, (low, high) in ROBOT_RANGES.items():
@@ -217,8 +202,10 @@ class RobotConfig:
                 f"at most {MAX_MOTOR_ACCELERATION * self.mass:g} N for a {self.mass:g} kg robot: motors that "
                 f"accelerate it beyond {MAX_MOTOR_ACCELERATION:g} m/s^2 push robots 1 cm or more into each other",
             )
-        if not (is_real(self.unpowered_hold) and 0.0 <= self.unpowered_hold <= 1.0):
-            raise ConfigError("robot.unpowered_hold", self.unpowered_hold, "a fraction of the motor force in [0, 1]")
+        for name in ("unpowered_hold", "stopped_hold"):
+            value = getattr(self, name)
+            if not (is_real(value) and 0.0 <= value <= 1.0):
+                raise ConfigError(f"robot.{name}", value, "a fraction of the motor force in [0, 1]")
 
 
 @dataclass(frozen=True)

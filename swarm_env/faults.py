@@ -39,7 +39,7 @@ random from those no earlier spec took, so each robot has at most one fault. The
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -49,6 +49,7 @@ from swarm_env.errors import ConfigError
 from swarm_env.fault_models import FaultModel, Onset
 from swarm_env.fault_modes import BUILT_IN
 from swarm_env.robot.navigation import wrap_angle
+from swarm_env.settings import ADDED_LATER
 
 MODES: dict[str, dict[str, float]] = {
     device: {name: model.default_magnitude for name, model in modes.items()} for device, modes in BUILT_IN.items()
@@ -73,7 +74,12 @@ def model_of(device: str, mode: str) -> type[FaultModel]:
 
 @dataclass(frozen=True)
 class FaultSpec:
-    """One kind of fault, its onset schedule and the robots it strikes."""
+    """One kind of fault, its onset schedule and the robots it strikes.
+
+    ``shutdown_at_onset`` switches each struck robot off at its onset, with no detector involved: the
+    thesis's chapter-7 shutdown baseline, which terminates faulty robots when they fail (7.2, Tables
+    7.1-7.2), against which chapters 7 and 8 measure detection and recovery.
+    """
 
     device: str = "gps"
     mode: str | None = None
@@ -82,6 +88,7 @@ class FaultSpec:
     onset_time: float = 0.0
     robots: tuple[int, ...] | None = None
     count: int | None = None
+    shutdown_at_onset: bool = field(default=False, metadata=ADDED_LATER)
 
     def __post_init__(self) -> None:
         if self.device not in MODES:
@@ -106,6 +113,8 @@ class FaultSpec:
                 raise ConfigError(f"faults[{self.device}].robots", self.robots, "robot indices >= 0")
         elif not (_is_index(self.count) and self.count >= 1):
             raise ConfigError(f"faults[{self.device}].count", self.count, "an integer >= 1")
+        if not isinstance(self.shutdown_at_onset, bool):
+            raise ConfigError(f"faults[{self.device}].shutdown_at_onset", self.shutdown_at_onset, "True or False")
 
     def _check_mode(self) -> None:
         """Refuse a mode that is neither one of the device's built-in ones nor a fault model for it."""
@@ -196,6 +205,7 @@ class FaultInjector:
         self.device = [s.device for s in specs]
         self.mode = [s.mode for s in specs]
         self.magnitude = np.array([s.size for s in specs])
+        self.shutdown_at_onset = np.array([s.shutdown_at_onset for s in specs], dtype=bool)
         self.onset = np.array([self._onset(s, rng) for s in specs])
         self.direction = np.exp(1j * rng.uniform(-np.pi, np.pi, size=len(specs)))
         self.active = np.zeros(len(specs), dtype=bool)

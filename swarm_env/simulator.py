@@ -297,7 +297,7 @@ class Simulator:
         flat = np.flatnonzero(empty & np.isnan(self.flat_at))
         if len(flat):
             self.flat_at[flat] = self.time
-            self.world.release(flat)
+            self.world.release(flat, self.config.robot.unpowered_hold)
             self._fail(flat)
 
     def _fail(self, robots: np.ndarray) -> None:
@@ -329,10 +329,16 @@ class Simulator:
         return dict(self._pushing)
 
     def shutdown(self, robots: np.ndarray | list[int]) -> None:
-        """Switch robots off for the rest of the episode: no motion, no radio."""
+        """Switch robots off for the rest of the episode: no motion, no radio.
+
+        A robot that will be pushed aside has its motors switched off (``robot.unpowered_hold``), so that
+        one robot can push it; any other holds its wheels at zero speed (``robot.stopped_hold``).
+        """
         robots = np.asarray(robots, dtype=int)
         self.shut_down[robots] = True
-        self.world.release(robots)
+        robot = self.config.robot
+        hold = robot.unpowered_hold if self.recovery in PUSHING_RECOVERIES else robot.stopped_hold
+        self.world.release(robots, hold)
         self._update_powered()
 
     # -- faults, detection and recovery ---------------------------------------
@@ -342,6 +348,9 @@ class Simulator:
         self._starting = self.faults.update(time, self.battery)
         if len(self._starting):
             self._fail(self.faults.robot[self._starting])
+            ending = self._starting[self.faults.shutdown_at_onset[self._starting]]
+            if len(ending):
+                self.shutdown(self.faults.robot[ending])
             self.radio.sending &= self.faults.sending
             self.radio.extra_loss = self.faults.extra_loss.copy()
 
@@ -376,7 +385,7 @@ class Simulator:
                 self.halted[robot] = True
                 self.radio.relay[robot] = True
                 self.radio.sending[robot] = False
-                self.world.release(np.array([robot]))
+                self.world.release(np.array([robot]), self.config.robot.stopped_hold)
                 continue
             self.shutdown([robot])
             if self.recovery == "remove":

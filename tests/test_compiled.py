@@ -907,7 +907,7 @@ def test_the_compiled_transporter_equals_the_numpy_reference_step_by_step(monkey
     the pair protocol."""
     faults = [{"device": "gps", "mode": "noise", "onset": "uniform", "onset_time": 60.0, "count": 6}]
     config = swarm_env.scenario_config("Transport-v0", n_robots=12, faults=faults, detector={"recovery": "bridge"})
-    history = _lock_step(monkeypatch, config, 5, 3300, transporter.PairTransporter, _TRANSPORTER_MEMORY)
+    history = _lock_step(monkeypatch, config, 11, 3300, transporter.PairTransporter, _TRANSPORTER_MEMORY)
     visited = set(np.concatenate([memory["state"] for memory in history]).tolist())
     assert visited == set(range(len(transporter_rules.STATE_NAMES)))
 
@@ -919,7 +919,7 @@ def test_the_compiled_forager_equals_the_numpy_reference_step_by_step(monkeypatc
     config = swarm_env.scenario_config(
         "Foraging-v0", n_robots=10, radio={"range": 2.2}, faults=faults, detector={"recovery": "push"}
     )
-    history = _lock_step(monkeypatch, config, 4, 3000, forager.Forager, _FORAGER_MEMORY)
+    history = _lock_step(monkeypatch, config, 3, 3000, forager.Forager, _FORAGER_MEMORY)
     visited = set(np.concatenate([memory["state"] for memory in history]).tolist())
     assert visited == set(range(len(forager_rules.STATE_NAMES)))
     assert any(np.count_nonzero(memory["detour"]) for memory in history), "a blocked push turned its line"

@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+import swarm_env
 from swarm_env.errors import ConfigError
 from swarm_env.train.cli import app, fault_spec
 from swarm_env.train.experiment import Experiment, run_experiment
@@ -35,27 +36,25 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
                 assert (condition, n) in {(t.condition, t.n_robots) for t in PRESETS[experiment].tasks()}
     witness = PRESETS["chapter7_witness"].conditions
     assert {c["detector"]["confirmation"] for c in witness.values()} == {"witness"}
-    assert {c["detector"]["recovery"] for c in witness.values()} == {"shutdown", "push"}
+    assert {c["detector"]["recovery"] for c in witness.values()} == {"push"}, "chapter 7's shutdown has no detector"
     bridged = PRESETS["chapter8_witness"].conditions
     assert {(c["detector"]["confirmation"], c["detector"]["recovery"]) for c in bridged.values()} == {
         ("witness", "bridge")
     }
-    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_witness"]} == {"chapter7_witness", "chapter8_witness"}
-    for name, recoveries in (("chapter7_no_track", {"shutdown", "push"}), ("chapter8_no_track", {"bridge"})):
+    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_witness"]} == {"chapter7", "chapter8_witness"}
+    for name, recoveries in (("chapter7_no_track", {"push"}), ("chapter8_no_track", {"bridge"})):
         untracked = PRESETS[name].conditions.values()
         assert {(c["detector"]["track_check"], c["detector"]["recovery"]) for c in untracked} == {
             (False, recovery) for recovery in recoveries
         }
-    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_no_track"]} == {"chapter7_no_track", "chapter8_no_track"}
+    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_no_track"]} == {"chapter7", "chapter8_no_track"}
     for name, recoveries in (("chapter5_track_alone", {"none", "shutdown", "push"}),
-                             ("chapter7_track_alone", {"shutdown", "push"}), ("chapter8_track_alone", {"bridge"})):
+                             ("chapter7_track_alone", {"push"}), ("chapter8_track_alone", {"bridge"})):
         alone = PRESETS[name].conditions.values()
         assert {(c["detector"]["track_alone"], c["detector"]["recovery"]) for c in alone} == {
             (True, recovery) for recovery in recoveries
         }
-    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_track_alone"]} == {
-        "chapter7_track_alone", "chapter8_track_alone"
-    }
+    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter8_track_alone"]} == {"chapter7", "chapter8_track_alone"}
     assert set(PRESETS["detection_track_alone"].conditions) == {
         "healthy_track_alone", "gps_noise_1_track_alone", "radio_forge_1_track_alone"
     }
@@ -89,6 +88,37 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
     both = PRESETS["chapter7_braked_retry"].conditions.values()
     assert {(c["robot"]["unpowered_hold"], c["detector"]["push_retries"]) for c in both} == {(1.0, 2)}
     assert {o.slower[0] for o in THESIS_ORDERINGS["chapter7_braked_retry"]} == {"chapter7_braked"}
+
+
+def test_the_chapter_presets_run_the_thesis_setting():
+    """Every chapter condition has the thesis's ideal GPS and constant power; every detector the thesis's
+    confirmation rule; chapter 7's shutdown baseline no detector, its faults switched off at onset; and
+    each library choice that differs is a variant."""
+    from swarm_env.train.presets import THESIS_ORDERINGS, THESIS_POWER_W
+
+    for name in ("chapter4", "chapter5", "chapter6", "chapter7", "chapter8"):
+        for condition, overrides in PRESETS[name].conditions.items():
+            config = swarm_env.scenario_config(PRESETS[name].scenario, n_robots=10, **overrides)
+            assert config.sensors.gps_sigma == 0.0, (name, condition)
+            energy = config.energy
+            assert energy.cpu_w + energy.radio_w == pytest.approx(THESIS_POWER_W), (name, condition)
+            assert energy.motor_w_per_wheel == energy.load_w == 0.0
+            assert config.radio.range == 0.4, (name, condition)
+            if config.detector is not None:
+                assert config.detector.confirmation == "clearing", (name, condition)
+    for condition in ("gps4_shut_down", "gps6_shut_down"):
+        overrides = PRESETS["chapter7"].conditions[condition]
+        assert "detector" not in overrides
+        assert {spec["shutdown_at_onset"] for spec in overrides["faults"]} == {True}
+    detected = PRESETS["chapter7_detected"].conditions
+    assert {(c["detector"]["recovery"], c["faults"][0].get("shutdown_at_onset", False)) for c in detected.values()} \
+        == {("shutdown", False)}
+    assert {o.slower for o in THESIS_ORDERINGS["chapter7_detected"]} == {
+        ("chapter7_detected", f"gps{k}_shut_down_detected", 12) for k in (4, 6)
+    }
+    assert {c["robot"]["stopped_hold"] for c in PRESETS["chapter7_detent"].conditions.values()} == {0.2}
+    assert {c["detector"]["confirmation"] for c in PRESETS["chapter7_relayed"].conditions.values()} == {"relayed"}
+    assert {c["radio"]["range"] for c in PRESETS["chapter5_arena_radio"].conditions.values()} == {2.2}
 
 
 def test_condition_sizes_must_name_conditions():

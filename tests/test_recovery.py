@@ -393,3 +393,41 @@ def test_without_shutdown_faulty_robots_keep_moving():
     assert result.run["faults_detected"] == 3
     assert all(r["shutdown_s"] != r["shutdown_s"] for r in faulty)
     assert all(r["distance_m"] > 0.5 for r in faulty)
+
+
+def _held_with(sim, robot):
+    """The force with which ``robot``'s stopped wheels resist a push, as a fraction of the motor force."""
+    pivot, _ = sim.world._drive_joints[robot]
+    return pivot.max_force / sim.config.robot.motor_force
+
+
+@pytest.mark.parametrize("recovery, hold", [("shutdown", "stopped_hold"), ("bridge", "stopped_hold"),
+                                            ("push", "unpowered_hold")])
+def test_a_stopped_robot_brakes_and_one_to_be_pushed_is_switched_off(recovery, hold):
+    """A robot shut down or bridging holds its wheels at zero with the full motor force, as a Webots e-puck
+    does; one that a mitigator will push has its motors switched off, so one robot can move it."""
+    sim = _bridge_sim(recovery=recovery, robot={"stopped_hold": 0.9, "unpowered_hold": 0.3})
+    while not (sim.shut_down[1] or sim.halted[1]):
+        sim.step(np.zeros((4, 2)))
+    assert _held_with(sim, 1) == pytest.approx(getattr(sim.config.robot, hold))
+    assert _held_with(sim, 0) == pytest.approx(1.0), "a working robot keeps its full motor force"
+
+
+def test_a_fault_that_shuts_its_robot_down_at_onset_needs_no_detector():
+    """Chapter 7's shutdown baseline: the faulty robot is switched off when its fault begins, braked, with no
+    detector and no announcement."""
+    config = scenario_config(
+        "Wander-v0", n_robots=4, starts=BRIDGE_STARTS,
+        faults=[{"device": "gps", "mode": "noise", "robots": (1,), "onset_time": 1.0, "shutdown_at_onset": True}],
+    )
+    sim = Simulator(config)
+    sim.reset(0)
+    while sim.time < 1.0 - 1e-9:
+        assert not sim.shut_down.any()
+        sim.step(np.ones((4, 2)))
+    sim.step(np.ones((4, 2)))
+    assert sim.shut_down.tolist() == [False, True, False, False] and not sim.powered[1]
+    assert sim.detector is None and sim.events == []
+    assert _held_with(sim, 1) == pytest.approx(config.robot.stopped_hold)
+    with pytest.raises(ConfigError, match=r"faults\[gps\]\.shutdown_at_onset"):
+        scenario_config("Wander-v0", faults=[{"device": "gps", "count": 1, "shutdown_at_onset": 1}])

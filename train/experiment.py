@@ -39,9 +39,10 @@ from tqdm import tqdm
 
 import swarm_env
 from swarm_env import plugins
-from swarm_env.config import ScenarioConfig, settings
+from swarm_env.config import ScenarioConfig
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
+from swarm_env.settings import settings
 from swarm_env.train.episode import run_episode
 from swarm_env.train.machine import commit, machine
 

@@ -9,19 +9,32 @@
   5.2-5.3, C.1).
 * ``chapter7``: transport, 12 robots with 4 or 6 GPS faults at uniform
   random times in [0, 1174 s] (the thesis's mean fault-free 12-robot time,
-  7.3): shut down and pushed aside (Tables 7.1-7.4); against 12, 8 and 6
-  healthy robots. ``chapter8``: the same faults with the relay bridge
-  (Tables 8.2-8.3). ``chapter7_braked``: the chapter-7 fault conditions
-  with shut-down robots braked at their full motor force
-  (``robot.unpowered_hold`` 1.0), as a Webots e-puck whose wheels are held at
-  zero speed, to test how much the orderings depend on how easily a
-  shut-down robot is shoved; ``chapter5_braked``: chapter 5's shut-down
-  and pushed-aside conditions, braked the same way.
-* ``detection_clearing`` and ``chapter7_clearing``: the healthy, 0.1 m and
-  0.3 m bias and 1 m noise detection runs, and chapter 7's fault
-  conditions, with the thesis's looser confirmation rule
-  (``detector.confirmation = "clearing"``: an accuser whose check with a
-  third robot passes is cleared, and its suspect announced).
+  7.3): switched off at onset with no detector, as the thesis's shutdown
+  baseline (Tables 7.1-7.2), and detected and pushed aside (Tables 7.3-7.4);
+  against 12, 8 and 6 healthy robots. ``chapter8``: the same faults,
+  detected, with the relay bridge (Tables 8.2-8.3).
+
+Every chapter preset runs the thesis's setting (:data:`THESIS_SETTING`, :data:`THESIS_DETECTOR`): an
+ideal GPS, the thesis's constant power draw, its confirmation rule (``detector.confirmation =
+"clearing"``: an accuser whose check with a third robot passes is cleared, and its suspect announced)
+and the 0.4 m e-puck radio. Shut-down robots brake with their full motor force (``robot.stopped_hold``),
+pushed ones only with their motors' detent torque (``robot.unpowered_hold``).
+
+* ``chapter7_detected``: chapter 7's shutdown conditions with the faults
+  detected first, by the detector, as the library would run them.
+* ``chapter5_detent`` and ``chapter7_detent``: the shutdown conditions with
+  shut-down robots held only by the detent torque (``robot.stopped_hold``
+  0.2), as if their motors had no power: robots then shove them aside.
+* ``chapter5_relayed`` and ``chapter7_relayed``: the conditions with a
+  detector, under the library's stricter default rule (``relayed``).
+* ``chapter5_arena_radio``: chapter 5's fault conditions with a 2.2 m radio
+  that covers the 1.5 m arena.
+* ``chapter7_braked`` and ``chapter5_braked``: the fault conditions with
+  pushed robots braked at the full motor force as well
+  (``robot.unpowered_hold`` 1.0), to test how much the orderings depend on
+  how easily a faulty robot is pushed.
+* ``detection_clearing``: the healthy, 0.1 m and 0.3 m bias and 1 m noise
+  detection runs with the thesis's confirmation rule.
 * ``chapter5_witness``, ``chapter7_witness``, ``chapter8_witness``,
   ``detection_witness`` and ``diagnosis_witness``: the fault conditions of
   chapters 5, 7 and 8, and every detection and diagnosis condition, with
@@ -69,10 +82,8 @@
   and 0.3 m, 50 runs each: whether a GPS fault near the detectability floor
   is still named ``gps``.
 
-The chapter-5 presets give the radio a range covering the 1.5 m arena: the
-thesis states 0.4 m only for the 5 m transport arena (6.1), and its
-0.16-0.22 s reaction times (Table 5.1) need the faulty robots' neighbours in
-range from t = 0.
+The detection and diagnosis presets give the radio a range covering the 1.5 m arena (``ARENA_RADIO``)
+or the ``detection`` preset's noise: they test the detector, not the thesis's setting.
 """
 
 from __future__ import annotations
@@ -86,6 +97,18 @@ SEEDS = tuple(range(10))
 FAULT_FREE_TRANSPORT_S = 1174.0
 """Thesis 7.3: mean completion time of the fault-free 12-robot transport swarm."""
 ARENA_RADIO = {"range": 2.2}
+THESIS_POWER_W = 1.105
+"""Watts: what every robot of the thesis drew, in every task and whatever it did (energy over time in
+each healthy run of appendices B and D: 1.104 W foraging, 1.107 W transport; A.3 found Webots' energy
+"linear with the time")."""
+THESIS_SETTING: dict[str, Any] = {
+    "sensors": {"gps_sigma": 0.0},
+    "energy": {"cpu_w": THESIS_POWER_W - 0.2, "radio_w": 0.2, "motor_w_per_wheel": 0.0, "load_w": 0.0},
+}
+"""What the thesis's Webots runs had that the library's defaults do not: an ideal GPS (3.2.1) and a
+constant power draw (:data:`THESIS_POWER_W`). Every chapter preset runs with it."""
+THESIS_DETECTOR = {"confirmation": "clearing"}
+"""The thesis's confirmation rule (5.2, 9.2): an accuser cleared by a third robot convicts its suspect."""
 NOISY = {"sensors": {"gps_sigma": 0.02}, "radio": {"strength_noise": 0.1, "loss": 0.05, "range": 2.2}}
 
 
@@ -99,15 +122,22 @@ def _one(device: str, mode: str, magnitude: float | None = None, onset_time: flo
 
 
 def _foraging(count: int, recovery: str) -> dict[str, Any]:
-    return {"radio": ARENA_RADIO, "faults": _gps_noise(count), "detector": {"recovery": recovery}}
+    return {**THESIS_SETTING, "faults": _gps_noise(count), "detector": {**THESIS_DETECTOR, "recovery": recovery}}
 
 
 def _transport(count: int, recovery: str) -> dict[str, Any]:
     return {
+        **THESIS_SETTING,
         "faults": _gps_noise(count, "uniform", FAULT_FREE_TRANSPORT_S),
-        "detector": {"recovery": recovery},
+        "detector": {**THESIS_DETECTOR, "recovery": recovery},
         "max_time": 7200.0,
     }
+
+
+def _terminated(count: int) -> dict[str, Any]:
+    """Chapter 7's shutdown baseline: each faulty robot switched off at its onset, with no detector."""
+    faults = [{**spec, "shutdown_at_onset": True} for spec in _gps_noise(count, "uniform", FAULT_FREE_TRANSPORT_S)]
+    return {**THESIS_SETTING, "faults": faults, "max_time": 7200.0}
 
 
 GPS_BIASES = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
@@ -125,13 +155,14 @@ PRESETS: dict[str, Experiment] = {
         scenario="Foraging-v0",
         sizes=(1, 6, 7, 10, 14, 15, 16, 20),
         seeds=SEEDS,
+        conditions={"no_faults": THESIS_SETTING},
     ),
     "chapter6": Experiment(
         name="chapter6",
         scenario="Transport-v0",
         sizes=(4, 6, 8, 10, 12, 14, 16, 20),
         seeds=SEEDS,
-        conditions={"no_faults": {"max_time": 7200.0}},
+        conditions={"no_faults": {**THESIS_SETTING, "max_time": 7200.0}},
     ),
     "chapter5": Experiment(
         name="chapter5",
@@ -139,7 +170,7 @@ PRESETS: dict[str, Experiment] = {
         sizes=(10,),
         seeds=SEEDS,
         conditions={
-            "no_faults": {"radio": ARENA_RADIO, "detector": {}},
+            "no_faults": {**THESIS_SETTING, "detector": THESIS_DETECTOR},
             "faulty_not_shut_down": _foraging(3, "none"),
             "shut_down": _foraging(3, "shutdown"),
             "pushed_aside": _foraging(3, "push"),
@@ -152,9 +183,9 @@ PRESETS: dict[str, Experiment] = {
         sizes=(12,),
         seeds=SEEDS,
         conditions={
-            "no_faults": {"detector": {}, "max_time": 7200.0},
-            "gps4_shut_down": _transport(4, "shutdown"),
-            "gps6_shut_down": _transport(6, "shutdown"),
+            "no_faults": {**THESIS_SETTING, "detector": THESIS_DETECTOR, "max_time": 7200.0},
+            "gps4_shut_down": _terminated(4),
+            "gps6_shut_down": _terminated(6),
             "gps4_pushed_aside": _transport(4, "push"),
             "gps6_pushed_aside": _transport(6, "push"),
         },
@@ -216,6 +247,9 @@ TRACK_ALONE_DETECTION = ("healthy", "gps_noise_1", "radio_forge_1")
 forged runs count its false announcements."""
 VARIANTS = {
     "braked": {"robot": {"unpowered_hold": 1.0}},
+    "detent": {"robot": {"stopped_hold": 0.2}},
+    "arena_radio": {"radio": ARENA_RADIO},
+    "relayed": {"detector": {"confirmation": "relayed"}},
     "clearing": {"detector": {"confirmation": "clearing"}},
     "witness": {"detector": {"confirmation": "witness"}},
     "zone_clear": {"detector": {"push_clearance": 0.3}},
@@ -223,8 +257,11 @@ VARIANTS = {
     "no_track": {"detector": {"track_check": False}},
     "track_alone": {"detector": {"track_alone": True}},
 }
-"""Sensitivity variants of thesis presets: shut-down robots held with the full motor force, the
-thesis's looser confirmation rule, confirmation by witnesses alone, without relayed suspicion
+"""Sensitivity variants of thesis presets: pushed robots braked with the full motor force as well,
+shut-down robots held only by their motors' detent torque,
+chapter 5's radio given the range of the whole arena, the stricter confirmation rule that needs a
+second accuser (the library's default), the thesis's looser confirmation rule (for the detection
+preset, which does not use it), confirmation by witnesses alone, without relayed suspicion
 reports, faulty robots pushed to wall spots 0.3 m clear of the task zones instead of the nearest
 wall, pushes that start again, up to twice, from where they lost the robot, the detector
 without its track check, and with the track check's evidence
@@ -244,11 +281,21 @@ def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -
 
 
 CHAPTER5_STOPPED = ("shut_down", "pushed_aside")
+CHAPTER7_PUSHED = ("gps4_pushed_aside", "gps6_pushed_aside")
+CHAPTER7_SHUT = ("gps4_shut_down", "gps6_shut_down")
+"""Chapter 7's conditions with a detector (the pushed-aside ones; its shutdown baseline has none)."""
 PRESETS["chapter5_braked"] = _variant(PRESETS["chapter5"], CHAPTER5_STOPPED, "braked")
 PRESETS["chapter7_braked"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "braked")
+PRESETS["chapter5_detent"] = _variant(PRESETS["chapter5"], ("shut_down",), "detent")
+PRESETS["chapter7_detent"] = _variant(PRESETS["chapter7"], CHAPTER7_SHUT, "detent")
+PRESETS["chapter5_arena_radio"] = _variant(PRESETS["chapter5"], CHAPTER5_FAULTS, "arena_radio")
+PRESETS["chapter5_relayed"] = _variant(PRESETS["chapter5"], CHAPTER5_FAULTS, "relayed")
+PRESETS["chapter7_relayed"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "relayed")
+PRESETS["chapter7_detected"] = Experiment(
+    name="chapter7_detected", scenario="Transport-v0", sizes=(12,), seeds=SEEDS,
+    conditions={f"gps{k}_shut_down_detected": _transport(k, "shutdown") for k in (4, 6)},
+)
 PRESETS["detection_clearing"] = _variant(PRESETS["detection"], CLEARING_DETECTION, "clearing")
-PRESETS["chapter7_clearing"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "clearing")
-CHAPTER7_PUSHED = ("gps4_pushed_aside", "gps6_pushed_aside")
 PRESETS["chapter5_zone_clear"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "zone_clear")
 PRESETS["chapter7_zone_clear"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "zone_clear")
 PRESETS["chapter5_retry"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "retry")
@@ -271,15 +318,15 @@ PRESETS["chapter7_tandem"] = Experiment(
         for suffix, hold in (("", {}), ("_braked", VARIANTS["braked"]))
     },
 )
-PRESETS["chapter7_no_track"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "no_track")
+PRESETS["chapter7_no_track"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "no_track")
 PRESETS["chapter8_no_track"] = _variant(PRESETS["chapter8"], tuple(PRESETS["chapter8"].conditions), "no_track")
 PRESETS["chapter5_track_alone"] = _variant(PRESETS["chapter5"], CHAPTER5_FAULTS, "track_alone")
-PRESETS["chapter7_track_alone"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "track_alone")
+PRESETS["chapter7_track_alone"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "track_alone")
 PRESETS["chapter8_track_alone"] = _variant(PRESETS["chapter8"], tuple(PRESETS["chapter8"].conditions), "track_alone")
 PRESETS["detection_track_alone"] = _variant(PRESETS["detection"], TRACK_ALONE_DETECTION, "track_alone")
 PRESETS.update({
     f"{name}_witness": _variant(PRESETS[name], conditions, "witness")
-    for name, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter7", CHAPTER7_FAULTS),
+    for name, conditions in (("chapter5", CHAPTER5_FAULTS), ("chapter7", CHAPTER7_PUSHED),
                              ("chapter8", tuple(PRESETS["chapter8"].conditions)),
                              ("detection", tuple(PRESETS["detection"].conditions)),
                              ("diagnosis", tuple(PRESETS["diagnosis"].conditions)))
@@ -314,8 +361,12 @@ THESIS_CONDITIONS: dict[str, dict[str, tuple[str, int]]] = {
 }
 """For the fault presets: each condition's thesis condition and number of faulty robots (summary.csv)."""
 THESIS_CONDITIONS.update({
-    f"chapter7_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS["chapter7"][name] for name in CHAPTER7_FAULTS}
-    for suffix in ("braked", "clearing", "witness", "no_track", "track_alone")
+    f"chapter7_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS["chapter7"][name] for name in conditions}
+    for suffix, conditions in (
+        ("braked", CHAPTER7_FAULTS), ("detent", CHAPTER7_SHUT), ("detected", CHAPTER7_SHUT),
+        ("relayed", CHAPTER7_PUSHED), ("witness", CHAPTER7_PUSHED), ("no_track", CHAPTER7_PUSHED),
+        ("track_alone", CHAPTER7_PUSHED),
+    )
 })
 THESIS_CONDITIONS.update({
     f"{experiment}_{suffix}": {f"{name}_{suffix}": THESIS_CONDITIONS[experiment][name] for name in conditions}
@@ -324,7 +375,8 @@ THESIS_CONDITIONS.update({
         ("chapter8", "no_track", tuple(PRESETS["chapter8"].conditions)),
         ("chapter5", "track_alone", CHAPTER5_FAULTS),
         ("chapter8", "track_alone", tuple(PRESETS["chapter8"].conditions)),
-        ("chapter5", "braked", CHAPTER5_STOPPED),
+        ("chapter5", "braked", CHAPTER5_STOPPED), ("chapter5", "detent", ("shut_down",)),
+        ("chapter5", "arena_radio", CHAPTER5_FAULTS), ("chapter5", "relayed", CHAPTER5_FAULTS),
         ("chapter5", "zone_clear", ("pushed_aside",)), ("chapter7", "zone_clear", CHAPTER7_PUSHED),
         ("chapter5", "retry", ("pushed_aside",)), ("chapter7", "retry", CHAPTER7_PUSHED),
         ("chapter7_braked", "retry", CHAPTER7_PUSHED_BRAKED),
@@ -387,7 +439,9 @@ def _variant_orderings(experiment: str, suffix: str) -> list[Ordering]:
 
 THESIS_ORDERINGS.update({
     f"{experiment}_{suffix}": _variant_orderings(experiment, suffix)
-    for experiment, suffix in (("chapter5", "braked"), ("chapter7", "braked"), ("chapter7", "witness"),
+    for experiment, suffix in (("chapter5", "braked"), ("chapter7", "braked"), ("chapter5", "detent"),
+                               ("chapter7", "detent"), ("chapter7", "detected"), ("chapter5", "arena_radio"),
+                               ("chapter5", "relayed"), ("chapter7", "relayed"), ("chapter7", "witness"),
                                ("chapter8", "witness"), ("chapter7", "no_track"), ("chapter8", "no_track"),
                                ("chapter5", "track_alone"), ("chapter7", "track_alone"), ("chapter8", "track_alone"))
 })

@@ -143,14 +143,15 @@ class World:
         velocity = speed * self.robot_facing
         self.table.write_motion(self.control_rows, velocity, turn_rate)
 
-    def release(self, robots: np.ndarray) -> None:
-        """Unpower robots' motors: they stop, and resist pushing with ``robot.unpowered_hold`` of the motor force.
+    def release(self, robots: np.ndarray, hold_fraction: float) -> None:
+        """Stop robots' motors for good: they no longer drive, and resist pushing with ``hold_fraction``
+        of the motor force (``robot.stopped_hold`` or ``robot.unpowered_hold``).
 
         Called on the rare steps when robots shut down, so a loop is fine.
         """
         for robot in np.atleast_1d(robots):
             pivot, gear = self._drive_joints[int(robot)]
-            hold = self.robot.unpowered_hold * self.robot.motor_force
+            hold = hold_fraction * self.robot.motor_force
             pivot.max_force = hold
             gear.max_force = hold * self.robot.axle / 2.0
 
