@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+from swarm_env.errors import ConfigError
 from swarm_env.train.cli import app
 from swarm_env.train.experiment import ResultStore, run_experiment
 from swarm_env.train.presets import PRESETS, THESIS_ORDERINGS
@@ -39,7 +40,8 @@ def tiny(name: str, cap: float, sizes: tuple[int, ...] | None = None, keep: tupl
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce")
     presets = {"chapter4": tiny("chapter4", 120.0, sizes=(6, 10)),
-               "chapter5": tiny("chapter5", 120.0, keep=("no_faults", "shut_down", "pushed_aside"))}
+               "chapter5": tiny("chapter5", 120.0, keep=("no_faults", "shut_down", "pushed_aside")),
+               "chapter5_detent": tiny("chapter5_detent", 120.0)}
     for preset in presets.values():
         run_experiment(preset, out, workers=1, progress=False)
     chapters = collect(presets, out)
@@ -60,6 +62,30 @@ def test_the_report_numbers_are_those_of_the_runs(report):
     for _, row in table.iterrows():
         assert f"| {row['claim']} | {row['verdict']} |" in text
     assert (out / "report" / "chapter4.png").is_file() and (out / "report" / "chapter5.png").is_file()
+
+
+def test_the_claims_give_each_variant_s_verdict_from_its_own_runs(report):
+    """The variant's rerun of a claim stands beside the claim, its ratio that of the variant's runs."""
+    out, _, chapters, md_path, _ = report
+    table = claims(chapters).set_index("claim")
+    assert list(table.index) == [claim.claim for claim in THESIS_ORDERINGS["chapter5"]], "no variant row"
+    healthy = ResultStore(out / "chapter5").runs()
+    healthy = healthy[(healthy["condition"] == "no_faults") & (healthy["n_robots"] == 10)]["time_s"]
+    detent = ResultStore(out / "chapter5_detent").runs()["time_s"]
+    ratio = round(float(detent.mean() / healthy.mean()), 2)
+    assert table.loc["3 shut-down faults slow the task (5.2)", "under variants"].startswith("detent: "), table
+    assert f"({ratio}, p " in table.loc["3 shut-down faults slow the task (5.2)", "under variants"]
+    assert "detent: " in md_path.read_text()
+
+
+def test_reproduce_takes_only_variants_of_chapter_presets():
+    assert set(chapter_presets(variants=("chapter7_detected",))) == {
+        "chapter4", "chapter5", "chapter6", "chapter7", "chapter8", "chapter7_detected"
+    }
+    with pytest.raises(ConfigError, match="variants"):
+        chapter_presets(variants=("detection_witness",))
+    with pytest.raises(ConfigError, match="variants"):
+        chapter_presets(variants=("chapter7",))
 
 
 def test_the_report_s_lines_and_latencies_are_those_of_the_runs(report):
@@ -100,7 +126,8 @@ def test_the_html_report_opens_whole_in_a_browser(report):
     assert len(images) == figures + 2 + 1, "box plots, latencies, a film and its snapshot, the reliability curve"
     assert all(width > 0 for width in images)
     assert tables == expected_tables
-    assert headings == ["Claims", "The scenarios", "Reliability (thesis 2.5)", "chapter4", "chapter5"]
+    assert headings == ["Claims", "The scenarios", "Reliability (thesis 2.5)", "chapter4", "chapter5",
+                        "chapter5_detent"]
 
 
 def _has_playwright() -> bool:

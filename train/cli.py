@@ -234,6 +234,9 @@ def reproduce(
     backend: Annotated[str, typer.Option(help="local (worker processes) or ray")] = "local",
     workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
     address: Annotated[str | None, typer.Option(help="Ray cluster address (default: RAY_ADDRESS or local)")] = None,
+    variants: Annotated[str, typer.Option(
+        help="comma-separated variant presets to run too, whose verdicts the claims table gives beside the "
+        "default's (for example chapter7_detent,chapter7_detected)")] = "",
 ) -> None:
     """Run (or resume) every chapter's sweep, then write one report, Markdown and HTML, that opens with a
     verdict on each of the thesis's orderings."""
@@ -241,7 +244,7 @@ def reproduce(
     from swarm_env.train.reproduce import chapter_presets, collect, film, reliability_figure, run_chapters, write_report
 
     try:
-        presets = chapter_presets(seeds, quick)
+        presets = chapter_presets(seeds, quick, tuple(name for name in variants.split(",") if name))
     except ConfigError as error:
         raise typer.BadParameter(str(error)) from error
     run_chapters(presets, out, backend=backend, workers=workers, ray_address=address)

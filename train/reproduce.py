@@ -4,7 +4,9 @@ The report is written twice from the same content, as Markdown (``report.md``) a
 HTML page (``report.html``, its box plots embedded as PNG data). It opens with the claims table: each of
 the thesis's orderings (``swarm_env.train.presets.THESIS_ORDERINGS``) with its verdict, ``reproduced`` (our
 test agrees with the thesis), ``not reproduced`` (our data go the other way) or ``inconclusive``
-(our test is not significant), and its evidence. Then, chapter by chapter, our tables beside the
+(our test is not significant), and its evidence, with the verdicts of the sensitivity variants that rerun it
+(``--variants``): a claim that holds under a variant and not by default points at the setting that variant
+changes. Then, chapter by chapter, our tables beside the
 thesis's and the box plots of the completion times beside its means. Every number comes from the
 results files under ``out`` and the thesis's own tables.
 """
@@ -24,7 +26,7 @@ from swarm_env.errors import ConfigError
 from swarm_env.train.episode import run_episode
 from swarm_env.train.experiment import Experiment, ResultStore, Task, run_experiment, run_experiments
 from swarm_env.train.plots import draw_latencies
-from swarm_env.train.presets import PRESETS
+from swarm_env.train.presets import PRESETS, THESIS_ORDERINGS
 from swarm_env.train.reliability import THESIS_EXAMPLE
 from swarm_env.train.reliability import draw as draw_reliability
 from swarm_env.train.report import markdown, run_latencies
@@ -58,11 +60,16 @@ class Chapter:
     figures: list[tuple[str, Path]] = dataclasses.field(default_factory=list)
 
 
-def chapter_presets(seeds: int | None = None, quick: bool = False) -> dict[str, Experiment]:
-    """The chapters' presets: their own seeds, ``seeds`` seeds from 0, or the quick variant (few seeds,
-    every run capped at :data:`QUICK_CAP_S`)."""
+def chapter_presets(seeds: int | None = None, quick: bool = False,
+                    variants: tuple[str, ...] = ()) -> dict[str, Experiment]:
+    """The chapters' presets, and the ``variants`` of theirs named: their own seeds, ``seeds`` seeds from 0,
+    or the quick variant (few seeds, every run capped at :data:`QUICK_CAP_S`)."""
+    for name in variants:
+        if name not in THESIS_ORDERINGS or name in CHAPTERS or not name.startswith(tuple(f"{c}_" for c in CHAPTERS)):
+            choices = sorted(n for n in THESIS_ORDERINGS if n not in CHAPTERS)
+            raise ConfigError("variants", name, f"a variant of a chapter preset with orderings: one of {choices}")
     presets = {}
-    for name in CHAPTERS:
+    for name in (*CHAPTERS, *variants):
         preset = PRESETS[name]
         count = QUICK_SEEDS if quick and seeds is None else seeds
         if count is not None:
@@ -165,12 +172,32 @@ def reliability_figure(out: Path) -> tuple[str, Path]:
     return caption, path
 
 
+def variant_verdicts(chapters: list[Chapter]) -> dict[str, list[str]]:
+    """For each thesis claim, the verdict of every variant among ``chapters`` that reruns it: its suffix,
+    verdict, mean ratio and p (a variant's claim is the thesis's, followed by ", suffix")."""
+    found: dict[str, list[str]] = {}
+    for chapter in chapters:
+        table = chapter.tables.orderings
+        if chapter.name in CHAPTERS or table is None:
+            continue
+        suffix = chapter.name.split("_", 1)[1]
+        for _, row in table.iterrows():
+            claim = row["thesis ordering"]
+            if claim.endswith(f", {suffix}"):
+                verdict = VERDICTS.get(row["holds"], row["holds"])
+                found.setdefault(claim[: -len(suffix) - 2], []).append(
+                    f"{suffix}: {verdict} ({row['our mean ratio']}, p {row['p']})")
+    return found
+
+
 def claims(chapters: list[Chapter]) -> pd.DataFrame:
-    """The claims table: every thesis ordering with our verdict and its evidence."""
+    """The claims table: every thesis ordering with our verdict, its evidence, and the verdicts of the
+    variants that rerun it."""
+    variants = variant_verdicts(chapters)
     rows = []
     for chapter in chapters:
         table = chapter.tables.orderings
-        if table is None:
+        if chapter.name not in CHAPTERS or table is None:
             continue
         for _, row in table.iterrows():
             rows.append({
@@ -183,6 +210,7 @@ def claims(chapters: list[Chapter]) -> pd.DataFrame:
                 "Cliff's delta": row["Cliff's delta"],
                 "p": row["p"],
                 "runs": row["runs"],
+                "under variants": "; ".join(variants.get(row["thesis ordering"], [])) or "-",
             })
     return pd.DataFrame(rows)
 
