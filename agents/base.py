@@ -35,6 +35,8 @@ class Knowledge:
     payload_size: int
     dt: float
     layout: ObservationLayout
+    wander_speed: float | None = None
+    """The Braitenberg wander's speed with nothing in sight (``ScenarioConfig.wander_speed``)."""
 
     @classmethod
     def from_config(cls, config: ScenarioConfig) -> Knowledge:
@@ -48,6 +50,7 @@ class Knowledge:
             payload_size=config.radio.payload_size,
             dt=config.dt,
             layout=ObservationLayout(config),
+            wander_speed=config.wander_speed,
         )
 
 

@@ -12,13 +12,11 @@ per-sensor gain spread and noise decide the side, which is the left/right
 randomness the thesis reports (Table A.4). Speeds saturate at the motor
 limit (1000 units).
 
-The offset is eq. A.1's 500 units (6.5 cm/s with nothing in sight) for
-the transporters, whose thesis runs covered 0.047-0.051 m of distance per
-second of task (Tables D.1-D.15), as ours do with it. The thesis's
-foragers covered 0.098-0.104 m/s at every swarm size (Tables B.1-B.12: one
-robot that pushes most of the time and twenty that mostly wander alike),
-faster than 500 units lets any robot drive, so the foragers wander with
-:data:`FORAGING_OFFSET`, a free speed of 0.10 m/s.
+The offset is eq. A.1's 500 units (6.5 cm/s with nothing in sight) unless
+the scenario sets ``wander_speed``: the transporters keep it, and cover
+0.047-0.051 m of distance per second of task with it as the thesis's do
+(Tables D.1-D.15); the foraging scenario sets the 0.10 m/s of its Tables
+B.1-B.12 (``swarm_env.tasks.foraging.WANDER_SPEED``).
 """
 
 from __future__ import annotations
@@ -32,11 +30,13 @@ from swarm_env.robot import epuck
 
 OFFSET = 500.0
 """Eq. A.1's offset, e-puck speed units."""
-FORAGING_FREE_SPEED = 0.10
-"""m/s: a forager's wander speed with nothing in sight, the thesis's foragers' distance over time."""
-FORAGING_OFFSET = FORAGING_FREE_SPEED / epuck.MAX_SPEED * epuck.SPEED_UNITS
-"""The wheel speed of :data:`FORAGING_FREE_SPEED`, e-puck speed units."""
 MAX_SPEED = 1000.0
+
+
+def offset_for(speed: float | None) -> float:
+    """The offset, e-puck speed units, that drives a robot with nothing in sight at ``speed`` m/s
+    (``None``: eq. A.1's :data:`OFFSET`)."""
+    return OFFSET if speed is None else speed / epuck.MAX_SPEED * epuck.SPEED_UNITS
 
 
 def braitenberg(ir: np.ndarray, offset: float = OFFSET, max_speed: float = MAX_SPEED) -> np.ndarray:

@@ -553,6 +553,11 @@ class ScenarioConfig:
     ``Class(scenario_config)`` whose instances map observations (N, D) to
     wheel commands (N, 2) (``swarm_env.agents.base.Policy``).
 
+    ``wander_speed`` (m/s) is the Braitenberg wander's speed with nothing in
+    sight, its offset; ``None`` is eq. A.1's 500 e-puck speed units (half
+    the top speed, 0.065 m/s). The foraging scenario sets 0.10 m/s, its
+    robots' distance over time in Tables B.1-B.12.
+
     ``diagnosis_observation`` adds the observation's ``diagnosis`` field
     (docs/spaces.md): what each robot itself knows of the fault protocol,
     never ground truth.
@@ -577,6 +582,7 @@ class ScenarioConfig:
     detector: DetectorConfig | None = None
     wander: str | None = field(default=None, metadata=ADDED_LATER)
     diagnosis_observation: bool = field(default=False, metadata=ADDED_LATER)
+    wander_speed: float | None = field(default=None, metadata=ADDED_LATER)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
@@ -605,6 +611,11 @@ class ScenarioConfig:
         check_faults(self.faults, self.n_robots)
         if self.wander is not None:
             _check_policy("wander", self.wander)
+        if self.wander_speed is not None and not (
+            is_real(self.wander_speed) and 0.0 < self.wander_speed <= self.robot.max_speed
+        ):
+            raise ConfigError("wander_speed", self.wander_speed,
+                              f"None or a speed in (0, {self.robot.max_speed:g}] m/s (robot.max_speed)")
         _check_bool("diagnosis_observation", self.diagnosis_observation)
 
     def _check_sections(self) -> None:

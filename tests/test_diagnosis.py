@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from swarm_env.agents import wander
 from swarm_env.diagnosis import Event
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
@@ -435,18 +434,15 @@ def test_a_battery_that_runs_flat_beside_a_waiting_partner_is_noticed():
     assert result.run["false_announcements"] == 0
 
 
-def _foragers(config, seed, patch=None, wander_offset=None):
-    """Run the thesis's foragers on ``config``; ``patch(detector)`` alters the detector before the run, and
-    ``wander_offset`` sets the Braitenberg wander's offset in place of the task's."""
+def _foragers(config, seed, patch=None):
+    """Run the thesis's foragers on ``config``; ``patch(detector)`` alters the detector before the run."""
     from swarm_env.agents.base import Knowledge
-    from swarm_env.agents.wander import BraitenbergWander
     from swarm_env.train.episode import controller_for
 
     sim = Simulator(config)
     if patch is not None:
         patch(sim.detector)
-    ir = Knowledge.from_config(config).layout.fields["ir"].slice
-    controller = controller_for(config.task, None if wander_offset is None else BraitenbergWander(ir, wander_offset))
+    controller = controller_for(config.task)
     obs = sim.reset(seed)
     controller.reset(Knowledge.from_config(config), sim.rng)
     while True:
@@ -461,10 +457,11 @@ def test_a_healthy_robot_shoved_from_its_blind_side_is_not_convicted(contact_see
     """50 foragers in the 1.5 m arena: robot 9 shoves robot 2 for 2 s from where robot 2's IR sensors do not
     look, so robot 2 moves faster than its wheels drive it. The motion checks skip a window in which the
     signal strength put a robot in contact with another; without that, robot 2 was convicted of a motor fault.
-    The foragers wander at eq. A.1's offset, slower than the task's, at which this seed brings the shove about."""
-    config = scenario_config("Foraging-v0", n_robots=50, starts=None, max_time=25.0, detector={"recovery": "shutdown"})
+    The foragers wander at eq. A.1's speed, slower than the scenario's, at which this seed brings the shove about."""
+    config = scenario_config("Foraging-v0", n_robots=50, starts=None, max_time=25.0, detector={"recovery": "shutdown"},
+                             wander_speed=None)
     patch = None if contact_seen else (lambda detector: setattr(detector, "contact_reach", 0.0))
-    sim = _foragers(config, 72, patch, wander.OFFSET)
+    sim = _foragers(config, 72, patch)
     assert [(e.robot, e.device) for e in sim.events if e.kind == "diagnosis"] == announced
 
 

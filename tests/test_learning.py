@@ -16,7 +16,7 @@ from stable_baselines3.common.vec_env import VecCheckNan, VecMonitor
 from typer.testing import CliRunner
 
 from swarm_env.agents.learned import LearnedWander, WanderFeatures
-from swarm_env.agents.wander import FORAGING_OFFSET, braitenberg
+from swarm_env.agents.wander import braitenberg, offset_for
 from swarm_env.errors import ConfigError
 from swarm_env.policy import MlpPolicy, load_policy
 from swarm_env.registry import scenario_config
@@ -44,7 +44,7 @@ batch_size = 64
 
 
 def _braitenberg_actions(features: np.ndarray) -> np.ndarray:
-    return braitenberg(features[:, :8], FORAGING_OFFSET)
+    return braitenberg(features[:, :8], offset_for(scenario_config("Foraging-v0").wander_speed))
 
 
 def _rollout(env: WanderVecEnv, steps: int, actions=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:

@@ -38,6 +38,13 @@ DESTINATION = ZoneConfig(
 )
 
 
+WANDER_SPEED = 0.10
+"""m/s: the foragers' wander speed with nothing in sight. The thesis's foragers covered 0.098-0.104 m of
+distance per second of task at every swarm size (Tables B.1-B.12: one robot that pushes most of the time
+and twenty that mostly wander, alike), faster than eq. A.1's offset of 500 units (0.065 m/s) lets any
+robot drive."""
+
+
 def config(**overrides: Any) -> ScenarioConfig:
     """The thesis's foraging scenario (10 robots unless overridden)."""
     base = ScenarioConfig(
@@ -49,6 +56,7 @@ def config(**overrides: Any) -> ScenarioConfig:
         zones=(DESTINATION,),
         objects=ObjectConfig(positions=OBJECT_POSITIONS, radius=0.05, mass=0.05, colour="red"),
         max_time=600.0,
+        wander_speed=WANDER_SPEED,
     )
     return base.with_overrides(**overrides)
 
