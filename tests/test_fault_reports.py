@@ -146,6 +146,23 @@ def test_fault_sweep_reports_detection(tmp_path: Path):
     assert set(robots.loc[robots["fault_device"] == "gps", "diagnosis"]) == {"gps"}
 
 
+def test_detection_tables_leave_out_conditions_without_a_detector(tmp_path: Path):
+    """Faults switched off at onset have no detector to miss them: only the watched condition is tabled."""
+    from swarm_env.train.sweep_tables import sweep_tables
+
+    faults = [{"device": "gps", "count": 1, "onset_time": 1.0}]
+    experiment = Experiment(
+        "mixed", "Wander-v0", sizes=(4,), seeds=(0,),
+        conditions={"at_onset": {"faults": [{**faults[0], "shutdown_at_onset": True}], "max_time": 5.0},
+                    "watched": {"radio": {"range": 2.2}, "faults": faults, "detector": {}, "max_time": 5.0}},
+    )
+    store = run_experiment(experiment, tmp_path, workers=1, progress=False)
+    tables = dict(sweep_tables("mixed", experiment, store, tmp_path).tables)
+    assert list(tables["detection"]["condition"]) == ["watched"]
+    assert "at_onset" not in set(tables.get("faults not announced", pd.DataFrame({"condition": []}))["condition"])
+    assert set(store.runs()["condition"]) == {"at_onset", "watched"}
+
+
 def test_confusion_matrix_and_macro_f1():
     robots = pd.DataFrame({
         "fault_device": ["gps", "gps", "compass", "compass", "motors", "motors", ""],

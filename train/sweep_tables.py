@@ -14,6 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 from swarm_env.errors import ConfigError
+from swarm_env.registry import scenario_config
 from swarm_env.tasks import SCENARIOS
 from swarm_env.train.experiment import Experiment, ResultStore, stale_runs, stored_runs, sweep_log
 from swarm_env.train.presets import THESIS_CONDITIONS, THESIS_ORDERINGS, THESIS_REGRESSIONS, THESIS_TABLES
@@ -48,6 +49,16 @@ def of_seeds(runs: pd.DataFrame, preset: Experiment) -> pd.DataFrame:
     return runs[runs["seed"].isin(preset.seeds)] if len(runs) else runs
 
 
+def _watched(runs: pd.DataFrame, preset: Experiment) -> pd.DataFrame:
+    """The runs of the conditions with a detector: the detection tables leave out the others (chapter 7's
+    shutdown baseline switches its faulty robots off at onset, with nothing to detect them)."""
+    if not len(runs):
+        return runs
+    watched = [condition for condition, overrides in preset.conditions.items()
+               if scenario_config(preset.scenario, n_robots=preset.sizes_of(condition)[0], **overrides).detector]
+    return runs[runs["condition"].isin(watched)]
+
+
 def sweep_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -> SweepTables:
     """The tables of ``preset``'s runs found in ``store``; other experiments' runs for the thesis's
     orderings are read from ``out``."""
@@ -69,11 +80,12 @@ def sweep_tables(name: str, preset: Experiment, store: ResultStore, out: Path) -
         figure, groups = THESIS_REGRESSIONS[name]
         result.tables.append((f"lines fitted as in the thesis's Figure {figure} (per robot, completed runs)",
                               regressions(runs, figure, groups)))
-    if "faults_active" in runs:
-        result.tables.append(("detection", detection_table(runs)))
+    watched = _watched(runs, preset)
+    if "faults_active" in watched and len(watched):
+        result.tables.append(("detection", detection_table(watched)))
         robots = store.robots()
-        robots = robots[robots["key"].isin(keys)]
-        missed = misses(robots, runs)
+        robots = robots[robots["key"].isin(set(watched["key"]))]
+        missed = misses(robots, watched)
         if len(missed):
             result.tables.append(("faults not announced", missed))
         if robots["fault_device"].isin(("compass", "motors")).any():
