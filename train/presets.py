@@ -282,8 +282,9 @@ def _variant(experiment: Experiment, conditions: tuple[str, ...], suffix: str) -
 
 CHAPTER5_STOPPED = ("shut_down", "pushed_aside")
 CHAPTER7_PUSHED = ("gps4_pushed_aside", "gps6_pushed_aside")
+"""Chapter 7's conditions with a detector: the variants of the detector rerun these."""
 CHAPTER7_SHUT = ("gps4_shut_down", "gps6_shut_down")
-"""Chapter 7's conditions with a detector (the pushed-aside ones; its shutdown baseline has none)."""
+"""Chapter 7's shutdown baseline, faulty robots switched off at onset with no detector."""
 PRESETS["chapter5_braked"] = _variant(PRESETS["chapter5"], CHAPTER5_STOPPED, "braked")
 PRESETS["chapter7_braked"] = _variant(PRESETS["chapter7"], CHAPTER7_FAULTS, "braked")
 PRESETS["chapter5_detent"] = _variant(PRESETS["chapter5"], ("shut_down",), "detent")
