@@ -556,7 +556,9 @@ class ScenarioConfig:
     ``wander_speed`` (m/s) is the Braitenberg wander's speed with nothing in
     sight, its offset; ``None`` is eq. A.1's 500 e-puck speed units (half
     the top speed, 0.065 m/s). The foraging scenario sets 0.10 m/s, its
-    robots' distance over time in Tables B.1-B.12.
+    robots' distance over time in Tables B.1-B.12. It may not exceed
+    ``robot.max_speed``: a foraging config that lowers the top speed below
+    0.10 m/s sets ``wander_speed`` too.
 
     ``diagnosis_observation`` adds the observation's ``diagnosis`` field
     (docs/spaces.md): what each robot itself knows of the fault protocol,

@@ -138,8 +138,8 @@ def test_a_resume_refuses_runs_made_under_other_defaults(tmp_path: Path, monkeyp
 
 
 def test_a_field_added_later_leaves_the_stored_digests_alone_until_it_is_set():
-    """Runs stored before ``detector.implementation``, ``detector.mitigation``, ``wander`` and
-    ``diagnosis_observation`` existed still resume."""
+    """Runs stored before ``detector.implementation``, ``detector.mitigation``, ``wander``,
+    ``diagnosis_observation`` and ``wander_speed`` existed still resume."""
     import dataclasses
     import hashlib
     import json
@@ -150,7 +150,7 @@ def test_a_field_added_later_leaves_the_stored_digests_alone_until_it_is_set():
     config = scenario_config("Transport-v0", detector={"recovery": "push"})
     before = dataclasses.asdict(config)
     del before["detector"]["implementation"], before["detector"]["mitigation"]
-    del before["wander"], before["diagnosis_observation"]
+    del before["wander"], before["diagnosis_observation"], before["wander_speed"]
     assert config_digest(config) == hashlib.sha1(json.dumps(before, sort_keys=True).encode()).hexdigest()[:12]
     plugged = scenario_config("Transport-v0", detector={"recovery": "push", "mitigation": "test_plugins:BackAway"})
     assert config_digest(plugged) != config_digest(config)

@@ -44,6 +44,7 @@ def valid_scenarios(draw: st.DrawFn) -> tuple[dict, int]:
         "dt": dt,
         "substeps": substeps,
         "max_time": 1000.0,
+        "wander_speed": draw(st.floats(0.01, max_speed)),
         "robot": {"max_speed": max_speed, "motor_force": draw(st.floats(0.05, 5.0)),
                   "unpowered_hold": draw(st.floats(0.0, 1.0))},
         "sensors": {"gps_sigma": draw(st.floats(0.0, 0.05)), "compass_sigma": draw(st.floats(0.0, 0.1)),
