@@ -57,7 +57,7 @@ from swarm_env.agents.perception import (
     steer_to,
     wheels,
 )
-from swarm_env.agents.wander import BraitenbergWander, offset_for
+from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
 
 
@@ -72,7 +72,7 @@ class Forager:
         self.k = knowledge
         n = knowledge.n_robots
         if self.wander is None:
-            self.wander = BraitenbergWander(knowledge.layout.fields["ir"].slice, offset_for(knowledge.wander_speed))
+            self.wander = BraitenbergWander.of(knowledge)
         strip = knowledge.zones["destination"]
         self.strip_top = strip.center[1] - strip.size[1] / 2.0
         self.reach = knowledge.object_radius + knowledge.robot_radius

@@ -100,7 +100,7 @@ from swarm_env.agents.transporter_rules import (
     WAIT_TIMEOUT,
     WANDER,
 )
-from swarm_env.agents.wander import BraitenbergWander, offset_for
+from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
 from swarm_env.robot.epuck import IR_FRONT, IR_TOUCH
 
@@ -130,7 +130,7 @@ class PairTransporter:
         k = self.k = knowledge
         n = k.n_robots
         if self.wander is None:
-            self.wander = BraitenbergWander(k.layout.fields["ir"].slice, offset_for(k.wander_speed))
+            self.wander = BraitenbergWander.of(k)
         loading, collection = k.zones["loading"], k.zones["collection"]
         self.goals = np.array([loading.center, collection.center], dtype=float)
         self.loading_radius = loading.radius

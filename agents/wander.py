@@ -21,12 +21,17 @@ B.1-B.12 (``swarm_env.tasks.foraging.WANDER_SPEED``).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numba
 import numpy as np
 
 from swarm_env import compiled
 from swarm_env.agents.perception import column_pair
 from swarm_env.robot import epuck
+
+if TYPE_CHECKING:
+    from swarm_env.agents.base import Knowledge
 
 OFFSET = 500.0
 """Eq. A.1's offset, e-puck speed units."""
@@ -86,6 +91,11 @@ class BraitenbergWander:
     def __init__(self, ir_slice: slice = slice(0, epuck.N_IR), offset: float = OFFSET) -> None:
         self.ir_slice = ir_slice
         self.offset = offset
+
+    @classmethod
+    def of(cls, knowledge: Knowledge) -> BraitenbergWander:
+        """The scenario's wander: its observation's IR slice, at its ``wander_speed``."""
+        return cls(knowledge.layout.fields["ir"].slice, offset_for(knowledge.wander_speed))
 
     def __call__(self, observations: np.ndarray) -> np.ndarray:
         return braitenberg(np.asarray(observations)[:, self.ir_slice], self.offset)

@@ -50,13 +50,12 @@ def test_full_speed_collisions_overlap_under_5mm(quiet):
 def test_a_wanderer_with_nothing_in_sight_drives_at_the_scenario_s_wander_speed():
     """Eq. A.1's offset unless the scenario sets ``wander_speed``: the foragers' 0.10 m/s of Tables B.1-B.12."""
     from swarm_env.agents.base import Knowledge
-    from swarm_env.agents.wander import offset_for
     from swarm_env.robot import epuck
 
     foraging, transport = (swarm_env.scenario_config(name) for name in ("Foraging-v0", "Transport-v0"))
     assert (foraging.wander_speed, transport.wander_speed) == (0.10, None)
     for config, speed in ((foraging, 0.10), (transport, 0.5 * epuck.MAX_SPEED)):
         knowledge = Knowledge.from_config(config)
-        policy = BraitenbergWander(knowledge.layout.fields["ir"].slice, offset_for(knowledge.wander_speed))
+        policy = BraitenbergWander.of(knowledge)
         command = policy(np.zeros((1, knowledge.layout.size), dtype=np.float32))
         assert command[0] * epuck.MAX_SPEED == pytest.approx([speed, speed], rel=1e-6)

@@ -19,7 +19,7 @@ from tqdm import tqdm
 from swarm_env import plugins
 from swarm_env.agents.base import Command, Controller, Knowledge, Policy, ReportsStats
 from swarm_env.agents.learned import wander_slot
-from swarm_env.agents.wander import BraitenbergWander, offset_for
+from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.config import ScenarioConfig
 from swarm_env.radio import Inbox
 from swarm_env.simulator import Simulator
@@ -34,8 +34,7 @@ class WanderController:
         self.wander = wander
 
     def reset(self, knowledge: Knowledge, rng: np.random.Generator) -> None:
-        self.policy = self.wander or BraitenbergWander(knowledge.layout.fields["ir"].slice,
-                                                       offset_for(knowledge.wander_speed))
+        self.policy = self.wander or BraitenbergWander.of(knowledge)
         self.payload = np.zeros((knowledge.n_robots, knowledge.payload_size))
 
     def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
