@@ -17,6 +17,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from swarm_env import compiled
 from swarm_env.config import ScenarioConfig, ZoneConfig
 from swarm_env.observation import ObservationLayout
 from swarm_env.radio import Inbox
@@ -80,6 +81,25 @@ class Controller(Protocol):
 
     def act(self, obs: np.ndarray, inbox: Inbox) -> Command:
         """Commands for all robots from their observations (N, D) and inboxes."""
+
+
+class KernelStep:
+    """A scripted controller whose compiled step runs as one kernel where ``compiled.LIBM_MATH`` lets
+    ``sin``, ``cos`` and ``atan2`` into kernels (``_act_one_kernel``), and otherwise as several, with numpy
+    taking those between them (``_act_split``)."""
+
+    def _act_one_kernel(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        """The step as one kernel, with the wander slot's command taken first."""
+        raise NotImplementedError
+
+    def _act_split(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        """The step as several kernels, with numpy's angles, cosines and sines between them."""
+        raise NotImplementedError
+
+    def _act_compiled(self, obs: np.ndarray, inbox: Inbox) -> Command:
+        if compiled.LIBM_MATH:
+            return self._act_one_kernel(obs, inbox)
+        return self._act_split(obs, inbox)
 
 
 @runtime_checkable

@@ -27,7 +27,7 @@ import numpy as np
 from swarm_env import compiled
 from swarm_env.agents import forager_kernels as kernels
 from swarm_env.agents import messages
-from swarm_env.agents.base import Command, Knowledge, Policy
+from swarm_env.agents.base import Command, KernelStep, Knowledge, Policy
 from swarm_env.agents.forager_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
@@ -46,7 +46,10 @@ from swarm_env.agents.forager_rules import (
     STALL_TIME,
     TURNS,
     WANDER,
+    ForagerGeometry,
+    ForagerMemory,
 )
+from swarm_env.agents.messages import Mail
 from swarm_env.agents.perception import (
     Glimpse,
     Senses,
@@ -61,7 +64,7 @@ from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
 
 
-class Forager:
+class Forager(KernelStep):
     """Scripted foragers for the 1.5 m arena; ``wander`` is the replaceable wander slot."""
 
     def __init__(self, wander: Policy | None = None) -> None:
@@ -80,6 +83,8 @@ class Forager:
         """The lowest coordinate of a pushing point that leaves the robot room inside the arena (the
         highest is ``arena_size - low``)."""
         self._columns = glimpse_columns(knowledge)
+        self._geometry = ForagerGeometry(self.strip_top, knowledge.arena_size, knowledge.object_radius, self.reach,
+                                         self.low)
         self.state = np.full(n, WANDER)
         self.target = np.zeros((n, 2))
         self.clock = np.zeros(n)
@@ -95,6 +100,11 @@ class Forager:
         """What the kernels hand each other within one step (the line angles, the line, behind and
         to-target vectors, the aim error, the waypoint vector, whether at the point, the waypoint error):
         allocated once, since every act overwrites them."""
+
+    def _memory(self) -> ForagerMemory:
+        """The step-to-step arrays as one record, for the kernels (which change them in place)."""
+        return ForagerMemory(self.state, self.target, self.clock, self.unseen, self.detour, self.best_depth,
+                             self.stalled)
 
     def wandering(self) -> np.ndarray:
         """Which robots are in the wander slot (their wheels come from ``wander`` this step), (N,) bool."""
@@ -164,38 +174,23 @@ class Forager:
         payload[claiming, messages.Y] = self.target[claiming, 1]
         return Command(wheels=command, payload=payload)
 
-    def _act_compiled(self, obs: np.ndarray, inbox: Inbox) -> Command:
-        """:meth:`act` through the kernels of ``agents/forager_kernels.py``: one kernel where
-        ``compiled.LIBM_MATH`` lets the angles into kernels, and otherwise four, with the angles and their
-        cosines and sines taken in numpy between them."""
-        if compiled.LIBM_MATH:
-            return self._act_one_kernel(obs, inbox)
-        return self._act_split(obs, inbox)
-
     def _act_one_kernel(self, obs: np.ndarray, inbox: Inbox) -> Command:
         """:meth:`act` as ``forager_kernels.act``, with the wander slot's command taken first."""
         k = self.k
         command = self.wander(obs)
         payload = messages.empty_payload(k.n_robots, k.payload_size)
         kernels.act(
-            obs, self._columns, k.camera_half_fov, k.object_radius, inbox.valid, inbox.header, inbox.content,
-            self.state, self.target, self.clock, self.unseen, self.detour, self.best_depth, self.stalled,
-            self.strip_top, k.arena_size, k.dt, self.reach, self.low, command, payload,
+            obs, self._columns, k.camera_half_fov, Mail.of(inbox), self._memory(), self._geometry, k.dt, command,
+            payload,
         )  # fmt: skip
         return Command(wheels=command, payload=payload)
 
     def _act_split(self, obs: np.ndarray, inbox: Inbox) -> Command:
-        """:meth:`act` as four kernels, with numpy's angles, cosines and sines between them."""
         k = self.k
         n = k.n_robots
         g = Glimpse.read(obs, k)
-        content = inbox.content
         angles, line, behind, to_target, aim_error, to_waypoint, at_point, waypoint_error = self._scratch
-        kernels.decide(
-            g.gps, g.camera, g.sin_half_width, g.cos_angle, g.sin_angle, k.object_radius,
-            inbox.valid, inbox.header, content, self.state, self.target, self.clock, self.unseen,
-            self.detour, self.best_depth, self.stalled, self.strip_top, k.arena_size, k.dt, angles,
-        )  # fmt: skip
+        kernels.decide(g, Mail.of(inbox), self._memory(), self._geometry, k.dt, angles)
         kernels.line_up(
             g.gps, self.state, self.clock, self.target, np.cos(angles), np.sin(angles), self.reach, self.low,
             k.arena_size - self.low, line, behind, to_target,

@@ -22,46 +22,19 @@ import math
 import numba
 import numpy as np
 
-from swarm_env.agents import messages
-from swarm_env.agents.forager_rules import (
-    ALIGN,
-    ALIGN_TIMEOUT,
-    APPROACH,
-    BACK_OFF,
-    BACK_OFF_TIME,
-    CLAIMING,
-    CLEARANCE,
-    DETOUR,
-    LINED_UP,
-    LOST_AFTER,
-    OFF_LINE,
-    PUSH,
-    SAME_OBJECT,
-    STALL_PROGRESS,
-    STALL_TIME,
-    TURNS,
-    WANDER,
-)
-from swarm_env.agents.messages import IN_KIND, IN_X, IN_Y
-from swarm_env.agents.perception import (
-    FACING_TOLERANCE,
-    TURN_GAIN,
-    angles_into,
-    blob_at,
-    clip_one,
-    glimpse,
-    heading_error_into,
-    wheels_into,
-    wrap_one,
-)
+from swarm_env.agents import forager_rules as rules
+from swarm_env.agents import messages, perception
+from swarm_env.agents.forager_rules import ForagerGeometry, ForagerMemory
+from swarm_env.agents.messages import IN_KIND, IN_X, IN_Y, Mail
+from swarm_env.agents.perception import Glimpse
 from swarm_env.radio import ORIGIN
 
-_SAME_OBJECT_SQUARED = SAME_OBJECT * SAME_OBJECT
+_SAME_OBJECT_SQUARED = rules.SAME_OBJECT * rules.SAME_OBJECT
 
 
 @numba.njit(inline="always")
 def _claimed_near(valid: np.ndarray, content: np.ndarray, i: int, x: float, y: float, k: int) -> bool:
-    """Whether packet ``k`` of robot ``i`` is a claim on an object within ``SAME_OBJECT`` of (x, y)."""
+    """Whether packet ``k`` of robot ``i`` is a claim on an object within ``rules.SAME_OBJECT`` of (x, y)."""
     dx = content[i, k, IN_X] - x
     dy = content[i, k, IN_Y] - y
     return valid[i, k] and content[i, k, IN_KIND] == messages.CLAIM and dx * dx + dy * dy <= _SAME_OBJECT_SQUARED
@@ -69,72 +42,64 @@ def _claimed_near(valid: np.ndarray, content: np.ndarray, i: int, x: float, y: f
 
 @numba.njit(cache=True)
 def decide(
-    gps: np.ndarray,
-    camera: np.ndarray,
-    sin_half_width: np.ndarray,
-    cos_angle: np.ndarray,
-    sin_angle: np.ndarray,
-    object_radius: float,
-    valid: np.ndarray,
-    header: np.ndarray,
-    content: np.ndarray,
-    state: np.ndarray,
-    target: np.ndarray,
-    clock: np.ndarray,
-    unseen: np.ndarray,
-    detour: np.ndarray,
-    best_depth: np.ndarray,
-    stalled: np.ndarray,
-    strip_top: float,
-    arena_size: float,
+    g: Glimpse,
+    mail: Mail,
+    memory: ForagerMemory,
+    geometry: ForagerGeometry,
     dt: float,
     angles: np.ndarray,
 ) -> None:
-    """``act`` up to ``_push_line``'s candidate angles (N, len(TURNS)), which it writes into ``angles``."""
+    """``act`` up to ``_push_line``'s candidate angles (N, len(rules.TURNS)), which it writes into ``angles``."""
+    _, gps, camera, _, sin_half_width, cos_angle, sin_angle = g
+    valid, header, content = mail
+    state, target, clock, unseen, detour, best_depth, stalled = memory
+    strip_top, arena_size, object_radius, _, _ = geometry
     n, capacity = valid.shape
     for i in range(n):
-        blob_seen, seen_x, seen_y = blob_at(i, camera, gps, sin_half_width, cos_angle, sin_angle, object_radius)
+        blob_seen, seen_x, seen_y = perception.blob_at(
+            i, camera, gps, sin_half_width, cos_angle, sin_angle, object_radius
+        )
         clock[i] += dt
         unseen[i] = 0.0 if blob_seen else unseen[i] + dt
-        busy = state[i] == APPROACH or state[i] == ALIGN or state[i] == PUSH
-        if busy and blob_seen and np.hypot(seen_x - target[i, 0], seen_y - target[i, 1]) < 2 * SAME_OBJECT:
+        busy = state[i] == rules.APPROACH or state[i] == rules.ALIGN or state[i] == rules.PUSH
+        if busy and blob_seen and np.hypot(seen_x - target[i, 0], seen_y - target[i, 1]) < 2 * rules.SAME_OBJECT:
             target[i, 0] = seen_x
             target[i, 1] = seen_y
         claimed_by_other = False
         for k in range(capacity):
             claimed_by_other |= _claimed_near(valid, content, i, seen_x, seen_y, k)
-        if blob_seen and not claimed_by_other and seen_y < strip_top and state[i] == WANDER:
+        if blob_seen and not claimed_by_other and seen_y < strip_top and state[i] == rules.WANDER:
             target[i, 0] = seen_x
             target[i, 1] = seen_y
-            state[i], clock[i] = APPROACH, 0.0
+            state[i], clock[i] = rules.APPROACH, 0.0
         outranked = False
         for k in range(capacity):
             outranked |= _claimed_near(valid, content, i, target[i, 0], target[i, 1], k) and header[i, k, ORIGIN] < i
-        if busy and (outranked or unseen[i] > LOST_AFTER):
-            state[i], clock[i] = WANDER, 0.0
-        if state[i] == ALIGN and clock[i] > ALIGN_TIMEOUT:
-            state[i], clock[i] = WANDER, 0.0
-        if state[i] == PUSH and target[i, 1] > strip_top + object_radius:
-            state[i], clock[i] = BACK_OFF, 0.0
-        if not LINED_UP[state[i]]:
+        if busy and (outranked or unseen[i] > rules.LOST_AFTER):
+            state[i], clock[i] = rules.WANDER, 0.0
+        if state[i] == rules.ALIGN and clock[i] > rules.ALIGN_TIMEOUT:
+            state[i], clock[i] = rules.WANDER, 0.0
+        if state[i] == rules.PUSH and target[i, 1] > strip_top + object_radius:
+            state[i], clock[i] = rules.BACK_OFF, 0.0
+        if not rules.LINED_UP[state[i]]:
             detour[i] = 0.0
 
         # _watch_for_stalls
-        pushing = state[i] == PUSH
-        if target[i, 1] > best_depth[i] + STALL_PROGRESS or not pushing:
+        pushing = state[i] == rules.PUSH
+        if target[i, 1] > best_depth[i] + rules.STALL_PROGRESS or not pushing:
             best_depth[i] = target[i, 1]
             stalled[i] = 0.0
         else:
             stalled[i] = stalled[i] + dt
-        if pushing and stalled[i] > STALL_TIME:
-            detour[i] = -DETOUR if detour[i] > 0 else DETOUR
-            state[i], clock[i] = ALIGN, 0.0
-        if state[i] == BACK_OFF and clock[i] > BACK_OFF_TIME:
-            state[i], clock[i] = WANDER, 0.0
+        if pushing and stalled[i] > rules.STALL_TIME:
+            detour[i] = -rules.DETOUR if detour[i] > 0 else rules.DETOUR
+            state[i], clock[i] = rules.ALIGN, 0.0
+        if state[i] == rules.BACK_OFF and clock[i] > rules.BACK_OFF_TIME:
+            state[i], clock[i] = rules.WANDER, 0.0
 
         towards_centre = 1.0 if target[i, 0] < arena_size / 2 else -1.0
-        for j in range(len(TURNS)):
-            angles[i, j] = (np.pi / 2 + detour[i]) - towards_centre * TURNS[j]
+        for j in range(len(rules.TURNS)):
+            angles[i, j] = (np.pi / 2 + detour[i]) - towards_centre * rules.TURNS[j]
 
 
 @numba.njit(cache=True)
@@ -157,19 +122,19 @@ def line_up(
     for i in range(len(state)):
         choice = 0
         for j in range(cos_angles.shape[1]):
-            x = target[i, 0] - cos_angles[i, j] * (reach + CLEARANCE)
-            y = target[i, 1] - sin_angles[i, j] * (reach + CLEARANCE)
+            x = target[i, 0] - cos_angles[i, j] * (reach + rules.CLEARANCE)
+            y = target[i, 1] - sin_angles[i, j] * (reach + rules.CLEARANCE)
             if x >= low and x <= high and y >= low and y <= high:
                 choice = j
                 break
         line[i, 0] = cos_angles[i, choice]
         line[i, 1] = sin_angles[i, choice]
-        behind[i, 0] = target[i, 0] - line[i, 0] * (reach + CLEARANCE)
-        behind[i, 1] = target[i, 1] - line[i, 1] * (reach + CLEARANCE)
+        behind[i, 0] = target[i, 0] - line[i, 0] * (reach + rules.CLEARANCE)
+        behind[i, 1] = target[i, 1] - line[i, 1] * (reach + rules.CLEARANCE)
         to_target[i, 0] = target[i, 0] - gps[i, 0]
         to_target[i, 1] = target[i, 1] - gps[i, 1]
-        if state[i] == APPROACH and np.hypot(to_target[i, 0], to_target[i, 1]) < reach + 0.06:
-            state[i], clock[i] = ALIGN, 0.0
+        if state[i] == rules.APPROACH and np.hypot(to_target[i, 0], to_target[i, 1]) < reach + 0.06:
+            state[i], clock[i] = rules.ALIGN, 0.0
 
 
 @numba.njit(cache=True)
@@ -191,13 +156,13 @@ def steer(
     """The off-line check (push to align), each robot's heading error towards its object (``steer_to``'s),
     and for aligning robots the vector to ``circle_to``'s waypoint and whether they are at the point."""
     for i in range(len(state)):
-        if state[i] == PUSH and abs(wrap_one(target_angle[i] - line_angle[i])) > OFF_LINE:
-            state[i], clock[i] = ALIGN, 0.0
-        aim_error[i] = wrap_one(target_angle[i] - heading[i])
+        if state[i] == rules.PUSH and abs(perception.wrap_one(target_angle[i] - line_angle[i])) > rules.OFF_LINE:
+            state[i], clock[i] = rules.ALIGN, 0.0
+        aim_error[i] = perception.wrap_one(target_angle[i] - heading[i])
         at_point[i] = False
         to_waypoint[i, 0] = 0.0
         to_waypoint[i, 1] = 0.0
-        if state[i] == ALIGN:
+        if state[i] == rules.ALIGN:
             lx, ly = line[i, 0], line[i, 1]
             rel_x = gps[i, 0] - target[i, 0]
             rel_y = gps[i, 1] - target[i, 1]
@@ -233,23 +198,24 @@ def finish(
     """The wheel commands of approaching, aligning (``circle_to``; a robot in place starts pushing),
     pushing and backing-off robots, and the claims."""
     for i in range(len(state)):
-        if state[i] == APPROACH:
-            forward = clip_one(cos_aim_error[i], 0.0, 1.0)
-            wheels_into(1.0 * (forward * forward), TURN_GAIN * aim_error[i], command, i)
-        if state[i] == ALIGN:
-            facing_error = wrap_one(line_angle[i] - heading[i])
+        if state[i] == rules.APPROACH:
+            forward = perception.clip_one(cos_aim_error[i], 0.0, 1.0)
+            perception.wheels_into(1.0 * (forward * forward), perception.TURN_GAIN * aim_error[i], command, i)
+        if state[i] == rules.ALIGN:
+            facing_error = perception.wrap_one(line_angle[i] - heading[i])
             if at_point[i]:
-                wheels_into(0.0, clip_one(TURN_GAIN * facing_error, -0.6, 0.6), command, i)
+                turn = perception.clip_one(perception.TURN_GAIN * facing_error, -0.6, 0.6)
+                perception.wheels_into(0.0, turn, command, i)
             else:
-                forward = clip_one(cos_waypoint_error[i], 0.0, 1.0)
-                wheels_into(0.7 * (forward * forward), TURN_GAIN * waypoint_error[i], command, i)
-            if at_point[i] and abs(facing_error) < FACING_TOLERANCE:
-                state[i], clock[i] = PUSH, 0.0
-        if state[i] == PUSH:
-            wheels_into(0.8, 1.5 * (camera[i, 1] * half_fov) if camera[i, 0] > 0.5 else 0.0, command, i)
-        if state[i] == BACK_OFF:
-            wheels_into(-0.5, 0.3, command, i)
-        if CLAIMING[state[i]]:
+                forward = perception.clip_one(cos_waypoint_error[i], 0.0, 1.0)
+                perception.wheels_into(0.7 * (forward * forward), perception.TURN_GAIN * waypoint_error[i], command, i)
+            if at_point[i] and abs(facing_error) < perception.FACING_TOLERANCE:
+                state[i], clock[i] = rules.PUSH, 0.0
+        if state[i] == rules.PUSH:
+            perception.wheels_into(0.8, 1.5 * (camera[i, 1] * half_fov) if camera[i, 0] > 0.5 else 0.0, command, i)
+        if state[i] == rules.BACK_OFF:
+            perception.wheels_into(-0.5, 0.3, command, i)
+        if rules.CLAIMING[state[i]]:
             payload[i, messages.KIND] = messages.CLAIM
             payload[i, messages.X] = target[i, 0]
             payload[i, messages.Y] = target[i, 1]
@@ -260,37 +226,24 @@ def act(
     obs: np.ndarray,
     columns: tuple[int, int, int, int, int],
     half_fov: float,
-    object_radius: float,
-    valid: np.ndarray,
-    header: np.ndarray,
-    content: np.ndarray,
-    state: np.ndarray,
-    target: np.ndarray,
-    clock: np.ndarray,
-    unseen: np.ndarray,
-    detour: np.ndarray,
-    best_depth: np.ndarray,
-    stalled: np.ndarray,
-    strip_top: float,
-    arena_size: float,
+    mail: Mail,
+    memory: ForagerMemory,
+    geometry: ForagerGeometry,
     dt: float,
-    reach: float,
-    low: float,
     command: np.ndarray,
     payload: np.ndarray,
 ) -> None:
     """The whole step as one kernel, where ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and
     ``atan2`` into it: the observation read as ``swarm_env.agents.perception.Glimpse`` reads it, then the four
     kernels above with those taken between them, in the order of ``Forager._act_split``. ``command``
-    comes in holding the wander behaviour's command and ``payload`` zeroed; ``low`` is the lowest
-    pushing point's coordinate (the highest is ``arena_size - low``)."""
+    comes in holding the wander behaviour's command and ``payload`` zeroed."""
     n = obs.shape[0]
-    _, gps, camera, heading, sin_half_width, cos_angle, sin_angle = glimpse(obs, columns, half_fov)
-    angles = np.empty((n, len(TURNS)))
-    decide(
-        gps, camera, sin_half_width, cos_angle, sin_angle, object_radius, valid, header, content, state, target,
-        clock, unseen, detour, best_depth, stalled, strip_top, arena_size, dt, angles,
-    )  # fmt: skip
+    g = Glimpse(*perception.glimpse(obs, columns, half_fov))
+    gps, heading, camera = g.gps, g.heading, g.camera
+    state, target, clock = memory.state, memory.target, memory.clock
+    arena_size, reach, low = geometry.arena_size, geometry.reach, geometry.low
+    angles = np.empty((n, len(rules.TURNS)))
+    decide(g, mail, memory, geometry, dt, angles)
     cos_angles, sin_angles = np.empty_like(angles), np.empty_like(angles)
     for i in range(n):
         for j in range(angles.shape[1]):
@@ -299,16 +252,16 @@ def act(
     line, behind, to_target = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
     line_up(gps, state, clock, target, cos_angles, sin_angles, reach, low, arena_size - low, line, behind, to_target)
     line_angle, target_angle = np.empty(n), np.empty(n)
-    angles_into(line, line_angle)
-    angles_into(to_target, target_angle)
+    perception.angles_into(line, line_angle)
+    perception.angles_into(to_target, target_angle)
     aim_error, to_waypoint, at_point = np.empty(n), np.empty((n, 2)), np.empty(n, dtype=np.bool_)
     steer(
         gps, heading, state, clock, target, line, behind, line_angle, target_angle, reach, aim_error, to_waypoint,
         at_point,
     )  # fmt: skip
     waypoint_angle, waypoint_error = np.empty(n), np.empty(n)
-    angles_into(to_waypoint, waypoint_angle)
-    heading_error_into(heading, waypoint_angle, waypoint_error)
+    perception.angles_into(to_waypoint, waypoint_angle)
+    perception.heading_error_into(heading, waypoint_angle, waypoint_error)
     cos_aim_error, cos_waypoint_error = np.empty(n), np.empty(n)
     for i in range(n):
         cos_aim_error[i] = math.cos(aim_error[i])

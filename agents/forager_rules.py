@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from swarm_env.agents.base import state_set
@@ -29,3 +31,28 @@ STALL_PROGRESS = 0.01
 STALL_TIME = 3.0
 DETOUR = np.radians(35.0)
 """Push direction error beyond which the robot aligns again."""
+
+
+class ForagerMemory(NamedTuple):
+    """What each forager carries from one step to the next, as the compiled kernels take it (the numpy
+    step keeps the same arrays as attributes of the controller)."""
+
+    state: np.ndarray
+    target: np.ndarray
+    clock: np.ndarray
+    unseen: np.ndarray
+    detour: np.ndarray
+    best_depth: np.ndarray
+    stalled: np.ndarray
+
+
+class ForagerGeometry(NamedTuple):
+    """The scenario's fixed distances that the forager's kernels need: the destination strip's top edge,
+    the arena's side, the object's radius, how far from an object's centre a pusher touches it (``reach``),
+    and the lowest pushing point's coordinate (``low``; the highest is ``arena_size - low``)."""
+
+    strip_top: float
+    arena_size: float
+    object_radius: float
+    reach: float
+    low: float

@@ -8,6 +8,7 @@ sender's GPS and camera); the rest depends on the kind.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -42,6 +43,19 @@ def check_payload_size(size: int) -> None:
 def empty_payload(n_robots: int, size: int) -> np.ndarray:
     """A payload array that says nothing."""
     return np.zeros((n_robots, size))
+
+
+class Mail(NamedTuple):
+    """An inbox's arrays as the compiled controllers take them: ``valid`` (N, capacity), ``header``
+    (N, capacity, 5) and ``content`` (N, capacity, width)."""
+
+    valid: np.ndarray
+    header: np.ndarray
+    content: np.ndarray
+
+    @classmethod
+    def of(cls, inbox: Inbox) -> Mail:
+        return cls(inbox.valid, inbox.header, inbox.content)
 
 
 @dataclass(frozen=True)

@@ -43,7 +43,8 @@ import numpy as np
 from swarm_env import compiled
 from swarm_env.agents import messages
 from swarm_env.agents import transporter_kernels as kernels
-from swarm_env.agents.base import Command, Knowledge, Policy
+from swarm_env.agents.base import Command, KernelStep, Knowledge, Policy
+from swarm_env.agents.messages import Mail
 from swarm_env.agents.perception import (
     Glimpse,
     Senses,
@@ -99,6 +100,8 @@ from swarm_env.agents.transporter_rules import (
     WAIT,
     WAIT_TIMEOUT,
     WANDER,
+    PairGeometry,
+    PairMemory,
 )
 from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
@@ -119,7 +122,7 @@ def _next_lane(lanes: np.ndarray) -> np.ndarray:
     return LANES[(current + 1) % len(LANES)]
 
 
-class PairTransporter:
+class PairTransporter(KernelStep):
     """Scripted pair transporters; ``wander`` is the replaceable wander slot."""
 
     def __init__(self, wander: Policy | None = None) -> None:
@@ -171,6 +174,18 @@ class PairTransporter:
         self.relayed_answers = 0
         """Help requests answered that the partner heard only through a relay (a bridging robot, 8.1)."""
         self._columns = glimpse_columns(knowledge)
+        self._geometry = PairGeometry(
+            self.goals, self.collection, self.loading_radius, self.collection_radius, k.object_radius, self.reach,
+            self.behind, self.side_offset,
+        )  # fmt: skip
+
+    def _memory(self) -> PairMemory:
+        """The step-to-step arrays as one record, for the kernels (which change them in place)."""
+        return PairMemory(
+            self.state, self.clock, self.unseen, self.peer_silent, self.target, self.last_gps, self.sees,
+            self.pair_blind, self.pair_unseen, self.phase, self.peer, self.side, self.ready, self.lag, self.lane,
+            self.best_distance, self.stalled, self.avoid, self.avoid_until, self.line_angle,
+        )  # fmt: skip
 
     def stats(self) -> dict[str, int]:
         """Counters for the episode's run row: how often a relay found a finder its partner."""
@@ -286,31 +301,18 @@ class PairTransporter:
         self._pairs(peer_msg, peer_heard)
         return self._command(obs, s, peer)
 
-    def _act_compiled(self, obs: np.ndarray, inbox: Inbox) -> Command:
-        """:meth:`act` through the kernels of ``agents/transporter_kernels.py``: one kernel where
-        ``compiled.LIBM_MATH`` lets the angles into kernels, and otherwise four, with the angles and their
-        cosines and sines taken in numpy between them."""
-        if compiled.LIBM_MATH:
-            return self._act_one_kernel(obs, inbox)
-        return self._act_split(obs, inbox)
-
     def _act_one_kernel(self, obs: np.ndarray, inbox: Inbox) -> Command:
         """:meth:`act` as ``transporter_kernels.act``, with the wander slot's command taken first."""
         k = self.k
         command = self.wander(obs)
         payload = messages.empty_payload(k.n_robots, k.payload_size)
         self.relayed_answers += kernels.act(
-            obs, self._columns, k.camera_half_fov, k.object_radius, inbox.valid, inbox.header, inbox.content,
-            self.state, self.clock, self.unseen, self.peer_silent, self.target, self.last_gps, self.sees,
-            self.pair_blind, self.pair_unseen, self.phase, self.peer, self.side, self.ready, self.lag,
-            self.lane, self.best_distance, self.stalled, self.avoid, self.avoid_until, self.line_angle,
-            self.goals, self.collection, self.loading_radius, self.collection_radius, self.reach, self.behind,
-            self.side_offset, self.time, k.dt, command, payload,
+            obs, self._columns, k.camera_half_fov, Mail.of(inbox), self._memory(), self._geometry, self.time, k.dt,
+            command, payload,
         )  # fmt: skip
         return Command(wheels=command, payload=payload)
 
     def _act_split(self, obs: np.ndarray, inbox: Inbox) -> Command:
-        """:meth:`act` as four kernels, with numpy's angles, cosines and sines between them."""
         k = self.k
         n = k.n_robots
         g = Glimpse.read(obs, k)
@@ -319,13 +321,8 @@ class PairTransporter:
         )
         content = inbox.content
         self.relayed_answers += kernels.decide(
-            g.ir, g.gps, g.camera, g.sin_half_width, g.cos_angle, g.sin_angle, k.object_radius,
-            inbox.valid, inbox.header, content,
-            self.state, self.clock, self.unseen, self.peer_silent, self.target, self.last_gps, self.sees,
-            self.pair_blind, self.pair_unseen, self.phase, self.peer, self.side, self.ready, self.lag,
-            self.lane, self.best_distance, self.stalled, self.avoid, self.avoid_until,
-            self.goals, self.collection, self.loading_radius, self.collection_radius, self.reach,
-            self.time, k.dt, peer_slot, peer_heard, goal, towards, aim,
+            g, Mail.of(inbox), self._memory(), self._geometry, self.time, k.dt, peer_slot, peer_heard, goal, towards,
+            aim,
         )  # fmt: skip
         kernels.turn_lines(
             np.arctan2(towards[:, 1], towards[:, 0]), np.arctan2(aim[:, 1], aim[:, 0]), g.heading,

@@ -37,10 +37,24 @@ import numba
 import numpy as np
 
 from swarm_env.agents import messages
-from swarm_env.agents.messages import IN_KIND, IN_LAG, IN_LANE, IN_PEER, IN_READY, IN_SEEN, IN_TX, IN_TY, IN_X, IN_Y
+from swarm_env.agents import transporter_rules as rules
+from swarm_env.agents.messages import (
+    IN_KIND,
+    IN_LAG,
+    IN_LANE,
+    IN_PEER,
+    IN_READY,
+    IN_SEEN,
+    IN_TX,
+    IN_TY,
+    IN_X,
+    IN_Y,
+    Mail,
+)
 from swarm_env.agents.perception import (
     FACING_TOLERANCE,
     TURN_GAIN,
+    Glimpse,
     angles_into,
     blob_at,
     clip_one,
@@ -49,51 +63,7 @@ from swarm_env.agents.perception import (
     wheels_into,
     wrap_one,
 )
-from swarm_env.agents.transporter_rules import (
-    ALIGN,
-    ALIGN_TIMEOUT,
-    APPROACH,
-    ARRIVE_DEPTH,
-    AVOID_FOR,
-    BACK_OFF,
-    BACK_OFF_TIME,
-    CARRY_UNSEEN,
-    CARRYING,
-    COLLECTED_WITHIN,
-    CONTACT_SLACK,
-    FAR_SIDE,
-    FINDING,
-    INSIDE_DEPTH,
-    JOIN,
-    JOIN_TIMEOUT,
-    LAG_REGROUP,
-    LAG_SLOW,
-    LANES,
-    LATERAL_GAIN,
-    LEFT_NEAR_COLLECTION,
-    LINE_TURN_RATE,
-    LOST_AFTER,
-    PAIRING,
-    PARTNERED,
-    PEER_SILENT,
-    PLACING,
-    PUSH,
-    PUSH_BLIND,
-    PUSH_SPEED,
-    REGROUP,
-    REGROUP_TIMEOUT,
-    REROUTE_AFTER,
-    SAME_OBJECT,
-    SIGHTING,
-    STALL_PROGRESS,
-    STALL_TIME,
-    STARTING,
-    TO_COLLECTION,
-    TO_LOADING,
-    WAIT,
-    WAIT_TIMEOUT,
-    WANDER,
-)
+from swarm_env.agents.transporter_rules import PairGeometry, PairMemory
 from swarm_env.radio import GPS, HOPS, IR, ORIGIN
 from swarm_env.robot.epuck import IR_FRONT, IR_TOUCH
 
@@ -102,7 +72,7 @@ _OWN_FRONT = tuple(int(j) for j in IR_FRONT)
 _IR_FRONT = tuple(IR.start + j for j in _OWN_FRONT)
 """The front IR sensors, in an observation's IR block and in a packet's content."""
 _NO_ORIGIN = np.iinfo(np.int64).max
-_SAME_OBJECT_SQUARED = SAME_OBJECT * SAME_OBJECT
+_SAME_OBJECT_SQUARED = rules.SAME_OBJECT * rules.SAME_OBJECT
 
 
 @numba.njit(inline="always")
@@ -116,24 +86,24 @@ def _enter(i: int, to: int, state: np.ndarray, clock: np.ndarray, ready: np.ndar
 @numba.njit(inline="always")
 def _phase_towards(tx: float, ty: float, goals: np.ndarray) -> int:
     """``PairTransporter._phase_towards`` of one broadcast goal point."""
-    to_loading = np.hypot(tx - goals[TO_LOADING, 0], ty - goals[TO_LOADING, 1])
-    to_collection = np.hypot(tx - goals[TO_COLLECTION, 0], ty - goals[TO_COLLECTION, 1])
-    return TO_COLLECTION if to_collection < to_loading else TO_LOADING
+    to_loading = np.hypot(tx - goals[rules.TO_LOADING, 0], ty - goals[rules.TO_LOADING, 1])
+    to_collection = np.hypot(tx - goals[rules.TO_COLLECTION, 0], ty - goals[rules.TO_COLLECTION, 1])
+    return rules.TO_COLLECTION if to_collection < to_loading else rules.TO_LOADING
 
 
 @numba.njit(inline="always")
 def _next_lane(lane: float) -> float:
     """``swarm_env.agents.transporter._next_lane`` of one lane."""
     current = 0
-    for j in range(1, len(LANES)):
-        if abs(LANES[j] - lane) < abs(LANES[current] - lane):
+    for j in range(1, len(rules.LANES)):
+        if abs(rules.LANES[j] - lane) < abs(rules.LANES[current] - lane):
             current = j
-    return LANES[(current + 1) % len(LANES)]
+    return rules.LANES[(current + 1) % len(rules.LANES)]
 
 
 @numba.njit(inline="always")
 def _near(content: np.ndarray, i: int, k: int, x: float, y: float) -> bool:
-    """Whether packet ``k`` of robot ``i`` is about an object within ``SAME_OBJECT`` of (x, y)
+    """Whether packet ``k`` of robot ``i`` is about an object within ``rules.SAME_OBJECT`` of (x, y)
     (``messages.Heard.near``)."""
     dx = content[i, k, IN_X] - x
     dy = content[i, k, IN_Y] - y
@@ -142,40 +112,10 @@ def _near(content: np.ndarray, i: int, k: int, x: float, y: float) -> bool:
 
 @numba.njit(cache=True)
 def decide(
-    ir: np.ndarray,
-    gps: np.ndarray,
-    camera: np.ndarray,
-    sin_half_width: np.ndarray,
-    cos_angle: np.ndarray,
-    sin_angle: np.ndarray,
-    object_radius: float,
-    valid: np.ndarray,
-    header: np.ndarray,
-    content: np.ndarray,
-    state: np.ndarray,
-    clock: np.ndarray,
-    unseen: np.ndarray,
-    peer_silent: np.ndarray,
-    target: np.ndarray,
-    last_gps: np.ndarray,
-    sees: np.ndarray,
-    pair_blind: np.ndarray,
-    pair_unseen: np.ndarray,
-    phase: np.ndarray,
-    peer: np.ndarray,
-    side: np.ndarray,
-    ready: np.ndarray,
-    lag: np.ndarray,
-    lane: np.ndarray,
-    best_distance: np.ndarray,
-    stalled: np.ndarray,
-    avoid: np.ndarray,
-    avoid_until: np.ndarray,
-    goals: np.ndarray,
-    collection: np.ndarray,
-    loading_radius: float,
-    collection_radius: float,
-    reach: float,
+    g: Glimpse,
+    mail: Mail,
+    memory: PairMemory,
+    geometry: PairGeometry,
     time: float,
     dt: float,
     peer_slot: np.ndarray,
@@ -192,13 +132,20 @@ def decide(
     (``Heard.latest_from`` of the peer the step began with), the goal point ``goal`` (N, 2), ``towards`` =
     goal - target and ``aim`` = target - GPS.
     """
+    ir, gps, camera, _, sin_half_width, cos_angle, sin_angle = g
+    valid, header, content = mail
+    (
+        state, clock, unseen, peer_silent, target, last_gps, sees, pair_blind, pair_unseen, phase, peer, side,
+        ready, lag, lane, best_distance, stalled, avoid, avoid_until, _,
+    ) = memory  # fmt: skip
+    goals, collection, loading_radius, collection_radius, object_radius, reach, _, _ = geometry
     n, capacity = valid.shape
     relayed = 0
     for i in range(n):
         blob_seen, seen_x, seen_y = blob_at(i, camera, gps, sin_half_width, cos_angle, sin_angle, object_radius)
         clock[i] += dt
         unseen[i] = 0.0 if blob_seen else unseen[i] + dt
-        near_target = blob_seen and np.hypot(seen_x - target[i, 0], seen_y - target[i, 1]) < SAME_OBJECT
+        near_target = blob_seen and np.hypot(seen_x - target[i, 0], seen_y - target[i, 1]) < rules.SAME_OBJECT
         slot = 0
         heard = False
         if peer[i] >= 0:
@@ -220,17 +167,17 @@ def decide(
         touching = front or peer_front
 
         # _update_target
-        if state[i] == PUSH and not near_target and front:
+        if state[i] == rules.PUSH and not near_target and front:
             target[i, 0] += gps[i, 0] - last_gps[i, 0]
             target[i, 1] += gps[i, 1] - last_gps[i, 1]
         last_gps[i, 0] = gps[i, 0]
         last_gps[i, 1] = gps[i, 1]
-        tracking = SIGHTING[state[i]] and near_target
+        tracking = rules.SIGHTING[state[i]] and near_target
         if tracking:
             target[i, 0] = seen_x
             target[i, 1] = seen_y
         peer_sees = heard and content[i, slot, IN_SEEN] > 0.5
-        if PARTNERED[state[i]] and peer_sees:
+        if rules.PARTNERED[state[i]] and peer_sees:
             if tracking:
                 target[i, 0] = 0.5 * (target[i, 0] + content[i, slot, IN_X])
                 target[i, 1] = 0.5 * (target[i, 1] + content[i, slot, IN_Y])
@@ -238,17 +185,17 @@ def decide(
                 target[i, 0] = content[i, slot, IN_X]
                 target[i, 1] = content[i, slot, IN_Y]
         sees[i] = tracking
-        not_pushing = state[i] != PUSH
+        not_pushing = state[i] != rules.PUSH
         pair_blind[i] = 0.0 if near_target or touching or peer_sees or not_pushing else pair_blind[i] + dt
         pair_unseen[i] = 0.0 if near_target or peer_sees or not_pushing else pair_unseen[i] + dt
 
         # _wanderers
-        if state[i] == WANDER:
+        if state[i] == rules.WANDER:
             choice = -1
             for k in range(capacity):
                 if valid[i, k] and content[i, k, IN_KIND] == messages.HELP and content[i, k, IN_PEER] < 0:
                     avoided = np.hypot(content[i, k, IN_X] - avoid[i, 0], content[i, k, IN_Y] - avoid[i, 1])
-                    if not (avoided < SAME_OBJECT and time < avoid_until[i]):
+                    if not (avoided < rules.SAME_OBJECT and time < avoid_until[i]):
                         choice = k
                         break
             if choice >= 0:
@@ -261,7 +208,7 @@ def decide(
                 lane[i] = content[i, choice, IN_LANE]
                 phase[i] = _phase_towards(content[i, choice, IN_TX], content[i, choice, IN_TY], goals)
                 side[i] = 1.0
-                _enter(i, JOIN, state, clock, ready)
+                _enter(i, rules.JOIN, state, clock, ready)
         claimed = False
         for k in range(capacity):
             kind = content[i, k, IN_KIND]
@@ -269,45 +216,47 @@ def decide(
                 claimed |= _near(content, i, k, seen_x, seen_y)
         from_collection = np.hypot(seen_x - collection[0], seen_y - collection[1])
         collected = from_collection < collection_radius
-        near_collection = from_collection < collection_radius + LEFT_NEAR_COLLECTION
+        near_collection = from_collection < collection_radius + rules.LEFT_NEAR_COLLECTION
         loaded = (
-            np.hypot(seen_x - goals[TO_LOADING, 0], seen_y - goals[TO_LOADING, 1])
-            < loading_radius - ARRIVE_DEPTH
+            np.hypot(seen_x - goals[rules.TO_LOADING, 0], seen_y - goals[rules.TO_LOADING, 1])
+            < loading_radius - rules.ARRIVE_DEPTH
         )
-        avoided_blob = np.hypot(seen_x - avoid[i, 0], seen_y - avoid[i, 1]) < SAME_OBJECT and time < avoid_until[i]
-        if state[i] == WANDER and blob_seen and not claimed and not collected and not avoided_blob:
+        avoided_blob = (
+            np.hypot(seen_x - avoid[i, 0], seen_y - avoid[i, 1]) < rules.SAME_OBJECT and time < avoid_until[i]
+        )
+        if state[i] == rules.WANDER and blob_seen and not claimed and not collected and not avoided_blob:
             target[i, 0] = seen_x
             target[i, 1] = seen_y
-            phase[i] = TO_COLLECTION if near_collection or loaded else TO_LOADING
-            lane[i] = LANES[i % len(LANES)]
+            phase[i] = rules.TO_COLLECTION if near_collection or loaded else rules.TO_LOADING
+            lane[i] = rules.LANES[i % len(rules.LANES)]
             side[i] = -1.0
             peer[i] = -1
-            _enter(i, APPROACH, state, clock, ready)
+            _enter(i, rules.APPROACH, state, clock, ready)
 
         # _finders
-        if FINDING[state[i]]:
+        if rules.FINDING[state[i]]:
             rival = False
             for k in range(capacity):
                 if valid[i, k] and content[i, k, IN_KIND] == messages.HELP and header[i, k, ORIGIN] < i:
                     rival |= _near(content, i, k, target[i, 0], target[i, 1])
             if rival:
                 peer[i] = -1
-                _enter(i, WANDER, state, clock, ready)
-            if unseen[i] > LOST_AFTER and state[i] != WAIT:
+                _enter(i, rules.WANDER, state, clock, ready)
+            if unseen[i] > rules.LOST_AFTER and state[i] != rules.WAIT:
                 peer[i] = -1
-                _enter(i, WANDER, state, clock, ready)
+                _enter(i, rules.WANDER, state, clock, ready)
         close = np.hypot(target[i, 0] - gps[i, 0], target[i, 1] - gps[i, 1]) < reach + 0.08
-        if state[i] == APPROACH and close:
-            _enter(i, ALIGN, state, clock, ready)
-        if (state[i] == ALIGN and clock[i] > ALIGN_TIMEOUT) or (
-            state[i] == WAIT and peer[i] < 0 and clock[i] > WAIT_TIMEOUT
+        if state[i] == rules.APPROACH and close:
+            _enter(i, rules.ALIGN, state, clock, ready)
+        if (state[i] == rules.ALIGN and clock[i] > rules.ALIGN_TIMEOUT) or (
+            state[i] == rules.WAIT and peer[i] < 0 and clock[i] > rules.WAIT_TIMEOUT
         ):
             avoid[i, 0] = target[i, 0]
             avoid[i, 1] = target[i, 1]
-            avoid_until[i] = time + AVOID_FOR
+            avoid_until[i] = time + rules.AVOID_FOR
             peer[i] = -1
-            _enter(i, WANDER, state, clock, ready)
-        if state[i] == WAIT and peer[i] < 0:
+            _enter(i, rules.WANDER, state, clock, ready)
+        if state[i] == rules.WAIT and peer[i] < 0:
             lowest = _NO_ORIGIN
             for k in range(capacity):
                 if valid[i, k] and content[i, k, IN_KIND] == messages.PARTNER and content[i, k, IN_PEER] == i:
@@ -317,7 +266,7 @@ def decide(
                 peer_silent[i] = 0.0
 
         # _partners
-        if state[i] == JOIN:
+        if state[i] == rules.JOIN:
             finder_says = content[i, slot, IN_PEER]
             taken = heard and finder_says >= 0 and finder_says != i
             rival = False
@@ -328,75 +277,75 @@ def decide(
                     and content[i, k, IN_PEER] == peer[i]
                     and header[i, k, ORIGIN] < i
                 )
-            if taken or rival or peer_silent[i] > PEER_SILENT or clock[i] > JOIN_TIMEOUT:
+            if taken or rival or peer_silent[i] > rules.PEER_SILENT or clock[i] > rules.JOIN_TIMEOUT:
                 avoid[i, 0] = target[i, 0]
                 avoid[i, 1] = target[i, 1]
-                avoid_until[i] = time + AVOID_FOR
+                avoid_until[i] = time + rules.AVOID_FOR
                 peer[i] = -1
-                _enter(i, WANDER, state, clock, ready)
+                _enter(i, rules.WANDER, state, clock, ready)
 
         # _pairs
-        if PAIRING[state[i]] and peer[i] >= 0 and peer_silent[i] > PEER_SILENT:
+        if rules.PAIRING[state[i]] and peer[i] >= 0 and peer_silent[i] > rules.PEER_SILENT:
             peer[i] = -1
-            _enter(i, WANDER, state, clock, ready)
+            _enter(i, rules.WANDER, state, clock, ready)
         peer_ready = heard and content[i, slot, IN_READY] > 0.5
-        if STARTING[state[i]] and peer[i] >= 0 and ready[i] and peer_ready:
-            _enter(i, PUSH, state, clock, ready)
-        if state[i] == PUSH and (pair_blind[i] > PUSH_BLIND or pair_unseen[i] > CARRY_UNSEEN):
+        if rules.STARTING[state[i]] and peer[i] >= 0 and ready[i] and peer_ready:
+            _enter(i, rules.PUSH, state, clock, ready)
+        if state[i] == rules.PUSH and (pair_blind[i] > rules.PUSH_BLIND or pair_unseen[i] > rules.CARRY_UNSEEN):
             peer[i] = -1
-            _enter(i, WANDER, state, clock, ready)
-        if state[i] == PUSH:
+            _enter(i, rules.WANDER, state, clock, ready)
+        if state[i] == rules.PUSH:
             peer_lag = content[i, slot, IN_LAG] if heard else 0.0
-            if max(lag[i], peer_lag) > LAG_REGROUP:
-                _enter(i, REGROUP, state, clock, ready)
-        carrying = CARRYING[state[i]]
-        if PARTNERED[state[i]] and side[i] > 0 and heard and content[i, slot, IN_KIND] == messages.HELP:
+            if max(lag[i], peer_lag) > rules.LAG_REGROUP:
+                _enter(i, rules.REGROUP, state, clock, ready)
+        carrying = rules.CARRYING[state[i]]
+        if rules.PARTNERED[state[i]] and side[i] > 0 and heard and content[i, slot, IN_KIND] == messages.HELP:
             if content[i, slot, IN_LANE] != lane[i]:
                 lane[i] = content[i, slot, IN_LANE]
                 best_distance[i] = np.inf
                 stalled[i] = 0.0
             phase[i] = _phase_towards(content[i, slot, IN_TX], content[i, slot, IN_TY], goals)
         to_loading = np.hypot(
-            target[i, 0] - (goals[TO_LOADING, 0] + lane[i]), target[i, 1] - goals[TO_LOADING, 1]
+            target[i, 0] - (goals[rules.TO_LOADING, 0] + lane[i]), target[i, 1] - goals[rules.TO_LOADING, 1]
         )
         to_collection = np.hypot(
-            target[i, 0] - (goals[TO_COLLECTION, 0] + lane[i]),
-            target[i, 1] - (goals[TO_COLLECTION, 1] + FAR_SIDE),
+            target[i, 0] - (goals[rules.TO_COLLECTION, 0] + lane[i]),
+            target[i, 1] - (goals[rules.TO_COLLECTION, 1] + rules.FAR_SIDE),
         )
-        to_goal = to_collection if phase[i] == TO_COLLECTION else to_loading
-        if to_goal < best_distance[i] - STALL_PROGRESS or not carrying:
+        to_goal = to_collection if phase[i] == rules.TO_COLLECTION else to_loading
+        if to_goal < best_distance[i] - rules.STALL_PROGRESS or not carrying:
             best_distance[i] = to_goal
             stalled[i] = 0.0
         else:
             stalled[i] = stalled[i] + dt
-        blocked_inside = to_collection < collection_radius - INSIDE_DEPTH and stalled[i] > STALL_TIME
+        blocked_inside = to_collection < collection_radius - rules.INSIDE_DEPTH and stalled[i] > rules.STALL_TIME
         delivered = (
             carrying
-            and phase[i] == TO_COLLECTION
-            and (to_collection < COLLECTED_WITHIN or blocked_inside)
+            and phase[i] == rules.TO_COLLECTION
+            and (to_collection < rules.COLLECTED_WITHIN or blocked_inside)
         )
-        from_loading = np.hypot(target[i, 0] - goals[TO_LOADING, 0], target[i, 1] - goals[TO_LOADING, 1])
-        if carrying and phase[i] == TO_LOADING and from_loading < loading_radius - ARRIVE_DEPTH:
-            phase[i] = TO_COLLECTION
-        if carrying and side[i] < 0 and not delivered and stalled[i] > REROUTE_AFTER:
+        from_loading = np.hypot(target[i, 0] - goals[rules.TO_LOADING, 0], target[i, 1] - goals[rules.TO_LOADING, 1])
+        if carrying and phase[i] == rules.TO_LOADING and from_loading < loading_radius - rules.ARRIVE_DEPTH:
+            phase[i] = rules.TO_COLLECTION
+        if carrying and side[i] < 0 and not delivered and stalled[i] > rules.REROUTE_AFTER:
             lane[i] = _next_lane(lane[i])
             best_distance[i] = np.inf
             stalled[i] = 0.0
         if delivered:
             avoid[i, 0] = target[i, 0]
             avoid[i, 1] = target[i, 1]
-            avoid_until[i] = time + AVOID_FOR
+            avoid_until[i] = time + rules.AVOID_FOR
             peer[i] = -1
-            _enter(i, BACK_OFF, state, clock, ready)
-        if state[i] == BACK_OFF and clock[i] > BACK_OFF_TIME:
-            _enter(i, WANDER, state, clock, ready)
-        if state[i] == REGROUP and clock[i] > REGROUP_TIMEOUT:
+            _enter(i, rules.BACK_OFF, state, clock, ready)
+        if state[i] == rules.BACK_OFF and clock[i] > rules.BACK_OFF_TIME:
+            _enter(i, rules.WANDER, state, clock, ready)
+        if state[i] == rules.REGROUP and clock[i] > rules.REGROUP_TIMEOUT:
             peer[i] = -1
-            _enter(i, WANDER, state, clock, ready)
+            _enter(i, rules.WANDER, state, clock, ready)
 
         # the goal point of _slots, and the vectors whose angles turn_lines needs
         goal[i, 0] = goals[phase[i], 0] + lane[i]
-        goal[i, 1] = goals[phase[i], 1] + FAR_SIDE if phase[i] == TO_COLLECTION else goals[phase[i], 1]
+        goal[i, 1] = goals[phase[i], 1] + rules.FAR_SIDE if phase[i] == rules.TO_COLLECTION else goals[phase[i], 1]
         towards[i, 0] = goal[i, 0] - target[i, 0]
         towards[i, 1] = goal[i, 1] - target[i, 1]
         aim[i, 0] = target[i, 0] - gps[i, 0]
@@ -416,12 +365,12 @@ def turn_lines(
 ) -> None:
     """The push line's turn of ``_slots`` (in place in ``line_angle``), and each robot's heading error
     towards its container (``steer_to``'s, in ``aim_error``)."""
-    limit = LINE_TURN_RATE * dt
+    limit = rules.LINE_TURN_RATE * dt
     for i in range(len(state)):
         step = clip_one(wrap_one(wanted[i] - line_angle[i]), -limit, limit)
-        if state[i] == PUSH:
+        if state[i] == rules.PUSH:
             line_angle[i] = line_angle[i] + step
-        elif state[i] != REGROUP:
+        elif state[i] != rules.REGROUP:
             line_angle[i] = wanted[i]
         aim_error[i] = wrap_one(aim_angle[i] - heading[i])
 
@@ -466,15 +415,15 @@ def place(
             across = 0.5 * (across + spread)
         lateral[i] = across
         along = offset_x * cl + offset_y * sl
-        off_slot = max(-along, 0.0) + max(along - CONTACT_SLACK, 0.0)
+        off_slot = max(-along, 0.0) + max(along - rules.CONTACT_SLACK, 0.0)
         lag[i] = np.hypot(off_slot, across)
-        if state[i] == APPROACH:
+        if state[i] == rules.APPROACH:
             forward = clip_one(cos_aim_error[i], 0.0, 1.0)
             wheels_into(1.0 * (forward * forward), TURN_GAIN * aim_error[i], command, i)
         at_point[i] = False
         to_waypoint[i, 0] = 0.0
         to_waypoint[i, 1] = 0.0
-        if PLACING[state[i]]:
+        if rules.PLACING[state[i]]:
             rel_x = gps[i, 0] - target[i, 0]
             rel_y = gps[i, 1] - target[i, 1]
             if rel_x * cl + rel_y * sl > -0.5 * reach:
@@ -514,7 +463,7 @@ def finish(
     """The rest of ``_command``: taking the slot (``circle_to``), readiness, pushing, backing off, and the
     payload each finder or partner broadcasts."""
     for i in range(len(state)):
-        if PLACING[state[i]]:
+        if rules.PLACING[state[i]]:
             facing_error = wrap_one(facing[i] - heading[i])
             if at_point[i]:
                 wheels_into(0.0, clip_one(TURN_GAIN * facing_error, -0.6, 0.6), command, i)
@@ -526,22 +475,24 @@ def finish(
             if in_place:
                 command[i, 0] = 0.0
                 command[i, 1] = 0.0
-        if state[i] == ALIGN and ready[i]:
-            _enter(i, WAIT, state, clock, ready)
-        if state[i] == WAIT:
+        if state[i] == rules.ALIGN and ready[i]:
+            _enter(i, rules.WAIT, state, clock, ready)
+        if state[i] == rules.WAIT:
             ready[i] = lag[i] < 0.03
-        pushing = state[i] == PUSH
+        pushing = state[i] == rules.PUSH
         if pushing:
             peer_lag = content[i, peer_slot[i], IN_LAG] if peer_heard[i] else 0.0
             worst = lag[i] if lag[i] >= peer_lag else peer_lag
-            speed = PUSH_SPEED * clip_one(1.0 - (worst - LAG_SLOW) / (LAG_REGROUP - LAG_SLOW), 0.0, 1.0)
-            desired = facing[i] + clip_one(LATERAL_GAIN * lateral[i], -0.4, 0.4)
+            speed = rules.PUSH_SPEED * clip_one(
+                1.0 - (worst - rules.LAG_SLOW) / (rules.LAG_REGROUP - rules.LAG_SLOW), 0.0, 1.0
+            )
+            desired = facing[i] + clip_one(rules.LATERAL_GAIN * lateral[i], -0.4, 0.4)
             wheels_into(speed, 0.8 * wrap_one(desired - heading[i]), command, i)
-        if state[i] == BACK_OFF:
+        if state[i] == rules.BACK_OFF:
             wheels_into(-0.5, 0.4, command, i)
-        carrying = CARRYING[state[i]]
-        finder = FINDING[state[i]] or (carrying and side[i] < 0)
-        partner = state[i] == JOIN or (carrying and side[i] > 0)
+        carrying = rules.CARRYING[state[i]]
+        finder = rules.FINDING[state[i]] or (carrying and side[i] < 0)
+        partner = state[i] == rules.JOIN or (carrying and side[i] > 0)
         if finder or partner:
             payload[i, messages.KIND] = messages.HELP if finder else messages.PARTNER
             payload[i, messages.X] = target[i, 0]
@@ -560,37 +511,9 @@ def act(
     obs: np.ndarray,
     columns: tuple[int, int, int, int, int],
     half_fov: float,
-    object_radius: float,
-    valid: np.ndarray,
-    header: np.ndarray,
-    content: np.ndarray,
-    state: np.ndarray,
-    clock: np.ndarray,
-    unseen: np.ndarray,
-    peer_silent: np.ndarray,
-    target: np.ndarray,
-    last_gps: np.ndarray,
-    sees: np.ndarray,
-    pair_blind: np.ndarray,
-    pair_unseen: np.ndarray,
-    phase: np.ndarray,
-    peer: np.ndarray,
-    side: np.ndarray,
-    ready: np.ndarray,
-    lag: np.ndarray,
-    lane: np.ndarray,
-    best_distance: np.ndarray,
-    stalled: np.ndarray,
-    avoid: np.ndarray,
-    avoid_until: np.ndarray,
-    line_angle: np.ndarray,
-    goals: np.ndarray,
-    collection: np.ndarray,
-    loading_radius: float,
-    collection_radius: float,
-    reach: float,
-    behind: float,
-    side_offset: float,
+    mail: Mail,
+    memory: PairMemory,
+    geometry: PairGeometry,
     time: float,
     dt: float,
     command: np.ndarray,
@@ -602,39 +525,35 @@ def act(
     ``PairTransporter._act_split``. ``command`` comes in holding the wander behaviour's command and
     ``payload`` zeroed; returns the help requests answered through a relay."""
     n = obs.shape[0]
-    ir, gps, camera, heading, sin_half_width, cos_angle, sin_angle = glimpse(obs, columns, half_fov)
+    g = Glimpse(*glimpse(obs, columns, half_fov))
     peer_slot, peer_heard = np.empty(n, dtype=np.intp), np.empty(n, dtype=np.bool_)
     at_point = np.empty(n, dtype=np.bool_)
     goal, towards, aim, to_waypoint = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
-    relayed = decide(
-        ir, gps, camera, sin_half_width, cos_angle, sin_angle, object_radius, valid, header, content,
-        state, clock, unseen, peer_silent, target, last_gps, sees, pair_blind, pair_unseen, phase, peer, side,
-        ready, lag, lane, best_distance, stalled, avoid, avoid_until, goals, collection, loading_radius,
-        collection_radius, reach, time, dt, peer_slot, peer_heard, goal, towards, aim,
-    )  # fmt: skip
+    relayed = decide(g, mail, memory, geometry, time, dt, peer_slot, peer_heard, goal, towards, aim)
+    m = memory
     wanted, aim_angle, aim_error = np.empty(n), np.empty(n), np.empty(n)
     angles_into(towards, wanted)
     angles_into(aim, aim_angle)
-    turn_lines(wanted, aim_angle, heading, state, line_angle, dt, aim_error)
+    turn_lines(wanted, aim_angle, g.heading, m.state, m.line_angle, dt, aim_error)
     cos_line, sin_line, cos_aim_error = np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
-        cos_line[i] = math.cos(line_angle[i])
-        sin_line[i] = math.sin(line_angle[i])
+        cos_line[i] = math.cos(m.line_angle[i])
+        sin_line[i] = math.sin(m.line_angle[i])
         cos_aim_error[i] = math.cos(aim_error[i])
     lateral = np.empty(n)
     place(
-        gps, state, target, side, lag, cos_line, sin_line, aim_error, cos_aim_error, peer_slot, peer_heard, content,
-        behind, side_offset, reach, command, lateral, to_waypoint, at_point,
+        g.gps, m.state, m.target, m.side, m.lag, cos_line, sin_line, aim_error, cos_aim_error, peer_slot, peer_heard,
+        mail.content, geometry.behind, geometry.side_offset, geometry.reach, command, lateral, to_waypoint, at_point,
     )  # fmt: skip
     waypoint_angle, waypoint_error = np.empty(n), np.empty(n)
     angles_into(to_waypoint, waypoint_angle)
-    heading_error_into(heading, waypoint_angle, waypoint_error)
+    heading_error_into(g.heading, waypoint_angle, waypoint_error)
     facing, cos_waypoint_error = np.empty(n), np.empty(n)
     for i in range(n):
         facing[i] = math.atan2(sin_line[i], cos_line[i])
         cos_waypoint_error[i] = math.cos(waypoint_error[i])
     finish(
-        heading, state, clock, ready, lag, lateral, facing, waypoint_error, cos_waypoint_error, at_point, peer_slot,
-        peer_heard, content, target, goal, peer, side, sees, lane, command, payload,
+        g.heading, m.state, m.clock, m.ready, m.lag, lateral, facing, waypoint_error, cos_waypoint_error, at_point,
+        peer_slot, peer_heard, mail.content, m.target, goal, m.peer, m.side, m.sees, m.lane, command, payload,
     )  # fmt: skip
     return relayed

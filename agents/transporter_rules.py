@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from swarm_env.agents.base import state_set
@@ -78,3 +80,43 @@ LANES = np.array([-0.2, 0.0, 0.2, -0.1, 0.1])
 """Sideways offsets (m) of the goal points; a pair starts in its finder's and moves to the next when stalled."""
 CONTACT_SLACK = 0.025
 """A pusher touching the container sits about this much ahead of its slot (the slot keeps a 1 cm gap)."""
+
+
+class PairMemory(NamedTuple):
+    """What each robot of the pair transporter carries from one step to the next, as the compiled kernels
+    take it (the numpy step keeps the same arrays as attributes of the controller)."""
+
+    state: np.ndarray
+    clock: np.ndarray
+    unseen: np.ndarray
+    peer_silent: np.ndarray
+    target: np.ndarray
+    last_gps: np.ndarray
+    sees: np.ndarray
+    pair_blind: np.ndarray
+    pair_unseen: np.ndarray
+    phase: np.ndarray
+    peer: np.ndarray
+    side: np.ndarray
+    ready: np.ndarray
+    lag: np.ndarray
+    lane: np.ndarray
+    best_distance: np.ndarray
+    stalled: np.ndarray
+    avoid: np.ndarray
+    avoid_until: np.ndarray
+    line_angle: np.ndarray
+
+
+class PairGeometry(NamedTuple):
+    """The scenario's fixed distances that the pair transporter's kernels need: the two circles' centres
+    (``goals``, loading then collection) and radii, and the slot geometry round a container."""
+
+    goals: np.ndarray
+    collection: np.ndarray
+    loading_radius: float
+    collection_radius: float
+    object_radius: float
+    reach: float
+    behind: float
+    side_offset: float

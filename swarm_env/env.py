@@ -27,10 +27,9 @@ from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
 from swarm_env.config import ScenarioConfig
 from swarm_env.errors import ActionError, ConfigError
+from swarm_env.render import RENDER_MODES, RenderSlot
 from swarm_env.robot import actuators
 from swarm_env.simulator import Simulator
-
-RENDER_MODES = ("human", "rgb_array")
 
 
 class SwarmParallelEnv(ParallelEnv):
@@ -44,8 +43,7 @@ class SwarmParallelEnv(ParallelEnv):
     }
 
     def __init__(self, config: ScenarioConfig, render_mode: str | None = None) -> None:
-        if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ConfigError("render_mode", render_mode, f"None or one of {RENDER_MODES}")
+        self._render = RenderSlot(config, render_mode)
         self.config = config
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "name": f"swarm_env_{config.name}_v0"}
@@ -56,7 +54,6 @@ class SwarmParallelEnv(ParallelEnv):
         layout = self.sim.layout
         self._observation_space = layout.dict_space() if config.observation == "dict" else layout.box()
         self._action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self._renderer: Any = None
         self._seed: int | None = None
         self._episodes = 0
 
@@ -190,18 +187,10 @@ class SwarmParallelEnv(ParallelEnv):
         self.sim.shutdown([self._index[a] for a in agents])
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode is None:
-            return None
-        if self._renderer is None:
-            from swarm_env.render import Renderer
-
-            self._renderer = Renderer(self.config, human=self.render_mode == "human")
-        return self._renderer.draw(self.sim)
+        return self._render.draw(self.sim)
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._render.close()
 
 
 class SwarmAECEnv(parallel_to_aec_wrapper):

@@ -22,6 +22,7 @@ from gymnasium import spaces
 from swarm_env import plugins
 from swarm_env.config import ScenarioConfig
 from swarm_env.errors import ConfigError
+from swarm_env.render import RENDER_MODES, RenderSlot
 from swarm_env.rewards import WanderCoverage, WanderReward
 from swarm_env.robot import actuators
 from swarm_env.simulator import Simulator, check_seed
@@ -50,33 +51,23 @@ def _teammate_policy(name: str | Policy, config: ScenarioConfig) -> Policy:
 
 
 class _SwarmGymEnv(gym.Env):
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 15}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 15}
 
     def __init__(self, config: ScenarioConfig, render_mode: str | None = None) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ConfigError("render_mode", render_mode, f"None or one of {self.metadata['render_modes']}")
+        self._render = RenderSlot(config, render_mode)
         self.config = config
         self.render_mode = render_mode
         self.sim = Simulator(config)
-        self._renderer: Any = None
 
     def _info(self) -> dict[str, Any]:
         truth = self.sim.ground_truth()
         return {"true_pose": truth["pose"], "true_distance": truth["distance"], "task": self.sim.task.info()}
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode is None:
-            return None
-        if self._renderer is None:
-            from swarm_env.render import Renderer
-
-            self._renderer = Renderer(self.config, human=self.render_mode == "human")
-        return self._renderer.draw(self.sim)
+        return self._render.draw(self.sim)
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._render.close()
 
 
 class SingleRobotEnv(_SwarmGymEnv):

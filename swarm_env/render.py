@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from swarm_env.config import ScenarioConfig
+from swarm_env.errors import ConfigError
 
 if TYPE_CHECKING:
     from swarm_env.simulator import Simulator
@@ -73,6 +74,35 @@ def scale_bar(pixels_per_metre: float, room_px: float) -> float:
     """The longest of :data:`SCALE_BARS` (metres) whose bar fits in ``room_px`` pixels."""
     fitting = [m for m in SCALE_BARS if m * pixels_per_metre <= room_px]
     return fitting[-1] if fitting else SCALE_BARS[0]
+
+
+RENDER_MODES = ("human", "rgb_array")
+
+
+class RenderSlot:
+    """The render hook the PettingZoo and Gymnasium envs share: a checked ``render_mode``, and a
+    :class:`Renderer` made on the first draw (so that pygame loads only when something is drawn) and
+    closed with the env."""
+
+    def __init__(self, config: ScenarioConfig, render_mode: str | None) -> None:
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ConfigError("render_mode", render_mode, f"None or one of {RENDER_MODES}")
+        self.config = config
+        self.mode = render_mode
+        self._renderer: Renderer | None = None
+
+    def draw(self, sim: Simulator) -> np.ndarray | None:
+        """The frame of ``sim``'s arena (``None`` when the env renders nothing)."""
+        if self.mode is None:
+            return None
+        if self._renderer is None:
+            self._renderer = Renderer(self.config, human=self.mode == "human")
+        return self._renderer.draw(sim)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
 
 
 class Renderer:
