@@ -49,7 +49,6 @@ from swarm_env.agents.forager_rules import (
     ForagerGeometry,
     ForagerMemory,
 )
-from swarm_env.agents.messages import Mail
 from swarm_env.agents.perception import (
     Glimpse,
     Senses,
@@ -83,8 +82,9 @@ class Forager(KernelStep):
         """The lowest coordinate of a pushing point that leaves the robot room inside the arena (the
         highest is ``arena_size - low``)."""
         self._columns = glimpse_columns(knowledge)
-        self._geometry = ForagerGeometry(self.strip_top, knowledge.arena_size, knowledge.object_radius, self.reach,
-                                         self.low)
+        self._geometry = tuple(ForagerGeometry(
+            self.strip_top, knowledge.arena_size, knowledge.object_radius, self.reach, self.low
+        ))
         self.state = np.full(n, WANDER)
         self.target = np.zeros((n, 2))
         self.clock = np.zeros(n)
@@ -101,10 +101,11 @@ class Forager(KernelStep):
         to-target vectors, the aim error, the waypoint vector, whether at the point, the waypoint error):
         allocated once, since every act overwrites them."""
 
-    def _memory(self) -> ForagerMemory:
-        """The step-to-step arrays as one record, for the kernels (which change them in place)."""
-        return ForagerMemory(self.state, self.target, self.clock, self.unseen, self.detour, self.best_depth,
-                             self.stalled)
+    def _memory(self) -> tuple[np.ndarray, ...]:
+        """The step-to-step arrays as one record, for the kernels (which change them in place); a plain
+        tuple, which numba takes faster than a named one."""
+        return tuple(ForagerMemory(self.state, self.target, self.clock, self.unseen, self.detour, self.best_depth,
+                                   self.stalled))
 
     def wandering(self) -> np.ndarray:
         """Which robots are in the wander slot (their wheels come from ``wander`` this step), (N,) bool."""
@@ -180,7 +181,7 @@ class Forager(KernelStep):
         command = self.wander(obs)
         payload = messages.empty_payload(k.n_robots, k.payload_size)
         kernels.act(
-            obs, self._columns, k.camera_half_fov, Mail.of(inbox), self._memory(), self._geometry, k.dt, command,
+            obs, self._columns, k.camera_half_fov, messages.mail(inbox), self._memory(), self._geometry, k.dt, command,
             payload,
         )  # fmt: skip
         return Command(wheels=command, payload=payload)
@@ -190,7 +191,7 @@ class Forager(KernelStep):
         n = k.n_robots
         g = Glimpse.read(obs, k)
         angles, line, behind, to_target, aim_error, to_waypoint, at_point, waypoint_error = self._scratch
-        kernels.decide(g, Mail.of(inbox), self._memory(), self._geometry, k.dt, angles)
+        kernels.decide(tuple(g), messages.mail(inbox), self._memory(), self._geometry, k.dt, angles)
         kernels.line_up(
             g.gps, self.state, self.clock, self.target, np.cos(angles), np.sin(angles), self.reach, self.low,
             k.arena_size - self.low, line, behind, to_target,

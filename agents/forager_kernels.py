@@ -24,8 +24,7 @@ import numpy as np
 
 from swarm_env.agents import forager_rules as rules
 from swarm_env.agents import messages, perception
-from swarm_env.agents.forager_rules import ForagerGeometry, ForagerMemory
-from swarm_env.agents.messages import IN_KIND, IN_X, IN_Y, Mail
+from swarm_env.agents.messages import IN_KIND, IN_X, IN_Y
 from swarm_env.agents.perception import Glimpse
 from swarm_env.radio import ORIGIN
 
@@ -42,14 +41,17 @@ def _claimed_near(valid: np.ndarray, content: np.ndarray, i: int, x: float, y: f
 
 @numba.njit(cache=True)
 def decide(
-    g: Glimpse,
-    mail: Mail,
-    memory: ForagerMemory,
-    geometry: ForagerGeometry,
+    g: tuple[np.ndarray, ...],
+    mail: tuple[np.ndarray, np.ndarray, np.ndarray],
+    memory: tuple[np.ndarray, ...],
+    geometry: tuple[float, ...],
     dt: float,
     angles: np.ndarray,
 ) -> None:
-    """``act`` up to ``_push_line``'s candidate angles (N, len(rules.TURNS)), which it writes into ``angles``."""
+    """``act`` up to ``_push_line``'s candidate angles (N, len(rules.TURNS)), which it writes into ``angles``.
+    ``g``, ``memory`` and ``geometry`` hold the fields of ``Glimpse``, ``rules.ForagerMemory`` and
+    ``rules.ForagerGeometry`` in order, and ``mail`` is ``messages.mail``'s (plain tuples, which numba takes
+    faster than named ones)."""
     _, gps, camera, _, sin_half_width, cos_angle, sin_angle = g
     valid, header, content = mail
     state, target, clock, unseen, detour, best_depth, stalled = memory
@@ -226,9 +228,9 @@ def act(
     obs: np.ndarray,
     columns: tuple[int, int, int, int, int],
     half_fov: float,
-    mail: Mail,
-    memory: ForagerMemory,
-    geometry: ForagerGeometry,
+    mail: tuple[np.ndarray, np.ndarray, np.ndarray],
+    memory: tuple[np.ndarray, ...],
+    geometry: tuple[float, ...],
     dt: float,
     command: np.ndarray,
     payload: np.ndarray,
@@ -240,8 +242,8 @@ def act(
     n = obs.shape[0]
     g = Glimpse(*perception.glimpse(obs, columns, half_fov))
     gps, heading, camera = g.gps, g.heading, g.camera
-    state, target, clock = memory.state, memory.target, memory.clock
-    arena_size, reach, low = geometry.arena_size, geometry.reach, geometry.low
+    state, target, clock, _, _, _, _ = memory
+    _, arena_size, _, reach, low = geometry
     angles = np.empty((n, len(rules.TURNS)))
     decide(g, mail, memory, geometry, dt, angles)
     cos_angles, sin_angles = np.empty_like(angles), np.empty_like(angles)

@@ -8,7 +8,6 @@ sender's GPS and camera); the rest depends on the kind.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
@@ -45,17 +44,10 @@ def empty_payload(n_robots: int, size: int) -> np.ndarray:
     return np.zeros((n_robots, size))
 
 
-class Mail(NamedTuple):
+def mail(inbox: Inbox) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """An inbox's arrays as the compiled controllers take them: ``valid`` (N, capacity), ``header``
     (N, capacity, 5) and ``content`` (N, capacity, width)."""
-
-    valid: np.ndarray
-    header: np.ndarray
-    content: np.ndarray
-
-    @classmethod
-    def of(cls, inbox: Inbox) -> Mail:
-        return cls(inbox.valid, inbox.header, inbox.content)
+    return inbox.valid, inbox.header, inbox.content
 
 
 @dataclass(frozen=True)

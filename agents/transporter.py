@@ -44,7 +44,6 @@ from swarm_env import compiled
 from swarm_env.agents import messages
 from swarm_env.agents import transporter_kernels as kernels
 from swarm_env.agents.base import Command, KernelStep, Knowledge, Policy
-from swarm_env.agents.messages import Mail
 from swarm_env.agents.perception import (
     Glimpse,
     Senses,
@@ -174,18 +173,19 @@ class PairTransporter(KernelStep):
         self.relayed_answers = 0
         """Help requests answered that the partner heard only through a relay (a bridging robot, 8.1)."""
         self._columns = glimpse_columns(knowledge)
-        self._geometry = PairGeometry(
+        self._geometry = tuple(PairGeometry(
             self.goals, self.collection, self.loading_radius, self.collection_radius, k.object_radius, self.reach,
             self.behind, self.side_offset,
-        )  # fmt: skip
+        ))  # fmt: skip
 
-    def _memory(self) -> PairMemory:
-        """The step-to-step arrays as one record, for the kernels (which change them in place)."""
-        return PairMemory(
+    def _memory(self) -> tuple[np.ndarray, ...]:
+        """The step-to-step arrays as one record, for the kernels (which change them in place); a plain
+        tuple, which numba takes faster than a named one."""
+        return tuple(PairMemory(
             self.state, self.clock, self.unseen, self.peer_silent, self.target, self.last_gps, self.sees,
             self.pair_blind, self.pair_unseen, self.phase, self.peer, self.side, self.ready, self.lag, self.lane,
             self.best_distance, self.stalled, self.avoid, self.avoid_until, self.line_angle,
-        )  # fmt: skip
+        ))  # fmt: skip
 
     def stats(self) -> dict[str, int]:
         """Counters for the episode's run row: how often a relay found a finder its partner."""
@@ -307,8 +307,8 @@ class PairTransporter(KernelStep):
         command = self.wander(obs)
         payload = messages.empty_payload(k.n_robots, k.payload_size)
         self.relayed_answers += kernels.act(
-            obs, self._columns, k.camera_half_fov, Mail.of(inbox), self._memory(), self._geometry, self.time, k.dt,
-            command, payload,
+            obs, self._columns, k.camera_half_fov, messages.mail(inbox), self._memory(), self._geometry, self.time,
+            k.dt, command, payload,
         )  # fmt: skip
         return Command(wheels=command, payload=payload)
 
@@ -321,8 +321,8 @@ class PairTransporter(KernelStep):
         )
         content = inbox.content
         self.relayed_answers += kernels.decide(
-            g, Mail.of(inbox), self._memory(), self._geometry, self.time, k.dt, peer_slot, peer_heard, goal, towards,
-            aim,
+            tuple(g), messages.mail(inbox), self._memory(), self._geometry, self.time, k.dt, peer_slot, peer_heard,
+            goal, towards, aim,
         )  # fmt: skip
         kernels.turn_lines(
             np.arctan2(towards[:, 1], towards[:, 0]), np.arctan2(aim[:, 1], aim[:, 0]), g.heading,

@@ -49,7 +49,6 @@ from swarm_env.agents.messages import (
     IN_TY,
     IN_X,
     IN_Y,
-    Mail,
 )
 from swarm_env.agents.perception import (
     FACING_TOLERANCE,
@@ -63,7 +62,6 @@ from swarm_env.agents.perception import (
     wheels_into,
     wrap_one,
 )
-from swarm_env.agents.transporter_rules import PairGeometry, PairMemory
 from swarm_env.radio import GPS, HOPS, IR, ORIGIN
 from swarm_env.robot.epuck import IR_FRONT, IR_TOUCH
 
@@ -112,10 +110,10 @@ def _near(content: np.ndarray, i: int, k: int, x: float, y: float) -> bool:
 
 @numba.njit(cache=True)
 def decide(
-    g: Glimpse,
-    mail: Mail,
-    memory: PairMemory,
-    geometry: PairGeometry,
+    g: tuple[np.ndarray, ...],
+    mail: tuple[np.ndarray, np.ndarray, np.ndarray],
+    memory: tuple[np.ndarray, ...],
+    geometry: tuple[np.ndarray | float, ...],
     time: float,
     dt: float,
     peer_slot: np.ndarray,
@@ -125,7 +123,9 @@ def decide(
     aim: np.ndarray,
 ) -> int:
     """``act`` from its start to ``_pairs``, for every robot; returns the help requests answered through a
-    relay.
+    relay. ``g``, ``memory`` and ``geometry`` hold the fields of ``Glimpse``, ``rules.PairMemory`` and
+    ``rules.PairGeometry`` in order, and ``mail`` is ``messages.mail``'s (plain tuples, which numba takes
+    faster than named ones).
 
     The camera's blob is placed as ``Senses.blob_position`` places it, from the sine of half its width and
     the cosine and sine of its bearing (``swarm_env.agents.perception.glance``). Fills ``peer_slot`` and ``peer_heard``
@@ -511,9 +511,9 @@ def act(
     obs: np.ndarray,
     columns: tuple[int, int, int, int, int],
     half_fov: float,
-    mail: Mail,
-    memory: PairMemory,
-    geometry: PairGeometry,
+    mail: tuple[np.ndarray, np.ndarray, np.ndarray],
+    memory: tuple[np.ndarray, ...],
+    geometry: tuple[np.ndarray | float, ...],
     time: float,
     dt: float,
     command: np.ndarray,
@@ -530,20 +530,24 @@ def act(
     at_point = np.empty(n, dtype=np.bool_)
     goal, towards, aim, to_waypoint = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
     relayed = decide(g, mail, memory, geometry, time, dt, peer_slot, peer_heard, goal, towards, aim)
-    m = memory
+    (
+        state, clock, _, _, target, _, sees, _, _, _, peer, side, ready, lag, lane, _, _, _, _, line_angle,
+    ) = memory  # fmt: skip
+    _, _, content = mail
+    _, _, _, _, _, reach, behind, side_offset = geometry
     wanted, aim_angle, aim_error = np.empty(n), np.empty(n), np.empty(n)
     angles_into(towards, wanted)
     angles_into(aim, aim_angle)
-    turn_lines(wanted, aim_angle, g.heading, m.state, m.line_angle, dt, aim_error)
+    turn_lines(wanted, aim_angle, g.heading, state, line_angle, dt, aim_error)
     cos_line, sin_line, cos_aim_error = np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
-        cos_line[i] = math.cos(m.line_angle[i])
-        sin_line[i] = math.sin(m.line_angle[i])
+        cos_line[i] = math.cos(line_angle[i])
+        sin_line[i] = math.sin(line_angle[i])
         cos_aim_error[i] = math.cos(aim_error[i])
     lateral = np.empty(n)
     place(
-        g.gps, m.state, m.target, m.side, m.lag, cos_line, sin_line, aim_error, cos_aim_error, peer_slot, peer_heard,
-        mail.content, geometry.behind, geometry.side_offset, geometry.reach, command, lateral, to_waypoint, at_point,
+        g.gps, state, target, side, lag, cos_line, sin_line, aim_error, cos_aim_error, peer_slot, peer_heard,
+        content, behind, side_offset, reach, command, lateral, to_waypoint, at_point,
     )  # fmt: skip
     waypoint_angle, waypoint_error = np.empty(n), np.empty(n)
     angles_into(to_waypoint, waypoint_angle)
@@ -553,7 +557,7 @@ def act(
         facing[i] = math.atan2(sin_line[i], cos_line[i])
         cos_waypoint_error[i] = math.cos(waypoint_error[i])
     finish(
-        g.heading, m.state, m.clock, m.ready, m.lag, lateral, facing, waypoint_error, cos_waypoint_error, at_point,
-        peer_slot, peer_heard, mail.content, m.target, goal, m.peer, m.side, m.sees, m.lane, command, payload,
+        g.heading, state, clock, ready, lag, lateral, facing, waypoint_error, cos_waypoint_error, at_point,
+        peer_slot, peer_heard, content, target, goal, peer, side, sees, lane, command, payload,
     )  # fmt: skip
     return relayed
