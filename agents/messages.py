@@ -21,12 +21,14 @@ HELP = 2.0
 """``[HELP, x, y, tx, ty]``: I wait behind the container at (x, y) to push it towards (tx, ty)."""
 PARTNER = 3.0
 """``[PARTNER, x, y, tx, ty, finder]``: I am coming to help ``finder`` with that container."""
-KIND, X, Y, TX, TY, PEER, READY, LAG, SEEN, LANE = range(10)
+KIND, X, Y, TX, TY, PEER, READY, LAG, SEEN, LANE, DETOUR = range(11)
 """Payload columns. ``READY``: 1 when in pushing position; ``LAG``: how far from its slot, metres;
-``SEEN``: 1 when the sender's camera sees the object this step; ``LANE``: the pair's sideways goal offset, m."""
-WIDTH = 10
+``SEEN``: 1 when the sender's camera sees the object this step; ``LANE``: the pair's sideways goal offset, m;
+``DETOUR``: the angle, radians, by which the pair turns its push line off the goal to work its container
+free (0 when it pushes straight for the goal)."""
+WIDTH = 11
 """Payload floats the scripted behaviours need (``radio.payload_size`` must be at least this)."""
-IN_KIND, IN_X, IN_Y, IN_TX, IN_TY, IN_PEER, IN_READY, IN_LAG, IN_SEEN, IN_LANE = range(
+IN_KIND, IN_X, IN_Y, IN_TX, IN_TY, IN_PEER, IN_READY, IN_LAG, IN_SEEN, IN_LANE, IN_DETOUR = range(
     PAYLOAD_START, PAYLOAD_START + WIDTH
 )
 """The same payload columns in a received packet's content (``Inbox.content``), as the compiled controllers

@@ -67,6 +67,9 @@ from swarm_env.agents.transporter_rules import (
     CARRYING,
     COLLECTED_WITHIN,
     CONTACT_SLACK,
+    DETOUR_ANGLE,
+    DETOUR_CLEARANCE,
+    DETOUR_TIME,
     FAR_SIDE,
     FINDING,
     INSIDE_DEPTH,
@@ -106,7 +109,7 @@ from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.radio import Inbox
 from swarm_env.robot.epuck import IR_FRONT, IR_TOUCH
 
-_SAID = slice(messages.X, messages.LANE + 1)
+_SAID = slice(messages.X, messages.DETOUR + 1)
 """The payload columns a finder or partner fills: x, y, tx, ty, peer, ready, lag, seen and lane."""
 
 
@@ -162,6 +165,12 @@ class PairTransporter(KernelStep):
         self.stalled = np.zeros(n)
         self.avoid = np.full((n, 2), -10.0)
         self.avoid_until = np.zeros(n)
+        self.detour = np.full(n, DETOUR_ANGLE)
+        """The side of each finder's next detour (the sign flips at each one)."""
+        self.detour_until = np.zeros(n)
+        self.line_offset = np.zeros(n)
+        """The angle by which each pushing robot's line is turned off its goal: the finder's detour, which
+        its partner follows from the finder's broadcast."""
         self.time = 0.0
         self._scratch = (
             np.empty(n, dtype=np.intp), np.empty(n, dtype=bool), np.empty((n, 2)), np.empty((n, 2)),
@@ -184,7 +193,8 @@ class PairTransporter(KernelStep):
         return tuple(PairMemory(
             self.state, self.clock, self.unseen, self.peer_silent, self.target, self.last_gps, self.sees,
             self.pair_blind, self.pair_unseen, self.phase, self.peer, self.side, self.ready, self.lag, self.lane,
-            self.best_distance, self.stalled, self.avoid, self.avoid_until, self.line_angle,
+            self.best_distance, self.stalled, self.avoid, self.avoid_until, self.detour, self.detour_until,
+            self.line_offset, self.line_angle,
         ))  # fmt: skip
 
     def stats(self) -> dict[str, int]:
@@ -261,10 +271,10 @@ class PairTransporter(KernelStep):
         """
         goal = self._goal_points()[np.arange(len(self.phase)), self.phase]
         towards = goal - self.target
-        wanted = np.arctan2(towards[:, 1], towards[:, 0])
+        wanted = np.arctan2(towards[:, 1], towards[:, 0]) + self.line_offset
         error = heading_error(self.line_angle, wanted)
         step = error.clip(-LINE_TURN_RATE * self.k.dt, LINE_TURN_RATE * self.k.dt)
-        turned = np.where(self.state == REGROUP, self.line_angle, wanted)
+        turned = np.where((self.state == REGROUP) & (self.line_offset == 0.0), self.line_angle, wanted)
         self.line_angle = np.where(self.state == PUSH, self.line_angle + step, turned)
         line = column_pair(np.cos(self.line_angle), np.sin(self.line_angle))
         perpendicular = column_pair(line[:, 1], -line[:, 0])
@@ -326,7 +336,7 @@ class PairTransporter(KernelStep):
         )  # fmt: skip
         kernels.turn_lines(
             np.arctan2(towards[:, 1], towards[:, 0]), np.arctan2(aim[:, 1], aim[:, 0]), g.heading,
-            self.state, self.line_angle, k.dt, aim_error,
+            self.state, self.line_offset, self.line_angle, k.dt, aim_error,
         )  # fmt: skip
         cos_line, sin_line = np.cos(self.line_angle), np.sin(self.line_angle)
         command = self.wander(obs)
@@ -340,7 +350,7 @@ class PairTransporter(KernelStep):
         kernels.finish(
             g.heading, self.state, self.clock, self.ready, self.lag, lateral, np.arctan2(sin_line, cos_line),
             waypoint_error, np.cos(waypoint_error), at_point, peer_slot, peer_heard, content, self.target, goal,
-            self.peer, self.side, self.sees, self.lane, command, payload,
+            self.peer, self.side, self.sees, self.lane, self.line_offset, command, payload,
         )  # fmt: skip
         return Command(wheels=command, payload=payload)
 
@@ -468,7 +478,7 @@ class PairTransporter(KernelStep):
             self.phase[follows] = self._phase_towards(peer_msg[follows][:, [messages.TX, messages.TY]])
         distance = np.hypot(*(self.target[:, None, :] - self._goal_points()).transpose(2, 0, 1))
         to_goal = distance[np.arange(len(self.phase)), self.phase]
-        progressing = to_goal < self.best_distance - STALL_PROGRESS
+        progressing = (to_goal < self.best_distance - STALL_PROGRESS) | (self.time < self.detour_until)
         self.best_distance = np.where(progressing | ~carrying, to_goal, self.best_distance)
         self.stalled = np.where(progressing | ~carrying, 0.0, self.stalled + self.k.dt)
         inside = distance[:, TO_COLLECTION] < self.collection_radius - INSIDE_DEPTH
@@ -482,8 +492,19 @@ class PairTransporter(KernelStep):
         loaded = carrying & (self.phase == TO_LOADING) & (from_loading < self.loading_radius - ARRIVE_DEPTH)
         self.phase[loaded] = TO_COLLECTION
         stuck = carrying & (self.side < 0) & ~delivered & (self.stalled > REROUTE_AFTER)
-        if np.count_nonzero(stuck):
-            self._set_lane(stuck, _next_lane(self.lane))
+        away = (self.phase == TO_LOADING) & (from_loading > self.loading_radius + DETOUR_CLEARANCE)
+        detouring = stuck & away
+        if np.count_nonzero(detouring):
+            self.detour[detouring] = -self.detour[detouring]
+            self.detour_until[detouring] = self.time + DETOUR_TIME
+            self.stalled[detouring] = 0.0
+        rerouted = stuck & ~away
+        if np.count_nonzero(rerouted):
+            self._set_lane(rerouted, _next_lane(self.lane))
+        finder_offset = np.where(self.time < self.detour_until, self.detour, 0.0)
+        partner_offset = np.where(PARTNERED[self.state] & (self.side > 0), self.line_offset, 0.0)
+        self.line_offset = np.where(carrying & (self.side < 0), finder_offset, partner_offset)
+        self.line_offset[follows] = peer_msg[follows, messages.DETOUR]
         self.avoid[delivered] = self.target[delivered]
         self.avoid_until[delivered] = self.time + AVOID_FOR
         self.peer[delivered] = -1
@@ -557,6 +578,7 @@ class PairTransporter(KernelStep):
             said[:, 6] = np.where(pushing, self.lag[talking], 0.0)
             said[:, 7] = self.sees[talking]
             said[:, 8] = self.lane[talking]
+            said[:, 9] = self.line_offset[talking]
             payload[talking, _SAID] = said
         return Command(wheels=command, payload=payload)
 

@@ -39,6 +39,7 @@ import numpy as np
 from swarm_env.agents import messages
 from swarm_env.agents import transporter_rules as rules
 from swarm_env.agents.messages import (
+    IN_DETOUR,
     IN_KIND,
     IN_LAG,
     IN_LANE,
@@ -136,7 +137,7 @@ def decide(
     valid, header, content = mail
     (
         state, clock, unseen, peer_silent, target, last_gps, sees, pair_blind, pair_unseen, phase, peer, side,
-        ready, lag, lane, best_distance, stalled, avoid, avoid_until, _,
+        ready, lag, lane, best_distance, stalled, avoid, avoid_until, detour, detour_until, line_offset, _,
     ) = memory  # fmt: skip
     goals, collection, loading_radius, collection_radius, object_radius, reach, _, _ = geometry
     n, capacity = valid.shape
@@ -299,7 +300,9 @@ def decide(
             if max(lag[i], peer_lag) > rules.LAG_REGROUP:
                 _enter(i, rules.REGROUP, state, clock, ready)
         carrying = rules.CARRYING[state[i]]
-        if rules.PARTNERED[state[i]] and side[i] > 0 and heard and content[i, slot, IN_KIND] == messages.HELP:
+        partnered = rules.PARTNERED[state[i]]
+        follows = partnered and side[i] > 0 and heard and content[i, slot, IN_KIND] == messages.HELP
+        if follows:
             if content[i, slot, IN_LANE] != lane[i]:
                 lane[i] = content[i, slot, IN_LANE]
                 best_distance[i] = np.inf
@@ -313,7 +316,7 @@ def decide(
             target[i, 1] - (goals[rules.TO_COLLECTION, 1] + rules.FAR_SIDE),
         )
         to_goal = to_collection if phase[i] == rules.TO_COLLECTION else to_loading
-        if to_goal < best_distance[i] - rules.STALL_PROGRESS or not carrying:
+        if to_goal < best_distance[i] - rules.STALL_PROGRESS or time < detour_until[i] or not carrying:
             best_distance[i] = to_goal
             stalled[i] = 0.0
         else:
@@ -328,9 +331,20 @@ def decide(
         if carrying and phase[i] == rules.TO_LOADING and from_loading < loading_radius - rules.ARRIVE_DEPTH:
             phase[i] = rules.TO_COLLECTION
         if carrying and side[i] < 0 and not delivered and stalled[i] > rules.REROUTE_AFTER:
-            lane[i] = _next_lane(lane[i])
-            best_distance[i] = np.inf
-            stalled[i] = 0.0
+            if phase[i] == rules.TO_LOADING and from_loading > loading_radius + rules.DETOUR_CLEARANCE:
+                detour[i] = -detour[i]
+                detour_until[i] = time + rules.DETOUR_TIME
+                stalled[i] = 0.0
+            else:
+                lane[i] = _next_lane(lane[i])
+                best_distance[i] = np.inf
+                stalled[i] = 0.0
+        if carrying and side[i] < 0:
+            line_offset[i] = detour[i] if time < detour_until[i] else 0.0
+        elif not (partnered and side[i] > 0):
+            line_offset[i] = 0.0
+        if follows:
+            line_offset[i] = content[i, slot, IN_DETOUR]
         if delivered:
             avoid[i, 0] = target[i, 0]
             avoid[i, 1] = target[i, 1]
@@ -359,6 +373,7 @@ def turn_lines(
     aim_angle: np.ndarray,
     heading: np.ndarray,
     state: np.ndarray,
+    line_offset: np.ndarray,
     line_angle: np.ndarray,
     dt: float,
     aim_error: np.ndarray,
@@ -367,11 +382,12 @@ def turn_lines(
     towards its container (``steer_to``'s, in ``aim_error``)."""
     limit = rules.LINE_TURN_RATE * dt
     for i in range(len(state)):
-        step = clip_one(wrap_one(wanted[i] - line_angle[i]), -limit, limit)
+        turned = wanted[i] + line_offset[i]
+        step = clip_one(wrap_one(turned - line_angle[i]), -limit, limit)
         if state[i] == rules.PUSH:
             line_angle[i] = line_angle[i] + step
-        elif state[i] != rules.REGROUP:
-            line_angle[i] = wanted[i]
+        elif state[i] != rules.REGROUP or line_offset[i] != 0.0:
+            line_angle[i] = turned
         aim_error[i] = wrap_one(aim_angle[i] - heading[i])
 
 
@@ -457,6 +473,7 @@ def finish(
     side: np.ndarray,
     sees: np.ndarray,
     lane: np.ndarray,
+    line_offset: np.ndarray,
     command: np.ndarray,
     payload: np.ndarray,
 ) -> None:
@@ -504,6 +521,7 @@ def finish(
             payload[i, messages.LAG] = lag[i] if pushing else 0.0
             payload[i, messages.SEEN] = 1.0 if sees[i] else 0.0
             payload[i, messages.LANE] = lane[i]
+            payload[i, messages.DETOUR] = line_offset[i]
 
 
 @numba.njit(cache=True)
@@ -531,14 +549,15 @@ def act(
     goal, towards, aim, to_waypoint = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
     relayed = decide(g, mail, memory, geometry, time, dt, peer_slot, peer_heard, goal, towards, aim)
     (
-        state, clock, _, _, target, _, sees, _, _, _, peer, side, ready, lag, lane, _, _, _, _, line_angle,
+        state, clock, _, _, target, _, sees, _, _, _, peer, side, ready, lag, lane, _, _, _, _, _, _, line_offset,
+        line_angle,
     ) = memory  # fmt: skip
     _, _, content = mail
     _, _, _, _, _, reach, behind, side_offset = geometry
     wanted, aim_angle, aim_error = np.empty(n), np.empty(n), np.empty(n)
     angles_into(towards, wanted)
     angles_into(aim, aim_angle)
-    turn_lines(wanted, aim_angle, g.heading, state, line_angle, dt, aim_error)
+    turn_lines(wanted, aim_angle, g.heading, state, line_offset, line_angle, dt, aim_error)
     cos_line, sin_line, cos_aim_error = np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
         cos_line[i] = math.cos(line_angle[i])
@@ -558,6 +577,6 @@ def act(
         cos_waypoint_error[i] = math.cos(waypoint_error[i])
     finish(
         g.heading, state, clock, ready, lag, lateral, facing, waypoint_error, cos_waypoint_error, at_point,
-        peer_slot, peer_heard, content, target, goal, peer, side, sees, lane, command, payload,
+        peer_slot, peer_heard, content, target, goal, peer, side, sees, lane, line_offset, command, payload,
     )  # fmt: skip
     return relayed

@@ -76,6 +76,16 @@ sweep round at the loading circle then has a radius near 0.35 m, inside the 0.5 
 was about 0.7 m, and a pair turning north at the circle carried its container on into the east wall, where
 no slot behind it can be reached (20 robots seed 4); slowing the pair while it swept kept the turn inside
 but packed loaded containers at the circle's edge (10 robots seeds 1 and 4)."""
+DETOUR_ANGLE = 1.0
+"""Radians: how far a pair whose container has stalled away from both circles turns its push line off the
+goal, alternately to either side, for ``DETOUR_TIME``. A container pushed against another one (the camera
+sees the two as one blob) needs twice the force a pair has; pushed at this angle it slides off the other
+(the containers' contact friction, 0.5, holds below 27 degrees) and the pair takes it on from there. The
+thesis's pairs avoid obstacles while they push (6.2, step 7)."""
+DETOUR_TIME = 8.0
+DETOUR_CLEARANCE = 0.3
+"""Metres outside the loading circle beyond which a stalled pair on its way there detours; nearer, or on its
+way to collection, it changes lane."""
 LANES = np.array([-0.2, 0.0, 0.2, -0.1, 0.1])
 """Sideways offsets (m) of the goal points; a pair starts in its finder's and moves to the next when stalled."""
 CONTACT_SLACK = 0.025
@@ -105,6 +115,9 @@ class PairMemory(NamedTuple):
     stalled: np.ndarray
     avoid: np.ndarray
     avoid_until: np.ndarray
+    detour: np.ndarray
+    detour_until: np.ndarray
+    line_offset: np.ndarray
     line_angle: np.ndarray
 
 

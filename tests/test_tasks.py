@@ -157,6 +157,47 @@ def test_a_stalled_pair_moves_to_the_next_lane_together():
     assert pair.stalled[1] == 0.0
 
 
+def test_a_pair_stalled_away_from_the_circles_detours_to_either_side_in_turn_and_its_partner_follows():
+    """Two touching containers need twice a pair's force: a pair stalled on its way to the loading circle
+    turns its push line off the goal, first to one side and, stalled again, to the other (6.2, step 7)."""
+    pair, peer_msg, heard, _ = _pushing_pair(transporter.TO_LOADING, (3.0, 2.5), 0.0)
+    pair.best_distance[:] = 0.0
+    pair.stalled[:] = transporter.REROUTE_AFTER
+    pair._pairs(peer_msg, heard)
+    assert pair.line_offset[0] == -transporter.DETOUR_ANGLE and pair.lane[0] == 0.0, "a detour, not a lane"
+    assert pair.stalled[0] == 0.0 and pair.line_offset[1] == 0.0
+    peer_msg[1, messages.DETOUR] = pair.line_offset[0]
+    pair._pairs(peer_msg, heard)
+    assert pair.line_offset[1] == pair.line_offset[0], "the partner follows the detour its finder broadcasts"
+    pair.time += transporter.DETOUR_TIME + 0.1
+    peer_msg[1, messages.DETOUR] = 0.0
+    pair._pairs(peer_msg, heard)
+    assert list(pair.line_offset) == [0.0, 0.0], "the detour ends after DETOUR_TIME"
+    pair.best_distance[:] = 0.0
+    pair.stalled[:] = transporter.REROUTE_AFTER
+    pair._pairs(peer_msg, heard)
+    assert pair.line_offset[0] == transporter.DETOUR_ANGLE, "the next detour goes to the other side"
+
+
+def test_a_pair_stalled_near_the_loading_circle_changes_lane_instead_of_detouring():
+    pair, peer_msg, heard, _ = _pushing_pair(transporter.TO_LOADING, (4.25, 1.4), 0.0)
+    pair.best_distance[:] = 0.0
+    pair.stalled[:] = transporter.REROUTE_AFTER
+    pair._pairs(peer_msg, heard)
+    assert pair.line_offset[0] == 0.0 and pair.lane[0] != 0.0
+
+
+def test_a_regrouping_pair_on_a_detour_turns_its_push_line_off_the_goal():
+    pair, _, _, _ = _pushing_pair(transporter.TO_LOADING, (3.0, 2.5), 0.0)
+    goal = pair._goal_points()[0, transporter.TO_LOADING]
+    straight = np.arctan2(goal[1] - 2.5, goal[0] - 3.0)
+    pair.state[:] = transporter.REGROUP
+    pair.line_angle[:] = straight
+    pair.line_offset[:] = transporter.DETOUR_ANGLE
+    pair._slots()
+    assert pair.line_angle == pytest.approx([straight + transporter.DETOUR_ANGLE] * 2)
+
+
 def test_a_finder_that_cannot_reach_its_slot_gives_up_on_that_container():
     finder, sim, obs = _transporters(1)
     finder.state[:], finder.target[:] = transporter.ALIGN, (2.5, 2.5)
