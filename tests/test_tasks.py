@@ -299,8 +299,7 @@ def test_a_regrouping_pair_keeps_its_push_line_and_a_forming_one_aims_at_the_goa
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(10))
 def test_twelve_transporters_complete_every_seed(seed):
-    """Issue 3's criterion: 12 robots complete in every one of 10 seeds, within the 2 h cap of the transport
-    presets (658-3,993 s with the current transporter; seed 5 needs more than the task's default 1 h cap, see
-    docs/tasks.md)."""
+    """12 robots complete in every one of 10 seeds within the 2 h cap of the transport presets (more than the
+    task's default 1 h cap, see docs/tasks.md)."""
     config = swarm_env.scenario_config("Transport-v0", n_robots=12, max_time=7200.0)
     assert run_episode(config, seed).run["completed"]
