@@ -395,12 +395,12 @@ class DetectorConfig:
 
     ``implementation``: a detector of one's own, ``"module:Class"``, built as
     ``Class(scenario_config)`` in place of the thesis's; it must have the
-    members of ``diagnosis.Detector``. ``mitigation``: a push-aside
+    members of ``detection.Detector``. ``mitigation``: a push-aside
     behaviour of one's own for ``push`` or ``tandem``, built as
     ``Class(scenario_config)`` each episode, with the members of
-    ``mitigation.Mitigation`` (and ``assist`` for ``tandem``), or, for
+    ``recovery.Mitigation`` (and ``assist`` for ``tandem``), or, for
     ``push``, the file of a policy trained by ``swarm-env train mitigation``
-    (``swarm_env.learned_mitigation``). Both are named by path so that a
+    (``swarm_env.recovery.learned``). Both are named by path so that a
     config stays plain data (``swarm_env/plugins.py``).
     """
 

@@ -14,21 +14,21 @@ from functools import cache
 from swarm_env.errors import ConfigError
 
 DETECTOR: tuple[str, ...] = ("reset", "step")
-"""What a detector class must have (``diagnosis.Detector``; ``announced`` and ``announcer`` are set by
+"""What a detector class must have (``detection.Detector``; ``announced`` and ``announcer`` are set by
 ``reset``)."""
 MITIGATION: tuple[str, ...] = ("assign", "act", "busy")
-"""What a mitigation class must have (``mitigation.Mitigation``)."""
+"""What a mitigation class must have (``recovery.Mitigation``)."""
 POLICY: tuple[str, ...] = ("__call__",)
 """What a behaviour-slot policy class must have (``swarm_env.agents.base.Policy``)."""
 POLICY_FILES: tuple[str, ...] = (".npz", ".zip")
 """How a saved policy's file name ends (``swarm_env.agents.learned.load_policy``)."""
 
 
-BUILT_IN_DETECTOR = "swarm_env.diagnosis:ExogenousDetector"
+BUILT_IN_DETECTOR = "swarm_env.detection.exogenous:ExogenousDetector"
 """The detector built when ``detector.implementation`` names none: the thesis's (5.2)."""
-BUILT_IN_MITIGATION = "swarm_env.mitigation:PushAside"
+BUILT_IN_MITIGATION = "swarm_env.recovery.push_aside:PushAside"
 """The mitigation built when ``detector.mitigation`` names none: the thesis's push-aside (5.4)."""
-LEARNED_MITIGATION = "swarm_env.learned_mitigation:LearnedMitigation"
+LEARNED_MITIGATION = "swarm_env.recovery.learned:LearnedMitigation"
 """The mitigation built when ``detector.mitigation`` names a trained policy's file."""
 
 

@@ -23,14 +23,14 @@ import numpy as np
 
 from swarm_env import compiled, observation, odometry, plugins, radio
 from swarm_env.config import PUSHING_RECOVERIES, SENSOR_NAMES, DetectorConfig, ScenarioConfig
-from swarm_env.diagnosis import Detector, Event
+from swarm_env.detection import Detector, Event
 from swarm_env.errors import ActionError, ConfigError
 from swarm_env.faults import FaultInjector
-from swarm_env.mitigation import Mitigation
 from swarm_env.neighbours import Neighbours, PairBuffers
 from swarm_env.physics.world import World
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.radio import GPS, Radio
+from swarm_env.recovery import Mitigation
 from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity, sensing
 from swarm_env.tasks import make_task
 from swarm_env.views import SwarmView, TaskView
@@ -402,7 +402,7 @@ class Simulator:
 
     def _note_push_ends(self) -> None:
         """Log the jobs the mitigation slot let go of this step (done, or its mitigator stopped): a
-        ``mitigation_end`` event, with the reason the slot gives (``mitigation.END_REASONS``), and where
+        ``mitigation_end`` event, with the reason the slot gives (``recovery.END_REASONS``), and where
         the pushed robot then lay (:attr:`push_gap`)."""
         busy = set(self.mitigation.busy().tolist())
         for mitigator in [m for m in self._pushing if m not in busy]:

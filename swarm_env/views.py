@@ -10,8 +10,8 @@ own, valid until the next step, and not write-protected (a numba kernel
 would compile anew for a read-only array): read them and do not write them,
 and copy what must be kept.
 
-* :class:`SwarmView`, for detectors (``diagnosis.Detector``) and
-  mitigations (``mitigation.Mitigation``): what the robots sense (their
+* :class:`SwarmView`, for detectors (``detection.Detector``) and
+  mitigations (``recovery.Mitigation``): what the robots sense (their
   faults included), whether each can move, the radio inboxes, the clock,
   and the env's seeded generator for any randomness.
 * :class:`TaskView`, for tasks (``tasks.base.Task``): that, plus the ground

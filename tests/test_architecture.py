@@ -34,10 +34,10 @@ def test_the_import_graph_has_no_loop_and_no_upward_import():
 
 def test_the_graph_checks_catch_a_loop_and_an_upward_import():
     graph = _graph_module()
-    edges = {"swarm_env.simulator": {"swarm_env.diagnosis"}, "swarm_env.diagnosis": {"swarm_env.simulator"},
+    edges = {"swarm_env.simulator": {"swarm_env.detection"}, "swarm_env.detection": {"swarm_env.simulator"},
              "swarm_env.errors": set()}
-    assert graph.loops(edges) == [["swarm_env.diagnosis", "swarm_env.simulator"]]
-    assert graph.upward(edges) == [("swarm_env.diagnosis", "swarm_env.simulator")]
+    assert graph.loops(edges) == [["swarm_env.detection", "swarm_env.simulator"]]
+    assert graph.upward(edges) == [("swarm_env.detection", "swarm_env.simulator")]
 
 
 def test_a_function_level_import_counts(tmp_path, monkeypatch):
@@ -115,8 +115,8 @@ def test_the_built_in_detector_and_push_aside_are_built_as_plug_ins_are():
     """Naming the thesis's detector and push-aside by path, as a part of one's own is named, runs the
     same episode, bit for bit, as leaving the slots empty."""
     from swarm_env import plugins
-    from swarm_env.diagnosis import ExogenousDetector
-    from swarm_env.mitigation import PushAside
+    from swarm_env.detection import ExogenousDetector
+    from swarm_env.recovery import PushAside
 
     def run(**named):
         config = scenario_config("Foraging-v0", faults=[{"device": "gps", "count": 2}], max_time=40.0,

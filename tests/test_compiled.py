@@ -417,20 +417,21 @@ def test_one_call_sensing_equals_the_devices_read_one_by_one(noise):
 
 def test_the_compiled_motion_window_equals_the_numpy_reference():
     """Random totals with exact and signed zeros: the same difference rows and complex values, bit for bit."""
-    from swarm_env.diagnosis import _GPS_X, _GPS_Y, _PREDICTED_X, _PREDICTED_Y, _TOTALS, _window_into
+    from swarm_env.detection import tables
+    from swarm_env.detection.motion import window_into
 
     rng = np.random.default_rng(8)
-    history = rng.normal(0.0, 1.0, (12, len(_TOTALS), 500))
+    history = rng.normal(0.0, 1.0, (12, len(tables.TOTALS), 500))
     history[:, :, :50] = 0.0
     history[3, :, 50:100] = -0.0
     history[7, :, 100:150] = history[2, :, 100:150]
     for newest, oldest in ((7, 2), (3, 7), (2, 3), (0, 11)):
         delta = history[newest] - history[oldest]
-        moved = delta[_GPS_X] + 1j * delta[_GPS_Y]
-        predicted = delta[_PREDICTED_X] + 1j * delta[_PREDICTED_Y]
+        moved = delta[tables.GPS_X] + 1j * delta[tables.GPS_Y]
+        predicted = delta[tables.PREDICTED_X] + 1j * delta[tables.PREDICTED_Y]
         reference = (delta, moved, predicted, moved * np.conj(predicted))
         got = (np.full_like(delta, np.nan), *(np.full_like(moved, np.nan) for _ in range(3)))
-        _window_into(history, newest, oldest, *got)
+        window_into(history, newest, oldest, *got)
         for a, b in zip(got, reference, strict=True):
             assert a.tobytes() == b.tobytes()
 
@@ -643,7 +644,7 @@ def test_the_compiled_direct_packet_filter_equals_the_numpy_one(monkeypatch):
     """Relayed copies (three relays) and packets from and to announced robots left out, in order, with the
     same fields as the numpy filter gives."""
     from swarm_env.config import DetectorConfig
-    from swarm_env.diagnosis import ExogenousDetector
+    from swarm_env.detection import ExogenousDetector
 
     config = swarm_env.scenario_config("Foraging-v0", n_robots=12).with_overrides(
         radio=RadioConfig(relays=(0, 4, 8))
@@ -966,7 +967,7 @@ def test_the_compiled_track_check_equals_the_numpy_one(monkeypatch, track_alone)
     (last broadcast heard, its step, the runs of implausible moves, the evidence each robot holds) and
     every event match; only the faulty robots' tracks are ever implausible. With ``track_alone`` some
     accuser convicts on its own evidence."""
-    from swarm_env.diagnosis import _NEVER
+    from swarm_env.detection.tables import NEVER
 
     faults = [{"device": "gps", "mode": "noise", "count": 3, "onset": "uniform", "onset_time": 20.0}]
     config = swarm_env.scenario_config("Wander-v0", n_robots=12, faults=faults, detector={"track_alone": track_alone})
@@ -978,8 +979,8 @@ def test_the_compiled_track_check_equals_the_numpy_one(monkeypatch, track_alone)
     faulty = drawn.faults.robot
     jumped = reference[-1][3]
     healthy = np.setdiff1d(np.arange(12), faulty)
-    assert (jumped[:, faulty] > _NEVER).any(), "some robot heard a faulty track"
-    assert (jumped[:, healthy] == _NEVER).all(), "no healthy robot's track was implausible"
+    assert (jumped[:, faulty] > NEVER).any(), "some robot heard a faulty track"
+    assert (jumped[:, healthy] == NEVER).all(), "no healthy robot's track was implausible"
     announcers = {e.robot: e.by for e in reference_events if e.kind == "announcement"}
     alone = [e for e in reference_events if e.kind == "confirmation" and e.by == announcers[e.robot]]
     assert bool(alone) is track_alone

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from swarm_env.diagnosis import Event
+from swarm_env.detection import Event
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
 from swarm_env.train.episode import run_episode
@@ -124,7 +124,7 @@ class _HandFedRig:
 
     def __init__(self, true_pos: np.ndarray, **detector) -> None:
         from swarm_env.config import DetectorConfig, ScenarioConfig
-        from swarm_env.diagnosis import ExogenousDetector
+        from swarm_env.detection import ExogenousDetector
         from swarm_env.radio import Inbox, content_width
 
         config = ScenarioConfig(dt=self.DT, detector=DetectorConfig(**detector))
@@ -228,7 +228,7 @@ def test_an_implausible_track_lets_a_trusted_third_robot_confirm(monkeypatch, ke
     check A's trust in C confirms it; without, A's doubt waits for a second accuser. The kernels and the
     numpy references agree."""
     from swarm_env import compiled
-    from swarm_env.diagnosis import _NEVER
+    from swarm_env.detection.tables import NEVER
 
     monkeypatch.setattr(compiled, "ENABLED", kernels)
     rig = _HandFedRig(np.array([[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]), track_check=track_check)
@@ -238,7 +238,7 @@ def test_an_implausible_track_lets_a_trusted_third_robot_confirm(monkeypatch, ke
     assert not detector.announced[[0, 2]].any()
     if track_check:
         assert detector.jumped[0, 1] == 9, "A heard B's implausible track until they parted"
-        assert (detector.jumped[:, [0, 2]] == _NEVER).all(), "the healthy robots' tracks are plausible"
+        assert (detector.jumped[:, [0, 2]] == NEVER).all(), "the healthy robots' tracks are plausible"
         witness = next(e for e in rig.events if e.kind == "confirmation")
         assert (witness.robot, witness.by, witness.time) == (1, 2, 103 * rig.DT), "three steps of trust in C"
         assert next(e.device for e in rig.events if e.kind == "diagnosis") == "gps"
@@ -404,7 +404,7 @@ def test_track_alone_catches_a_chapter7_fault_the_thesis_protocol_leaves_in_susp
     conditions run the same on every CPU seen so far (``bench.fingerprint``)."""
     from swarm_env.train.presets import PRESETS
 
-    overrides = PRESETS["chapter7"].conditions["gps6_shut_down"]
+    overrides = PRESETS["chapter7_detected"].conditions["gps6_shut_down_detected"]
     detector = {**overrides["detector"], "track_alone": track_alone}
     config = scenario_config("Transport-v0", n_robots=12, **{**overrides, "detector": detector})
     result = run_episode(config, 28)
@@ -424,7 +424,7 @@ def test_a_battery_that_runs_flat_beside_a_waiting_partner_is_noticed():
     radio 16 steps (1.02 s) after its last packet."""
     from swarm_env.train.presets import PRESETS
 
-    overrides = PRESETS["chapter7"].conditions["gps6_shut_down"]
+    overrides = PRESETS["chapter7_detected"].conditions["gps6_shut_down_detected"]
     result = run_episode(scenario_config("Transport-v0", n_robots=12, **overrides), 5)
     robot = next(row for row in result.robots if row["robot"] == 2)
     assert (robot["fault_device"], robot["fault_mode"]) == ("power", "flat")

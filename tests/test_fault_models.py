@@ -17,7 +17,7 @@ from swarm_env.simulator import Simulator
 from swarm_env.train.cli import fault_spec
 
 STARTS = ((0.3, 0.3, 0.0), (0.6, 0.3, 0.0), (0.9, 0.3, 0.0), (0.3, 0.8, 0.0), (0.9, 0.8, 0.0))
-EXAMPLES = "swarm_env.fault_examples"
+EXAMPLES = "swarm_env.faults.examples"
 
 
 class BrokenIR:
@@ -208,8 +208,8 @@ def test_a_config_with_a_model_runs_the_same_in_a_fresh_worker_process():
 
 
 def test_every_built_in_mode_is_a_fault_model_in_the_one_registry():
-    from swarm_env.fault_modes import BUILT_IN
-    from swarm_env.faults import MODES, model_of
+    from swarm_env.faults.spec import MODES, model_of
+    from swarm_env.faults.modes import BUILT_IN
 
     assert set(BUILT_IN) == {"gps", "compass", "motors", "proximity", "radio", "power"}
     for device, modes in BUILT_IN.items():

@@ -207,7 +207,7 @@ def test_cli_run_with_faults_prints_detection_events():
 
 
 def test_announcing_a_robot_whose_battery_ran_flat_is_a_detection():
-    from swarm_env.diagnosis import Event
+    from swarm_env.detection import Event
     from swarm_env.train.detection import robot_detection, run_detection
 
     events = [Event(10.0, "silence", 2, 1), Event(10.0, "announcement", 2, 1), Event(10.0, "diagnosis", 2, 1, "radio")]
@@ -265,7 +265,7 @@ def test_each_ordering_carries_its_interval_and_effect_size_from_its_runs():
 
 
 def test_unannounced_faults_are_listed_with_why_they_escaped():
-    from swarm_env.diagnosis import Event
+    from swarm_env.detection import Event
     from swarm_env.train.detection import events_json, robot_detection, run_detection
     from swarm_env.train.report import misses
 
@@ -292,7 +292,7 @@ def test_unannounced_faults_are_listed_with_why_they_escaped():
 
 
 def test_the_detection_table_counts_the_push_jobs_that_left_their_robot_at_a_wall():
-    from swarm_env.diagnosis import Event
+    from swarm_env.detection import Event
     from swarm_env.train.detection import robot_detection, run_detection
 
     nan = float("nan")

@@ -357,7 +357,7 @@ def test_a_saved_policy_runs_without_torch():
 
 def _constant_policy(wheels: tuple[float, float], release: float) -> MlpPolicy:
     """A mitigation policy that always returns the same action (zero weights, the action as biases)."""
-    from swarm_env.learned_mitigation import N_FEATURES
+    from swarm_env.recovery.learned import N_FEATURES
 
     bias = np.array([*wheels, release], dtype=np.float32)
     return MlpPolicy((np.zeros((3, N_FEATURES), np.float32),), (bias,), (), False)
@@ -388,7 +388,7 @@ def test_drill_rewards_sum_to_clearance_approach_and_time():
 
 
 def test_drill_release_needs_a_held_signal_and_is_seeded():
-    from swarm_env.learned_mitigation import MIN_JOB, RELEASE_STEPS
+    from swarm_env.recovery.learned import MIN_JOB, RELEASE_STEPS
     from swarm_env.train.drill import MitigationVecEnv
 
     env = MitigationVecEnv(arenas=1, seed=1)
@@ -407,7 +407,7 @@ def test_drill_release_needs_a_held_signal_and_is_seeded():
 def test_learned_mitigation_in_the_env_dynamics(tmp_path):
     """A policy file in detector.mitigation drives the mitigators of a real run, and its jobs end as the
     policy says: held release, or the timeout."""
-    from swarm_env.learned_mitigation import MIN_JOB, LearnedMitigation
+    from swarm_env.recovery.learned import MIN_JOB, LearnedMitigation
     from swarm_env.simulator import Simulator
 
     path = tmp_path / "release.npz"
@@ -438,7 +438,7 @@ def test_mitigation_policy_files_are_checked():
         scenario_config("Transport-v0", detector={"recovery": "push", "mitigation": "missing.npz"})
     with pytest.raises(ConfigError, match=r"detector\.mitigation"):
         scenario_config("Transport-v0", detector={"recovery": "tandem", "mitigation": str(SHIPPED)})
-    from swarm_env.learned_mitigation import LearnedMitigation
+    from swarm_env.recovery.learned import LearnedMitigation
 
     with pytest.raises(ConfigError, match="inputs"):
         LearnedMitigation(scenario_config("Transport-v0"), MlpPolicy(

@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 import swarm_env
-from swarm_env.diagnosis import Event
+from swarm_env.detection import Event
 from swarm_env.errors import ConfigError
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator

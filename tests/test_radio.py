@@ -153,7 +153,7 @@ def test_the_detector_checks_only_packets_heard_from_their_origin(quiet):
     """With a relay, the inbox says it may hold relayed copies, and the detector's packets leave them out
     (their strength says nothing about the origin's distance); without one it says none is relayed."""
     from swarm_env.config import DetectorConfig
-    from swarm_env.diagnosis import ExogenousDetector
+    from swarm_env.detection import ExogenousDetector
 
     xs = [0.5, 0.85, 1.2]
     for relays in ((1,), ()):

@@ -8,10 +8,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from swarm_env import mitigation
 from swarm_env.errors import ConfigError
-from swarm_env.mitigation import PushAside
 from swarm_env.physics.zones import ZoneMap
+from swarm_env.recovery import END_REASONS, PushAside, push_aside
 from swarm_env.registry import scenario_config
 from swarm_env.robot import epuck
 from swarm_env.simulator import Simulator
@@ -190,7 +189,7 @@ def test_each_push_job_s_end_is_logged_with_where_it_left_its_robot():
     pushed = {row["robot"]: row for row in result.robots if not np.isnan(row["push_end_s"])}
     assert {robot for robot, _ in starts} == set(pushed)
     reasons = {(e["robot"], e["by"]): e["device"] for e in events if e["kind"] == "mitigation_end"}
-    assert set(reasons.values()) <= set(mitigation.END_REASONS)
+    assert set(reasons.values()) <= set(END_REASONS)
     assert all(pushed[robot]["push_end_reason"] == reason for (robot, _), reason in reasons.items())
     assert result.run["pushes_ended"] == 3
     assert result.run["pushes_to_wall"] == sum(row["push_wall_gap_m"] < 0.03 for row in pushed.values())
@@ -275,7 +274,7 @@ def _pushing(retries, felt_ago, gps=(1.0, 0.75), ir_front=0.0):
     now = 10.0
     push.robot, push.target = np.array([0]), np.array([[1.1, 0.75]])
     push.direction, push.wall = np.array([[1.0, 0.0]]), np.array([[1.0, 0.0]])
-    push.phase, push.since, push.started = np.array([mitigation.PUSH]), np.array([now]), np.array([now - 5.0])
+    push.phase, push.since, push.started = np.array([push_aside.PUSH]), np.array([now]), np.array([now - 5.0])
     push.best = np.array([0.4])
     push.felt, push.felt_at, push.touched = np.array([[1.3, 0.75]]), np.array([now - felt_ago]), np.array([True])
     push.tries = np.array([retries])
@@ -306,42 +305,42 @@ def test_each_push_job_says_why_it_ended():
     assert push.ended_by == {0: "stopped"} and not len(push.busy())
     push, sim = _pushing(retries=0, felt_ago=0.5)
     push.act(sim)
-    assert push.ended_by == {} and push.phase.tolist() == [mitigation.PUSH], "a push under way has no end yet"
+    assert push.ended_by == {} and push.phase.tolist() == [push_aside.PUSH], "a push under way has no end yet"
 
 
 def test_a_push_that_lost_its_robot_starts_again_from_where_it_last_felt_it():
-    push, sim = _pushing(retries=2, felt_ago=mitigation.LOST_AFTER + 0.1)
+    push, sim = _pushing(retries=2, felt_ago=push_aside.LOST_AFTER + 0.1)
     push.act(sim)
-    assert push.phase.tolist() == [mitigation.APPROACH] and push.tries.tolist() == [1]
+    assert push.phase.tolist() == [push_aside.APPROACH] and push.tries.tolist() == [1]
     assert push.target.tolist() == [[1.3, 0.75]] and push.started.tolist() == [10.0]
     direction, wall = push.push_towards(np.array([1.3, 0.75]))
     assert push.direction.tolist() == [direction.tolist()] and push.wall.tolist() == [wall.tolist()]
-    for retries, felt_ago in ((0, mitigation.LOST_AFTER + 0.1), (2, mitigation.LOST_AFTER - 0.1)):
+    for retries, felt_ago in ((0, push_aside.LOST_AFTER + 0.1), (2, push_aside.LOST_AFTER - 0.1)):
         push, sim = _pushing(retries=retries, felt_ago=felt_ago)
         push.act(sim)
-        assert push.phase.tolist() == [mitigation.PUSH], "no retries left, or the robot was felt just now"
+        assert push.phase.tolist() == [push_aside.PUSH], "no retries left, or the robot was felt just now"
 
 
 def test_a_push_that_reaches_the_wall_alone_starts_again_but_one_with_its_robot_ends():
     at_wall = (1.5 - 3 * 0.0375, 0.75)
     push, sim = _pushing(retries=1, felt_ago=0.5, gps=at_wall)
     push.act(sim)
-    assert push.phase.tolist() == [mitigation.APPROACH] and push.tries.tolist() == [0]
+    assert push.phase.tolist() == [push_aside.APPROACH] and push.tries.tolist() == [0]
     push, sim = _pushing(retries=1, felt_ago=0.5, gps=at_wall, ir_front=0.5)
     push.act(sim)
-    assert push.phase.tolist() == [mitigation.BACK_OFF], "the robot is in front of it at the wall: done"
+    assert push.phase.tolist() == [push_aside.BACK_OFF], "the robot is in front of it at the wall: done"
     assert push.felt == pytest.approx(
         np.array([[at_wall[0] + 0.075 * np.cos(epuck.IR_BEARING[0]), 0.75 + 0.075 * np.sin(epuck.IR_BEARING[0])]])
     ), "felt two radii out along ps0"
     push, sim = _pushing(retries=1, felt_ago=0.5, gps=at_wall, ir_front=0.5)
     sim.camera[0] = (1.0, 0.1, 0.9)
     push.act(sim)
-    assert push.phase.tolist() == [mitigation.APPROACH], "what it touches under a close red blob is an object"
+    assert push.phase.tolist() == [push_aside.APPROACH], "what it touches under a close red blob is an object"
     push, sim = _pushing(retries=1, felt_ago=0.5, gps=at_wall, ir_front=0.5)
     sim.inbox.valid[0, 2] = True
     sim.inbox.content[0, 2, :2] = (at_wall[0] + 0.07, 0.77)
     push.act(sim)
-    assert push.phase.tolist() == [mitigation.APPROACH], "what it touches where a packet puts its sender is that robot"
+    assert push.phase.tolist() == [push_aside.APPROACH], "what it touches where a packet puts its sender is that robot"
 
 
 def test_zone_distance_is_zero_inside_and_the_gap_to_the_edge_outside():

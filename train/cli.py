@@ -170,7 +170,7 @@ def fault_spec(count: int, fault_type: str, onset: str) -> dict[str, object]:
 
 PUSH_ENDS = {"wall": "the mitigator reached the wall", "stall": "it stalled", "timeout": "it timed out",
              "stopped": "the mitigator stopped", "released": "the policy let go"}
-"""How ``run`` words each reason a push job ends (``mitigation.END_REASONS``): a job that ends at the wall
+"""How ``run`` words each reason a push job ends (``recovery.END_REASONS``): a job that ends at the wall
 may have lost its robot on the way, which the wall gap beside it tells."""
 
 

@@ -20,7 +20,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from swarm_env.diagnosis import Event
+from swarm_env.detection import Event
 
 PUSHED_TO_WALL = 0.03
 """Metres between a pushed robot's edge and the nearest wall within which its push counts as having got it
@@ -54,7 +54,7 @@ def robot_detection(
     ``met_at[i]`` is when a failed robot first had a powered healthy robot in radio range
     (``Simulator.met_at``; NaN: never, or not recorded). ``push_gap[i]`` is how far robot ``i``'s
     edge lay from the nearest wall when the job pushing it aside ended (``Simulator.push_gap``), and
-    ``push_end_reason`` why that job ended (``mitigation.END_REASONS``; empty when the mitigation gives
+    ``push_end_reason`` why that job ended (``recovery.END_REASONS``; empty when the mitigation gives
     none).
     """
     truth = {f["robot"]: f for f in faults}

@@ -6,7 +6,7 @@ robot, braked with the scenario's ``robot.unpowered_hold``, at a random spot
 clear of the containers, and its mitigator at a random bearing within radio
 range of it. The mitigator starts from the estimate the mitigation slot gets
 (``swarm_env.views.SwarmView.locate``) and drives from the policy's
-action (:mod:`swarm_env.learned_mitigation`: two wheels and a release); a
+action (:mod:`swarm_env.recovery.learned`: two wheels and a release); a
 drill ends when it releases or at the job's timeout, and the arena sets up
 the next one.
 
@@ -38,7 +38,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepR
 
 from swarm_env.config import ScenarioConfig, check_non_negative
 from swarm_env.errors import ConfigError
-from swarm_env.learned_mitigation import N_ACTIONS, N_FEATURES, TIMEOUT, held_release, mitigation_features, nearest_wall
+from swarm_env.recovery.learned import N_ACTIONS, N_FEATURES, TIMEOUT, held_release, mitigation_features, nearest_wall
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
 from swarm_env.train.vec_base import ArrayVecEnv, check_actions

@@ -1,10 +1,10 @@
-"""Three fault models built on the plug-in interface (``swarm_env/fault_models.py``), none in the thesis.
+"""Three fault models built on the plug-in interface (``swarm_env/faults/models.py``), none in the thesis.
 
 They are ready to use, and show what a model of one's own looks like: one works from the
 time since onset, one draws from the env's generator, and one keeps state for an episode.
 Name them in a fault spec by path, for example
-``{"device": "compass", "mode": "swarm_env.fault_examples:CompassDrift", "count": 1}`` or
-``swarm-env run wander --faults 1 --fault-type compass:swarm_env.fault_examples:CompassDrift``.
+``{"device": "compass", "mode": "swarm_env.faults.examples:CompassDrift", "count": 1}`` or
+``swarm-env run wander --faults 1 --fault-type compass:swarm_env.faults.examples:CompassDrift``.
 """
 
 from __future__ import annotations

@@ -1,13 +1,7 @@
-"""Recovery after a fault is announced: the mitigation slot and the scripted push-aside (thesis 5.4, 7.4).
+"""The thesis's scripted push-aside, the built-in mitigation (thesis 5.4, 7.4).
 
-When the swarm shuts a faulty robot down under ``recovery="push"``, one
-healthy robot (the announcer, or else the nearest one that hears the
-announcement) becomes its mitigator. The simulator hands the mitigator's
-wheels to a :class:`Mitigation` until it says the job is done; then the
-task controller gets the robot back.
-
-:class:`PushAside` is the thesis's behaviour. The mitigator estimates where
-the faulty robot is from the last packet it had from it: the receiver's
+:class:`PushAside` fills the mitigation slot (:class:`~swarm_env.recovery.base.Mitigation`).
+The mitigator estimates where the faulty robot is from the last packet it had from it: the receiver's
 emitter direction (the bearing) and the signal-strength distance. It picks
 the nearest spot on the arena's walls that lies ``clearance`` metres clear of
 every task zone, drives round to the far side of the faulty robot, and pushes
@@ -33,12 +27,12 @@ the 5 m arena the nearest side of a robot at the loading or collection
 circle is the strip of wall beside the circle, where pushed robots pinned a
 swept container against the wall (chapter 7, 6 faults, seed 5); a clearance
 keeps them out of it (the ``*_zone_clear`` presets). A learned
-policy can take the slot by implementing :class:`Mitigation`.
+policy can take the slot (:mod:`swarm_env.recovery.learned`).
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -64,11 +58,6 @@ CLOSE_BLOB = 0.5
 HEARD_NEAR = 0.05
 """Metres: a touch this close to where a packet heard this step puts its sender is that robot, which is
 still broadcasting and so not the shut-down one (GPS noise and the packet's one-step delay stay far below)."""
-END_REASONS = ("wall", "stall", "timeout", "stopped", "released")
-"""Why a push job ends: its mitigator got as close to its wall as it does with a robot in front of it
-(with that robot or without it), it made no progress towards the wall for 4 s, the job ran past its
-timeout, the mitigator itself stopped (shut down, flat or halted), or a learned mitigation let go
-(``learned_mitigation``)."""
 SPOT_GAP = 0.04
 """Metres between the faulty robot's estimated edge and the mitigator's edge at the spot it pushes from."""
 HELPER_GAP = 0.08
@@ -81,23 +70,6 @@ TIMEOUT = 90.0
 CENTRING_GAIN = 0.6
 """While pushing, turn towards the side whose front IR sensors (ps0-ps1 right, ps6-ps7 left) see more,
 so the faulty robot stays centred ahead although its position was only estimated."""
-
-
-class Mitigation(Protocol):
-    """A recovery behaviour that drives mitigators until their jobs end.
-
-    A mitigation may also keep ``ended_by``, a dict from each mitigator to why its last job ended (as
-    :class:`PushAside` does); the simulator then logs that reason with the job's ``mitigation_end`` event.
-    """
-
-    def assign(self, view: SwarmView, mitigator: int, faulty: int) -> None:
-        """Start a job: ``mitigator`` deals with the shut-down robot ``faulty``."""
-
-    def act(self, view: SwarmView) -> tuple[np.ndarray, np.ndarray]:
-        """(robots (M,), wheels (M, 2)) for every mitigator still at work."""
-
-    def busy(self) -> np.ndarray:
-        """The robots now at work on a job."""
 
 
 def _wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:

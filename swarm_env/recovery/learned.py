@@ -79,7 +79,7 @@ def mitigation_features(
 
 
 class LearnedMitigation:
-    """A trained policy in the mitigation slot, one job per mitigator (``swarm_env.mitigation.Mitigation``)."""
+    """A trained policy in the mitigation slot, one job per mitigator (``swarm_env.recovery.Mitigation``)."""
 
     def __init__(self, config: ScenarioConfig, policy: MlpPolicy | None = None, timeout: float = TIMEOUT) -> None:
         """Built from the scenario config, as a mitigation of one's own is: the policy is the file that

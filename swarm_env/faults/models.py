@@ -1,8 +1,8 @@
 """Fault models: the one interface every fault mode has, built-in or one's own.
 
 A fault mode is a class with the members of :class:`FaultModel`. The built-in modes
-(``swarm_env/fault_modes.py``: the thesis's navigation fault, A.5, and the rest of the table in
-``swarm_env/faults.py``) are such classes, named in a spec by their mode name; one of one's own
+(``swarm_env/faults/modes.py``: the thesis's navigation fault, A.5, and the rest of the table in
+``swarm_env/faults/spec.py``) are such classes, named in a spec by their mode name; one of one's own
 (a GPS that fails intermittently, a compass that drifts, a radio that fades) is named by its
 import path::
 

@@ -1,6 +1,6 @@
 """The built-in fault modes (thesis 5.3, 7.3, A.5), each a fault model like one of one's own.
 
-Every mode is a class with the members of :class:`~swarm_env.fault_models.FaultModel`:
+Every mode is a class with the members of :class:`~swarm_env.faults.models.FaultModel`:
 ``device``, ``default_magnitude``, optionally ``max_magnitude``, and ``apply`` (each step, on the
 device's readings or commands) or ``start`` (once, at the fault's onset, on what the fault
 switches: the battery, the transmitter). :data:`BUILT_IN` lists them by device and mode name,
@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from swarm_env import compiled
-from swarm_env.fault_models import FaultModel, Onset
+from swarm_env.faults.models import FaultModel, Onset
 
 
 def _xy(offset: np.ndarray) -> np.ndarray:
