@@ -397,22 +397,23 @@ def test_a_relayed_report_is_dropped_when_its_accuser_no_longer_doubts(cleared, 
 @pytest.mark.slow
 @pytest.mark.parametrize("track_alone, announced", [(False, False), (True, True)])
 def test_track_alone_catches_a_chapter7_fault_the_thesis_protocol_leaves_in_suspicion(track_alone, announced):
-    """Chapter 7, 6 faults, shut down, seed 28: robot 10's GPS fails at 605.2 s beside two healthy robots,
-    which suspect it at once, but neither meets a robot it trusts before the task ends at 721 s, so the
-    thesis's protocol never confirms it (measured over fifty seeds). Its track
-    jumps, so with ``track_alone`` its first accuser announces it within a second. The shutdown
+    """Chapter 7's 6 faults, detected and shut down, seed 10: robot 8's GPS fails at 981.3 s. Under the
+    thesis's protocol the healthy robot it first meets suspects it at once, but meets no robot it trusts
+    before the task ends at 1,177 s, so the suspicion is never confirmed. Its track jumps, so with
+    ``track_alone`` the first robot to meet it announces it within a second of that meeting. The shutdown
     conditions run the same on every CPU seen so far (``bench.fingerprint``)."""
     from swarm_env.train.presets import PRESETS
 
     overrides = PRESETS["chapter7_detected"].conditions["gps6_shut_down_detected"]
     detector = {**overrides["detector"], "track_alone": track_alone}
     config = scenario_config("Transport-v0", n_robots=12, **{**overrides, "detector": detector})
-    result = run_episode(config, 28)
-    robot = next(row for row in result.robots if row["robot"] == 10)
-    assert robot["fault_device"] == "gps" and 605.0 < robot["fault_onset_s"] < 606.0
+    result = run_episode(config, 10)
+    robot = next(row for row in result.robots if row["robot"] == 8)
+    assert robot["fault_device"] == "gps" and 981.0 < robot["fault_onset_s"] < 982.0
+    assert not np.isnan(robot["first_suspicion_s"]), "a healthy robot that met it suspected it"
     assert (not np.isnan(robot["announced_s"])) is announced
     if announced:
-        assert robot["announced_s"] - robot["fault_onset_s"] < 1.0
+        assert robot["announced_s"] - robot["met_healthy_s"] < 1.0
     assert result.run["false_announcements"] == 0
 
 
