@@ -431,7 +431,7 @@ def test_the_compiled_motion_window_equals_the_numpy_reference():
         predicted = delta[tables.PREDICTED_X] + 1j * delta[tables.PREDICTED_Y]
         reference = (delta, moved, predicted, moved * np.conj(predicted))
         got = (np.full_like(delta, np.nan), *(np.full_like(moved, np.nan) for _ in range(3)))
-        window_into(history, newest, oldest, *got)
+        window_into(history, newest, oldest, got)
         for a, b in zip(got, reference, strict=True):
             assert a.tobytes() == b.tobytes()
 

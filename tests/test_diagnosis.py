@@ -417,23 +417,30 @@ def test_track_alone_catches_a_chapter7_fault_the_thesis_protocol_leaves_in_susp
     assert result.run["false_announcements"] == 0
 
 
-@pytest.mark.slow
-def test_a_battery_that_runs_flat_beside_a_waiting_partner_is_noticed():
-    """Chapter 7, 6 faults, shut down, seed 5: robot 2's battery runs flat at 7,025 s, 0.14 m from its
-    partner, which stands almost still. Assuming both robots drove apart, the silence check reached only
-    0.127 m and never noticed it; taking the partner's own move from its GPS, it announces robot 2's
-    radio 16 steps (1.02 s) after its last packet."""
-    from swarm_env.train.presets import PRESETS
-
-    overrides = PRESETS["chapter7_detected"].conditions["gps6_shut_down_detected"]
-    result = run_episode(scenario_config("Transport-v0", n_robots=12, **overrides), 5)
-    robot = next(row for row in result.robots if row["robot"] == 2)
-    assert (robot["fault_device"], robot["fault_mode"]) == ("power", "flat")
-    assert 7025.0 < robot["fault_onset_s"] < 7025.1
-    assert robot["announced_s"] - robot["fault_onset_s"] < 1.1
-    assert robot["diagnosis"] == "radio"
-    assert result.run["false_announcements"] == 0
-
+@pytest.mark.parametrize("gap, announced", [(0.14, True), (0.2, True), (0.3, False)])
+def test_a_robot_that_falls_silent_beside_a_still_listener_is_announced_for_its_radio(gap, announced):
+    """Robot 0's battery dies at 2 s, ``gap`` metres (centre to centre) from robot 1, and both stand still
+    on an ideal GPS, with the e-puck's 0.4 m radio. A second of silence later robot 1 must still hear it
+    unless robot 0 drove out of range in that second, so the silence check announces its radio. That
+    needs robot 1's own move taken from its GPS (none here): had robot 1 been assumed to drive away at
+    full speed too, robot 0 could have left its range at either distance. At 0.3 m robot 0 could have
+    left it by driving alone, so nothing is announced."""
+    starts = ((1.0, 1.0, 0.0), (1.0 + gap, 1.0, 0.0))
+    config = scenario_config(
+        "Wander-v0", n_robots=2, starts=starts, radio={"range": 0.4}, sensors={"gps_sigma": 0.0},
+        faults=[{"device": "power", "mode": "death", "onset_time": 2.0, "robots": (0,)}],
+        detector={"recovery": "none"},
+    )
+    sim = Simulator(config)
+    sim.reset(0)
+    for _ in range(round(5.0 / config.dt)):
+        sim.step(np.zeros((2, 2)))
+    found = [event for event in sim.events if event.kind == "diagnosis" and event.robot == 0]
+    assert bool(found) is announced
+    if announced:
+        assert found[0].device == "radio" and found[0].by == 1
+        assert 2.0 < found[0].time < 3.2
+    assert not any(event.kind == "announcement" and event.robot == 1 for event in sim.events)
 
 def _foragers(config, seed, patch=None):
     """Run the thesis's foragers on ``config``; ``patch(detector)`` alters the detector before the run."""

@@ -208,8 +208,8 @@ def test_a_config_with_a_model_runs_the_same_in_a_fresh_worker_process():
 
 
 def test_every_built_in_mode_is_a_fault_model_in_the_one_registry():
-    from swarm_env.faults.spec import MODES, model_of
     from swarm_env.faults.modes import BUILT_IN
+    from swarm_env.faults.spec import MODES, model_of
 
     assert set(BUILT_IN) == {"gps", "compass", "motors", "proximity", "radio", "power"}
     for device, modes in BUILT_IN.items():

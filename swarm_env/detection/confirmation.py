@@ -5,6 +5,8 @@ kernels: :class:`~swarm_env.detection.exogenous.ExogenousDetector`'s ``_confirm`
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
@@ -15,6 +17,36 @@ from swarm_env.radio import ORIGIN
 CONFIRMATION_RULES = {"witness": 0, "clearing": 1, "relayed": 2}
 """``DetectorConfig.confirmation`` as the kernels take it."""
 _CLEARING, _RELAYED = CONFIRMATION_RULES["clearing"], CONFIRMATION_RULES["relayed"]
+
+
+class Trust(NamedTuple):
+    """What the trust and doubt tests read: the per-pair verdict table (row ``observer * n + subject``),
+    ``n``, and, in steps, how far back a check counts (``memory``) and a disagreement
+    (``suspicion_memory``), with the agreements in a row that make trust (``streak``)."""
+
+    verdicts: np.ndarray
+    n: int
+    memory: int
+    streak: int
+    suspicion_memory: int
+
+
+class Reports(NamedTuple):
+    """The hearsay each robot holds: ``report_by[i, b]``, a robot other than i that i heard doubts b (-1:
+    none), and ``report_step[i, b]``, the step of that robot's last disagreement with b."""
+
+    report_by: np.ndarray
+    report_step: np.ndarray
+
+
+class Rule(NamedTuple):
+    """How a suspicion is confirmed: ``DetectorConfig.confirmation`` (as :data:`CONFIRMATION_RULES`
+    numbers it), ``confirmations``, ``track_check`` and ``track_alone``."""
+
+    rule: int
+    confirmations: int
+    track: bool
+    track_alone: bool
 
 
 @numba.njit(inline="always")
@@ -42,24 +74,17 @@ def reported_at(
 
 @numba.njit(cache=True)
 def relay_reports_compiled(
-    t: int,
-    rx: np.ndarray,
-    tx: np.ndarray,
-    pairs: np.ndarray,
-    rumoured: np.ndarray,
-    announced: np.ndarray,
-    verdicts: np.ndarray,
-    n: int,
-    memory: int,
-    streak: int,
-    suspicion_memory: int,
-    report_by: np.ndarray,
-    report_step: np.ndarray,
+    t: int, packets: tuple, pairs: np.ndarray, rumoured: np.ndarray, announced: np.ndarray, trust: tuple,
+    reports: tuple,
 ) -> None:
     """``ExogenousDetector._relay_reports`` past its first check, as loops over the trusted packets and the
     subjects, in numpy's order. Every table is read as it stood before the step's writes; where several
     writes fall on one report, the one with the latest date wins, the last of equal dates (numpy's
-    ``lexsort`` then its last row per cell)."""
+    ``lexsort`` then its last row per cell). ``packets``, ``trust`` and ``reports`` are a
+    :class:`~swarm_env.detection.distance.Packets`, a :class:`Trust` and :class:`Reports` as plain tuples."""
+    rx, _, tx, _, _ = packets
+    verdicts, n, memory, streak, suspicion_memory = trust
+    report_by, report_step = reports
     subject_of = rumoured.copy()
     for k in range(pairs.shape[0]):
         subject_of[pairs[k, 1]] = True
@@ -108,31 +133,21 @@ def relay_reports_compiled(
 
 @numba.njit(cache=True)
 def confirm_compiled(
-    t: int,
-    pairs: np.ndarray,
-    announced: np.ndarray,
-    verdicts: np.ndarray,
-    n: int,
-    memory: int,
-    streak: int,
-    suspicion_memory: int,
-    inbox_header: np.ndarray,
-    rx: np.ndarray,
-    slot: np.ndarray,
-    rule: int,
-    report_by: np.ndarray,
-    report_step: np.ndarray,
-    confirmations: int,
-    track: bool,
-    track_alone: bool,
-    jumped: np.ndarray,
+    t: int, pairs: np.ndarray, announced: np.ndarray, trust: tuple, reports: tuple, inbox_header: np.ndarray,
+    packets: tuple, rule: tuple, jumped: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``ExogenousDetector._confirm`` after the hearsay, as loops over the suspicion pairs and their
     accusers' inbox slots: the pairs still standing, and for each convicted one, in order, the accused,
     the accuser, the first confirming witness (else the reporter) and whether the accused trusts its
     accuser while its track is plausible to the accuser (a forged position). With ``track``, an accuser
     that heard the accused's implausible track needs only a witness it trusts, and with ``track_alone``
-    none (the accuser is then its own witness)."""
+    none (the accuser is then its own witness). ``trust``, ``reports``, ``packets`` and ``rule`` are a
+    :class:`Trust`, :class:`Reports`, a :class:`~swarm_env.detection.distance.Packets` and a
+    :class:`Rule` as plain tuples."""
+    verdicts, n, memory, streak, suspicion_memory = trust
+    report_by, report_step = reports
+    rx, slot, _, _, _ = packets
+    rule_number, confirmations, track, track_alone = rule
     since_check, since_doubt = t - 1 - memory, t - 1 - suspicion_memory
     direct = np.zeros((inbox_header.shape[0], inbox_header.shape[1]), dtype=np.bool_)
     for p in range(rx.shape[0]):
@@ -156,13 +171,13 @@ def confirm_compiled(
             if not (agrees_at(verdicts, n, witness, a, since_check, streak)
                     and agrees_at(verdicts, n, a, witness, since_check, streak)):
                 continue
-            if rule != _CLEARING and not tracked and not doubts_at(verdicts, n, witness, b, since_doubt):
+            if rule_number != _CLEARING and not tracked and not doubts_at(verdicts, n, witness, b, since_doubt):
                 continue
             support += 1
             if first < 0:
                 first = witness
             counted_reporter = counted_reporter or witness == reporter
-        reported = rule == _RELAYED and not counted_reporter and reported_at(
+        reported = rule_number == _RELAYED and not counted_reporter and reported_at(
             report_by, report_step, announced, a, b, since_doubt
         )
         support += reported

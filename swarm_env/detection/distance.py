@@ -30,6 +30,54 @@ class Packets(NamedTuple):
 
 
 
+class DistanceLimits(NamedTuple):
+    """The distance check's settings: ``DetectorConfig.tolerance``, ``contrast`` and
+    ``suspicion_streak``, and ``suspicion_memory`` in steps."""
+
+    tolerance: float
+    contrast: float
+    suspicion_streak: int
+    suspicion_memory: int
+
+
+class TrackLimits(NamedTuple):
+    """The track check's settings: the farthest a robot drives in a step, and
+    ``DetectorConfig.jump_tolerance`` and ``jump_streak``."""
+
+    step_reach: float
+    jump_tolerance: float
+    jump_streak: int
+
+
+class TrackRecord(NamedTuple):
+    """The track check's state: each robot's last position heard directly, its run of implausible moves,
+    and ``jumped[i, b]``, the last step i heard b while b's track was implausible."""
+
+    last_sent: np.ndarray
+    jump_run: np.ndarray
+    jumped: np.ndarray
+
+
+class SilenceLimits(NamedTuple):
+    """The silence check's settings: the farthest a robot drives in a step, ``silence`` in steps, the
+    range less what a silent robot drives in that time, and the margin of a listener's own GPS move."""
+
+    step_reach: float
+    silence: int
+    silence_reach: float
+    gps_move_margin: float
+
+
+class SilenceRecord(NamedTuple):
+    """The silence check's state: the step each robot was last heard, its nearest listener then, the
+    strength distance that listener read, and the listener's own GPS reading."""
+
+    heard_step: np.ndarray
+    last_listener: np.ndarray
+    heard_d: np.ndarray
+    listener_gps: np.ndarray
+
+
 @numba.njit(cache=True)
 def direct_compiled(
     header: np.ndarray,
@@ -63,27 +111,18 @@ def direct_buffers(size: int) -> tuple[np.ndarray, ...]:
 
 @numba.njit(cache=True)
 def new_suspicions_into(
-    verdicts: np.ndarray,
-    n_robots: int,
-    rx: np.ndarray,
-    tx: np.ndarray,
-    d_signal: np.ndarray,
-    sent_gps: np.ndarray,
-    gps: np.ndarray,
-    t: int,
-    tolerance: float,
-    contrast: float,
-    suspicion_streak: int,
-    suspicion_memory: int,
-    new: np.ndarray,
+    verdicts: np.ndarray, n_robots: int, packets: tuple, gps: np.ndarray, t: int, limits: tuple, new: np.ndarray,
 ) -> int:
     """``ExogenousDetector._new_suspicions_numpy`` as loops over packets (each pair appears at most
-    once a step, so updating in place matches numpy's gather, update and scatter); the packets whose
+    once a step, so updating in place matches numpy's gather, update and scatter), ``packets`` a
+    :class:`Packets` and ``limits`` a :class:`DistanceLimits` as plain tuples; the packets whose
     pair became suspicious go to the front of ``new``, and their count is returned.
 
     The distance checks run first, then the verdict updates in a loop of their own: with some 2,000
     packets a step in a 1,000-robot swarm, each update reads a row of a table too large to stay in
     cache, and a short loop lets the processor wait for many of those rows at once."""
+    rx, _, tx, d_signal, sent_gps = packets
+    tolerance, contrast, suspicion_streak, suspicion_memory = limits
     n_packets = rx.shape[0]
     disagrees = np.empty(n_packets, dtype=np.bool_)
     spread = 1.0 - contrast
@@ -113,23 +152,16 @@ def new_suspicions_into(
 
 
 @numba.njit(cache=True)
-def track_into(
-    t: int,
-    rx: np.ndarray,
-    tx: np.ndarray,
-    sent_gps: np.ndarray,
-    step_reach: float,
-    jump_tolerance: float,
-    jump_streak: int,
-    heard_step: np.ndarray,
-    last_sent: np.ndarray,
-    jump_run: np.ndarray,
-    jumped: np.ndarray,
-) -> None:
+def track_into(t: int, packets: tuple, limits: tuple, record: tuple, heard_step: np.ndarray) -> None:
     """``ExogenousDetector._track_numpy`` as one loop over packets, before the silence record: a sender's
     first packet of the step judges its move since it was last heard (all its packets carry the one
     broadcast; ``heard_step`` is moved on to this step here, as the silence record would), and each
-    packet from a sender whose run has reached ``jump_streak`` records the evidence for its receiver."""
+    packet from a sender whose run has reached ``jump_streak`` records the evidence for its receiver.
+    ``limits`` is a :class:`TrackLimits` and ``record`` a :class:`TrackRecord`, as plain tuples;
+    ``heard_step`` is the silence record's."""
+    rx, _, tx, _, sent_gps = packets
+    step_reach, jump_tolerance, jump_streak = limits
+    last_sent, jump_run, jumped = record
     for p in range(tx.shape[0]):
         sender = tx[p]
         if heard_step[sender] != t:
@@ -145,27 +177,16 @@ def track_into(
 
 @numba.njit(cache=True)
 def fallen_silent_into(
-    verdicts: np.ndarray,
-    n_robots: int,
-    t: int,
-    tx: np.ndarray,
-    rx: np.ndarray,
-    d_signal: np.ndarray,
-    gps: np.ndarray,
-    step_reach: float,
-    silence: int,
-    silence_reach: float,
-    gps_move_margin: float,
-    heard_step: np.ndarray,
-    last_listener: np.ndarray,
-    heard_d: np.ndarray,
-    listener_gps: np.ndarray,
-    announced: np.ndarray,
-    silent: np.ndarray,
+    verdicts: np.ndarray, n_robots: int, t: int, packets: tuple, gps: np.ndarray, limits: tuple, record: tuple,
+    announced: np.ndarray, silent: np.ndarray,
 ) -> int:
     """``ExogenousDetector._fallen_silent_numpy`` as loops over packets and robots (a sender's nearest
     listener is its last packet of the smallest strength distance, as numpy's scatter in the stable order
-    keeps it); the silent robots go to the front of ``silent``, and their count is returned."""
+    keeps it), ``limits`` a :class:`SilenceLimits` and ``record`` a :class:`SilenceRecord` as plain tuples;
+    the silent robots go to the front of ``silent``, and their count is returned."""
+    rx, _, tx, d_signal, _ = packets
+    step_reach, silence, silence_reach, gps_move_margin = limits
+    heard_step, last_listener, heard_d, listener_gps = record
     for p in range(tx.shape[0]):
         heard_d[tx[p]] = np.inf
     for p in range(tx.shape[0]):
@@ -193,49 +214,14 @@ def fallen_silent_into(
 
 @numba.njit(cache=True)
 def check_packets_compiled(
-    verdicts: np.ndarray,
-    n_robots: int,
-    rx: np.ndarray,
-    tx: np.ndarray,
-    d_signal: np.ndarray,
-    sent_gps: np.ndarray,
-    gps: np.ndarray,
-    t: int,
-    tolerance: float,
-    contrast: float,
-    suspicion_streak: int,
-    suspicion_memory: int,
-    new: np.ndarray,
-    track: bool,
-    step_reach: float,
-    jump_tolerance: float,
-    jump_streak: int,
-    last_sent: np.ndarray,
-    jump_run: np.ndarray,
-    jumped: np.ndarray,
-    silence: int,
-    silence_reach: float,
-    gps_move_margin: float,
-    heard_step: np.ndarray,
-    last_listener: np.ndarray,
-    heard_d: np.ndarray,
-    listener_gps: np.ndarray,
-    announced: np.ndarray,
-    silent: np.ndarray,
+    verdicts: np.ndarray, n_robots: int, packets: tuple, gps: np.ndarray, t: int, distance_limits: tuple,
+    new: np.ndarray, track: bool, track_limits: tuple, track_record: tuple, silence_limits: tuple,
+    silence_record: tuple, announced: np.ndarray, silent: np.ndarray,
 ) -> tuple[int, int]:
     """:meth:`ExogenousDetector._check_packets`: the distance check, the track check when ``track``,
-    then the silence record (its arguments from ``silence`` on), the first and last filling their
-    buffers; returns their two counts."""
-    found = new_suspicions_into(
-        verdicts, n_robots, rx, tx, d_signal, sent_gps, gps, t, tolerance, contrast, suspicion_streak,
-        suspicion_memory, new,
-    )
+    then the silence record, the first and last filling their buffers; returns their two counts."""
+    found = new_suspicions_into(verdicts, n_robots, packets, gps, t, distance_limits, new)
     if track:
-        track_into(t, rx, tx, sent_gps, step_reach, jump_tolerance, jump_streak, heard_step, last_sent, jump_run,
-                    jumped)
-    quiet = fallen_silent_into(
-        verdicts, n_robots, t, tx, rx, d_signal, gps, step_reach, silence, silence_reach, gps_move_margin,
-        heard_step, last_listener, heard_d, listener_gps, announced, silent,
-    )
+        track_into(t, packets, track_limits, track_record, silence_record[0])
+    quiet = fallen_silent_into(verdicts, n_robots, t, packets, gps, silence_limits, silence_record, announced, silent)
     return found, quiet
-

@@ -86,6 +86,18 @@ class ExogenousDetector:
         self.contact_reach = 2.0 * robot.radius * (1.0 + SIGNAL_MARGIN)
         """Two robots whose signal-strength distance is below this may be touching (two radii, plus the
         strength's error); the motion checks do not judge a window in which a robot was."""
+        self._distance_limits = tuple(distance.DistanceLimits(
+            config.tolerance, config.contrast, config.suspicion_streak, self.suspicion_memory))
+        self._track_limits = tuple(distance.TrackLimits(self.step_reach, config.jump_tolerance, config.jump_streak))
+        self._silence_limits = tuple(distance.SilenceLimits(
+            self.step_reach, self.silence, self.silence_reach, self.gps_move_margin))
+        self._rule = tuple(confirmation.Rule(
+            confirmation.CONFIRMATION_RULES[config.confirmation], config.confirmations, config.track_check,
+            config.track_alone))
+        self._motion_limits = tuple(motion.MotionLimits(
+            max_speed / axle, 0.5 * max_speed * dt, dt, 2.0 * self._angular_acceleration, self._max_turn,
+            config.obstacle_ir))
+        """The kernels' settings, as the plain tuples they take (``distance``, ``confirmation``, ``motion``)."""
 
     def reset(self, n_robots: int) -> None:
         n = n_robots
@@ -133,6 +145,14 @@ class ExogenousDetector:
         """How many of each robot's last heard broadcasts in a row moved implausibly far (the track check)."""
         self.jumped = np.full((n, n), tables.NEVER, dtype=np.int32)
         """``jumped[i, b]``: the last step i heard b while b's track was implausible."""
+        self._trust = tuple(confirmation.Trust(
+            self._verdicts, n, self.memory, self.config.suspicion_streak, self.suspicion_memory))
+        self._reports = (self.report_by, self.report_step)
+        self._track_record = (self.last_sent, self.jump_run, self.jumped)
+        self._silence_record = (self.heard_step, self.last_listener, self.heard_d, self.listener_gps)
+        self._window = (self._delta, self._moved, self._predicted, self._course)
+        """The arrays above that the kernels write, grouped as their records (``distance.TrackRecord``,
+        ``distance.SilenceRecord``, ``confirmation.Reports``, ``motion.Window``) take them."""
 
     # -- the step ---------------------------------------------------------
 
@@ -234,12 +254,9 @@ class ExogenousDetector:
     def _confirm_standing(self, t: int, time: float, inbox: Any, packets: Packets) -> list[Event]:
         """:meth:`_confirm` after the hearsay, through :func:`confirmation.confirm_compiled`: it keeps the standing
         pairs and finds the convicted ones; the announcements are made here, in the same order."""
-        cfg = self.config
         self.pairs, convicted = confirmation.confirm_compiled(
-            t, self.pairs, self.announced, self._verdicts, self.n_robots, self.memory, cfg.suspicion_streak,
-            self.suspicion_memory, inbox.header, packets.rx, packets.slot,
-            confirmation.CONFIRMATION_RULES[cfg.confirmation], self.report_by, self.report_step, cfg.confirmations,
-            cfg.track_check, cfg.track_alone, self.jumped,
+            t, self.pairs, self.announced, self._trust, self._reports, inbox.header, tuple(packets), self._rule,
+            self.jumped,
         )
         events: list[Event] = []
         for accused, accuser, first_witness, forged in convicted.tolist():
@@ -267,8 +284,7 @@ class ExogenousDetector:
             return
         if compiled.ENABLED:
             confirmation.relay_reports_compiled(
-                t, packets.rx, packets.tx, self.pairs, self.rumoured, self.announced, self._verdicts, self.n_robots,
-                self.memory, self.config.suspicion_streak, self.suspicion_memory, self.report_by, self.report_step,
+                t, tuple(packets), self.pairs, self.rumoured, self.announced, self._trust, self._reports,
             )
             return
         under_suspicion = self.rumoured.copy()
@@ -320,13 +336,10 @@ class ExogenousDetector:
             return new, self._fallen_silent_numpy(t, gps, packets)
         if len(self._new) < len(packets.rx):
             self._new = np.empty(2 * len(packets.rx), dtype=np.int64)
-        cfg = self.config
         n_new, n_silent = distance.check_packets_compiled(
-            self._verdicts, self.n_robots, packets.rx, packets.tx, packets.d_signal, packets.sent_gps, gps, t,
-            cfg.tolerance, cfg.contrast, cfg.suspicion_streak, self.suspicion_memory, self._new, cfg.track_check,
-            self.step_reach, cfg.jump_tolerance, cfg.jump_streak, self.last_sent, self.jump_run, self.jumped,
-            self.silence, self.silence_reach, self.gps_move_margin, self.heard_step, self.last_listener,
-            self.heard_d, self.listener_gps, self.announced, self._silent,
+            self._verdicts, self.n_robots, tuple(packets), gps, t, self._distance_limits, self._new,
+            self.config.track_check, self._track_limits, self._track_record, self._silence_limits,
+            self._silence_record, self.announced, self._silent,
         )
         return self._new[:n_new], self._silent[:n_silent]
 
@@ -522,9 +535,8 @@ class ExogenousDetector:
         compass = self._block[1:, :, HEADING]
         motion.fold_and_window_compiled(
             self._block, np.cos(compass), np.sin(compass), self._totals, self._history,
-            (self._filled - MOTION_EVERY) % self._history_length, newest, oldest, judged,
-            self.max_speed / self.axle, 0.5 * self.max_speed * self.dt, self.dt, 2.0 * self._angular_acceleration,
-            self._max_turn, self.config.obstacle_ir, self._delta, self._moved, self._predicted, self._course,
+            (self._filled - MOTION_EVERY) % self._history_length, newest, oldest, judged, self._motion_limits,
+            self._window,
         )
 
     def _fold_numpy(self, block: np.ndarray) -> np.ndarray:

@@ -5,6 +5,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
@@ -21,23 +23,38 @@ CONTACT = PAYLOAD_START
 """The motion block's column past the broadcast fields: 1 where the sender touched a neighbour that step."""
 
 
+class MotionLimits(NamedTuple):
+    """What the fold needs of the robot and the config: turn rate and step per unit of wheel command,
+    the step length, twice the wheels' angular acceleration, the largest turn a step allows, and
+    ``DetectorConfig.obstacle_ir``."""
+
+    rate_per_command: float
+    step_per_command: float
+    dt: float
+    twice_acceleration: float
+    max_turn: float
+    obstacle_ir: float
+
+
+class Window(NamedTuple):
+    """The motion window's buffers, filled in place: the totals' difference, and the GPS displacement,
+    the predicted one and the first times the second's conjugate, as complex numbers."""
+
+    delta: np.ndarray
+    moved: np.ndarray
+    predicted: np.ndarray
+    course: np.ndarray
+
+
 @numba.njit(cache=True)
 def fold_compiled(
-    block: np.ndarray,
-    cos_heading: np.ndarray,
-    sin_heading: np.ndarray,
-    totals: np.ndarray,
-    rows: np.ndarray,
-    rate_per_command: float,
-    step_per_command: float,
-    dt: float,
-    twice_acceleration: float,
-    max_turn: float,
-    obstacle_ir: float,
+    block: np.ndarray, cos_heading: np.ndarray, sin_heading: np.ndarray, totals: np.ndarray, rows: np.ndarray,
+    limits: tuple,
 ) -> None:
     """``ExogenousDetector._fold_numpy`` as one loop over senders, writing the history ``rows`` in place;
     the cumulative sums start from each first increment and add the running totals after, as numpy's
-    ``totals + cumsum`` does."""
+    ``totals + cumsum`` does. ``limits`` is a :class:`MotionLimits` as a plain tuple."""
+    rate_per_command, step_per_command, dt, twice_acceleration, max_turn, obstacle_ir = limits
     steps, n = block.shape[0] - 1, block.shape[1]
     increments = np.empty(tables.GPS_X)
     running = np.empty(tables.GPS_X)
@@ -73,19 +90,12 @@ def as_complex(x: float, y: float) -> complex:
 
 
 @numba.njit(cache=True)
-def window_into(
-    history: np.ndarray,
-    newest: int,
-    oldest: int,
-    delta: np.ndarray,
-    moved: np.ndarray,
-    predicted: np.ndarray,
-    course: np.ndarray,
-) -> None:
+def window_into(history: np.ndarray, newest: int, oldest: int, window: tuple) -> None:
     """The motion checks' window as ``ExogenousDetector._check_motion`` computes it in numpy: the totals'
     difference ``delta`` between two history rows, the GPS and predicted displacements as complex
     numbers, and the first times the second's conjugate (whose angle says how far off course the robot
-    went), each written into the array given for it."""
+    went), each written into its buffer of ``window`` (a :class:`Window` as a plain tuple)."""
+    delta, moved, predicted, course = window
     rows, n = history.shape[1], history.shape[2]
     for row in range(rows):
         for robot in range(n):
@@ -98,38 +108,18 @@ def window_into(
 
 @numba.njit(cache=True)
 def fold_and_window_compiled(
-    block: np.ndarray,
-    cos_heading: np.ndarray,
-    sin_heading: np.ndarray,
-    totals: np.ndarray,
-    history: np.ndarray,
-    start: int,
-    newest: int,
-    oldest: int,
-    judged: bool,
-    rate_per_command: float,
-    step_per_command: float,
-    dt: float,
-    twice_acceleration: float,
-    max_turn: float,
-    obstacle_ir: float,
-    delta: np.ndarray,
-    moved: np.ndarray,
-    predicted: np.ndarray,
-    course: np.ndarray,
+    block: np.ndarray, cos_heading: np.ndarray, sin_heading: np.ndarray, totals: np.ndarray, history: np.ndarray,
+    start: int, newest: int, oldest: int, judged: bool, limits: tuple, window: tuple,
 ) -> None:
     """``ExogenousDetector._fold_block`` (the history rows from ``start``, the running totals carried
     over from the last of them, and the block's last row moved to its first) and, when ``judged``,
     :func:`window_into`."""
     rows = history[start : start + block.shape[0] - 1]
-    fold_compiled(
-        block, cos_heading, sin_heading, totals, rows, rate_per_command, step_per_command, dt, twice_acceleration,
-        max_turn, obstacle_ir,
-    )
+    fold_compiled(block, cos_heading, sin_heading, totals, rows, limits)
     totals[:, :] = rows[-1]
     block[0] = block[-1]
     if judged:
-        window_into(history, newest, oldest, delta, moved, predicted, course)
+        window_into(history, newest, oldest, window)
 
 
 @numba.njit(cache=True)
