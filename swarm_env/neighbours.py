@@ -53,8 +53,7 @@ def ragged_members(counts: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray, 
 
 class PairBuffers:
     """The arrays the compiled pair query fills, kept by a simulator from step to step for its fixed
-    number of bodies: a kernel that fills given arrays costs about 1 us less per array than one that
-    returns new ones (numba boxes each returned array through a Python call). A :class:`Neighbours`
+    number of bodies, since numba boxes each array a kernel returns through a Python call. A :class:`Neighbours`
     built on them holds views that the next query overwrites."""
 
     def __init__(self, n_bodies: int) -> None:

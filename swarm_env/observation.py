@@ -30,6 +30,7 @@ field is therefore bounded and every observation lies in its space.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -126,39 +127,43 @@ class ObservationLayout:
         return {name: row[f.slice] for name, f in self.fields.items()}
 
 
-def flat(
-    layout: ObservationLayout,
-    ir: np.ndarray,
-    ground: np.ndarray,
-    gps: np.ndarray,
-    pointing: np.ndarray,
-    camera: np.ndarray,
-    charge: np.ndarray,
-    radio: np.ndarray,
-    powered: np.ndarray,
-) -> np.ndarray:
+class Readings(NamedTuple):
+    """The sensor fields of the observation, arrays over robots: IR (N, 8), ground (N, 3), GPS (N, 2),
+    the compass as ``cos + i sin`` (N,) and the camera (N, 3). The kernels take it as a plain tuple."""
+
+    ir: np.ndarray
+    ground: np.ndarray
+    gps: np.ndarray
+    pointing: np.ndarray
+    camera: np.ndarray
+
+
+class Heard(NamedTuple):
+    """What the radio field reads of the inbox (N, capacity): which slots hold a packet, its hops, its
+    signal-strength distance and the position its sender broadcast (N, capacity, 2)."""
+
+    valid: np.ndarray
+    hops: np.ndarray
+    d_signal: np.ndarray
+    sender_gps: np.ndarray
+
+
+def flat(layout: ObservationLayout, readings: tuple, charge: np.ndarray, radio: np.ndarray,
+         powered: np.ndarray) -> np.ndarray:
     """The sensors' part (N, ``layout.base_size``) of the flat float32 observations, from each field's
-    values (a disabled sensor's as zeros; ``pointing`` is the compass as ``cos + i sin``), zeroed for
-    unpowered robots: a compiled kernel unless ``SWARM_ENV_COMPILED=0``."""
+    values (``readings`` a :class:`Readings`, a disabled sensor's as zeros), zeroed for unpowered robots:
+    a compiled kernel unless ``SWARM_ENV_COMPILED=0``."""
     if compiled.ENABLED:
         obs = np.empty((len(powered), layout.base_size), dtype=np.float32)
-        _flat_into(ir, ground, gps, pointing, camera, charge, radio, powered, obs)
+        _flat_into(tuple(readings), charge, radio, powered, obs)
         return obs
-    return flat_numpy(layout, ir, ground, gps, pointing, camera, charge, radio, powered)
+    return flat_numpy(layout, readings, charge, radio, powered)
 
 
-def flat_numpy(
-    layout: ObservationLayout,
-    ir: np.ndarray,
-    ground: np.ndarray,
-    gps: np.ndarray,
-    pointing: np.ndarray,
-    camera: np.ndarray,
-    charge: np.ndarray,
-    radio: np.ndarray,
-    powered: np.ndarray,
-) -> np.ndarray:
+def flat_numpy(layout: ObservationLayout, readings: tuple, charge: np.ndarray, radio: np.ndarray,
+               powered: np.ndarray) -> np.ndarray:
     """The numpy reference of :func:`flat`."""
+    ir, ground, gps, pointing, camera = readings
     f = layout.fields
     obs = np.zeros((len(powered), layout.base_size), dtype=np.float32)
     obs[:, f["ir"].slice] = ir
@@ -174,21 +179,11 @@ def flat_numpy(
 
 
 @numba.njit(cache=True)
-def _flat_into(
-    ir: np.ndarray,
-    ground: np.ndarray,
-    gps: np.ndarray,
-    pointing: np.ndarray,
-    camera: np.ndarray,
-    charge: np.ndarray,
-    radio: np.ndarray,
-    powered: np.ndarray,
-    obs: np.ndarray,
-) -> None:
+def _flat_into(readings: tuple, charge: np.ndarray, radio: np.ndarray, powered: np.ndarray, obs: np.ndarray) -> None:
     """:func:`flat_numpy` as one loop over robots into ``obs`` (N, D) float32, in the fields' fixed order
     (each value rounded to float32, then multiplied by 1 or 0, so an unpowered robot's negative values
-    read -0 there too). The caller allocates ``obs``: a kernel that fills an array costs about 1 us less
-    than one that returns it."""
+    read -0 there too). The caller allocates ``obs``."""
+    ir, ground, gps, pointing, camera = readings
     n, size = obs.shape
     row = np.empty(size)
     for i in range(n):
@@ -217,51 +212,26 @@ def _flat_into(
 
 
 def flat_with_summary(
-    layout: ObservationLayout,
-    ir: np.ndarray,
-    ground: np.ndarray,
-    gps: np.ndarray,
-    pointing: np.ndarray,
-    camera: np.ndarray,
-    battery: np.ndarray,
-    capacity: float,
-    far: float,
-    valid: np.ndarray,
-    hops: np.ndarray,
-    d_signal: np.ndarray,
-    sender_gps: np.ndarray,
+    layout: ObservationLayout, readings: tuple, battery: np.ndarray, capacity: float, far: float, heard: tuple,
     powered: np.ndarray,
 ) -> np.ndarray:
     """:func:`flat` with the battery field ``battery / capacity`` and the radio field
-    :func:`radio_summary` of the inbox (``layout.summary_k`` packets, seen from ``gps``), when every
+    :func:`radio_summary` of the inbox (``heard``, a :class:`Heard`; ``layout.summary_k`` packets, seen
+    from the readings' GPS), when every
     field is on: one compiled call unless ``SWARM_ENV_COMPILED=0``, equal to the calls one by one."""
     if compiled.ENABLED:
         obs = np.empty((len(powered), layout.base_size), dtype=np.float32)
         _flat_with_summary_into(
-            layout.summary_k, ir, ground, gps, pointing, camera, battery, float(capacity), float(far),
-            valid, hops, d_signal, sender_gps, powered, obs,
-        )  # fmt: skip
+            layout.summary_k, tuple(readings), battery, float(capacity), float(far), tuple(heard), powered, obs
+        )
         return obs
-    summary = radio_summary_numpy(layout.summary_k, far, gps, valid, hops, d_signal, sender_gps)
-    return flat_numpy(layout, ir, ground, gps, pointing, camera, battery / capacity, summary, powered)
+    summary = radio_summary_numpy(layout.summary_k, far, readings[2], heard)
+    return flat_numpy(layout, readings, battery / capacity, summary, powered)
 
 
 @numba.njit(cache=True)
 def _flat_with_summary_into(
-    k: int,
-    ir: np.ndarray,
-    ground: np.ndarray,
-    gps: np.ndarray,
-    pointing: np.ndarray,
-    camera: np.ndarray,
-    battery: np.ndarray,
-    capacity: float,
-    far: float,
-    valid: np.ndarray,
-    hops: np.ndarray,
-    d_signal: np.ndarray,
-    sender_gps: np.ndarray,
-    powered: np.ndarray,
+    k: int, readings: tuple, battery: np.ndarray, capacity: float, far: float, heard: tuple, powered: np.ndarray,
     obs: np.ndarray,
 ) -> None:
     """:func:`flat_with_summary`'s kernels, :func:`_radio_summary_compiled` then :func:`_flat_into` (into
@@ -269,40 +239,25 @@ def _flat_with_summary_into(
     charge = np.empty(battery.shape[0])
     for i in range(battery.shape[0]):
         charge[i] = battery[i] / capacity
-    summary = _radio_summary_compiled(k, far, gps, valid, hops, d_signal, sender_gps)
-    _flat_into(ir, ground, gps, pointing, camera, charge, summary, powered, obs)
+    summary = _radio_summary_compiled(k, far, readings[2], heard)
+    _flat_into(readings, charge, summary, powered, obs)
 
 
-def radio_summary(
-    k: int,
-    far: float,
-    gps: np.ndarray,
-    valid: np.ndarray,
-    hops: np.ndarray,
-    d_signal: np.ndarray,
-    sender_gps: np.ndarray,
-) -> np.ndarray:
+def radio_summary(k: int, far: float, gps: np.ndarray, heard: tuple) -> np.ndarray:
     """(N, 3k) summary of the k nearest direct packets (hops == 0) by d_signal: the compiled kernel,
-    unless ``SWARM_ENV_COMPILED=0`` (``swarm_env/compiled.py``)."""
+    unless ``SWARM_ENV_COMPILED=0`` (``swarm_env/compiled.py``); ``heard`` is a :class:`Heard`."""
     if compiled.ENABLED:
-        return _radio_summary_compiled(k, float(far), gps, valid, hops, d_signal, sender_gps)
-    return radio_summary_numpy(k, far, gps, valid, hops, d_signal, sender_gps)
+        return _radio_summary_compiled(k, float(far), gps, tuple(heard))
+    return radio_summary_numpy(k, far, gps, heard)
 
 
 @numba.njit(cache=True)
-def _radio_summary_compiled(
-    k: int,
-    far: float,
-    gps: np.ndarray,
-    valid: np.ndarray,
-    hops: np.ndarray,
-    d_signal: np.ndarray,
-    sender_gps: np.ndarray,
-) -> np.ndarray:
+def _radio_summary_compiled(k: int, far: float, gps: np.ndarray, heard: tuple) -> np.ndarray:
     """:func:`radio_summary_numpy` as one loop over robots, with a stable insertion sort of each inbox's
     direct packets. Packets with a finite ``d_signal`` (all in practice) sort ahead of the empty and
     relayed slots, so only they are sorted; an inbox holding a direct packet whose key is not finite
     sorts all its slots, as the reference does."""
+    valid, hops, d_signal, sender_gps = heard
     n, capacity = valid.shape
     out = np.zeros((n, k, len(RADIO_FIELDS)))
     key = np.empty(capacity)
@@ -335,16 +290,9 @@ def _radio_summary_compiled(
     return out.reshape(n, k * len(RADIO_FIELDS))
 
 
-def radio_summary_numpy(
-    k: int,
-    far: float,
-    gps: np.ndarray,
-    valid: np.ndarray,
-    hops: np.ndarray,
-    d_signal: np.ndarray,
-    sender_gps: np.ndarray,
-) -> np.ndarray:
+def radio_summary_numpy(k: int, far: float, gps: np.ndarray, heard: tuple) -> np.ndarray:
     """The numpy reference of :func:`radio_summary`."""
+    valid, hops, d_signal, sender_gps = heard
     n = len(gps)
     out = np.zeros((n, k, len(RADIO_FIELDS)))
     if k == 0:

@@ -95,8 +95,8 @@ def pack_numpy(
 def pack_into(
     gps: np.ndarray, compass: np.ndarray, wheels: np.ndarray, ir: np.ndarray, payload: np.ndarray, content: np.ndarray
 ) -> None:
-    """:func:`pack_numpy` as one loop over robots, into ``content`` (N, width). The caller allocates it: a
-    kernel that fills an array costs about 1 us less than one that returns it."""
+    """:func:`pack_numpy` as one loop over robots, into ``content`` (N, width), which the caller allocates
+    (docs/architecture.md, "Compiled kernels")."""
     n, n_payload = compass.shape[0], payload.shape[1]
     for i in range(n):
         content[i, GPS.start], content[i, GPS.start + 1] = gps[i, 0], gps[i, 1]

@@ -549,22 +549,21 @@ class Simulator:
         enabled = self._enabled
         n = self.n_robots
         pointing = compiled.phasors(self.compass) if enabled["compass"] else np.zeros(n, dtype=complex)
+        inbox = self.radio.inbox
+        heard = (inbox.valid, inbox.hops, inbox.d_signal, inbox.content[:, :, GPS])
         if self._all_fields_on:
-            inbox = self.radio.inbox
+            readings = (self.ir, self.ground, self.gps, pointing, self.camera)
             return observation.flat_with_summary(
-                layout, self.ir, self.ground, self.gps, pointing, self.camera, self.battery, self.energy_capacity,
-                self._far, inbox.valid, inbox.hops, inbox.d_signal, inbox.content[:, :, GPS], self.powered,
-            )  # fmt: skip
+                layout, readings, self.battery, self.energy_capacity, self._far, heard, self.powered
+            )
         charge = self.battery / self.energy_capacity if enabled["battery"] else np.zeros(n)
         if enabled["radio"] and layout.summary_k:
-            inbox = self.radio.inbox
-            summary = observation.radio_summary(
-                layout.summary_k, self._far, self.gps, inbox.valid, inbox.hops, inbox.d_signal, inbox.content[:, :, GPS]
-            )
+            summary = observation.radio_summary(layout.summary_k, self._far, self.gps, heard)
         else:
             summary = np.zeros((n, layout.fields["radio"].size))
         gps = self.gps if enabled["gps"] else np.zeros((n, 2))
-        return observation.flat(layout, self.ir, self.ground, gps, pointing, self.camera, charge, summary, self.powered)
+        readings = (self.ir, self.ground, gps, pointing, self.camera)
+        return observation.flat(layout, readings, charge, summary, self.powered)
 
     def ground_truth(self, copy: bool = True) -> dict[str, Any]:
         """True state, kept apart from what robots sense: arrays over robots.

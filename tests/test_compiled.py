@@ -223,7 +223,7 @@ def test_the_compiled_radio_summary_equals_the_numpy_reference(k):
     valid[1, :8], hops[1, :8] = True, 0
     d_signal[2, [3, 9]], valid[2, [3, 9]], hops[2, [3, 9]] = np.inf, [True, False], 0
     gps, sender_gps = rng.uniform(0, 5, (n, 2)), rng.uniform(0, 5, (n, capacity, 2))
-    args = (k, 0.45, gps, valid, hops, d_signal, sender_gps)
+    args = (k, 0.45, gps, (valid, hops, d_signal, sender_gps))
     reference = observation.radio_summary_numpy(*args)
     assert reference.shape == (n, 3 * k)
     assert np.array_equal(observation._radio_summary_compiled(*args), reference)
@@ -689,11 +689,11 @@ def test_the_compiled_observation_assembly_equals_the_numpy_reference():
     layout = observation.ObservationLayout(ScenarioConfig(n_robots=3, radio=RadioConfig(summary_k=2)))
     rng = np.random.default_rng(3)
     n = 40
-    args = (
+    readings = (
         rng.random((n, 8)), rng.random((n, 3)), rng.uniform(-1.5, 3.0, (n, 2)),
-        np.exp(1j * rng.uniform(-np.pi, np.pi, n)), rng.uniform(-1.0, 1.0, (n, 3)), rng.random(n),
-        rng.random((n, 6)), rng.random(n) < 0.7,
+        np.exp(1j * rng.uniform(-np.pi, np.pi, n)), rng.uniform(-1.0, 1.0, (n, 3)),
     )
+    args = (readings, rng.random(n), rng.random((n, 6)), rng.random(n) < 0.7)
     reference = observation.flat_numpy(layout, *args)
     assert reference.dtype == np.float32 and np.signbit(reference[~args[-1]]).any()
     assert np.array_equal(observation.flat(layout, *args).view(np.uint32), reference.view(np.uint32))
@@ -707,13 +707,13 @@ def test_the_one_call_observations_equal_the_summary_and_assembly_called_in_turn
     hops = rng.integers(0, 3, (n, capacity)) * (rng.random((n, capacity)) < 0.3)
     inbox = (valid, hops, rng.uniform(0.0, 0.5, (n, capacity)), rng.uniform(0, 5, (n, capacity, 2)))
     gps, powered = rng.uniform(-1.5, 3.0, (n, 2)), rng.random(n) < 0.7
-    readings = (rng.random((n, 8)), rng.random((n, 3)), gps, np.exp(1j * rng.uniform(-np.pi, np.pi, n)))
     camera_, battery_ = rng.uniform(-1.0, 1.0, (n, 3)), rng.uniform(0.0, 18_000.0, n)
-    summary = observation.radio_summary_numpy(3, 0.45, gps, *inbox)
-    reference = observation.flat_numpy(layout, *readings, camera_, battery_ / 18_000.0, summary, powered)
+    readings = (rng.random((n, 8)), rng.random((n, 3)), gps, np.exp(1j * rng.uniform(-np.pi, np.pi, n)), camera_)
+    summary = observation.radio_summary_numpy(3, 0.45, gps, inbox)
+    reference = observation.flat_numpy(layout, readings, battery_ / 18_000.0, summary, powered)
     for enabled in (True, False):
         monkeypatch.setattr(compiled, "ENABLED", enabled)
-        obs = observation.flat_with_summary(layout, *readings, camera_, battery_, 18_000.0, 0.45, *inbox, powered)
+        obs = observation.flat_with_summary(layout, readings, battery_, 18_000.0, 0.45, inbox, powered)
         assert np.array_equal(obs.view(np.uint32), reference.view(np.uint32))
     assert (reference[:, -9:] > 0).any()
 

@@ -306,8 +306,7 @@ def _contact_loads_into(
     loads: np.ndarray,
 ) -> None:
     """:meth:`BodyTable.contact_loads` from the flat arbiter arrays, dividing as its numpy path does, into
-    ``loads`` (the first tracked bodies'; given by the caller, since a kernel that fills an array costs
-    about 1 us less than one that returns it)."""
+    ``loads`` (the first tracked bodies'; given by the caller)."""
     pairs, totals = ids.reshape((-1, 2)), impulses.reshape((-1, 2))
     sums = _impulse_sums_compiled(pairs, totals, tracked_ids, tracked_of_sorted, n_tracked)
     for body in range(loads.shape[0]):

@@ -110,8 +110,8 @@ def body_motion(
     commands: np.ndarray, max_speed: float, axle: float, out: tuple[np.ndarray, np.ndarray] | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Forward speed (m/s) and turn rate (rad/s) for wheel commands (N, 2), written into ``out`` (two
-    (N,) arrays, which are returned) when given: the simulator keeps them from step to step, since a
-    compiled kernel that fills arrays costs about 1 us less per array than one that returns them."""
+    (N,) arrays, which are returned) when given: the simulator keeps them from step to step, so the
+    kernel allocates nothing."""
     if out is None:
         out = np.empty(len(commands)), np.empty(len(commands))
     if compiled.ENABLED:

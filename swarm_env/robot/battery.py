@@ -95,8 +95,7 @@ def _drain_into(
     watts: np.ndarray,
 ) -> None:
     """:func:`drain_numpy` as one loop over robots, adding in the same order, the power into ``watts``
-    (given by the caller, since a kernel that fills an array costs about 1 us less than one that
-    returns it)."""
+    (given by the caller)."""
     for i in range(charge.shape[0]):
         watts[i] = 0.0
         if powered[i]:

@@ -24,7 +24,7 @@ runs in two compiled kernels, equal bit for bit to the numpy reference
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -35,16 +35,33 @@ from swarm_env.robot.navigation import wrap_angle
 
 
 class SightBuffers:
-    """The arrays :func:`sense` fills with each step's sight lines, kept by a simulator from step to step:
-    a compiled kernel that fills given arrays costs about 1 us less per array than one that returns new
-    ones. Sized for the most a ball query can return (every body near every red cylinder), so they
-    never grow."""
+    """The arrays :func:`sense` fills with each step's sight lines, kept by a simulator from step to step
+    (a kernel that fills given arrays skips their allocation). Sized for the most a ball query can return
+    (every body near every red cylinder), so they never grow."""
 
     def __init__(self, n_bodies: int, n_red: int) -> None:
         size = n_bodies * n_red
         self.ball, self.member = np.empty(size, dtype=np.intp), np.empty(size, dtype=np.intp)
         self.sight = np.empty((size, 2))
         self.dist, self.cover, self.direction = np.empty(size), np.empty(size), np.empty(size)
+
+
+class Sight(NamedTuple):
+    """What the cone test and the occlusion read, as :func:`_sight` gives it (a plain tuple in this
+    order): the swarm's size and headings, the bodies' centres and radii, the red cylinders, the ball
+    query around them (each entry's cylinder and member), and each viewer's sight-line length,
+    direction and half apparent width, in the order of ``member``'s robots."""
+
+    n_robots: int
+    heading: np.ndarray
+    centres: np.ndarray
+    radius: np.ndarray
+    red: np.ndarray
+    ball: np.ndarray
+    member: np.ndarray
+    dist: np.ndarray
+    direction: np.ndarray
+    half_apparent: np.ndarray
 
 
 def sense(
@@ -79,7 +96,7 @@ def sense(
             )  # fmt: skip
             return readings
         sight = _sight(n_robots, heading, near, radius, red, view_range, largest_radius, buffers)
-        _readings_into(*sight, view_range, half_fov, readings)
+        _readings_into(sight, view_range, half_fov, readings)
         return readings
     seen, bearing, width = detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
     readings = np.empty((n_robots, 3))
@@ -104,7 +121,7 @@ def detect(
     if not compiled.ENABLED or len(red) == 0:
         return detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
     sight = _sight(n_robots, heading, near, radius, red, view_range, largest_radius)
-    return _detect_compiled(*sight, view_range, half_fov)
+    return _detect_compiled(sight, view_range, half_fov)
 
 
 def _sight(
@@ -117,7 +134,7 @@ def _sight(
     largest_radius: float | None,
     buffers: SightBuffers | None = None,
 ) -> tuple[Any, ...]:
-    """The compiled kernels' arguments up to the view range: the ball query around each red cylinder, and
+    """The compiled kernels' :class:`Sight` up to the view range: the ball query around each red cylinder, and
     each viewer's sight line, with its direction and half its apparent width (the arcsine) taken in numpy
     (see the module's note); the kernels double the half width, which is exact. A swarm of up to
     ``DENSE_LIMIT`` bodies gets them in one call, into ``buffers`` when given."""
@@ -258,10 +275,8 @@ def _sense_into(
     for k in range(q):
         direction[k] = math.atan2(sight[k, 1], sight[k, 0])
         cover[k] = math.asin(cover[k])
-    _readings_into(
-        n_robots, heading, centres, radius, red, ball[:p], member[:p], dist[:q], direction[:q], cover[:q],
-        view_range, half_fov, readings,
-    )  # fmt: skip
+    sight = (n_robots, heading, centres, radius, red, ball[:p], member[:p], dist[:q], direction[:q], cover[:q])
+    _readings_into(sight, view_range, half_fov, readings)
 
 
 def _apparent_width(radius: np.ndarray, dist: np.ndarray) -> np.ndarray:
@@ -319,25 +334,13 @@ def detect_numpy(
 
 
 @numba.njit(cache=True)
-def _detect_compiled(
-    n_robots: int,
-    heading: np.ndarray,
-    centres: np.ndarray,
-    radius: np.ndarray,
-    red: np.ndarray,
-    ball: np.ndarray,
-    member: np.ndarray,
-    dist: np.ndarray,
-    direction: np.ndarray,
-    half_apparent: np.ndarray,
-    view_range: float,
-    half_fov: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _detect_compiled(sight: tuple, view_range: float, half_fov: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`detect_numpy`'s cone test, occlusion and choice, as loops over the ball query's
     viewer-cylinder pairs, whose distance, sight direction and half apparent width come in (in the order of
     ``member``'s robots); the bearing is the direction less the viewer's heading, wrapped as
     ``wrap_angle`` wraps it. The first of the largest visible blobs (in the query's order) wins a tie, as
-    the reference's stable sort gives."""
+    the reference's stable sort gives. ``sight`` is a :class:`Sight`."""
+    n_robots, heading, centres, radius, red, ball, member, dist, direction, half_apparent = sight
     seen = np.zeros(n_robots, dtype=np.bool_)
     bearing = np.zeros(n_robots)
     width = np.zeros(n_robots)
@@ -379,28 +382,11 @@ def _detect_compiled(
 
 
 @numba.njit(cache=True)
-def _readings_into(
-    n_robots: int,
-    heading: np.ndarray,
-    centres: np.ndarray,
-    radius: np.ndarray,
-    red: np.ndarray,
-    ball: np.ndarray,
-    member: np.ndarray,
-    dist: np.ndarray,
-    direction: np.ndarray,
-    half_apparent: np.ndarray,
-    view_range: float,
-    half_fov: float,
-    readings: np.ndarray,
-) -> None:
+def _readings_into(sight: tuple, view_range: float, half_fov: float, readings: np.ndarray) -> None:
     """:func:`sense`'s readings (N, 3) from :func:`_detect_compiled`'s, scaled as the numpy path scales them,
-    into ``readings`` (given by the caller: a kernel that fills an array costs about 1 us less than one
-    that returns it)."""
-    seen, bearing, width = _detect_compiled(
-        n_robots, heading, centres, radius, red, ball, member, dist, direction, half_apparent, view_range, half_fov
-    )
-    for i in range(n_robots):
+    into ``readings`` (given by the caller)."""
+    seen, bearing, width = _detect_compiled(sight, view_range, half_fov)
+    for i in range(sight[0]):
         readings[i, 0] = 1.0 if seen[i] else 0.0
         readings[i, 1] = bearing[i] / half_fov
         scaled = width[i] / (2 * half_fov)

@@ -2,8 +2,8 @@
 
 Each device keeps its own module and kernel (``proximity``, ``ground``,
 ``navigation``, ``radio.pack``). Called one after another from Python, each
-kernel call costs about as much as the work it does at thesis swarm sizes
-(docs/architecture.md). When nothing comes between the devices, that is
+kernel call's overhead is of the order of the work it does at thesis swarm
+sizes (docs/architecture.md). When nothing comes between the devices, that is
 when the scenario has no fault model (faults change readings between
 devices and draw from the generator in between), :func:`read` runs the four
 kernels from one compiled call, with one draw of the noise for all of them.
@@ -103,7 +103,7 @@ def _read_into(
 ) -> None:
     """:func:`read`'s four device kernels, each given its share of ``draws`` (IR, ground, then
     navigation, in the order the devices read one by one draw them), into the five arrays the caller
-    allocates (a kernel that fills an array costs about 1 us less than one that returns it)."""
+    allocates."""
     n = heading.shape[0]
     ir_draws = draws[:n_ir].reshape((n if n_ir else 0, epuck.N_IR))
     ground_draws = draws[n_ir : n_ir + n_ground].reshape((n if n_ground else 0, epuck.N_GROUND))
