@@ -31,6 +31,7 @@ from swarm_env.physics.world import World
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.radio import GPS, Radio
 from swarm_env.recovery import Mitigation
+from swarm_env.recovery.assignment import choose_mitigator
 from swarm_env.robot import actuators, battery, camera, epuck, ground, navigation, proximity, sensing
 from swarm_env.tasks import make_task
 from swarm_env.views import SwarmView, TaskView
@@ -423,16 +424,11 @@ class Simulator:
         return [Event(self.time, "push_helper", faulty, helper)]
 
     def _mitigator(self, faulty: int) -> int:
-        """The announcer if it can still move and is free, else the nearest such robot in radio range (-1: none)."""
-        able = self.powered & ~self.halted & ~self.detector.announced
-        able[self.mitigation.busy()] = False
-        by = int(self.detector.announcer[faulty])
-        if by >= 0 and able[by]:
-            return by
-        offset = self.world.robot_pos - self.world.robot_pos[faulty]
-        distance = np.where(able, np.hypot(offset[:, 0], offset[:, 1]), np.inf)
-        nearest = int(np.argmin(distance))
-        return nearest if distance[nearest] <= self.config.radio.range else -1
+        """``recovery.assignment.choose_mitigator`` among the robots that can still move, are not announced
+        and have no job (-1: none)."""
+        free = self.powered & ~self.halted & ~self.detector.announced
+        free[self.mitigation.busy()] = False
+        return choose_mitigator(faulty, free, self.detector.announcer, self.world.robot_pos, self.config.radio.range)
 
     # -- sensing ----------------------------------------------------------
 

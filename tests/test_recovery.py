@@ -430,3 +430,17 @@ def test_a_fault_that_shuts_its_robot_down_at_onset_needs_no_detector():
     assert _held_with(sim, 1) == pytest.approx(config.robot.stopped_hold)
     with pytest.raises(ConfigError, match=r"faults\[gps\]\.shutdown_at_onset"):
         scenario_config("Wander-v0", faults=[{"device": "gps", "count": 1, "shutdown_at_onset": 1}])
+
+
+def test_the_announcer_takes_the_job_when_free_else_the_nearest_free_robot_in_range():
+    from swarm_env.recovery.assignment import choose_mitigator
+
+    positions = np.array([[1.0, 1.0], [1.3, 1.0], [1.1, 1.0], [3.0, 3.0]])
+    announcer = np.array([3, -1, -1, -1])
+    free = np.array([False, True, True, True])
+    assert choose_mitigator(0, free, announcer, positions, radio_range=0.4) == 3, "the announcer, though far"
+    free[3] = False
+    assert choose_mitigator(0, free, announcer, positions, radio_range=0.4) == 2, "else the nearest free robot"
+    free[2] = False
+    assert choose_mitigator(0, free, announcer, positions, radio_range=0.4) == 1
+    assert choose_mitigator(0, free, announcer, positions, radio_range=0.25) == -1, "none free within range"

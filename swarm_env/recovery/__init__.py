@@ -3,6 +3,7 @@
 - :mod:`~swarm_env.recovery.base`: :class:`Mitigation`, the slot that drives a mitigator.
 - :mod:`~swarm_env.recovery.push_aside`: :class:`PushAside`, the thesis's scripted push-aside.
 - :mod:`~swarm_env.recovery.learned`: :class:`LearnedMitigation`, a trained policy in the slot.
+- :mod:`~swarm_env.recovery.assignment`: which robot becomes a shut-down robot's mitigator.
 
 Which recovery follows an announcement (shutdown, push-aside, relay bridge) is the scenario's
 ``detector.recovery``; the simulator carries it out.
