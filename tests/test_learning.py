@@ -225,16 +225,17 @@ def test_train_refuses_bad_options(tmp_path):
     assert result.exit_code != 0 and "steps" in result.output
 
 
-def test_shipped_model_acts_deterministically_and_matches_its_zip():
-    policy = load_policy(SHIPPED)
+@pytest.mark.parametrize("shipped, outputs", [(SHIPPED, 2), (evaluate.SHIPPED_MITIGATION, 3)])
+def test_shipped_model_acts_deterministically_and_matches_its_zip(shipped, outputs):
+    policy = load_policy(shipped)
     features = np.random.default_rng(0).uniform(-1, 1, (50, policy.n_inputs)).astype(np.float32)
     first = policy(features)
     np.testing.assert_array_equal(first, policy(features))
-    np.testing.assert_array_equal(first, load_policy(SHIPPED).__call__(features))
-    assert first.shape == (50, 2) and np.abs(first).max() <= 1.0
-    zipped = load_policy(SHIPPED.with_suffix(".zip"))
+    np.testing.assert_array_equal(first, load_policy(shipped).__call__(features))
+    assert first.shape == (50, outputs) and np.abs(first).max() <= 1.0
+    zipped = load_policy(shipped.with_suffix(".zip"))
     np.testing.assert_allclose(zipped(features), first, atol=1e-6)
-    for path in (SHIPPED, SHIPPED.with_suffix(".zip")):
+    for path in (shipped, shipped.with_suffix(".zip")):
         assert path.stat().st_size <= 500_000
 
 
