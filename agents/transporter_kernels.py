@@ -25,7 +25,7 @@ its cosine, after ``swarm_env.agents.perception.Glimpse`` has read the observati
    readiness and the payload.
 
 Each kernel repeats its numpy reference operation for operation, in the
-same order, so IEEE rounding gives the same bits (tests/test_compiled.py
+same order, so IEEE rounding gives the same bits (tests/test_tasks.py
 checks the whole controller step by step).
 """
 

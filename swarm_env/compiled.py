@@ -5,7 +5,8 @@ microseconds each, so call overhead, not arithmetic, sets its cost
 (docs/architecture.md, "Speed"). A kernel replaces one stage's calls with a
 single compiled loop over robots. Each kernel repeats its numpy reference
 operation for operation, so that trajectories, and every result measured
-with the numpy code, stay the same bit for bit (tests/test_compiled.py):
+with the numpy code, stay the same bit for bit (each module's tests, and
+tests/test_compiled.py for whole trajectories):
 IEEE addition, multiplication, division and square root round the same
 way in both, and numpy's complex multiply, which uses fused multiply-adds
 where the CPU has them, is matched by :func:`cmul` (the import-time probe
@@ -112,8 +113,8 @@ def numpy_math_is_libms() -> bool:
     kernel does, so the two agree on every argument. On AVX-512 machines
     numpy's SIMD ``arctan2``, ``arcsin`` and ``exp`` round differently for
     5-9 % of arguments (docs/architecture.md, "Compiled kernels"), which
-    this sample cannot miss. The tests of the kernels that use them
-    (tests/test_compiled.py) check them wherever the probe says yes.
+    this sample cannot miss. The tests of the kernels that use them check them
+    wherever the probe says yes.
     """
     rng = np.random.default_rng(20261222)
     x = np.concatenate((rng.uniform(-20.0, 20.0, 3072), rng.uniform(-1e-3, 1e-3, 1022), [0.0, -0.0]))

@@ -5,6 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import swarm_env
+from swarm_env import compiled
+from swarm_env.config import RadioConfig
 from swarm_env.detection import Event
 from swarm_env.registry import scenario_config
 from swarm_env.simulator import Simulator
@@ -483,3 +486,128 @@ def test_a_gps_fault_near_the_detectability_floor_is_named_gps(jitter_seen, devi
     patch = None if jitter_seen else (lambda detector: setattr(detector, "jitter_bound", np.inf))
     sim = _foragers(config, 6, patch)
     assert [(e.robot, e.device) for e in sim.events if e.kind == "diagnosis"] == [(4, device)]
+
+
+def test_the_compiled_motion_window_equals_the_numpy_reference():
+    """Random totals with exact and signed zeros: the same difference rows and complex values, bit for bit."""
+    from swarm_env.detection import tables
+    from swarm_env.detection.motion import window_into
+
+    rng = np.random.default_rng(8)
+    history = rng.normal(0.0, 1.0, (12, len(tables.TOTALS), 500))
+    history[:, :, :50] = 0.0
+    history[3, :, 50:100] = -0.0
+    history[7, :, 100:150] = history[2, :, 100:150]
+    for newest, oldest in ((7, 2), (3, 7), (2, 3), (0, 11)):
+        delta = history[newest] - history[oldest]
+        moved = delta[tables.GPS_X] + 1j * delta[tables.GPS_Y]
+        predicted = delta[tables.PREDICTED_X] + 1j * delta[tables.PREDICTED_Y]
+        reference = (delta, moved, predicted, moved * np.conj(predicted))
+        got = (np.full_like(delta, np.nan), *(np.full_like(moved, np.nan) for _ in range(3)))
+        window_into(history, newest, oldest, got)
+        for a, b in zip(got, reference, strict=True):
+            assert a.tobytes() == b.tobytes()
+
+
+def _hearsay_state(detector) -> tuple[np.ndarray, ...]:
+    return (detector.report_by.copy(), detector.report_step.copy(), detector.rumoured.copy(),
+            detector.pairs.copy(), detector.announced.copy())
+
+
+def _track_state(detector) -> tuple[np.ndarray, ...]:
+    return (detector.last_sent.copy(), detector.heard_step.copy(), detector.jump_run.copy(),
+            detector.jumped.copy(), detector.announced.copy())
+
+
+def _detector_trace(config, seed: int, steps: int, state=_hearsay_state) -> tuple[list[tuple[np.ndarray, ...]], list]:
+    """``state(detector)`` after every step of a run with random wheel speeds (new ones every 50 steps), and
+    the run's events."""
+    sim = Simulator(config)
+    sim.reset(seed)
+    out = []
+    for step in range(steps):
+        if step % 50 == 0:
+            actions = np.random.default_rng(seed + step).uniform(0.2, 1.0, (config.n_robots, 2))
+        sim.step(actions)
+        out.append(state(sim.detector))
+    return out, list(sim.events)
+
+
+@pytest.mark.parametrize(("rule", "confirmations"), [("relayed", 1), ("relayed", 2), ("witness", 1), ("clearing", 1)])
+def test_the_compiled_hearsay_and_confirmation_equal_the_numpy_ones(monkeypatch, rule, confirmations):
+    """GPS biases near the tolerance with the 0.4 m radio: suspicions stand for a while (briefly under the
+    clearing rule), waiting for a second accuser, and their reports travel between robots that trust each
+    other. Every step's report tables, suspicion pairs and announcements, and every event, match."""
+    faults = [{"device": "gps", "mode": "bias", "magnitude": 0.15, "count": 3, "onset": "uniform",
+               "onset_time": 20.0},
+              {"device": "radio", "mode": "forge", "magnitude": 1.0, "count": 1, "onset": "fixed", "onset_time": 5.0}]
+    detector = {"confirmation": rule, "confirmations": confirmations}
+    config = swarm_env.scenario_config("Wander-v0", n_robots=12, faults=faults, detector=detector)
+    fast, fast_events = _detector_trace(config, 0, 1500)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    reference, reference_events = _detector_trace(config, 0, 1500)
+    assert sum(len(state[3]) > 0 for state in reference) > (5 if rule == "clearing" else 100), "suspicions stood"
+    assert any(e.kind == "confirmation" for e in reference_events)
+    assert any(e.device == "radio" for e in reference_events), "the forger was caught"
+    if rule == "relayed":
+        assert sum(int((a[1] != b[1]).sum()) for a, b in zip(reference[1:], reference[:-1], strict=True)) > 100
+    for got, expected in zip(fast, reference, strict=True):
+        assert all(np.array_equal(a, b) for a, b in zip(got, expected, strict=True))
+    assert fast_events == reference_events
+
+
+def test_the_compiled_direct_packet_filter_equals_the_numpy_one(monkeypatch):
+    """Relayed copies (three relays) and packets from and to announced robots left out, in order, with the
+    same fields as the numpy filter gives."""
+    from swarm_env.config import DetectorConfig
+    from swarm_env.detection import ExogenousDetector
+
+    config = swarm_env.scenario_config("Foraging-v0", n_robots=12).with_overrides(
+        radio=RadioConfig(relays=(0, 4, 8))
+    )
+    sim = Simulator(config)
+    sim.reset(6)
+    detector = ExogenousDetector(config.with_overrides(detector=DetectorConfig()))
+    detector.reset(12)
+    actions = np.random.default_rng(6).uniform(-1.0, 1.0, (12, 2))
+    dropped = 0
+    for step in range(40):
+        sim.step(actions)
+        detector.announced[:] = False
+        detector.announced[[step % 12, (5 * step) % 12]] = True
+        found = []
+        for enabled in (True, False):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            found.append(detector._direct_packets(sim.radio.inbox))
+        assert all(a.tobytes() == b.tobytes() and a.dtype == b.dtype for a, b in zip(*found, strict=True))
+        dropped += len(sim.radio.inbox.packet_header) - len(found[0].rx)
+    assert sim.radio.inbox.relayed_any and dropped > 100
+
+
+@pytest.mark.parametrize("track_alone", [False, True])
+def test_the_compiled_track_check_equals_the_numpy_one(monkeypatch, track_alone):
+    """The thesis's 1 m GPS noise on three of 12 wanderers, with the 0.4 m radio: every step's track state
+    (last broadcast heard, its step, the runs of implausible moves, the evidence each robot holds) and
+    every event match; only the faulty robots' tracks are ever implausible. With ``track_alone`` some
+    accuser convicts on its own evidence."""
+    from swarm_env.detection.tables import NEVER
+
+    faults = [{"device": "gps", "mode": "noise", "count": 3, "onset": "uniform", "onset_time": 20.0}]
+    config = swarm_env.scenario_config("Wander-v0", n_robots=12, faults=faults, detector={"track_alone": track_alone})
+    fast, fast_events = _detector_trace(config, 0, 1200, _track_state)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    reference, reference_events = _detector_trace(config, 0, 1200, _track_state)
+    drawn = Simulator(config)
+    drawn.reset(0)
+    faulty = drawn.faults.robot
+    jumped = reference[-1][3]
+    healthy = np.setdiff1d(np.arange(12), faulty)
+    assert (jumped[:, faulty] > NEVER).any(), "some robot heard a faulty track"
+    assert (jumped[:, healthy] == NEVER).all(), "no healthy robot's track was implausible"
+    announcers = {e.robot: e.by for e in reference_events if e.kind == "announcement"}
+    alone = [e for e in reference_events if e.kind == "confirmation" and e.by == announcers[e.robot]]
+    assert bool(alone) is track_alone
+    assert set(announcers) <= set(faulty.tolist())
+    for got, expected in zip(fast, reference, strict=True):
+        assert all(np.array_equal(a, b) for a, b in zip(got, expected, strict=True))
+    assert fast_events == reference_events

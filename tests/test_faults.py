@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from swarm_env import compiled
 from swarm_env.errors import ConfigError
 from swarm_env.faults import FaultSpec
 from swarm_env.registry import scenario_config
@@ -200,3 +201,28 @@ def test_the_active_rows_follow_every_onset_and_only_onsets():
             assert np.array_equal(injector._rows(device, mode), rows[due[rows]])
     assert sorted(started) == list(range(len(injector.robot))) and len(started) == len(set(started))
     assert injector._rows("radio", "mute").size == 0
+
+
+def test_the_compiled_gps_noise_fault_equals_the_numpy_one(monkeypatch):
+    """The thesis's GPS fault on 5 of 30 robots, with bias and drift faults beside it: the same readings
+    and the same draws both ways."""
+    from swarm_env.faults import FaultInjector, FaultSpec
+
+    specs = (
+        FaultSpec("gps", "noise", magnitude=1.3, count=5),
+        FaultSpec("gps", "bias", count=2),
+        FaultSpec("gps", "drift", count=2),
+    )
+    injector = FaultInjector(specs, 30)
+    injector.reset(np.random.default_rng(16))
+    injector.update(0.0, np.ones(30))
+    gps = np.random.default_rng(17).uniform(0.0, 5.0, (30, 2))
+    for step in range(50):
+        injector.update(0.064 * step, np.ones(30))
+        readings = []
+        for enabled in (True, False):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            rng = np.random.default_rng(step)
+            readings.append((injector.gps(gps, rng).tobytes(), rng.random()))
+        assert readings[0] == readings[1]
+    assert readings[0][0] != gps.tobytes()

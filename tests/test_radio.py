@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import swarm_env
+from swarm_env import compiled
 from swarm_env.config import RadioConfig
 from swarm_env.radio import GPS, HOPS
 from swarm_env.simulator import Simulator
@@ -168,3 +170,46 @@ def test_the_detector_checks_only_packets_heard_from_their_origin(quiet):
         assert (inbox.packet_header[:, HOPS] > 0).any() == bool(relays)
         assert len(packets.rx) == np.count_nonzero(inbox.packet_header[:, HOPS] == 0)
         assert not ((packets.rx == 2) & (packets.tx == 0)).any()
+
+
+def _radio_trace(config, steps: int, packet_rows: int | None = None) -> list[np.ndarray]:
+    sim = Simulator(config)
+    sim.reset(1)
+    if packet_rows is not None:
+        sim.radio._sent_rows.grow(packet_rows)
+        sim.radio._kept_rows.grow(packet_rows)
+    actions = np.random.default_rng(1).uniform(-1.0, 1.0, (config.n_robots, 2))
+    out = []
+    for step in range(steps):
+        if step == steps // 2:
+            sim.shut_down[:5] = True
+            sim._update_powered()
+            sim.radio.sending[5:8] = False
+        sim.step(actions)
+        inbox = sim.radio.inbox
+        out += [inbox.valid.copy(), inbox.header.copy(), inbox.body.copy(), inbox.d_signal.copy(),
+                inbox.packet_header.copy(), inbox.packet_slot.copy(), inbox.packet_d_signal.copy(),
+                sim.radio.dropped.copy(),
+                sim.radio.delivered.copy(), sim.radio.last_seen.copy(), sim.radio.sent.copy(),
+                sim.radio.relayed.copy()]
+    return out
+
+
+@pytest.mark.parametrize("relays", [(), tuple(range(0, 30, 3))])
+def test_the_compiled_broadcast_relay_and_delivery_fill_inboxes_as_the_numpy_reference_does(monkeypatch, relays):
+    """A crowded swarm with a 3-packet inbox (so packets are dropped), loss, and robots that stop
+    listening, or only stop sending, half-way; with relays, up to two hops, so that copies of one
+    packet reach a robot by several paths and at several ages; the strength noise in a kernel (where the
+    libm probe allows it) and in numpy."""
+    radio_config = {"inbox_capacity": 3, "loss": 0.1, "strength_noise": 0.1, "relays": relays, "hop_limit": 2}
+    config = swarm_env.scenario_config("Wander-v0", n_robots=30, starts=None, radio=radio_config)
+    fast = _radio_trace(config, 40)
+    grown = _radio_trace(config, 40, packet_rows=1)
+    monkeypatch.setattr(compiled, "LIBM_MATH", False)
+    numpy_noise = _radio_trace(config, 40)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    reference = _radio_trace(config, 40)
+    assert reference[-5].sum() > 0, "packets were dropped"
+    assert (reference[-1].sum() > 0) == bool(relays), "relayed copies were accepted"
+    for trace in (fast, grown, numpy_noise):
+        assert all(np.array_equal(a, b) for a, b in zip(trace, reference, strict=True))

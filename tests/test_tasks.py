@@ -3,16 +3,20 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 
 import swarm_env
-from swarm_env.agents import messages, transporter
+from swarm_env import compiled, radio
+from swarm_env.agents import forager, forager_rules, messages, transporter, transporter_rules
 from swarm_env.agents.base import Knowledge
 from swarm_env.agents.forager import ALIGN, APPROACH, PUSH, Forager
 from swarm_env.agents.perception import Senses
+from swarm_env.config import ScenarioConfig
 from swarm_env.simulator import Simulator
+from swarm_env.tasks import foraging, transport
 from swarm_env.train.episode import run_episode
 
 
@@ -303,3 +307,136 @@ def test_twelve_transporters_complete_every_seed(seed):
     task's default 1 h cap, see docs/tasks.md)."""
     config = swarm_env.scenario_config("Transport-v0", n_robots=12, max_time=7200.0)
     assert run_episode(config, seed).run["completed"]
+
+
+def _scattered_bookkeeping(monkeypatch, scenario: str, task_class: type, arena: float, seed: int, steps: int):
+    """Step a kernel task and a numpy twin over objects scattered afresh across the arena each step, so
+    they enter the zones in every order; asserts the rewards and completion agree and yields both tasks
+    after each step."""
+    sim = Simulator(swarm_env.scenario_config(scenario))
+    sim.reset(0)
+    rng = np.random.default_rng(seed)
+    tasks = [task_class(), task_class()]
+    for task in tasks:
+        task.reset(sim.task_view)
+    for step in range(steps):
+        sim.world.object_pos = rng.uniform(0.0, arena, sim.world.object_pos.shape)
+        sim.time = step * 0.064
+        rewards = []
+        for task, enabled in zip(tasks, (True, False), strict=True):
+            monkeypatch.setattr(compiled, "ENABLED", enabled)
+            rewards.append(task.step(sim.task_view))
+        assert np.array_equal(*rewards)
+        assert np.array_equal(tasks[0].delivery_time, tasks[1].delivery_time, equal_nan=True)
+        assert tasks[0].completed == tasks[1].completed
+        yield tasks
+
+
+def test_the_compiled_transport_bookkeeping_equals_the_numpy_reference(monkeypatch):
+    """Containers scattered afresh each step: the same loads, collections, times and rewards both ways."""
+    partial = False
+    for fast, reference in _scattered_bookkeeping(monkeypatch, "Transport-v0", transport.TransportTask, 5.0, 5, 400):
+        assert np.array_equal(fast.loaded, reference.loaded)
+        assert np.array_equal(fast.collected, reference.collected)
+        partial |= reference.loaded.sum() > reference.collected.sum() > 0
+    assert partial and reference.completed
+
+
+def test_the_compiled_foraging_bookkeeping_equals_the_numpy_reference(monkeypatch):
+    """Cylinders scattered afresh each step: the same deliveries, times, rewards and completion both ways."""
+    for fast, reference in _scattered_bookkeeping(monkeypatch, "Foraging-v0", foraging.ForagingTask, 1.5, 13, 300):
+        assert np.array_equal(fast.delivered, reference.delivered)
+        assert reference.completed == bool(reference.delivered.all())
+    assert reference.completed
+
+
+_TRANSPORTER_MEMORY = (
+    "state", "clock", "unseen", "peer_silent", "target", "last_gps", "sees", "pair_blind", "pair_unseen", "phase",
+    "peer", "side", "ready", "lag", "line_angle", "lane", "best_distance", "stalled", "avoid", "avoid_until",
+    "time", "relayed_answers",
+)
+
+
+_FORAGER_MEMORY = ("state", "target", "clock", "unseen", "detour", "best_depth", "stalled")
+
+
+def _differences(a: object, b: object, memory: tuple[str, ...]) -> list[str]:
+    """The memory fields in which two controllers differ, bit for bit."""
+    return [name for name in memory if np.asarray(getattr(a, name)).tobytes() != np.asarray(getattr(b, name)).tobytes()]
+
+
+def _lock_step(monkeypatch, config: ScenarioConfig, seed: int, steps: int, make: Callable, memory: tuple) -> list:
+    """Step one run with a controller from ``make`` on each compiled path (the one-kernel step, where
+    ``compiled.LIBM_MATH`` lets this machine take it, and the split one) while another reads the same
+    observations and inboxes on numpy; asserts that commands, payloads and memories match at every step
+    and returns the first compiled controller's memories, step by step."""
+    sim = Simulator(config)
+    obs = sim.reset(seed)
+    one_kernel = (True, False) if compiled.LIBM_MATH else (False,)
+    fast = {path: make() for path in one_kernel}
+    reference = make()
+    for controller in (*fast.values(), reference):
+        controller.reset(Knowledge.from_config(config), sim.rng)
+    history = []
+    for step in range(steps):
+        monkeypatch.setattr(compiled, "ENABLED", False)
+        expected = reference.act(obs, sim.radio.inbox)
+        monkeypatch.setattr(compiled, "ENABLED", True)
+        for path, controller in fast.items():
+            monkeypatch.setattr(compiled, "LIBM_MATH", path)
+            command = controller.act(obs, sim.radio.inbox)
+            assert command.wheels.tobytes() == expected.wheels.tobytes(), (step, path)
+            assert command.payload.tobytes() == expected.payload.tobytes(), (step, path)
+            assert _differences(controller, reference, memory) == [], (step, path)
+        history.append({name: np.copy(getattr(fast[one_kernel[0]], name)) for name in memory})
+        obs, *_ = sim.step(expected.wheels, expected.payload)
+        if sim.task.completed:
+            break
+    return history
+
+
+def test_the_compiled_transporter_equals_the_numpy_reference_step_by_step(monkeypatch):
+    """The kernels and numpy match on a run with relay bridges, which takes robots through every state of
+    the pair protocol."""
+    faults = [{"device": "gps", "mode": "noise", "onset": "uniform", "onset_time": 60.0, "count": 6}]
+    config = swarm_env.scenario_config("Transport-v0", n_robots=12, faults=faults, detector={"recovery": "bridge"})
+    history = _lock_step(monkeypatch, config, 11, 3300, transporter.PairTransporter, _TRANSPORTER_MEMORY)
+    visited = set(np.concatenate([memory["state"] for memory in history]).tolist())
+    assert visited == set(range(len(transporter_rules.STATE_NAMES)))
+
+
+def test_the_compiled_forager_equals_the_numpy_reference_step_by_step(monkeypatch):
+    """The kernels and numpy match on a foraging run with faulty robots pushed aside, to completion, through
+    every state and the stall watch's detours."""
+    faults = [{"device": "gps", "mode": "noise", "count": 3, "onset": "fixed", "onset_time": 0.0}]
+    config = swarm_env.scenario_config(
+        "Foraging-v0", n_robots=10, radio={"range": 2.2}, faults=faults, detector={"recovery": "push"}
+    )
+    history = _lock_step(monkeypatch, config, 3, 3000, forager.Forager, _FORAGER_MEMORY)
+    visited = set(np.concatenate([memory["state"] for memory in history]).tolist())
+    assert visited == set(range(len(forager_rules.STATE_NAMES)))
+    assert any(np.count_nonzero(memory["detour"]) for memory in history), "a blocked push turned its line"
+
+
+@pytest.mark.parametrize("hops", [0, 1])
+def test_the_compiled_transporter_answers_a_help_request_as_the_numpy_reference_does(monkeypatch, hops):
+    """Robot 1 hears robot 0's help request (through a relay when ``hops`` is 1) and joins it, on both
+    paths alike, counting the relayed answer."""
+    config = swarm_env.scenario_config("Transport-v0", n_robots=2)
+    sim = Simulator(config)
+    obs = sim.reset(0)
+    inbox = radio.Inbox(2, 1, radio.content_width(config.radio.payload_size))
+    inbox.valid[1, 0] = True
+    inbox.header[1, 0, [radio.TX, radio.RX, radio.ORIGIN, radio.HOPS]] = (1 - hops, 1, 0, hops)
+    columns = radio.PAYLOAD_START + np.array([messages.KIND, messages.X, messages.Y, messages.PEER])
+    inbox.content[1, 0, columns] = messages.HELP, 2.5, 2.5, -1
+    controllers = []
+    for enabled in (True, False):
+        monkeypatch.setattr(compiled, "ENABLED", enabled)
+        controller = transporter.PairTransporter()
+        controller.reset(Knowledge.from_config(config), sim.rng)
+        controller.act(obs, inbox)
+        assert controller.state[1] == transporter.JOIN and controller.peer[1] == 0
+        assert controller.stats() == {"relayed_help_answered": hops}
+        controllers.append(controller)
+    assert _differences(*controllers, _TRANSPORTER_MEMORY) == []

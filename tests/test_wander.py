@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 import swarm_env
+from swarm_env.agents import wander as wander_agent
 from swarm_env.agents.wander import BraitenbergWander
 from swarm_env.env import SwarmParallelEnv
+from swarm_env.robot import epuck
 
 
 def test_ten_minute_wander_keeps_invariants():
@@ -59,3 +61,14 @@ def test_a_wanderer_with_nothing_in_sight_drives_at_the_scenario_s_wander_speed(
         policy = BraitenbergWander.of(knowledge)
         command = policy(np.zeros((1, knowledge.layout.size), dtype=np.float32))
         assert command[0] * epuck.MAX_SPEED == pytest.approx([speed, speed], rel=1e-6)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("n", [1, 2, 12, 1000])
+def test_the_compiled_braitenberg_wander_equals_the_numpy_reference(dtype, n):
+    rng = np.random.default_rng(n)
+    ir = (rng.random((n, epuck.N_IR)) * (rng.random((n, 1)) < 0.7)).astype(dtype)
+    ir[::3, 0] = 1.0
+    command = wander_agent.braitenberg(ir)
+    assert command.dtype == dtype
+    assert command.tobytes() == wander_agent.braitenberg_numpy(ir).tobytes()
