@@ -35,6 +35,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/step_breakdown.py
 	$(BIN)/python bench/bench_learning.py
 	$(BIN)/python bench/false_announcements.py --hours 10
+	$(BIN)/python bench/forager_pushes.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -11,6 +11,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
 import bench_step
 import fingerprint
+import numpy as np
 import pytest
 import step_breakdown
 
@@ -101,6 +102,16 @@ def test_the_false_announcement_bench_counts_healthy_robot_hours():
     assert run["devices"] == [] and run["robots"] == []
     cell = false_announcements.cell(11, "default", 11 * 5.0 / 3600, 3.0, workers=1)
     assert cell["runs"] == 2 and cell["robot_hours"] >= 11 * 5.0 / 3600 and cell["rate"] == 0.0
+
+
+def test_the_forager_push_bench_follows_every_object_from_its_first_push_to_the_strip():
+    import forager_pushes
+
+    run = forager_pushes.follow(7, 0)
+    first, delivered = run["first_push"], run["delivered"]
+    assert len(first) == len(delivered) == 6
+    assert not np.isnan(first).any() and (delivered > first).all(), "each object is pushed before it arrives"
+    assert run["pushes"] >= 1.0 and run["approaching"] > 0.0
 
 
 def test_result_rows_are_dated_machine_tagged_and_append(tmp_path):
