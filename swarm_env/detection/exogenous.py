@@ -147,12 +147,12 @@ class ExogenousDetector:
         """``jumped[i, b]``: the last step i heard b while b's track was implausible."""
         self._trust = tuple(confirmation.Trust(
             self._verdicts, n, self.memory, self.config.suspicion_streak, self.suspicion_memory))
-        self._reports = (self.report_by, self.report_step)
-        self._track_record = (self.last_sent, self.jump_run, self.jumped)
-        self._silence_record = (self.heard_step, self.last_listener, self.heard_d, self.listener_gps)
-        self._window = (self._delta, self._moved, self._predicted, self._course)
-        """The arrays above that the kernels write, grouped as their records (``distance.TrackRecord``,
-        ``distance.SilenceRecord``, ``confirmation.Reports``, ``motion.Window``) take them."""
+        self._reports = tuple(confirmation.Reports(self.report_by, self.report_step))
+        self._track_record = tuple(distance.TrackRecord(self.last_sent, self.jump_run, self.jumped))
+        self._silence_record = tuple(distance.SilenceRecord(
+            self.heard_step, self.last_listener, self.heard_d, self.listener_gps))
+        self._window = tuple(motion.Window(self._delta, self._moved, self._predicted, self._course))
+        """The arrays above that the kernels write, grouped as their records take them (plain tuples)."""
 
     # -- the step ---------------------------------------------------------
 
