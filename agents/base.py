@@ -18,6 +18,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from swarm_env import compiled
+from swarm_env.agents import messages
 from swarm_env.config import ScenarioConfig, ZoneConfig
 from swarm_env.observation import ObservationLayout
 from swarm_env.radio import Inbox
@@ -65,6 +66,13 @@ def state_set(n_states: int, *members: int) -> np.ndarray:
     return table
 
 
+def glimpse_columns(knowledge: Knowledge) -> tuple[int, int, int, int, int]:
+    """Where a compiled controller finds its fields in an observation row (``perception.glimpse``): the IR
+    block's start and stop, and the starts of GPS, compass and camera."""
+    at = knowledge.layout.slices
+    return at["ir"].start, at["ir"].stop, at["gps"].start, at["compass"].start, at["camera"].start
+
+
 @dataclass
 class Command:
     """What every robot does this step: wheel commands (N, 2) and broadcast payload (N, P)."""
@@ -88,8 +96,23 @@ class KernelStep:
     ``sin``, ``cos`` and ``atan2`` into kernels (``_act_one_kernel``), and otherwise as several, with numpy
     taking those between them (``_act_split``)."""
 
+    k: Knowledge
+    wander: Policy
+    _columns: tuple[int, int, int, int, int]
+    """Where the kernel finds its fields in an observation row (:func:`glimpse_columns`)."""
+
     def _act_one_kernel(self, obs: np.ndarray, inbox: Inbox) -> Command:
-        """The step as one kernel, with the wander slot's command taken first."""
+        """The step as one kernel (:meth:`_one_kernel`), with the wander slot's command taken first."""
+        k = self.k
+        command = self.wander(obs)
+        payload = messages.empty_payload(k.n_robots, k.payload_size)
+        self._one_kernel((obs, self._columns, k.camera_half_fov), messages.mail(inbox), (command, payload))
+        return Command(wheels=command, payload=payload)
+
+    def _one_kernel(self, reading: tuple, mail: tuple, out: tuple[np.ndarray, np.ndarray]) -> None:
+        """Run the controller's whole-step kernel on ``reading`` (the observation, its columns and the
+        camera's half field of view) and ``mail`` (``messages.mail``), into ``out``: the command (holding
+        the wander behaviour's) and the payload (zeroed)."""
         raise NotImplementedError
 
     def _act_split(self, obs: np.ndarray, inbox: Inbox) -> Command:

@@ -27,7 +27,7 @@ import numpy as np
 from swarm_env import compiled
 from swarm_env.agents import forager_kernels as kernels
 from swarm_env.agents import messages
-from swarm_env.agents.base import Command, KernelStep, Knowledge, Policy
+from swarm_env.agents.base import Command, KernelStep, Knowledge, Policy, glimpse_columns
 from swarm_env.agents.forager_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
@@ -51,11 +51,10 @@ from swarm_env.agents.forager_rules import (
 )
 from swarm_env.agents.perception import (
     Glimpse,
-    Senses,
     circle_to,
-    glimpse_columns,
     heading_error,
     heading_error_into,
+    perceive,
     steer_to,
     wheels,
 )
@@ -115,9 +114,7 @@ class Forager(KernelStep):
         k = self.k
         if compiled.ENABLED:
             return self._act_compiled(obs, inbox)
-        s = Senses.read(obs, k)
-        heard = messages.Heard.read(inbox)
-        seen_at = s.blob_position(k.object_radius)
+        s, heard, seen_at = perceive(obs, inbox, k)
         self.clock += k.dt
         self.unseen = np.where(s.blob_seen, 0.0, self.unseen + k.dt)
         busy = (self.state == APPROACH) | (self.state == ALIGN) | (self.state == PUSH)
@@ -175,16 +172,9 @@ class Forager(KernelStep):
         payload[claiming, messages.Y] = self.target[claiming, 1]
         return Command(wheels=command, payload=payload)
 
-    def _act_one_kernel(self, obs: np.ndarray, inbox: Inbox) -> Command:
-        """:meth:`act` as ``forager_kernels.act``, with the wander slot's command taken first."""
-        k = self.k
-        command = self.wander(obs)
-        payload = messages.empty_payload(k.n_robots, k.payload_size)
-        kernels.act(
-            obs, self._columns, k.camera_half_fov, messages.mail(inbox), self._memory(), self._geometry, k.dt, command,
-            payload,
-        )  # fmt: skip
-        return Command(wheels=command, payload=payload)
+    def _one_kernel(self, reading: tuple, mail: tuple, out: tuple[np.ndarray, np.ndarray]) -> None:
+        """:meth:`act` as ``forager_kernels.act``."""
+        kernels.act(reading, mail, self._memory(), self._geometry, self.k.dt, out)
 
     def _act_split(self, obs: np.ndarray, inbox: Inbox) -> Command:
         k = self.k

@@ -225,20 +225,21 @@ def finish(
 
 @numba.njit(cache=True)
 def act(
-    obs: np.ndarray,
-    columns: tuple[int, int, int, int, int],
-    half_fov: float,
+    reading: tuple[np.ndarray, tuple[int, int, int, int, int], float],
     mail: tuple[np.ndarray, np.ndarray, np.ndarray],
     memory: tuple[np.ndarray, ...],
     geometry: tuple[float, ...],
     dt: float,
-    command: np.ndarray,
-    payload: np.ndarray,
+    out: tuple[np.ndarray, np.ndarray],
 ) -> None:
-    """The whole step as one kernel, where ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and
-    ``atan2`` into it: the observation read as ``swarm_env.agents.perception.Glimpse`` reads it, then the four
-    kernels above with those taken between them, in the order of ``Forager._act_split``. ``command``
-    comes in holding the wander behaviour's command and ``payload`` zeroed."""
+    """``Forager._act_split`` as one kernel, for where ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and
+    ``atan2`` into kernels. ``reading`` holds the observation rows, the columns of
+    :func:`~swarm_env.agents.base.glimpse_columns` and the camera's half field of view, read as
+    ``swarm_env.agents.perception.Glimpse`` reads them; the four kernels above follow, with the angles taken
+    between them. ``out`` is the (command, payload) to write: the command arrives holding the wander
+    behaviour's, and the payload zeroed."""
+    obs, columns, half_fov = reading
+    command, payload = out
     n = obs.shape[0]
     g = Glimpse(*perception.glimpse(obs, columns, half_fov))
     gps, heading, camera = g.gps, g.heading, g.camera

@@ -17,8 +17,10 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from swarm_env.agents import messages
 from swarm_env.agents.base import Knowledge
 from swarm_env.compiled import remainder
+from swarm_env.radio import Inbox
 from swarm_env.robot.navigation import wrap_angle
 
 TURN_GAIN = 0.8
@@ -67,6 +69,13 @@ class Senses:
         return self.gps + distance[:, None] * column_pair(np.cos(angle), np.sin(angle))
 
 
+def perceive(obs: np.ndarray, inbox: Inbox, knowledge: Knowledge) -> tuple[Senses, messages.Heard, np.ndarray]:
+    """What the numpy step of a scripted controller starts from: the senses, what each robot heard, and
+    where each robot places the blob it sees (:meth:`Senses.blob_position`)."""
+    senses = Senses.read(obs, knowledge)
+    return senses, messages.Heard.read(inbox), senses.blob_position(knowledge.object_radius)
+
+
 class Glimpse(NamedTuple):
     """One step's observation as the compiled controllers take it: the readings as float64 views, the
     compass heading, and the camera blob's half width and bearing already through ``sin`` and ``cos``
@@ -96,21 +105,14 @@ class Glimpse(NamedTuple):
         )
 
 
-def glimpse_columns(knowledge: Knowledge) -> tuple[int, int, int, int, int]:
-    """Where :func:`glimpse` finds its fields in an observation row: the IR block's start and stop, and the
-    starts of GPS, compass and camera."""
-    at = knowledge.layout.slices
-    return at["ir"].start, at["ir"].stop, at["gps"].start, at["compass"].start, at["camera"].start
-
-
 @numba.njit(cache=True)
 def glimpse(
     obs: np.ndarray, columns: tuple[int, int, int, int, int], half_fov: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:meth:`Glimpse.read`'s fields, for a controller whose whole step is one kernel (where
     ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and ``atan2`` into kernels): the fields start at
-    the ``columns`` of :func:`glimpse_columns`, and each reading widens to float64 before any arithmetic,
-    as ``obs.astype(float)`` widens it."""
+    the ``columns`` of :func:`~swarm_env.agents.base.glimpse_columns`, and each reading widens to float64
+    before any arithmetic, as ``obs.astype(float)`` widens it."""
     ir_start, ir_stop, gps_start, compass_start, camera_start = columns
     n = obs.shape[0]
     ir, gps, camera = np.empty((n, ir_stop - ir_start)), np.empty((n, 2)), np.empty((n, 3))

@@ -43,15 +43,15 @@ import numpy as np
 from swarm_env import compiled
 from swarm_env.agents import messages
 from swarm_env.agents import transporter_kernels as kernels
-from swarm_env.agents.base import Command, KernelStep, Knowledge, Policy
+from swarm_env.agents.base import Command, KernelStep, Knowledge, Policy, glimpse_columns
 from swarm_env.agents.perception import (
     Glimpse,
     Senses,
     circle_to,
     column_pair,
-    glimpse_columns,
     heading_error,
     heading_error_into,
+    perceive,
     steer_to,
     wheels,
 )
@@ -292,9 +292,7 @@ class PairTransporter(KernelStep):
         self.time += k.dt
         if compiled.ENABLED:
             return self._act_compiled(obs, inbox)
-        s = Senses.read(obs, k)
-        heard = messages.Heard.read(inbox)
-        seen_at = s.blob_position(k.object_radius)
+        s, heard, seen_at = perceive(obs, inbox, k)
         self.clock += k.dt
         self.unseen = np.where(s.blob_seen, 0.0, self.unseen + k.dt)
         near_target = s.blob_seen & (np.hypot(*(seen_at - self.target).T) < SAME_OBJECT)
@@ -311,16 +309,9 @@ class PairTransporter(KernelStep):
         self._pairs(peer_msg, peer_heard)
         return self._command(obs, s, peer)
 
-    def _act_one_kernel(self, obs: np.ndarray, inbox: Inbox) -> Command:
-        """:meth:`act` as ``transporter_kernels.act``, with the wander slot's command taken first."""
-        k = self.k
-        command = self.wander(obs)
-        payload = messages.empty_payload(k.n_robots, k.payload_size)
-        self.relayed_answers += kernels.act(
-            obs, self._columns, k.camera_half_fov, messages.mail(inbox), self._memory(), self._geometry, self.time,
-            k.dt, command, payload,
-        )  # fmt: skip
-        return Command(wheels=command, payload=payload)
+    def _one_kernel(self, reading: tuple, mail: tuple, out: tuple[np.ndarray, np.ndarray]) -> None:
+        """:meth:`act` as ``transporter_kernels.act``, counting the help requests it answered through a relay."""
+        self.relayed_answers += kernels.act(reading, mail, self._memory(), self._geometry, self.time, self.k.dt, out)
 
     def _act_split(self, obs: np.ndarray, inbox: Inbox) -> Command:
         k = self.k

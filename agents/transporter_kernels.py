@@ -526,22 +526,19 @@ def finish(
 
 @numba.njit(cache=True)
 def act(
-    obs: np.ndarray,
-    columns: tuple[int, int, int, int, int],
-    half_fov: float,
+    reading: tuple[np.ndarray, tuple[int, int, int, int, int], float],
     mail: tuple[np.ndarray, np.ndarray, np.ndarray],
     memory: tuple[np.ndarray, ...],
     geometry: tuple[np.ndarray | float, ...],
     time: float,
     dt: float,
-    command: np.ndarray,
-    payload: np.ndarray,
+    out: tuple[np.ndarray, np.ndarray],
 ) -> int:
-    """The whole step as one kernel, where ``swarm_env.compiled.LIBM_MATH`` lets ``sin``, ``cos`` and
-    ``atan2`` into it: the observation read as ``swarm_env.agents.perception.Glimpse`` reads it, then the four
-    kernels above with those angles and their cosines and sines taken between them, in the order of
-    ``PairTransporter._act_split``. ``command`` comes in holding the wander behaviour's command and
-    ``payload`` zeroed; returns the help requests answered through a relay."""
+    """Returns the help requests answered through a relay, having run ``PairTransporter._act_split``'s four kernels
+    as one, with the angles, their cosines and their sines taken between them: the one-kernel step of
+    ``forager_kernels.act``, whose ``reading`` and ``out`` these are too."""
+    obs, columns, half_fov = reading
+    command, payload = out
     n = obs.shape[0]
     g = Glimpse(*glimpse(obs, columns, half_fov))
     peer_slot, peer_heard = np.empty(n, dtype=np.intp), np.empty(n, dtype=np.bool_)

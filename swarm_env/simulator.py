@@ -157,6 +157,7 @@ class Simulator:
         self.energy_capacity = cfg.energy.capacity_wh * battery.JOULES_PER_WH
         self.battery = np.full(n, self.energy_capacity)
         self.energy_used = np.zeros(n)
+        self.cells = battery.Cells(self.battery, self.energy_used)
         self.flat_at = np.full(n, np.nan)
         self.failed = np.zeros(n, dtype=bool)
         self.met_at = np.full(n, np.nan)
@@ -170,6 +171,7 @@ class Simulator:
         self.power = np.zeros(n)
         self.distance = np.zeros(n)
         self.gps_distance = np.zeros(n)
+        self.travelled = odometry.Travelled(self.distance, self.gps_distance)
         self.leds = np.zeros((n, epuck.N_LEDS), dtype=bool)
         self.payload = np.zeros((n, cfg.radio.payload_size))
         self.ir_gain = 1.0 + cfg.sensors.ir_gain_spread * self.rng.standard_normal((n, epuck.N_IR))
@@ -275,9 +277,8 @@ class Simulator:
             self._start_faults(self.time)
         self._update_powered()
         self._sense()
-        odometry.advance(
-            before, self.world.robot_pos, gps_before, self.gps, self.powered, self.distance, self.gps_distance
-        )
+        odometry.advance(odometry.Fixes(before, gps_before), odometry.Fixes(self.world.robot_pos, self.gps),
+                         self.powered, self.travelled)
         self._diagnose()
         rewards = self.task.step(self.task_view)
         terminated = ~self.powered | self.halted | self.task.completed
@@ -289,9 +290,7 @@ class Simulator:
         cfg = self.config
         load = self.world.contact_load(cfg.dt / cfg.substeps, cfg.robot.motor_force)
         radio_on = self._radio_on(powered)
-        self.power = battery.drain(
-            cfg.energy, powered, radio_on, self.wheels, load, cfg.dt, self.battery, self.energy_used
-        )
+        self.power = battery.drain(cfg.energy, battery.Draw(powered, radio_on, self.wheels, load), cfg.dt, self.cells)
         empty = self.battery <= 0.0
         if not np.count_nonzero(empty):
             return
@@ -346,7 +345,7 @@ class Simulator:
 
     def _start_faults(self, time: float) -> None:
         """Switch on faults whose onset has come; a failing transmitter changes the radio once, at onset."""
-        self._starting = self.faults.update(time, self.battery)
+        self._starting = self.faults.update(time, self.battery, self.rng)
         if len(self._starting):
             self._fail(self.faults.robot[self._starting])
             ending = self._starting[self.faults.shutdown_at_onset[self._starting]]
@@ -445,8 +444,9 @@ class Simulator:
         together = compiled.ENABLED and self._body_sensors_on and not self.faults.alters("proximity")
         if together:
             self.ir, self.ground, self.gps, self.compass, self._content = sensing.read(
-                position, facing, pos, heading, cfg.arena_size, near, self._ir_reach, self._radius, self.ir_gain,
-                self.zones, collars, collar_radius, sensors, self._gps_bounds, self.commands, self.payload, self.rng,
+                proximity.Surroundings(position, facing, cfg.arena_size, near, self._ir_reach, self._radius), pos,
+                heading, self.ir_gain, self.zones, collars, collar_radius, sensors, self._gps_bounds, self.commands,
+                self.payload, self.rng,
             )
             if self.faults.any:
                 self._navigation_faults()
@@ -455,8 +455,8 @@ class Simulator:
             self._read_devices(position, facing, near, collars, collar_radius)
         if enabled["camera"]:
             self.camera = camera.sense(
-                n, heading, near, self._radius, self._red, sensors.camera_range, sensors.camera_half_fov,
-                self._largest_radius, self._camera_buffers,
+                camera.Scene(n, heading, near, self._radius, self._red), sensors.camera_range,
+                sensors.camera_half_fov, self._largest_radius, self._camera_buffers,
             )
         else:
             self.camera = np.zeros((n, 3))
@@ -476,10 +476,8 @@ class Simulator:
         world = self.world
         n = self.n_robots
         if enabled["proximity"]:
-            readings = proximity.sense(
-                position, facing, cfg.arena_size, near, self._ir_reach, self._radius, self.ir_gain, sensors.ir_noise,
-                self.rng,
-            )
+            around = proximity.Surroundings(position, facing, cfg.arena_size, near, self._ir_reach, self._radius)
+            readings = proximity.sense(around, self.ir_gain, sensors.ir_noise, self.rng)
             self.ir = self.faults.ir(readings, self.rng)
         else:
             self.ir = np.zeros((n, epuck.N_IR))

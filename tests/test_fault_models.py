@@ -26,8 +26,8 @@ class BrokenIR:
     device: ClassVar[str] = "proximity"
     default_magnitude: ClassVar[float] = 2.0
 
-    def apply(self, values, robots, magnitude, since_onset, rng):
-        values[robots] = magnitude[:, None]
+    def apply(self, values, strike):
+        values[strike.robots] = strike.magnitude[:, None]
 
 
 class NotAModel:
@@ -38,7 +38,7 @@ class NotAModel:
 class NoDevice:
     default_magnitude: ClassVar[float] = 1.0
 
-    def apply(self, values, robots, magnitude, since_onset, rng):
+    def apply(self, values, strike):
         """Never called: the class has no device."""
 
 
@@ -50,7 +50,7 @@ class PowerByApply:
     device: ClassVar[str] = "power"
     default_magnitude: ClassVar[float] = 0.5
 
-    def apply(self, values, robots, magnitude, since_onset, rng):
+    def apply(self, values, strike):
         """Never called: the battery has no reading to apply to."""
 
 
@@ -61,15 +61,15 @@ class HalfBattery:
     default_magnitude: ClassVar[float] = 0.5
     max_magnitude: ClassVar[float] = 1.0
 
-    def start(self, robots, magnitude, direction, swarm):
-        swarm.battery[robots] *= 1.0 - magnitude
+    def start(self, strike, swarm):
+        swarm.battery[strike.robots] *= 1.0 - strike.magnitude
 
 
 class Charger(HalfBattery):
     """A power fault no battery could have: it charges."""
 
-    def start(self, robots, magnitude, direction, swarm):
-        swarm.battery[robots] *= 2.0
+    def start(self, strike, swarm):
+        swarm.battery[strike.robots] *= 2.0
 
 
 class Whisper:
@@ -79,11 +79,11 @@ class Whisper:
     device: ClassVar[str] = "radio"
     default_magnitude: ClassVar[float] = 0.5
 
-    def start(self, robots, magnitude, direction, swarm):
-        swarm.extra_loss[robots] = magnitude
+    def start(self, strike, swarm):
+        swarm.extra_loss[strike.robots] = strike.magnitude
 
-    def apply(self, values, robots, magnitude, since_onset, rng):
-        values[robots] = np.round(values[robots] * 2.0) / 2.0
+    def apply(self, values, strike):
+        values[strike.robots] = np.round(values[strike.robots] * 2.0) / 2.0
 
 
 def _config(spec, **overrides):

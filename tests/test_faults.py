@@ -194,7 +194,7 @@ def test_the_active_rows_follow_every_onset_and_only_onsets():
     started = []
     for step in range(80):
         time = step * 0.064
-        started += injector.update(time, battery).tolist()
+        started += injector.update(time, battery, np.random.default_rng(0)).tolist()
         due = injector.onset <= time + 1e-9
         assert np.array_equal(injector.active, due)
         for (device, mode), rows in injector._groups.items():
@@ -215,10 +215,10 @@ def test_the_compiled_gps_noise_fault_equals_the_numpy_one(monkeypatch):
     )
     injector = FaultInjector(specs, 30)
     injector.reset(np.random.default_rng(16))
-    injector.update(0.0, np.ones(30))
+    injector.update(0.0, np.ones(30), np.random.default_rng(0))
     gps = np.random.default_rng(17).uniform(0.0, 5.0, (30, 2))
     for step in range(50):
-        injector.update(0.064 * step, np.ones(30))
+        injector.update(0.064 * step, np.ones(30), np.random.default_rng(0))
         readings = []
         for enabled in (True, False):
             monkeypatch.setattr(compiled, "ENABLED", enabled)

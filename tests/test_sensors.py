@@ -125,7 +125,7 @@ def test_disabled_sensors_read_zero_and_a_swarm_without_radio_hears_nothing():
     assert sim.power == pytest.approx(full_sim.power - full.energy.radio_w)
 
 
-def _ir_scene(rng: np.random.Generator, n: int, size: float) -> tuple:
+def _ir_scene(rng: np.random.Generator, n: int, size: float) -> proximity.Surroundings:
     """Robots and cylinders, a quarter of the robots overlapping others, one against the west wall facing
     it, some facing along the axes, with their pair query at the simulator's radius."""
     n_objects = max(1, n // 4)
@@ -137,7 +137,7 @@ def _ir_scene(rng: np.random.Generator, n: int, size: float) -> tuple:
     centres[0], heading[0] = (0.0, size / 2), np.pi
     radius = np.concatenate((np.full(n, 0.0375), rng.uniform(0.03, 0.06, n_objects)))
     near = neighbours.Neighbours(centres, 0.4)
-    return near.points[:n], np.exp(1j * heading), size, near, proximity.REACH + 0.06, radius
+    return proximity.Surroundings(near.points[:n], np.exp(1j * heading), size, near, proximity.REACH + 0.06, radius)
 
 
 @pytest.mark.parametrize(("n", "size"), [(4, 1.5), (12, 1.5), (100, 5.0), (400, 10.0)])
@@ -150,7 +150,7 @@ def test_the_compiled_ir_kernel_equals_the_numpy_path(monkeypatch, n, size, nois
         readings = []
         for enabled in (True, False):
             monkeypatch.setattr(compiled, "ENABLED", enabled)
-            readings.append(proximity.sense(*scene, gain, noise, np.random.default_rng(7)))
+            readings.append(proximity.sense(scene, gain, noise, np.random.default_rng(7)))
         compiled_, reference = readings
         assert (reference > 0.5).any() and (reference < 0.1).any()
         assert np.array_equal(compiled_, reference)
@@ -271,14 +271,13 @@ def test_one_call_sensing_equals_the_devices_read_one_by_one(noise):
     collar_radius = cfg.objects.radius + cfg.objects.collar_width
     commands, payload = sim.commands, np.random.default_rng(1).normal(size=sim.payload.shape)
     rngs = [np.random.default_rng(7), np.random.default_rng(7)]
+    around = proximity.Surroundings(position, world.robot_facing, cfg.arena_size, near, sim._ir_reach, sim._radius)
     together = sensing.read(
-        position, world.robot_facing, world.robot_pos, world.robot_angle, cfg.arena_size, near, sim._ir_reach,
-        sim._radius, sim.ir_gain, sim.zones, world.object_pos, collar_radius, cfg.sensors, sim._gps_bounds,
-        commands, payload, rngs[0],
+        around, world.robot_pos, world.robot_angle, sim.ir_gain, sim.zones, world.object_pos, collar_radius,
+        cfg.sensors, sim._gps_bounds, commands, payload, rngs[0],
     )
     s, rng = cfg.sensors, rngs[1]
-    ir = proximity.sense(position, world.robot_facing, cfg.arena_size, near, sim._ir_reach, sim._radius, sim.ir_gain,
-                         s.ir_noise, rng)
+    ir = proximity.sense(around, sim.ir_gain, s.ir_noise, rng)
     floor = ground.sense(position, world.robot_facing, sim.zones, world.object_pos, collar_radius, s.ground_noise, rng)
     gps, compass = navigation.read(world.robot_pos, world.robot_angle, s.gps_sigma, s.compass_sigma, rng,
                                    sim._gps_bounds)
@@ -296,7 +295,8 @@ def test_the_compiled_odometry_equals_the_numpy_reference(monkeypatch):
     for enabled in (True, False):
         monkeypatch.setattr(compiled, "ENABLED", enabled)
         distance, gps_distance = np.full(n, 2.0), np.full(n, 3.0)
-        odometry.advance(pos_before, pos, gps_before, gps, powered, distance, gps_distance)
+        odometry.advance(odometry.Fixes(pos_before, gps_before), odometry.Fixes(pos, gps), powered,
+                         odometry.Travelled(distance, gps_distance))
         totals.append((distance, gps_distance))
     (distance, gps_distance), (distance_ref, gps_distance_ref) = totals
     assert (gps_distance_ref == 3.0).sum() == (~powered).sum() and (distance_ref > 2.0).all()
@@ -370,7 +370,7 @@ def test_the_compiled_battery_drain_equals_the_numpy_reference():
     results = []
     for drain in (battery.drain_numpy, battery.drain):
         left, used = charge.copy(), np.full(n, 3.0)
-        watts = drain(EnergyConfig(), powered, radio_on, commands, load, 0.064, left, used)
+        watts = drain(EnergyConfig(), battery.Draw(powered, radio_on, commands, load), 0.064, battery.Cells(left, used))
         results.append((watts, left, used))
     (watts, left, used), compiled_result = results
     assert (left == 0.0).sum() > 5 and (watts == 0.0).sum() > 5
@@ -393,7 +393,7 @@ def test_the_compiled_camera_equals_the_numpy_reference(monkeypatch):
         radius = np.concatenate((np.full(n_robots, 0.0375), np.full(n_objects, 0.05)))
         red = np.arange(n_robots, n_robots + n_objects)[rng.random(n_objects) < 0.8]
         near = neighbours.Neighbours(centres, 0.5)
-        args = (n_robots, heading, near, radius, red, 1.0, np.radians(30))
+        args = (camera.Scene(n_robots, heading, near, radius, red), 1.0, np.radians(30))
         reference = camera.detect_numpy(*args)
         seen += int(reference[0].sum())
         assert all(a.tobytes() == b.tobytes() for a, b in zip(camera.detect(*args), reference, strict=True))

@@ -13,6 +13,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from swarm_env.faults.models import Strike
+
 
 class CompassDrift:
     """A compass whose error grows steadily from onset, ``magnitude`` rad/s (default 0.05)."""
@@ -20,16 +22,9 @@ class CompassDrift:
     device: ClassVar[str] = "compass"
     default_magnitude: ClassVar[float] = 0.05
 
-    def apply(
-        self,
-        values: np.ndarray,
-        robots: np.ndarray,
-        magnitude: np.ndarray,
-        since_onset: np.ndarray,
-        rng: np.random.Generator,
-    ) -> None:
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
         """Turn each struck robot's reading by ``magnitude * since_onset``."""
-        values[robots] += magnitude * since_onset
+        values[strike.robots] += strike.magnitude * strike.since_onset
 
 
 class WheelJitter:
@@ -39,16 +34,10 @@ class WheelJitter:
     device: ClassVar[str] = "motors"
     default_magnitude: ClassVar[float] = 0.3
 
-    def apply(
-        self,
-        values: np.ndarray,
-        robots: np.ndarray,
-        magnitude: np.ndarray,
-        since_onset: np.ndarray,
-        rng: np.random.Generator,
-    ) -> None:
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
         """Add the error to both wheels of each struck robot, then saturate at [-1, 1]."""
-        jittered = values[robots] + magnitude[:, None] * rng.standard_normal((len(robots), 2))
+        robots = strike.robots
+        jittered = values[robots] + strike.magnitude[:, None] * strike.rng.standard_normal((len(robots), 2))
         values[robots] = np.clip(jittered, -1.0, 1.0)
 
 
@@ -65,17 +54,11 @@ class GpsDropout:
         """Each robot's last fix (NaN before its first), kept for the episode: the injector makes a new
         model for each."""
 
-    def apply(
-        self,
-        values: np.ndarray,
-        robots: np.ndarray,
-        magnitude: np.ndarray,
-        since_onset: np.ndarray,
-        rng: np.random.Generator,
-    ) -> None:
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
         """On a lost step, report the held fix; otherwise hold the new one."""
         if self.held is None:
             self.held = np.full(values.shape, np.nan)
-        lost = (rng.random(len(robots)) < magnitude) & ~np.isnan(self.held[robots, 0])
+        robots = strike.robots
+        lost = (strike.rng.random(len(robots)) < strike.magnitude) & ~np.isnan(self.held[robots, 0])
         values[robots[lost]] = self.held[robots[lost]]
         self.held[robots] = values[robots]

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from swarm_env import plugins
-from swarm_env.faults.models import FaultModel, Onset, check_onset, check_output
+from swarm_env.faults.models import FaultModel, Onset, Strike, check_onset, check_output
 from swarm_env.faults.modes import BUILT_IN
 from swarm_env.faults.spec import FaultSpec, model_of
 from swarm_env.robot.navigation import wrap_angle
@@ -95,7 +95,7 @@ class FaultInjector:
         """Fault rows of (device, mode) that are active now."""
         return self._active_rows.get((device, mode), _NO_ROWS)
 
-    def update(self, time: float, battery: np.ndarray) -> np.ndarray:
+    def update(self, time: float, battery: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Switch on faults whose onset has come; returns the rows that began now."""
         self.time = time
         if not self.any or time + 1e-9 < self._next_onset:
@@ -109,10 +109,10 @@ class FaultInjector:
                 key: rows[self.active[rows]] for key, rows in self._groups.items() if self.active[rows].any()
             }
             self._active_devices = {device for device, _ in self._active_rows}
-            self._start(starting, battery)
+            self._start(starting, battery, rng)
         return starting
 
-    def _start(self, starting: np.ndarray, battery: np.ndarray) -> None:
+    def _start(self, starting: np.ndarray, battery: np.ndarray, rng: np.random.Generator) -> None:
         """Hand each model with a ``start`` the robots whose faults began now, with what those may switch."""
         begun = np.zeros(len(self.active), dtype=bool)
         begun[starting] = True
@@ -124,7 +124,8 @@ class FaultInjector:
                 continue
             own = plugins.is_path(key[1])
             before = battery.copy() if own else battery
-            model.start(self.robot[rows], self.magnitude[rows], self.direction[rows], swarm)
+            since_onset = self.time - self.onset[rows]
+            model.start(Strike(self.robot[rows], self.magnitude[rows], since_onset, self.direction[rows], rng), swarm)
             if own:
                 check_onset(key[1], swarm, before)
 
@@ -185,7 +186,8 @@ class FaultInjector:
             if not len(rows) or not hasattr(model, "apply"):
                 continue
             robots = self.robot[rows]
-            model.apply(values, robots, self.magnitude[rows], self.time - self.onset[rows], rng)
+            model.apply(values, Strike(robots, self.magnitude[rows], self.time - self.onset[rows], self.direction[rows],
+                                       rng))
             if plugins.is_path(key[1]):
                 check_output(key[1], device, values, robots)
                 struck.append(robots)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache
-from typing import ClassVar, Protocol
+from typing import ClassVar, NamedTuple, Protocol
 
 import numpy as np
 
@@ -55,6 +55,24 @@ class Onset:
     """(N,) the probability, on top of the radio's own loss, that what each robot sends is lost."""
 
 
+class Strike(NamedTuple):
+    """The robots one fault model acts on now, and each one's fault: what :meth:`FaultModel.apply` and
+    :meth:`FaultModel.start` receive besides the values they change. One record, so that the interface
+    can carry more without breaking the models written for it."""
+
+    robots: np.ndarray
+    """(K,) the struck robots: distinct indices into the swarm's arrays."""
+    magnitude: np.ndarray
+    """(K,) each fault's magnitude (its meaning is the model's; never below 0)."""
+    since_onset: np.ndarray
+    """(K,) seconds since each fault began (less than a step at ``start``)."""
+    direction: np.ndarray
+    """(K,) a random unit complex number per fault, drawn when the episode began, for a fault that acts
+    along one (the built-in bias, drift and forged offset)."""
+    rng: np.random.Generator
+    """The env's seeded generator, the only randomness a model may use."""
+
+
 class FaultModel(Protocol):
     """A fault mode: how a device's readings, commands or state change on the robots it strikes.
 
@@ -67,24 +85,12 @@ class FaultModel(Protocol):
     default_magnitude: ClassVar[float]
     """The magnitude of a spec that gives none (its meaning is the model's)."""
 
-    def apply(
-        self,
-        values: np.ndarray,
-        robots: np.ndarray,
-        magnitude: np.ndarray,
-        since_onset: np.ndarray,
-        rng: np.random.Generator,
-    ) -> None:
-        """Alter ``values[robots]`` in place, once a step while the faults are active.
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
+        """Alter ``values[strike.robots]`` in place, once a step while the faults are active."""
 
-        ``robots`` are the struck robots (distinct indices into ``values``), with each one's
-        ``magnitude`` and seconds ``since_onset``; ``rng`` is the env's generator.
-        """
-
-    def start(self, robots: np.ndarray, magnitude: np.ndarray, direction: np.ndarray, swarm: Onset) -> None:
-        """At the onset of ``robots``' faults (optional): ``direction`` is a random unit complex number per
-        robot, drawn when the episode started, for a fault that acts along one; ``swarm`` holds what a
-        fault may switch, to change in place."""
+    def start(self, strike: Strike, swarm: Onset) -> None:
+        """At the onset of ``strike.robots``' faults (optional): ``swarm`` holds what a fault may switch,
+        to change in place."""
 
 
 def _check_class(found: type, field: str, device: str, path: str) -> type[FaultModel]:

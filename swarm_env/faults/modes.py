@@ -8,7 +8,7 @@ in the order the injector applies them, before the models named by import path. 
 built-in mode by its name (``FaultSpec("gps", "bias")``) and one of one's own by its path.
 
 Directions (of a bias, a drift or a forged offset) are random unit vectors, one per faulty
-robot, drawn when the episode starts; a model that needs one keeps it from ``start``.
+robot, drawn when the episode starts and handed to the model in its ``Strike``.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from swarm_env import compiled
-from swarm_env.faults.models import FaultModel, Onset
+from swarm_env.faults.models import FaultModel, Onset, Strike
 
 
 def _xy(offset: np.ndarray) -> np.ndarray:
@@ -44,18 +44,6 @@ def _add_noise_compiled(
         gps[robots[k], 1] += offset.imag
 
 
-class _Directed:
-    """A mode that offsets along each faulty robot's direction, kept from its onset."""
-
-    def __init__(self) -> None:
-        self.direction = np.zeros(0, dtype=complex)
-
-    def start(self, robots: np.ndarray, magnitude: np.ndarray, direction: np.ndarray, swarm: Onset) -> None:
-        if len(self.direction) != len(swarm.battery):
-            self.direction = np.zeros(len(swarm.battery), dtype=complex)
-        self.direction[robots] = direction
-
-
 class _Held:
     """A mode that holds each faulty robot's reading from the first step of its fault."""
 
@@ -65,10 +53,11 @@ class _Held:
 
     default_magnitude = 0.0
 
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
         if self.held is None:
             self.held = np.zeros_like(values)
             self.kept = np.zeros(len(values), dtype=bool)
+        robots = strike.robots
         new = robots[~self.kept[robots]]
         self.held[new] = values[new]
         self.kept[new] = True
@@ -81,7 +70,8 @@ class GpsNoise:
     device = "gps"
     default_magnitude = 1.0
 
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
+        robots, magnitude, rng = strike.robots, strike.magnitude, strike.rng
         depth = rng.random(len(robots))
         direction = np.exp(1j * rng.uniform(-np.pi, np.pi, size=len(robots)))
         if compiled.ENABLED:
@@ -90,24 +80,28 @@ class GpsNoise:
             values[robots] += _xy(magnitude * np.sqrt(depth) * direction)
 
 
-class GpsBias(_Directed):
+class _Offset:
+    """A mode that moves a position ``magnitude`` metres along each robot's direction."""
+
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
+        values[strike.robots] += _xy(strike.magnitude * strike.direction)
+
+
+class GpsBias(_Offset):
     """A step offset of ``magnitude`` metres along the robot's direction."""
 
     device = "gps"
     default_magnitude = 0.5
 
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
-        values[robots] += _xy(magnitude * self.direction[robots])
 
-
-class GpsDrift(_Directed):
+class GpsDrift:
     """An offset growing at ``magnitude`` m/s along the robot's direction."""
 
     device = "gps"
     default_magnitude = 0.05
 
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
-        values[robots] += _xy(magnitude * since_onset * self.direction[robots])
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
+        values[strike.robots] += _xy(strike.magnitude * strike.since_onset * strike.direction)
 
 
 class GpsFreeze(_Held):
@@ -122,8 +116,8 @@ class CompassBias:
     device = "compass"
     default_magnitude = math.pi / 2
 
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
-        values[robots] = np.angle(np.exp(1j * (values[robots] + magnitude)))
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
+        values[strike.robots] = np.angle(np.exp(1j * (values[strike.robots] + strike.magnitude)))
 
 
 class CompassStuck(_Held):
@@ -139,8 +133,8 @@ class _StuckWheels:
     default_magnitude = 0.0
     wheels: tuple[int, ...] = ()
 
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
-        values[np.ix_(robots, self.wheels)] = 0.0
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
+        values[np.ix_(strike.robots, self.wheels)] = 0.0
 
 
 class LeftStuck(_StuckWheels):
@@ -168,8 +162,8 @@ class MotorGain:
     default_magnitude = 0.4
     max_magnitude = 1.0
 
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
-        values[robots] *= magnitude[:, None]
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
+        values[strike.robots] *= strike.magnitude[:, None]
 
 
 class IrStuckLow:
@@ -178,8 +172,8 @@ class IrStuckLow:
     device = "proximity"
     default_magnitude = 0.0
 
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
-        values[robots] = 0.0
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
+        values[strike.robots] = 0.0
 
 
 class IrStuckHigh:
@@ -188,8 +182,8 @@ class IrStuckHigh:
     device = "proximity"
     default_magnitude = 0.0
 
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
-        values[robots] = 1.0
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
+        values[strike.robots] = 1.0
 
 
 class IrRandom:
@@ -198,9 +192,9 @@ class IrRandom:
     device = "proximity"
     default_magnitude = 0.0
 
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
-        if len(robots):
-            values[robots] = rng.random((len(robots), values.shape[1]))
+    def apply(self, values: np.ndarray, strike: Strike) -> None:
+        if len(strike.robots):
+            values[strike.robots] = strike.rng.random((len(strike.robots), values.shape[1]))
 
 
 class RadioMute:
@@ -209,8 +203,8 @@ class RadioMute:
     device = "radio"
     default_magnitude = 0.0
 
-    def start(self, robots, magnitude, direction, swarm) -> None:
-        swarm.sending[robots] = False
+    def start(self, strike: Strike, swarm: Onset) -> None:
+        swarm.sending[strike.robots] = False
 
 
 class RadioLoss:
@@ -220,18 +214,15 @@ class RadioLoss:
     default_magnitude = 0.9
     max_magnitude = 1.0
 
-    def start(self, robots, magnitude, direction, swarm) -> None:
-        swarm.extra_loss[robots] = magnitude
+    def start(self, strike: Strike, swarm: Onset) -> None:
+        swarm.extra_loss[strike.robots] = strike.magnitude
 
 
-class RadioForge(_Directed):
+class RadioForge(_Offset):
     """A Byzantine robot: it broadcasts a position ``magnitude`` metres off its own GPS reading."""
 
     device = "radio"
     default_magnitude = 1.0
-
-    def apply(self, values, robots, magnitude, since_onset, rng) -> None:
-        values[robots] += _xy(magnitude * self.direction[robots])
 
 
 class PowerDeath:
@@ -240,8 +231,8 @@ class PowerDeath:
     device = "power"
     default_magnitude = 0.0
 
-    def start(self, robots, magnitude, direction, swarm) -> None:
-        swarm.battery[robots] = 0.0
+    def start(self, strike: Strike, swarm: Onset) -> None:
+        swarm.battery[strike.robots] = 0.0
 
 
 BUILT_IN: dict[str, dict[str, type[FaultModel]]] = {

@@ -16,6 +16,8 @@ to its numpy reference (``swarm_env/compiled.py``).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
@@ -25,54 +27,52 @@ from swarm_env.config import EnergyConfig
 JOULES_PER_WH = 3600.0
 
 
-def power(
-    config: EnergyConfig,
-    powered: np.ndarray,
-    radio_on: np.ndarray,
-    commands: np.ndarray,
-    load_fraction: np.ndarray,
-) -> np.ndarray:
+class Draw(NamedTuple):
+    """What each robot draws power for this step."""
+
+    powered: np.ndarray
+    """(N,) bool: the robot is on (off, it draws nothing)."""
+    radio_on: np.ndarray
+    """(N,) bool: its radio is on."""
+    commands: np.ndarray
+    """(N, 2) the wheel commands its motors carry out, in [-1, 1]."""
+    load_fraction: np.ndarray
+    """(N,) the contact force it pushes against, as a fraction of its motor force limit."""
+
+
+class Cells(NamedTuple):
+    """Each robot's battery: its charge and the energy spent so far, (N,) joules each, changed in place."""
+
+    charge: np.ndarray
+    used: np.ndarray
+
+
+def power(config: EnergyConfig, draw: Draw) -> np.ndarray:
     """Electrical power of each robot, watts."""
-    motors = config.motor_w_per_wheel * np.abs(commands).sum(axis=1)
-    load = config.load_w * np.minimum(load_fraction, 1.0)
-    watts = config.cpu_w + motors + load + config.radio_w * radio_on
-    return np.where(powered, watts, 0.0)
+    motors = config.motor_w_per_wheel * np.abs(draw.commands).sum(axis=1)
+    load = config.load_w * np.minimum(draw.load_fraction, 1.0)
+    watts = config.cpu_w + motors + load + config.radio_w * draw.radio_on
+    return np.where(draw.powered, watts, 0.0)
 
 
-def drain(
-    config: EnergyConfig,
-    powered: np.ndarray,
-    radio_on: np.ndarray,
-    commands: np.ndarray,
-    load_fraction: np.ndarray,
-    dt: float,
-    charge: np.ndarray,
-    used: np.ndarray,
-) -> np.ndarray:
-    """Spend one step of :func:`power` from ``charge`` (joules, in place; never below zero) and add what
-    was spent to ``used``; returns the power, watts."""
+def drain(config: EnergyConfig, draw: Draw, dt: float, cells: Cells) -> np.ndarray:
+    """Spend one step of :func:`power` from ``cells.charge`` (never below zero) and add what was spent to
+    ``cells.used``; returns the power, watts."""
     if compiled.ENABLED:
+        (powered, radio_on, commands, load_fraction), (charge, used) = draw, cells
         watts = np.empty(len(charge))
         _drain_into(
             config.cpu_w, config.radio_w, config.motor_w_per_wheel, config.load_w,
             powered, radio_on, commands, load_fraction, dt, charge, used, watts,
-        )
+        )  # fmt: skip
         return watts
-    return drain_numpy(config, powered, radio_on, commands, load_fraction, dt, charge, used)
+    return drain_numpy(config, draw, dt, cells)
 
 
-def drain_numpy(
-    config: EnergyConfig,
-    powered: np.ndarray,
-    radio_on: np.ndarray,
-    commands: np.ndarray,
-    load_fraction: np.ndarray,
-    dt: float,
-    charge: np.ndarray,
-    used: np.ndarray,
-) -> np.ndarray:
+def drain_numpy(config: EnergyConfig, draw: Draw, dt: float, cells: Cells) -> np.ndarray:
     """The numpy reference of :func:`drain`."""
-    watts = power(config, powered, radio_on, commands, load_fraction)
+    charge, used = cells
+    watts = power(config, draw)
     spent = np.minimum(watts * dt, charge)
     charge -= spent
     used += spent
@@ -95,7 +95,7 @@ def _drain_into(
     watts: np.ndarray,
 ) -> None:
     """:func:`drain_numpy` as one loop over robots, adding in the same order, the power into ``watts``
-    (given by the caller)."""
+    (given by the caller), on the config's rates and the records' arrays."""
     for i in range(charge.shape[0]):
         watts[i] = 0.0
         if powered[i]:

@@ -34,6 +34,21 @@ from swarm_env.neighbours import DENSE_LIMIT, USE_KERNELS, Neighbours, around_in
 from swarm_env.robot.navigation import wrap_angle
 
 
+class Scene(NamedTuple):
+    """What the swarm's cameras look at."""
+
+    n_robots: int
+    """The viewers: the first ``n_robots`` bodies of ``near``."""
+    heading: np.ndarray
+    """(n_robots,) each viewer's heading, rad."""
+    near: Neighbours
+    """The step's pair query over every body, robots first."""
+    radius: np.ndarray
+    """Each body's radius, m."""
+    red: np.ndarray
+    """The bodies that are red cylinders."""
+
+
 class SightBuffers:
     """The arrays :func:`sense` fills with each step's sight lines, kept by a simulator from step to step
     (a kernel that fills given arrays skips their allocation). Sized for the most a ball query can return
@@ -64,17 +79,8 @@ class Sight(NamedTuple):
     half_apparent: np.ndarray
 
 
-def sense(
-    n_robots: int,
-    heading: np.ndarray,
-    near: Neighbours,
-    radius: np.ndarray,
-    red: np.ndarray,
-    view_range: float,
-    half_fov: float,
-    largest_radius: float | None = None,
-    buffers: SightBuffers | None = None,
-) -> np.ndarray:
+def sense(scene: Scene, view_range: float, half_fov: float, largest_radius: float | None = None,
+          buffers: SightBuffers | None = None) -> np.ndarray:
     """The camera's observation slots, (N, 3): 1 when a red blob is seen (else 0), its bearing over the
     half field of view, and its apparent width over the whole field of view, at most 1. All three are 0
     for a robot that sees nothing; an arena without red cylinders skips the detection.
@@ -82,6 +88,7 @@ def sense(
     ``largest_radius`` is ``radius.max()``, which a caller stepping every control step passes once
     instead of having it taken again on every call; ``buffers`` (for ``near``'s bodies and ``red``), when
     given, receive the sight lines of a swarm of up to ``DENSE_LIMIT`` bodies."""
+    n_robots, heading, near, radius, red = scene
     if len(red) == 0:
         return np.zeros((n_robots, 3))
     if compiled.ENABLED:
@@ -95,10 +102,10 @@ def sense(
                 b.member, b.sight, b.dist, b.cover, b.direction, readings,
             )  # fmt: skip
             return readings
-        sight = _sight(n_robots, heading, near, radius, red, view_range, largest_radius, buffers)
+        sight = _sight(scene, view_range, largest_radius, buffers)
         _readings_into(sight, view_range, half_fov, readings)
         return readings
-    seen, bearing, width = detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
+    seen, bearing, width = detect_numpy(scene, view_range, half_fov)
     readings = np.empty((n_robots, 3))
     readings[:, 0] = seen
     readings[:, 1] = bearing / half_fov
@@ -106,38 +113,23 @@ def sense(
     return readings
 
 
-def detect(
-    n_robots: int,
-    heading: np.ndarray,
-    near: Neighbours,
-    radius: np.ndarray,
-    red: np.ndarray,
-    view_range: float,
-    half_fov: float,
-    largest_radius: float | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def detect(scene: Scene, view_range: float, half_fov: float,
+           largest_radius: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Largest visible red blob per robot: (seen, bearing rad, apparent width rad); ``largest_radius``
     as for :func:`sense`."""
-    if not compiled.ENABLED or len(red) == 0:
-        return detect_numpy(n_robots, heading, near, radius, red, view_range, half_fov)
-    sight = _sight(n_robots, heading, near, radius, red, view_range, largest_radius)
+    if not compiled.ENABLED or len(scene.red) == 0:
+        return detect_numpy(scene, view_range, half_fov)
+    sight = _sight(scene, view_range, largest_radius)
     return _detect_compiled(sight, view_range, half_fov)
 
 
-def _sight(
-    n_robots: int,
-    heading: np.ndarray,
-    near: Neighbours,
-    radius: np.ndarray,
-    red: np.ndarray,
-    view_range: float,
-    largest_radius: float | None,
-    buffers: SightBuffers | None = None,
-) -> tuple[Any, ...]:
+def _sight(scene: Scene, view_range: float, largest_radius: float | None,
+           buffers: SightBuffers | None = None) -> tuple[Any, ...]:
     """The compiled kernels' :class:`Sight` up to the view range: the ball query around each red cylinder, and
     each viewer's sight line, with its direction and half its apparent width (the arcsine) taken in numpy
     (see the module's note); the kernels double the half width, which is exact. A swarm of up to
     ``DENSE_LIMIT`` bodies gets them in one call, into ``buffers`` when given."""
+    n_robots, heading, near, radius, red = scene
     centres = near.centres
     largest = float(radius.max()) if largest_radius is None else largest_radius
     if near.n_bodies <= DENSE_LIMIT and USE_KERNELS:
@@ -284,16 +276,9 @@ def _apparent_width(radius: np.ndarray, dist: np.ndarray) -> np.ndarray:
     return 2.0 * np.arcsin(np.minimum(radius / dist, 1.0))
 
 
-def detect_numpy(
-    n_robots: int,
-    heading: np.ndarray,
-    near: Neighbours,
-    radius: np.ndarray,
-    red: np.ndarray,
-    view_range: float,
-    half_fov: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def detect_numpy(scene: Scene, view_range: float, half_fov: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The numpy reference of :func:`detect`."""
+    n_robots, heading, near, radius, red = scene
     seen = np.zeros(n_robots, dtype=bool)
     bearing = np.zeros(n_robots)
     width = np.zeros(n_robots)

@@ -13,10 +13,12 @@ ray queries, which cost many times more per ray. Points and directions are
 complex numbers ``x + iy``, so a rotation by the heading is one
 multiplication. :func:`sense` runs a compiled kernel that repeats its numpy
 path (:func:`free_distance_numpy`, then :func:`read`) operation for operation
-(``swarm_env/compiled.py``); at a dozen robots it is some 20 times faster.
+(``swarm_env/compiled.py``).
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -32,6 +34,29 @@ SENSOR_DIRECTION = np.exp(1j * epuck.IR_BEARING)
 """Sensor directions in the robot frame."""
 REACH = float(np.abs(SENSOR_OFFSET).max()) + epuck.IR_RANGE
 """How far from a robot's centre its rays can see, before adding a target's radius."""
+
+
+class Surroundings(NamedTuple):
+    """What the swarm's IR sensors look at."""
+
+    position: np.ndarray
+    """(N,) the robots' centres, complex ``x + iy`` (m)."""
+    facing: np.ndarray
+    """(N,) ``exp(i heading)`` of each robot."""
+    arena_size: float
+    """The square arena's side (m): the walls."""
+    near: Neighbours
+    """The step's pair query over every body, the N robots first."""
+    reach: float
+    """How far apart a robot and a body may be for its rays to reach it (m)."""
+    radius: np.ndarray
+    """Every body's radius (m)."""
+
+    def kernel_form(self) -> tuple:
+        """The record as the kernels take it: a plain tuple with ``near``'s pairs in place of ``near``."""
+        near = self.near
+        return (self.position, self.facing, float(self.arena_size), near.src, near.dst, near.dist,
+                float(self.reach), near.points, self.radius)
 
 
 def sensor_rays(position: np.ndarray, facing: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -74,33 +99,17 @@ def circle_distance(
     return np.where(c <= 0.0, 0.0, np.where((disc >= 0.0) & (t >= 0.0), t, np.inf))
 
 
-def sense(
-    position: np.ndarray,
-    facing: np.ndarray,
-    arena_size: float,
-    near: Neighbours,
-    reach: float,
-    radius: np.ndarray,
-    gain: np.ndarray,
-    relative_noise: float,
-    rng: np.random.Generator,
-) -> np.ndarray:
+def sense(around: Surroundings, gain: np.ndarray, relative_noise: float, rng: np.random.Generator) -> np.ndarray:
     """Every robot's eight normalised readings, (N, 8): its rays against the walls and against the bodies
-    ``near`` pairs it with within ``reach``, through the lookup table, the gains and the noise.
-
-    ``position`` and ``facing`` are the N robots' complex centres and
-    ``exp(i heading)``; the robots are ``near``'s first N bodies and
-    ``radius`` holds every body's radius. The compiled kernel, unless
-    ``SWARM_ENV_COMPILED=0``; both draw the same noise.
+    ``around.near`` pairs it with within ``around.reach``, through the lookup table, the (N, 8) gains and
+    the noise. The compiled kernel, unless ``SWARM_ENV_COMPILED=0``; both draw the same noise.
     """
+    position, facing, arena_size, near, reach, radius = around
     n = len(position)
     if compiled.ENABLED:
         noise = rng.standard_normal((n, epuck.N_IR)) if relative_noise > 0.0 else np.zeros((0, epuck.N_IR))
         readings = np.empty((n, epuck.N_IR))
-        sense_into(
-            position, facing, float(arena_size), near.src, near.dst, near.dist, float(reach), near.points, radius,
-            gain, noise, float(relative_noise), readings,
-        )
+        sense_into(around.kernel_form(), gain, noise, float(relative_noise), readings)
         return readings
     close = np.flatnonzero((near.src < n) & (near.dist <= reach))
     target = near.dst[close]
@@ -149,24 +158,12 @@ def _shorten(
 
 
 @numba.njit(cache=True)
-def sense_into(
-    position: np.ndarray,
-    facing: np.ndarray,
-    arena_size: float,
-    src: np.ndarray,
-    dst: np.ndarray,
-    pair_dist: np.ndarray,
-    reach: float,
-    points: np.ndarray,
-    radius: np.ndarray,
-    gain: np.ndarray,
-    noise: np.ndarray,
-    relative_noise: float,
-    dist: np.ndarray,
-) -> None:
+def sense_into(around: tuple, gain: np.ndarray, noise: np.ndarray, relative_noise: float, dist: np.ndarray) -> None:
     """:func:`sense`'s numpy path as loops into ``dist`` (N, 8), which the caller allocates: the free
-    lengths over the pairs within ``reach``, then each reading as :func:`read` computes it, in place
-    (``noise`` holds the standard normal draws, empty when ``relative_noise`` is 0)."""
+    lengths over the pairs within reach, then each reading as :func:`read` computes it, in place
+    (``around`` is :meth:`Surroundings.kernel_form`; ``noise`` holds the standard normal draws, empty when
+    ``relative_noise`` is 0)."""
+    position, facing, arena_size, src, dst, pair_dist, reach, points, radius = around
     n = position.shape[0]
     origins, directions = _walls(position, facing, arena_size, dist)
     for p in range(src.shape[0]):

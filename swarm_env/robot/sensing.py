@@ -18,20 +18,14 @@ import numpy as np
 
 from swarm_env import radio
 from swarm_env.config import SensorConfig
-from swarm_env.neighbours import Neighbours
 from swarm_env.physics.zones import ZoneMap
 from swarm_env.robot import epuck, ground, navigation, proximity
 
 
 def read(
-    position: np.ndarray,
-    facing: np.ndarray,
+    around: proximity.Surroundings,
     pos: np.ndarray,
     heading: np.ndarray,
-    arena_size: float,
-    near: Neighbours,
-    reach: float,
-    radius: np.ndarray,
     gain: np.ndarray,
     zones: ZoneMap,
     collars: np.ndarray,
@@ -43,8 +37,8 @@ def read(
     rng: np.random.Generator,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``(ir, ground, gps, compass, content)`` as ``proximity.sense``, ``ground.sense``,
-    ``navigation.read`` and ``radio.pack`` give them in that order (the arguments are theirs: ``position``
-    and ``facing`` complex, ``pos`` and ``heading`` the true poses, ``radius`` every body's)."""
+    ``navigation.read`` and ``radio.pack`` give them in that order (the arguments are theirs: ``around`` what
+    the IR sensors look at, ``pos`` and ``heading`` the true poses)."""
     n = len(heading)
     n_ir = n * epuck.N_IR if sensors.ir_noise > 0.0 else 0
     n_ground = n * epuck.N_GROUND if sensors.ground_noise > 0.0 else 0
@@ -55,27 +49,19 @@ def read(
     ir, floor, gps, compass = np.empty((n, epuck.N_IR)), np.empty((n, epuck.N_GROUND)), np.empty((n, 2)), np.empty(n)
     content = np.empty((n, radio.content_width(payload.shape[1])))
     _read_into(
-        position, facing, pos, heading, float(arena_size), near.src, near.dst, near.dist, float(reach), near.points,
-        radius, gain, float(sensors.ir_noise), is_circle, centre, half, zone_radius, zones.reflectance, collars,
-        float(collar_radius), float(sensors.ground_noise), float(sensors.gps_sigma), float(sensors.compass_sigma),
-        float(low), float(high), commands, payload, draws, n_ir, n_ground, ir, floor, gps, compass, content,
+        around.kernel_form(), pos, heading, gain, float(sensors.ir_noise), is_circle, centre, half, zone_radius,
+        zones.reflectance, collars, float(collar_radius), float(sensors.ground_noise), float(sensors.gps_sigma),
+        float(sensors.compass_sigma), float(low), float(high), commands, payload, draws, n_ir, n_ground, ir, floor,
+        gps, compass, content,
     )
     return ir, floor, gps, compass, content
 
 
 @numba.njit(cache=True)
 def _read_into(
-    position: np.ndarray,
-    facing: np.ndarray,
+    around: tuple,
     pos: np.ndarray,
     heading: np.ndarray,
-    arena_size: float,
-    src: np.ndarray,
-    dst: np.ndarray,
-    pair_dist: np.ndarray,
-    reach: float,
-    points: np.ndarray,
-    radius: np.ndarray,
     gain: np.ndarray,
     ir_noise: float,
     is_circle: np.ndarray,
@@ -103,13 +89,12 @@ def _read_into(
 ) -> None:
     """:func:`read`'s four device kernels, each given its share of ``draws`` (IR, ground, then
     navigation, in the order the devices read one by one draw them), into the five arrays the caller
-    allocates."""
+    allocates; ``around`` is ``proximity.Surroundings.kernel_form``)."""
     n = heading.shape[0]
     ir_draws = draws[:n_ir].reshape((n if n_ir else 0, epuck.N_IR))
     ground_draws = draws[n_ir : n_ir + n_ground].reshape((n if n_ground else 0, epuck.N_GROUND))
-    proximity.sense_into(
-        position, facing, arena_size, src, dst, pair_dist, reach, points, radius, gain, ir_draws, ir_noise, ir
-    )
+    proximity.sense_into(around, gain, ir_draws, ir_noise, ir)
+    position, facing = around[0], around[1]
     ground.sense_into(
         position, facing, is_circle, centre, half, zone_radius, table, collars, collar_radius, ground_draws,
         ground_noise, floor,
