@@ -33,7 +33,11 @@ takes the slot beside the finder, both behind the container.
 
 A finder that waits ``WAIT_TIMEOUT`` seconds without a partner gives up and
 wanders, leaving that container alone for a while; otherwise a swarm whose
-robots all wait at different containers would deadlock.
+robots all wait at different containers would deadlock. For the same reason
+a finder that cannot reach its container gives up after
+``APPROACH_TIMEOUT``, and a robot whose peer is heard saying it pairs with
+no one, or with someone else, lets it go (a waiting finder opens its slot
+to another partner).
 """
 
 from __future__ import annotations
@@ -59,6 +63,7 @@ from swarm_env.agents.transporter_rules import (
     ALIGN,
     ALIGN_TIMEOUT,
     APPROACH,
+    APPROACH_TIMEOUT,
     ARRIVE_DEPTH,
     AVOID_FOR,
     BACK_OFF,
@@ -427,7 +432,10 @@ class PairTransporter(KernelStep):
         self._give_up(finding & (self.unseen > LOST_AFTER) & (self.state != WAIT), avoid=False)
         close = np.hypot(*(self.target - s.gps).T) < self.reach + 0.08
         self._enter((self.state == APPROACH) & close, ALIGN)
-        self._give_up((self.state == ALIGN) & (self.clock > ALIGN_TIMEOUT), avoid=True)
+        timed_out = ((self.state == ALIGN) & (self.clock > ALIGN_TIMEOUT)) | (
+            (self.state == APPROACH) & (self.clock > APPROACH_TIMEOUT)
+        )
+        self._give_up(timed_out, avoid=True)
         self._give_up((self.state == WAIT) & (self.peer < 0) & (self.clock > WAIT_TIMEOUT), avoid=True)
         offers = (
             heard.of_kind(messages.PARTNER)
@@ -454,6 +462,7 @@ class PairTransporter(KernelStep):
     def _pairs(self, peer_msg: np.ndarray, peer_heard: np.ndarray) -> None:
         paired = PAIRING[self.state] & (self.peer >= 0)
         self._give_up(paired & (self.peer_silent > PEER_SILENT), avoid=False)
+        self._drop_deserters(peer_msg, peer_heard)
         peer_ready = peer_heard & (peer_msg[:, messages.READY] > 0.5)
         go = STARTING[self.state] & (self.peer >= 0) & self.ready & peer_ready
         self._enter(go, PUSH)
@@ -502,6 +511,30 @@ class PairTransporter(KernelStep):
         self._enter(delivered, BACK_OFF)
         self._enter((self.state == BACK_OFF) & (self.clock > BACK_OFF_TIME), WANDER)
         self._give_up((self.state == REGROUP) & (self.clock > REGROUP_TIMEOUT), avoid=False)
+
+    def _drop_deserters(self, peer_msg: np.ndarray, peer_heard: np.ndarray) -> None:
+        """Let go of a partner who is heard but no longer pairs with this robot.
+
+        A finder's partner says ``PARTNER`` with the finder's id, and a partner's finder says ``HELP`` with
+        the partner's id (or no id yet, before it has taken one). A robot whose peer says otherwise (it gave
+        up, delivered, or took another job) is deserted: a waiting finder opens its slot to another
+        partner, any other robot gives up. Silence alone is caught by ``PEER_SILENT``; a deserter keeps
+        talking, so without this a finder could wait for it for ever.
+        """
+        paired = PAIRING[self.state] & (self.peer >= 0) & peer_heard
+        if not np.count_nonzero(paired):
+            return
+        says = peer_msg[:, messages.PEER]
+        kind = peer_msg[:, messages.KIND]
+        finder = self.side < 0
+        names_me = np.where(
+            finder,
+            (kind == messages.PARTNER) & (says == self.ids),
+            (kind == messages.HELP) & ((says == self.ids) | (says < 0)),
+        )
+        deserted = paired & ~names_me
+        self.peer[deserted & (self.state == WAIT)] = -1
+        self._give_up(deserted & (self.state != WAIT), avoid=False)
 
     def _command(self, obs: np.ndarray, s: Senses, peer: messages.Packet) -> Command:
         k = self.k

@@ -249,8 +249,10 @@ def decide(
         close = np.hypot(target[i, 0] - gps[i, 0], target[i, 1] - gps[i, 1]) < reach + 0.08
         if state[i] == rules.APPROACH and close:
             _enter(i, rules.ALIGN, state, clock, ready)
-        if (state[i] == rules.ALIGN and clock[i] > rules.ALIGN_TIMEOUT) or (
-            state[i] == rules.WAIT and peer[i] < 0 and clock[i] > rules.WAIT_TIMEOUT
+        if (
+            (state[i] == rules.ALIGN and clock[i] > rules.ALIGN_TIMEOUT)
+            or (state[i] == rules.APPROACH and clock[i] > rules.APPROACH_TIMEOUT)
+            or (state[i] == rules.WAIT and peer[i] < 0 and clock[i] > rules.WAIT_TIMEOUT)
         ):
             avoid[i, 0] = target[i, 0]
             avoid[i, 1] = target[i, 1]
@@ -289,6 +291,16 @@ def decide(
         if rules.PAIRING[state[i]] and peer[i] >= 0 and peer_silent[i] > rules.PEER_SILENT:
             peer[i] = -1
             _enter(i, rules.WANDER, state, clock, ready)
+        if rules.PAIRING[state[i]] and peer[i] >= 0 and heard:
+            says = content[i, slot, IN_PEER]
+            if side[i] < 0:
+                names_me = content[i, slot, IN_KIND] == messages.PARTNER and says == i
+            else:
+                names_me = content[i, slot, IN_KIND] == messages.HELP and (says == i or says < 0)
+            if not names_me:
+                peer[i] = -1
+                if state[i] != rules.WAIT:
+                    _enter(i, rules.WANDER, state, clock, ready)
         peer_ready = heard and content[i, slot, IN_READY] > 0.5
         if rules.STARTING[state[i]] and peer[i] >= 0 and ready[i] and peer_ready:
             _enter(i, rules.PUSH, state, clock, ready)

@@ -37,6 +37,10 @@ pushing leaves both cameras blind for at most about 5 s."""
 PEER_SILENT = 3.0
 WAIT_TIMEOUT = 240.0
 JOIN_TIMEOUT = 90.0
+APPROACH_TIMEOUT = 60.0
+"""Seconds a finder may drive towards a container it has seen before it gives up and leaves that container
+alone for a while: a finder blocked on its way (against another container, which one robot cannot move)
+would otherwise approach for ever."""
 ALIGN_TIMEOUT = 90.0
 """Seconds a finder may circle for its slot; a slot it cannot reach (against a wall, or behind a touching
 container) makes it give up and leave that container alone for a while."""

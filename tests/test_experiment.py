@@ -291,3 +291,25 @@ def test_several_experiments_share_one_pool_and_give_the_rows_each_would_alone(t
         assert list(log["runs_made"]) == [len(alone)] and list(log["pool"]) == ["first second"]
     run_experiments([first, second], tmp_path / "shared", workers=2, progress=False)
     assert list(sweep_log(tmp_path / "shared" / "first")["runs_made"]) == [2, 0], "a resume makes nothing new"
+
+
+def test_experiments_that_share_a_config_and_seed_run_it_once_and_each_stores_it_under_its_own_names(
+    tmp_path: Path,
+):
+    """Chapter 7's healthy baselines are chapter 6's swarms: in one pool such a run is made once, and the
+    other experiment gets a copy of its rows (the same config and seed give the same run bit for bit)."""
+    from swarm_env.train.experiment import run_experiments
+
+    first = Experiment(name="first", scenario="Wander-v0", sizes=(2,), seeds=(0, 1), conditions={"c": {"max_time": 1}})
+    second = Experiment(name="second", scenario="Wander-v0", sizes=(2, 3), seeds=(0,),
+                        conditions={"same": {"max_time": 1}})
+    run_experiments([first, second], tmp_path, workers=2, progress=False)
+    made = ResultStore(tmp_path / "first").runs().set_index("seed")
+    copied = ResultStore(tmp_path / "second").runs().set_index("n_robots")
+    twin = copied.loc[2]
+    assert twin["wall_s"] == made.loc[0, "wall_s"], "the twin was copied, not run again"
+    assert (twin["experiment"], twin["condition"]) == ("second", "same") and twin["key"].startswith("same-n002-s0000")
+    assert twin["time_s"] == made.loc[0, "time_s"] and twin["config_digest"] == made.loc[0, "config_digest"]
+    assert copied.loc[3, "wall_s"] not in set(made["wall_s"])
+    robots = ResultStore(tmp_path / "second").robots()
+    assert set(robots["experiment"]) == {"second"} and set(robots["condition"]) == {"same"} and len(robots) == 5

@@ -127,8 +127,18 @@ def _pushing_pair(phase: int, target: tuple[float, float], lane: float) -> tuple
     pair.target[:] = target
     peer_msg = messages.empty_payload(2, pair.k.payload_size)
     peer_msg[:, messages.KIND] = messages.PARTNER, messages.HELP
+    peer_msg[:, messages.PEER] = 0, 1
     peer_msg[:, messages.LANE] = lane
     return pair, peer_msg, np.ones(2, dtype=bool), Senses.read(obs, pair.k)
+
+
+def _nothing_heard(n_robots: int, payload_size: int) -> messages.Heard:
+    """An inbox with one empty slot per robot."""
+    return messages.Heard(
+        valid=np.zeros((n_robots, 1), dtype=bool), origin=np.full((n_robots, 1), -1),
+        hops=np.zeros((n_robots, 1), dtype=int), payload=messages.empty_payload(n_robots, payload_size)[:, None],
+        gps=np.zeros((n_robots, 1, 2)), ir=np.zeros((n_robots, 1, 8)),
+    )
 
 
 @pytest.mark.parametrize("hops", [0, 1])
@@ -144,6 +154,37 @@ def test_a_wanderer_answers_a_help_request_and_counts_it_if_a_relay_brought_it(h
     pair._wanderers(senses, heard, senses.blob_position(pair.k.object_radius))
     assert pair.state[1] == transporter.JOIN and pair.peer[1] == 0
     assert pair.stats() == {"relayed_help_answered": hops}
+
+
+def test_a_robot_whose_peer_no_longer_pairs_with_it_lets_go():
+    """A partner that gave up, or took another job, keeps talking, so silence never frees its finder: a
+    finder waiting for it opens its slot to another partner, and a pusher whose peer names someone else, or
+    has stopped asking, gives up."""
+    pair, peer_msg, heard, _ = _pushing_pair(transporter.TO_LOADING, (3.0, 2.5), 0.0)
+    pair.state[:] = transporter.WAIT, transporter.JOIN
+    peer_msg[1, messages.PEER] = -1
+    pair._pairs(peer_msg, heard)
+    assert list(pair.state) == [transporter.WAIT, transporter.JOIN] and list(pair.peer) == [1, 0], (
+        "a partner joining a finder that has not yet taken it stays"
+    )
+    peer_msg[0, messages.KIND] = 0.0
+    pair._pairs(peer_msg, heard)
+    assert pair.state[0] == transporter.WAIT and pair.peer[0] == -1, "the deserted finder waits for another"
+    pair.state[:], pair.peer[:] = transporter.PUSH, [1, 0]
+    peer_msg[0, messages.KIND], peer_msg[1, messages.PEER] = messages.PARTNER, 5
+    pair._pairs(peer_msg, heard)
+    assert pair.state[0] == transporter.PUSH and pair.peer[0] == 1
+    assert pair.state[1] == transporter.WANDER and pair.peer[1] == -1, "the finder pairs with robot 5 now"
+
+
+@pytest.mark.parametrize(("waited", "gives_up"), [(transporter.APPROACH_TIMEOUT - 1.0, False),
+                                                 (transporter.APPROACH_TIMEOUT + 0.1, True)])
+def test_a_finder_that_cannot_reach_its_container_gives_up_and_avoids_it(waited, gives_up):
+    pair, _, obs = _transporters(2)
+    pair.state[0], pair.target[0], pair.clock[0] = transporter.APPROACH, (4.0, 4.0), waited
+    pair._finders(Senses.read(obs, pair.k), _nothing_heard(2, pair.k.payload_size))
+    assert (pair.state[0] == transporter.WANDER) == gives_up
+    assert (tuple(pair.avoid[0]) == (4.0, 4.0)) == gives_up
 
 
 def test_a_stalled_pair_moves_to_the_next_lane_together():
@@ -438,5 +479,35 @@ def test_the_compiled_transporter_answers_a_help_request_as_the_numpy_reference_
         controller.act(obs, inbox)
         assert controller.state[1] == transporter.JOIN and controller.peer[1] == 0
         assert controller.stats() == {"relayed_help_answered": hops}
+        controllers.append(controller)
+    assert _differences(*controllers, _TRANSPORTER_MEMORY) == []
+
+
+@pytest.mark.parametrize(("state", "kind", "says"), [
+    (transporter.WAIT, 0.0, 0.0), (transporter.PUSH, messages.PARTNER, 5.0), (transporter.PUSH, messages.PARTNER, 0.0),
+])
+def test_the_compiled_transporter_lets_a_deserter_go_as_the_numpy_reference_does(monkeypatch, state, kind, says):
+    """Robot 0, a finder paired with robot 1, hears robot 1 say ``kind`` about robot ``says``: a wanderer's
+    empty packet frees a waiting finder's slot, a partner naming another robot makes a pusher give up, and
+    one naming robot 0 keeps the pair; both paths alike."""
+    config = swarm_env.scenario_config("Transport-v0", n_robots=2)
+    sim = Simulator(config)
+    obs = sim.reset(0)
+    inbox = radio.Inbox(2, 1, radio.content_width(config.radio.payload_size))
+    inbox.valid[0, 0] = True
+    inbox.header[0, 0, [radio.TX, radio.RX, radio.ORIGIN, radio.HOPS]] = (1, 0, 1, 0)
+    columns = radio.PAYLOAD_START + np.array([messages.KIND, messages.X, messages.Y, messages.PEER])
+    inbox.content[0, 0, columns] = kind, 2.5, 2.5, says
+    controllers = []
+    for enabled in (True, False):
+        monkeypatch.setattr(compiled, "ENABLED", enabled)
+        controller = transporter.PairTransporter()
+        controller.reset(Knowledge.from_config(config), sim.rng)
+        controller.state[0], controller.peer[0], controller.side[0] = state, 1, -1.0
+        controller.target[0] = 2.5, 2.5
+        controller.act(obs, inbox)
+        kept = says == 0.0 and kind == messages.PARTNER
+        assert (controller.peer[0] == 1) == kept
+        assert (controller.state[0] == transporter.WANDER) == (state != transporter.WAIT and not kept)
         controllers.append(controller)
     assert _differences(*controllers, _TRANSPORTER_MEMORY) == []

@@ -249,7 +249,8 @@ def run_experiments(experiments: list[Experiment], out: Path, workers: int | Non
     """Run (or resume) several experiments' tasks through one pool of worker processes, the most costly
     first (the longest caps on the largest swarms), so that no core idles at the
     end of one experiment while another still has runs to make; each run is written to its own
-    experiment's store as it finishes, and each experiment logs its sweep."""
+    experiment's store as it finishes, and each experiment logs its sweep. Tasks of different experiments
+    with the same config and seed run once, and each store gets the rows (:func:`_twins`)."""
     stores, todo = {}, []
     for experiment in experiments:
         store = ResultStore(Path(out) / experiment.name)
@@ -258,20 +259,39 @@ def run_experiments(experiments: list[Experiment], out: Path, workers: int | Non
         done = store.done()
         todo += [task for task in experiment.tasks() if task.key not in done]
     todo.sort(key=_cost, reverse=True)
+    twins = _twins(todo)
     start = time.perf_counter()
     made = dict.fromkeys(stores, 0)
     bar = tqdm(total=len(todo), desc=", ".join(stores), unit="run", disable=not progress)
     with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-        futures = {pool.submit(run_task, task): task for task in todo}
+        futures = {pool.submit(run_task, group[0]): group for group in twins}
         for future in as_completed(futures):
-            task = futures[future]
-            stores[task.experiment].write(task.key, *future.result())
-            made[task.experiment] += 1
-            bar.update()
+            run, robots = future.result()
+            for task in futures[future]:
+                stores[task.experiment].write(task.key, *_labelled(run, robots, task))
+                made[task.experiment] += 1
+                bar.update()
     bar.close()
     wall = time.perf_counter() - start
     for name, store in stores.items():
         log_sweep(store, "local", workers, made[name], wall, pool=" ".join(stores))
+
+
+def _twins(tasks: list[Task]) -> list[list[Task]]:
+    """``tasks`` grouped by config and seed, in the order given: the first of each group runs, and the
+    others (another experiment's condition that resolves to the same settings) would repeat its run bit
+    for bit, so they take a copy of its rows instead."""
+    groups: dict[tuple[str, int], list[Task]] = {}
+    for task in tasks:
+        groups.setdefault((config_digest(task.config()), task.seed), []).append(task)
+    return list(groups.values())
+
+
+def _labelled(run: dict[str, Any], robots: list[dict[str, Any]],
+              task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """A run's rows under ``task``'s experiment, condition and key."""
+    labels = {"experiment": task.experiment, "condition": task.condition, "key": task.key}
+    return {**run, **labels}, [{**robot, **labels} for robot in robots]
 
 
 def _cost(task: Task) -> float:

@@ -11,8 +11,10 @@
   random times in [0, 1174 s] (the thesis's mean fault-free 12-robot time,
   7.3): switched off at onset with no detector, as the thesis's shutdown
   baseline (Tables 7.1-7.2), and detected and pushed aside (Tables 7.3-7.4);
-  against 12, 8 and 6 healthy robots. ``chapter8``: the same faults,
-  detected, with the relay bridge (Tables 8.2-8.3).
+  against 12, 8 and 6 healthy robots, which are chapter 6's swarms, as the
+  thesis compares against its chapter 6 runs (7.3.1): the same configs, so
+  ``swarm-env reproduce`` runs them once for both. ``chapter8``: the same
+  faults, detected, with the relay bridge (Tables 8.2-8.3).
 
 Every chapter preset runs the thesis's setting (:data:`THESIS_SETTING`, :data:`THESIS_DETECTOR`): an
 ideal GPS, the thesis's constant power draw, its confirmation rule (``detector.confirmation =
@@ -149,6 +151,9 @@ DIAGNOSIS_MODES = (
     ("motors", "gain", None),
 )
 
+HEALTHY_TRANSPORT = {**THESIS_SETTING, "max_time": 7200.0}
+"""The healthy transport swarms of chapter 6, and chapter 7's fault-free baselines."""
+
 PRESETS: dict[str, Experiment] = {
     "chapter4": Experiment(
         name="chapter4",
@@ -162,7 +167,7 @@ PRESETS: dict[str, Experiment] = {
         scenario="Transport-v0",
         sizes=(4, 6, 8, 10, 12, 14, 16, 20),
         seeds=SEEDS,
-        conditions={"no_faults": {**THESIS_SETTING, "max_time": 7200.0}},
+        conditions={"no_faults": HEALTHY_TRANSPORT},
     ),
     "chapter5": Experiment(
         name="chapter5",
@@ -183,7 +188,7 @@ PRESETS: dict[str, Experiment] = {
         sizes=(12,),
         seeds=SEEDS,
         conditions={
-            "no_faults": {**THESIS_SETTING, "detector": THESIS_DETECTOR, "max_time": 7200.0},
+            "no_faults": HEALTHY_TRANSPORT,
             "gps4_shut_down": _terminated(4),
             "gps6_shut_down": _terminated(6),
             "gps4_pushed_aside": _transport(4, "push"),
