@@ -396,3 +396,13 @@ def test_the_thesis_s_regressions_are_fitted_to_the_completed_runs():
     r = np.corrcoef(time, runs["energy_per_robot_j"])[0, 1]
     assert noisy["R^2"] == pytest.approx(r**2, abs=1e-3) and noisy["R^2"] < 1.0
     assert table[table["condition"] == "shut_down"]["R^2"].isna().all(), "no runs: no line"
+
+
+def test_latencies_skip_runs_whose_rows_have_none():
+    """A chapter mixes runs with a detector and healthy runs without one (chapter 7's baselines are chapter
+    6's swarms): the latter's rows have no latency column, so the concatenated rows hold NaN there."""
+    from swarm_env.train.report import run_latencies
+
+    detected = pd.DataFrame({"shutdown_latency_s": [np.array([0.2, np.nan, 1.5]), np.array([])]})
+    rows = pd.concat([detected, pd.DataFrame({"time_s": [3.0]})], ignore_index=True)
+    assert run_latencies(rows["shutdown_latency_s"]) == [0.2, 1.5]

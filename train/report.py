@@ -126,8 +126,9 @@ def thesis_row(thesis: pd.DataFrame, task: str, condition: str, robots: int, fau
 
 
 def run_latencies(series: pd.Series) -> list[float]:
-    """All runs' latencies, without the missing ones (a stage that never came: no shutdown, say)."""
-    values = [v for run in series for v in run if v is not None]
+    """All runs' latencies, without the missing ones (a stage that never came: no shutdown, say, or a run
+    with no detector, whose row has no latencies at all)."""
+    values = [v for run in series if isinstance(run, list | np.ndarray) for v in run if v is not None]
     return [float(v) for v in values if not np.isnan(v)]
 
 
