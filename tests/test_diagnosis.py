@@ -400,19 +400,19 @@ def test_a_relayed_report_is_dropped_when_its_accuser_no_longer_doubts(cleared, 
 @pytest.mark.slow
 @pytest.mark.parametrize("track_alone, announced", [(False, False), (True, True)])
 def test_track_alone_catches_a_chapter7_fault_the_thesis_protocol_leaves_in_suspicion(track_alone, announced):
-    """Chapter 7's 6 faults, detected and shut down, seed 10: robot 8's GPS fails at 981.3 s. Under the
-    thesis's protocol the healthy robot it first meets suspects it at once, but meets no robot it trusts
-    before the task ends at 1,177 s, so the suspicion is never confirmed. Its track jumps, so with
-    ``track_alone`` the first robot to meet it announces it within a second of that meeting. The shutdown
-    conditions run the same on every CPU seen so far (``bench.fingerprint``)."""
+    """Chapter 7's 6 faults, detected and shut down, seed 19: robot 11's GPS fails at 589.5 s. Under the
+    thesis's protocol a healthy robot that meets it suspects it, but the suspicion is never confirmed
+    before the run ends. Its track jumps, so with ``track_alone`` the first robot to meet it announces it
+    within a second of that meeting. The shutdown conditions run the same on every CPU seen so far
+    (``bench.fingerprint``)."""
     from swarm_env.train.presets import PRESETS
 
     overrides = PRESETS["chapter7_detected"].conditions["gps6_shut_down_detected"]
     detector = {**overrides["detector"], "track_alone": track_alone}
     config = scenario_config("Transport-v0", n_robots=12, **{**overrides, "detector": detector})
-    result = run_episode(config, 10)
-    robot = next(row for row in result.robots if row["robot"] == 8)
-    assert robot["fault_device"] == "gps" and 981.0 < robot["fault_onset_s"] < 982.0
+    result = run_episode(config, 19)
+    robot = next(row for row in result.robots if row["robot"] == 11)
+    assert robot["fault_device"] == "gps" and 589.0 < robot["fault_onset_s"] < 590.0
     assert not np.isnan(robot["first_suspicion_s"]), "a healthy robot that met it suspected it"
     assert (not np.isnan(robot["announced_s"])) is announced
     if announced:
