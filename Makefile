@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+DEMO_STAMP := $(VENV)/.installed-plots
 TEST_STAMP := $(VENV)/.installed-rllib
 
 .PHONY: demo test bench lint graph docs clean
@@ -15,13 +16,18 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
+# The demo needs only the simulator and matplotlib, not the test, training and docs tools.
+$(DEMO_STAMP): $(BIN)/python pyproject.toml
+	$(BIN)/pip install --quiet -e '.[plots]'
+	touch $(DEMO_STAMP)
+
 # The tests also need Ray RLlib, so that its training test runs rather than skips.
 $(TEST_STAMP): $(STAMP)
 	$(BIN)/pip install --quiet -e '.[dev,rllib]'
 	touch $(TEST_STAMP)
 
 # The quick reproduction: every chapter at 2 seeds, runs capped at 1200 s, and the report.
-demo: $(STAMP)
+demo: $(DEMO_STAMP)
 	SDL_VIDEODRIVER=dummy $(BIN)/swarm-env reproduce --quick --out results
 
 test: $(TEST_STAMP)

@@ -389,9 +389,10 @@ class DetectorConfig:
     between the pushed robot and a zone's edge.
     ``push_retries``: how many times a push that loses its robot (its front
     IR sensors stop touching it, or it reaches the wall without it) starts
-    again from where it last felt the robot. The default, 0, ends the job
-    at the first stall or arrival (the thesis describes no second try);
-    the ``*_retry`` presets use 2.
+    again from where it last felt the robot. The default, 2, is our reading
+    of the thesis, whose pushes all reach the side (5.4.1, 7.4) though it
+    does not say how; with 0 (the ``*_one_push`` presets) a job ends at the
+    first stall or arrival, robot or no robot.
 
     ``implementation``: a detector of one's own, ``"module:Class"``, built as
     ``Class(scenario_config)`` in place of the thesis's; it must have the
@@ -421,7 +422,7 @@ class DetectorConfig:
     silence: float = 1.0
     recovery: str = "shutdown"
     push_clearance: float = 0.0
-    push_retries: int = 0
+    push_retries: int = 2
     track_check: bool = True
     track_alone: bool = False
     jump_tolerance: float = 0.3

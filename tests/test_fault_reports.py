@@ -60,7 +60,7 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
     }
     for name, setting, value in (("chapter5_zone_clear", "push_clearance", 0.3),
                                  ("chapter7_zone_clear", "push_clearance", 0.3),
-                                 ("chapter5_retry", "push_retries", 2), ("chapter7_retry", "push_retries", 2)):
+                                 ("chapter5_one_push", "push_retries", 0), ("chapter7_one_push", "push_retries", 0)):
         pushed = PRESETS[name].conditions.values()
         assert {(c["detector"]["recovery"], c["detector"][setting]) for c in pushed} == {("push", value)}
         assert {(o.faster[0], o.slower[0]) for o in THESIS_ORDERINGS[name]} == {(name, name.split("_")[0])}
@@ -85,9 +85,6 @@ def test_every_thesis_ordering_compares_runs_its_presets_make():
         ("gps4_tandem_braked", "tandem", 1.0), ("gps6_tandem_braked", "tandem", 1.0),
     }
     assert ("chapter7_braked", "gps6_shut_down_braked", 12) in {o.slower for o in THESIS_ORDERINGS["chapter7_tandem"]}
-    both = PRESETS["chapter7_braked_retry"].conditions.values()
-    assert {(c["robot"]["unpowered_hold"], c["detector"]["push_retries"]) for c in both} == {(1.0, 2)}
-    assert {o.slower[0] for o in THESIS_ORDERINGS["chapter7_braked_retry"]} == {"chapter7_braked"}
 
 
 def test_the_chapter_presets_run_the_thesis_setting():

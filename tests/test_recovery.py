@@ -84,6 +84,34 @@ def test_push_aside_moves_faulty_robots_to_the_walls():
     assert gaps["shutdown"] > 2 * gaps["push"]
 
 
+@pytest.mark.parametrize("faulty_at", [(2.5, 1.8), (1.7, 2.4)])
+@pytest.mark.parametrize("error", [-0.03, -0.02, 0.02, 0.03])
+def test_a_push_from_an_estimate_a_few_centimetres_off_still_gets_its_robot_to_the_wall(faulty_at, error):
+    """The mitigator's estimate is off sideways by about what the signal-strength distance gives; a push
+    steered on the push line as well as on its front IR sensors slid off the robot within a metre and drove on
+    to the wall alone."""
+    config = scenario_config(
+        "Transport-v0", n_robots=2, faults=(), detector={"recovery": "push"},
+        starts=((*faulty_at, 0.0), (faulty_at[0] - 0.3, faulty_at[1] + 0.05, 0.0)),
+    )
+    sim = Simulator(config)
+    sim.reset(0)
+    sim.shutdown([0])
+    push = PushAside(config)
+    push.assign(sim.swarm_view, 1, 0)
+    estimate = sim.world.robot_pos[0] + (0.0, error)
+    push.target[0] = push.felt[0] = estimate
+    push.direction[0], push.wall[0] = push.push_towards(estimate)
+    while len(push.busy()):
+        robots, commands = push.act(sim.swarm_view)
+        wheels = np.zeros((2, 2))
+        wheels[robots] = commands
+        sim.step(wheels)
+    x, y = sim.world.robot_pos[0]
+    gap = min(x, y, config.arena_size - x, config.arena_size - y) - config.robot.radius
+    assert push.ended_by == {1: "wall"} and gap < 0.03
+
+
 def test_removal_lifts_announced_robots_out_of_the_arena_and_out_of_everyone_s_way():
     config = scenario_config(
         "Foraging-v0", faults=[{"device": "gps", "count": 3}], detector={"recovery": "remove"},
@@ -193,7 +221,7 @@ def test_each_push_job_s_end_is_logged_with_where_it_left_its_robot():
     assert all(pushed[robot]["push_end_reason"] == reason for (robot, _), reason in reasons.items())
     assert result.run["pushes_ended"] == 3
     assert result.run["pushes_to_wall"] == sum(row["push_wall_gap_m"] < 0.03 for row in pushed.values())
-    assert all(0.0 <= row["push_wall_gap_m"] < 0.75 for row in pushed.values())
+    assert all(-0.005 <= row["push_wall_gap_m"] < 0.75 for row in pushed.values()), "at most pymunk's overlap"
     # Replay the run to the first job's end: the job lets go at the start of the next step, and the gap is
     # the pushed robot's true one then.
     from swarm_env.agents.base import Knowledge

@@ -46,10 +46,10 @@ pushed ones only with their motors' detent torque (``robot.unpowered_hold``).
   conditions of chapters 5 and 7 with faulty robots pushed to wall spots
   0.3 m clear of the task zones (``detector.push_clearance``) instead of
   the nearest wall, compared with the default's shutdown runs.
-  ``chapter5_retry`` and ``chapter7_retry``: the same conditions with
-  pushes that start again, up to twice, from where the mitigator last felt
-  the robot (``detector.push_retries``); ``chapter7_braked_retry``: the
-  braked variant's pushed-aside conditions with those retries.
+  ``chapter5_one_push`` and ``chapter7_one_push``: the same conditions with
+  pushes that never start again (``detector.push_retries`` 0, where the
+  default starts a push that lost its robot again, up to twice, from where
+  the mitigator last felt it).
 * ``chapter5_removed`` and ``chapter7_removed``: the fault conditions of
   chapters 5 and 7 with every announced robot lifted out of the arena at
   once (``detector.recovery = "remove"``, not in the thesis): the bound on
@@ -258,7 +258,7 @@ VARIANTS = {
     "clearing": {"detector": {"confirmation": "clearing"}},
     "witness": {"detector": {"confirmation": "witness"}},
     "zone_clear": {"detector": {"push_clearance": 0.3}},
-    "retry": {"detector": {"push_retries": 2}},
+    "one_push": {"detector": {"push_retries": 0}},
     "no_track": {"detector": {"track_check": False}},
     "track_alone": {"detector": {"track_alone": True}},
 }
@@ -268,7 +268,7 @@ chapter 5's radio given the range of the whole arena, the stricter confirmation 
 second accuser (the library's default), the thesis's looser confirmation rule (for the detection
 preset, which does not use it), confirmation by witnesses alone, without relayed suspicion
 reports, faulty robots pushed to wall spots 0.3 m clear of the task zones instead of the nearest
-wall, pushes that start again, up to twice, from where they lost the robot, the detector
+wall, pushes that end the first time they lose the robot, the detector
 without its track check, and with the track check's evidence
 convicting alone (not in the thesis). Each override merges into the condition's own config
 section."""
@@ -304,10 +304,8 @@ PRESETS["chapter7_detected"] = Experiment(
 PRESETS["detection_clearing"] = _variant(PRESETS["detection"], CLEARING_DETECTION, "clearing")
 PRESETS["chapter5_zone_clear"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "zone_clear")
 PRESETS["chapter7_zone_clear"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "zone_clear")
-PRESETS["chapter5_retry"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "retry")
-PRESETS["chapter7_retry"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "retry")
-CHAPTER7_PUSHED_BRAKED = tuple(f"{name}_braked" for name in CHAPTER7_PUSHED)
-PRESETS["chapter7_braked_retry"] = _variant(PRESETS["chapter7_braked"], CHAPTER7_PUSHED_BRAKED, "retry")
+PRESETS["chapter5_one_push"] = _variant(PRESETS["chapter5"], ("pushed_aside",), "one_push")
+PRESETS["chapter7_one_push"] = _variant(PRESETS["chapter7"], CHAPTER7_PUSHED, "one_push")
 PRESETS["chapter5_removed"] = Experiment(
     name="chapter5_removed", scenario="Foraging-v0", sizes=(10,), seeds=SEEDS,
     conditions={"removed": _foraging(3, "remove")},
@@ -384,8 +382,7 @@ THESIS_CONDITIONS.update({
         ("chapter5", "braked", CHAPTER5_STOPPED), ("chapter5", "detent", ("shut_down",)),
         ("chapter5", "arena_radio", CHAPTER5_FAULTS), ("chapter5", "relayed", CHAPTER5_FAULTS),
         ("chapter5", "zone_clear", ("pushed_aside",)), ("chapter7", "zone_clear", CHAPTER7_PUSHED),
-        ("chapter5", "retry", ("pushed_aside",)), ("chapter7", "retry", CHAPTER7_PUSHED),
-        ("chapter7_braked", "retry", CHAPTER7_PUSHED_BRAKED),
+        ("chapter5", "one_push", ("pushed_aside",)), ("chapter7", "one_push", CHAPTER7_PUSHED),
     )
 })
 
@@ -456,7 +453,7 @@ THESIS_ORDERINGS.update({
         Ordering(f"pushing aside beats shutdown (5.3), {suffix}",
                  (f"chapter5_{suffix}", f"pushed_aside_{suffix}", 10), ("chapter5", "shut_down", 10)),
     ]
-    for suffix in ("zone_clear", "retry")
+    for suffix in ("zone_clear", "one_push")
 })
 THESIS_ORDERINGS.update({
     f"chapter7_{suffix}": [
@@ -464,7 +461,7 @@ THESIS_ORDERINGS.update({
                  (f"chapter7_{suffix}", f"gps{k}_pushed_aside_{suffix}", 12), ("chapter7", f"gps{k}_shut_down", 12))
         for k in (4, 6)
     ]
-    for suffix in ("zone_clear", "retry")
+    for suffix in ("zone_clear", "one_push")
 })
 THESIS_CONDITIONS["chapter5_removed"] = {"removed": ("removed", 3)}
 THESIS_CONDITIONS["chapter7_removed"] = {f"gps{k}_removed": ("removed", k) for k in (4, 6)}
@@ -499,14 +496,6 @@ Against shutdown it measures what a shut-down robot costs by being in the way; a
 what the push itself costs; against the healthy robots that remain, what the faults cost before they
 were caught. A removed robot leaves nothing to hold, so the braked variant's shutdown and pushed-aside
 runs are compared with the same removed runs."""
-THESIS_ORDERINGS["chapter7_braked_retry"] = [
-    Ordering(f"pushing aside beats shutdown, {k} faults (7.3), braked, retry",
-             ("chapter7_braked_retry", f"gps{k}_pushed_aside_braked_retry", 12),
-             ("chapter7_braked", f"gps{k}_shut_down_braked", 12))
-    for k in (4, 6)
-]
-"""The pushing-aside variants have only the pushed-aside conditions: they are compared with the shutdown
-runs under the same hold."""
 THESIS_CONDITIONS["chapter7_tandem"] = {
     f"gps{k}_tandem{suffix}": ("pushed_aside", k) for k in (4, 6) for suffix in ("", "_braked")
 }

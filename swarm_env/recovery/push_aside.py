@@ -67,9 +67,11 @@ LOST_AFTER = 1.5
 mitigator starts about 4 cm behind its estimate, so the first touch comes within about half a second)."""
 TIMEOUT = 90.0
 """Seconds after which a push job ends, whatever it has reached."""
-CENTRING_GAIN = 0.6
-"""While pushing, turn towards the side whose front IR sensors (ps0-ps1 right, ps6-ps7 left) see more,
-so the faulty robot stays centred ahead although its position was only estimated."""
+CENTRING_GAIN = 1.5
+"""While a push touches something, turn towards the side whose front IR sensors (ps0-ps1 right, ps6-ps7
+left) see more, and nothing else: a round robot pushed off its centre slides off the pusher, and a push
+that keeps it centred reaches a wall whichever way it turns, which is all the thesis asks of it (the
+nearest side, 5.4). The push line steers only while nothing is touched."""
 
 
 def _wheels(forward: np.ndarray, turn: np.ndarray) -> np.ndarray:
@@ -276,8 +278,9 @@ class PushAside:
         approach = _wheels(0.8 * np.cos(error).clip(0.0, 1.0) ** 2, _TURN_GAIN * error)
         line_error = wrap_angle(np.arctan2(direction[:, 1], direction[:, 0]) - heading)
         align = _wheels(np.zeros(len(phase)), _TURN_GAIN * line_error)
+        touching = ir[:, IR_FRONT].max(axis=1) > IR_TOUCH
         centring = CENTRING_GAIN * (ir[:, 0] + ir[:, 1] - ir[:, 6] - ir[:, 7])
-        push = _wheels(np.full(len(phase), 0.7), _TURN_GAIN * line_error + centring)
+        push = _wheels(np.full(len(phase), 0.7), np.where(touching, centring, _TURN_GAIN * line_error))
         back = np.full((len(phase), 2), -0.5)
         for state, wheels in ((APPROACH, approach), (ALIGN, align), (PUSH, push), (BACK_OFF, back)):
             commands[phase == state] = wheels[phase == state]
