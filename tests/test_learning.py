@@ -328,6 +328,27 @@ def test_evaluate_command_on_one_seed(tmp_path):
     assert (tmp_path / "evaluate" / "foraging_times.png").stat().st_size > 0
 
 
+def test_an_evaluation_reports_only_its_own_runs(tmp_path, monkeypatch):
+    """A run keyed by a policy at another path (the same evaluation from another clone) stays out."""
+    from swarm_env.train.experiment import ResultStore
+
+    (experiment,) = evaluate.experiments(SHIPPED, 1, ("foraging",))
+    row = {"time_s": 50.0, "completed": True}
+
+    def fake_run(experiment, out, **_):
+        store = ResultStore(out / experiment.name)
+        for task in experiment.tasks():
+            store.write(task.key, {**row, "key": task.key, "condition": task.condition}, [])
+        store.write("scripted-no_faults-n010-s0000-elsewhere", {**row, "key": "elsewhere",
+                                                                 "condition": "scripted-no_faults"}, [])
+        return store
+
+    monkeypatch.setattr(evaluate, "run_experiment", fake_run)
+    runs = evaluate.run(SHIPPED, 1, tmp_path, tasks=("foraging",))["foraging"]
+    assert sorted(runs["key"]) == sorted(task.key for task in experiment.tasks())
+    assert len(list((tmp_path / "evaluate_foraging" / "runs").glob("*.parquet"))) == len(runs) + 1
+
+
 def test_policy_paths_must_exist_for_evaluation(tmp_path):
     with pytest.raises(ConfigError, match="wander"):
         evaluate.experiments(Path(tmp_path / "none.npz"), 2)

@@ -34,7 +34,7 @@ import pandas as pd
 from scipy.stats import mannwhitneyu
 
 from swarm_env.errors import ConfigError
-from swarm_env.train.experiment import Experiment, ResultStore, run_experiment
+from swarm_env.train.experiment import Experiment, run_experiment
 from swarm_env.train.presets import ARENA_RADIO, FAULT_FREE_TRANSPORT_S
 from swarm_env.train.report import markdown, thesis_summary
 from swarm_env.train.stats import bootstrap_ci, cliffs_delta
@@ -128,11 +128,14 @@ def run(
     wander: Path, seeds: int, out: Path, backend: str = "local", workers: int | None = None,
     tasks: tuple[str, ...] = tuple(TASKS), mitigation: Path | None = None,
 ) -> dict[str, pd.DataFrame]:
-    """Run (or resume) the evaluation under ``out``; returns each task's runs on disk."""
+    """Run (or resume) the evaluation under ``out``; returns each task's runs of this evaluation's tasks.
+
+    A run's key names its policy files by path, so the folder may also hold runs of the same conditions
+    with policies from elsewhere (another clone, another model): those stay on disk and out of the report."""
     runs = {}
     for task, experiment in zip(tasks, experiments(wander, seeds, tasks, mitigation), strict=True):
-        store = run_experiment(experiment, out, backend=backend, workers=workers)
-        runs[task] = store.runs()
+        found = run_experiment(experiment, out, backend=backend, workers=workers).runs()
+        runs[task] = found[found["key"].isin({t.key for t in experiment.tasks()})].reset_index(drop=True)
     return runs
 
 
@@ -254,8 +257,3 @@ def report(wander: Path, runs: dict[str, pd.DataFrame], out: Path, mitigation: P
     path = out / "evaluate.md"
     path.write_text("\n".join(lines) + "\n")
     return path
-
-
-def stored(out: Path, tasks: tuple[str, ...] = tuple(TASKS)) -> dict[str, pd.DataFrame]:
-    """Each task's evaluation runs under ``out``."""
-    return {task: ResultStore(out / f"evaluate_{task}").runs() for task in tasks}
